@@ -1,0 +1,111 @@
+# senko -- top-level build.  `make` builds the programs, `make test` runs every
+# test, `make demo` renders scenes/fig7d.scn, `make bench` measures.
+#
+# Layout of the build (BUILD, default build/):
+#   $(BUILD)/fw/*.o      firmware objects (freestanding, no floating point)
+#   $(BUILD)/emu/*.o     the machine          $(BUILD)/host/*.o  host tools
+#   $(BUILD)/lib{fw,emu,host}.a               $(BUILD)/senko-*   programs
+#   $(BUILD)/san/...     the same built with ASan + UBSan; the tests use these
+#
+# A source file named senko-NAME.c is the main of program $(BUILD)/senko-NAME.
+# A test tests/test_NAME.c may name the objects it links with a line
+#   /* test-objs: fw/fixed fw/core emu/machine */
+# (else it links all three libraries) and extra linker flags with
+#   /* test-ldflags: -Wl,--wrap=libusb_open */
+
+BUILD ?= build
+CC ?= cc
+CLANG ?= clang
+OPT ?= -O2
+
+WARN := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
+BASE_CFLAGS := -std=c11 $(OPT) -g $(WARN) -MMD -MP -Ifirmware -Iemu -Ihost
+# The firmware is freestanding and integer-only: -mgeneral-regs-only makes any
+# floating point a compile error; -fno-builtin and -fno-tree-loop-distribute-
+# patterns keep the compiler from calling memset/memcpy behind our back.
+FW_CFLAGS := -ffreestanding -fno-builtin -mgeneral-regs-only -fno-stack-protector \
+	-fno-strict-aliasing -fno-tree-loop-distribute-patterns -fno-common
+HOST_CFLAGS := -D_GNU_SOURCE $(shell pkg-config --cflags libpng libusb-1.0 sdl2 2>/dev/null)
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lpng -lusb-1.0 -lSDL2) -lutil -lpthread -lm
+TEST_LIBS := -lcmocka $(LIBS)
+
+FW_SRC := $(wildcard firmware/*.c)
+EMU_SRC := $(filter-out emu/senko-%.c,$(wildcard emu/*.c))
+HOST_SRC := $(filter-out host/senko-%.c,$(wildcard host/*.c))
+PROG_SRC := $(wildcard emu/senko-*.c host/senko-*.c)
+PROGS := $(patsubst %.c,$(BUILD)/%,$(notdir $(PROG_SRC)))
+TEST_SRC := $(wildcard tests/test_*.c)
+TESTS := $(patsubst tests/%.c,$(BUILD)/san/%,$(TEST_SRC))
+
+.PHONY: all deps test demo bench fuzz clean check-firmware san
+all: $(PROGS)
+
+# ---- objects: normal and sanitized -------------------------------------------
+define objrules # $(1) = prefix dir under BUILD ("" or "san/"), $(2) = extra flags
+$(BUILD)/$(1)fw/%.o: firmware/%.c
+	@mkdir -p $$(@D)
+	$$(CC) $$(BASE_CFLAGS) $$(FW_CFLAGS) $(2) -c $$< -o $$@
+$(BUILD)/$(1)emu/%.o: emu/%.c
+	@mkdir -p $$(@D)
+	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $(2) -c $$< -o $$@
+$(BUILD)/$(1)host/%.o: host/%.c
+	@mkdir -p $$(@D)
+	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $(2) -c $$< -o $$@
+$(BUILD)/$(1)tests/%.o: tests/%.c
+	@mkdir -p $$(@D)
+	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) -Wno-missing-prototypes $(2) -c $$< -o $$@
+$(BUILD)/$(1)libfw.a: $(patsubst firmware/%.c,$(BUILD)/$(1)fw/%.o,$(FW_SRC))
+	@rm -f $$@; ar rcs $$@ $$^
+$(BUILD)/$(1)libemu.a: $(patsubst emu/%.c,$(BUILD)/$(1)emu/%.o,$(EMU_SRC))
+	@rm -f $$@; ar rcs $$@ $$^
+$(BUILD)/$(1)libhost.a: $(patsubst host/%.c,$(BUILD)/$(1)host/%.o,$(HOST_SRC))
+	@rm -f $$@; ar rcs $$@ $$^
+$(BUILD)/$(1)senko-%: $(BUILD)/$(1)emu/senko-%.o $(BUILD)/$(1)libemu.a $(BUILD)/$(1)libhost.a $(BUILD)/$(1)libfw.a
+	$$(CC) $(2) -o $$@ $$^ $$(LIBS)
+$(BUILD)/$(1)senko-%: $(BUILD)/$(1)host/senko-%.o $(BUILD)/$(1)libhost.a $(BUILD)/$(1)libemu.a $(BUILD)/$(1)libfw.a
+	$$(CC) $(2) -o $$@ $$^ $$(LIBS)
+endef
+$(eval $(call objrules,,))
+$(eval $(call objrules,san/,$(SAN_FLAGS)))
+
+san: $(patsubst %.c,$(BUILD)/san/%,$(notdir $(PROG_SRC)))
+
+# ---- tests -------------------------------------------------------------------
+# Objects a test names in its test-objs line, else the three libraries.
+test_objs = $(or $(foreach o,$(shell sed -n 's|^/\* *test-objs: *\(.*\)\*/.*|\1|p' $(1)),$(BUILD)/san/$(o).o),\
+	$(BUILD)/san/libemu.a $(BUILD)/san/libhost.a $(BUILD)/san/libfw.a)
+test_ldflags = $(shell sed -n 's|^/\* *test-ldflags: *\(.*\)\*/.*|\1|p' $(1))
+define testrule
+$(BUILD)/san/$(1): $(BUILD)/san/tests/$(1).o $(call test_objs,tests/$(1).c)
+	$$(CC) $(SAN_FLAGS) -o $$@ $$(filter %.o %.a,$$^) $(call test_ldflags,tests/$(1).c) $$(TEST_LIBS)
+endef
+$(foreach t,$(TEST_SRC),$(eval $(call testrule,$(basename $(notdir $(t))))))
+
+deps:
+	@sh tools/deps.sh
+
+test: deps
+	@$(MAKE) --no-print-directory all san $(TESTS)
+	@BUILD=$(BUILD) sh tests/run.sh
+
+check-firmware: $(BUILD)/libfw.a
+	@sh tests/check_firmware.sh $(BUILD)
+
+demo: deps
+	@$(MAKE) --no-print-directory all
+	@mkdir -p out
+	@sh tools/demo.sh $(BUILD)
+
+bench: deps
+	@$(MAKE) --no-print-directory all
+	@sh tools/bench.sh $(BUILD)
+
+fuzz: deps
+	@$(MAKE) --no-print-directory $(BUILD)/fuzz
+	@sh tools/fuzz.sh $(BUILD)
+
+clean:
+	rm -rf $(BUILD) out
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -1,0 +1,118 @@
+/*
+ * scene.h -- the scene as it lives in core, and the reader that puts it
+ * there.  Everything here is made of 16- and 32-bit fields; records refer to
+ * each other by word index (core_ix), never by native pointer.  Every record
+ * starts on an even word.
+ *
+ * Layout (all lifetime CORE_SCENE):
+ *   struct scn_scene          the header (its index is fw->scene)
+ *   lamp table    nlamps  x core_ix -> struct scn_lamp
+ *   object table  nobjects x core_ix -> struct scn_object
+ *   face table    nfaces  x core_ix -> struct scn_face
+ *   per object:   struct scn_object, its vertices (nverts x struct scn_vtx,
+ *                 whole millimetres in int16), its faces, each struct
+ *                 scn_face followed by nverts vertex numbers (uint16,
+ *                 0-based, local to the object, clockwise seen from outside).
+ *
+ * Object vertices are held to the millimetre in one 16-bit word per
+ * coordinate (+-32.767 m), as the 1982 machine would have: the reader rounds
+ * each coordinate to the nearest millimetre (and says so once on the console
+ * when that changed a value).  senko-ref applies the same rounding, so both
+ * renderers see the same solids.  Lamps, the eye and probe points keep the
+ * full Q16.16 resolution.
+ *
+ * Planes are reached only through scn_plane(), so whether they are stored
+ * or derived from the vertices is this module's business.
+ * Face numbers are global, 0-based, in file order; the frame memory holds
+ * face number + 1 (0 = background).
+ */
+#ifndef SENKO_SCENE_H
+#define SENKO_SCENE_H
+
+#include <stdint.h>
+#include "core.h"
+#include "fixed.h"
+
+#define SCN_NAME_MAX 31
+#define SCN_MAX_LAMPS 64
+#define SCN_MAX_FACES 65534      /* face number + 1 must fit in 16 bits */
+#define SCN_MAX_FACE_VERTS 64    /* vertices on one face */
+#define SCN_MAX_OBJ_VERTS 1024   /* vertices of one polyhedron */
+
+/* Colour: reflectance or lamp colour per channel, Q4.12 (4096 = 1.0).
+ * Object colours are limited to [0, 1]; lamp colours to [0, 15.99]. */
+#define SCN_RGB_ONE 4096
+
+struct scn_lamp {
+    struct fx_vec q1, q2;  /* ends, metres Q16.16 ("from", "to") */
+    int32_t intensity;     /* candela per metre, Q16.16 (0 < I <= 30000) */
+    uint16_t rgb[3];       /* colour, Q4.12 */
+    uint16_t pad;
+};
+
+struct scn_vtx {
+    int16_t x, y, z;       /* millimetres */
+};
+
+/* A face's plane: n . X = d for X on the face; n . X > d in front. */
+struct scn_plane {
+    struct fx_vec n;       /* outward unit normal, Q2.30 */
+    int32_t d;             /* metres Q16.16 */
+};
+
+struct scn_face {
+    struct scn_plane plane;
+    uint16_t object;       /* object number */
+    uint16_t nverts;       /* vertex numbers follow this record */
+};
+
+static inline uint16_t *scn_face_verts(struct scn_face *f)
+{
+    return (uint16_t *)(f + 1);
+}
+
+struct scn_object {
+    core_ix verts;         /* nverts x struct scn_vtx */
+    uint16_t nverts;
+    uint16_t first_face;   /* global number of its first face */
+    uint16_t nfaces;
+    uint16_t rgb[3];       /* diffuse reflectance, Q4.12 in [0, 4096] */
+    uint16_t pad;
+    struct scn_vtx bmin, bmax; /* bounding box, millimetres */
+};
+
+struct scn_scene {
+    /* camera, as read */
+    struct fx_vec eye, look;  /* metres Q16.16 */
+    int32_t fov;              /* degrees Q16.16, 0 < fov < 180 (default 40) */
+    /* picture */
+    int32_t exposure;         /* lux Q16.16, > 0 (default 1000) */
+    int32_t gamma;            /* Q16.16, 0.1 <= gamma <= 10 (default 1) */
+    int32_t ambient;          /* lux Q16.16, >= 0 (default 0) */
+    uint16_t background[3];   /* 0..255 */
+    uint16_t nlamps, nobjects, nfaces;
+    core_ix lamps, objects, faces; /* tables of core_ix, as above */
+    uint16_t pad;
+};
+
+struct fw; /* firmware state, fw.h */
+
+/* Read the scene from reader unit 0 into core (lifetime CORE_SCENE) and
+ * check everything SPEC.md names.  On success returns the scene header's
+ * index.  On bad input prints "FILE:LINE:COL: message" on the console and
+ * halts with HW_HALT_SCENE; on exhaustion halts with HW_HALT_CORE.  */
+core_ix scn_read(struct fw *fw);
+
+/* Accessors (indices must be in range). */
+struct scn_scene *scn_get(struct fw *fw);
+struct scn_lamp *scn_lamp(struct fw *fw, unsigned i);
+struct scn_object *scn_object(struct fw *fw, unsigned i);
+struct scn_face *scn_face(struct fw *fw, unsigned i);
+struct scn_vtx *scn_vertex(struct fw *fw, const struct scn_object *o, unsigned v);
+/* Vertex v of object o in metres Q16.16 (exact: mm * 65536 / 1000 is not
+ * exact, so this rounds to the nearest 2^-16 m; error <= 7.7 um). */
+void scn_vertex_m(struct fw *fw, const struct scn_object *o, unsigned v, struct fx_vec *out);
+/* The plane of face f. */
+void scn_plane(struct fw *fw, unsigned f, struct scn_plane *out);
+
+#endif

@@ -1,0 +1,42 @@
+#!/bin/sh
+# run.sh -- runs every test binary and end-to-end check, and ends with one
+# line summing them all: "N passed, N failed".
+# Each cmocka binary reports on stderr; each tests/e2e_*.sh prints its own
+# "NAME: N passed, N failed" line.
+set -u
+B=${BUILD:-build}
+export BUILD=$B
+LOG=$B/test-logs
+mkdir -p "$LOG"
+total_pass=0; total_fail=0
+add() { total_pass=$((total_pass + $1)); total_fail=$((total_fail + $2)); }
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+for t in "$B"/san/test_*; do
+    [ -x "$t" ] || continue
+    n=$(basename "$t")
+    "$t" >"$LOG/$n.out" 2>"$LOG/$n.err"
+    rc=$?
+    p=$(sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' "$LOG/$n.err" "$LOG/$n.out" | head -1)
+    f=$(sed -n 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p' "$LOG/$n.err" "$LOG/$n.out" | head -1)
+    p=${p:-0}; f=${f:-0}
+    if [ "$rc" != 0 ] && [ "$f" = 0 ]; then f=1; fi   # crashed or aborted
+    echo "$n: $p passed, $f failed"
+    [ "$f" != 0 ] && { echo "---- $n ----"; tail -40 "$LOG/$n.err"; tail -20 "$LOG/$n.out"; }
+    add "$p" "$f"
+done
+for e in tests/check_firmware.sh tests/e2e_*.sh; do
+    [ -f "$e" ] || continue
+    n=$(basename "$e" .sh)
+    sh "$e" "$B" >"$LOG/$n.out" 2>"$LOG/$n.err"
+    rc=$?
+    line=$(grep -E '[0-9]+ passed, [0-9]+ failed' "$LOG/$n.out" | tail -1)
+    p=$(echo "$line" | sed -n 's/.*\b\([0-9][0-9]*\) passed.*/\1/p'); p=${p:-0}
+    f=$(echo "$line" | sed -n 's/.* \([0-9][0-9]*\) failed.*/\1/p'); f=${f:-0}
+    if [ "$rc" != 0 ] && [ "$f" = 0 ]; then f=1; fi
+    echo "$n: $p passed, $f failed"
+    [ "$f" != 0 ] && { echo "---- $n ----"; tail -40 "$LOG/$n.err"; tail -20 "$LOG/$n.out"; }
+    add "$p" "$f"
+done
+echo "$total_pass passed, $total_fail failed"
+[ "$total_fail" = 0 ] && [ "$total_pass" -gt 0 ]

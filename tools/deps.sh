@@ -1,0 +1,21 @@
+#!/bin/sh
+# deps.sh -- make sure the Debian packages senko builds and tests with are
+# installed.  As root it installs what is missing; otherwise it prints the
+# exact apt-get line and fails.
+set -u
+PKGS="build-essential pkg-config libcmocka-dev libpng-dev libusb-1.0-0-dev libsdl2-dev clang xvfb xauth valgrind python3"
+missing=""
+for p in $PKGS; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+[ -z "$missing" ] && exit 0
+line="apt-get install -y --no-install-recommends$missing"
+if [ "$(id -u)" != 0 ]; then
+    echo "senko: missing Debian packages:$missing" >&2
+    echo "senko: as root, run: apt-get update && $line" >&2
+    exit 1
+fi
+echo "senko: installing$missing" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -q >&2 || exit 1
+apt-get install -y -q --no-install-recommends $missing >&2 || exit 1
