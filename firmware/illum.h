@@ -1,0 +1,49 @@
+/*
+ * illum.h -- direct illuminance from a linear source (PAPER.md 3.5.1).
+ *
+ * A lamp is a segment from q1 of length len along the unit direction dir.
+ * A "part" of it is the piece between s0 and s1 metres from q1.  The
+ * caller guarantees the part is in front of the receiving point's plane
+ * (classify.h clips it) and unoccluded (shadow.h finds the visible parts),
+ * so per point the work is: lum_point_init once, then lum_part per visible
+ * part.
+ *
+ *   LUM_EXACT  the closed form of PAPER.md for every part;
+ *   LUM_PAPER  the paper's own numerics: e(u) by eq. 11 (with U1, U2 as
+ *              documented in illum.c), eq. 12 when the normal is
+ *              perpendicular to the lamp, eq. 13 when parallel, eq. 14
+ *              (numerical integration, step growing with min(r1,r2)/L)
+ *              otherwise.
+ */
+#ifndef SENKO_ILLUM_H
+#define SENKO_ILLUM_H
+
+#include <stdint.h>
+#include "fixed.h"
+
+enum lum_mode { LUM_EXACT = 0, LUM_PAPER = 1 };
+
+struct lum_lamp {
+    struct fx_vec q1;     /* metres Q16.16 */
+    struct fx_vec dir;    /* unit, Q2.30 */
+    int32_t len;          /* metres Q16.16 */
+    int32_t intensity;    /* cd/m Q16.16 */
+};
+
+/* Per receiving point: everything lum_part needs, derived once.  Field
+ * meanings and formats are illum.c's business. */
+struct lum_point {
+    int64_t v[8];
+    int32_t w[4];
+};
+
+void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
+                   int32_t intensity);
+void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
+                    const struct fx_vec *n);
+/* Illuminance (lux Q40.24, >= 0) from the part [s0, s1] of the lamp,
+ * 0 <= s0 <= s1 <= len, metres Q16.16.  Error bound: see illum.c. */
+fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0, int32_t s1,
+                enum lum_mode mode);
+
+#endif

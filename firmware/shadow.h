@@ -1,0 +1,50 @@
+/*
+ * shadow.h -- shadows from linear sources (PAPER.md 3.4-3.5.3), as pass 2
+ * and the lux meter use them.
+ *
+ * For each lamp and receiving point the question is: which parts of the
+ * lamp's lit range (classify.h) can the point see?  Fully lit: the whole
+ * range; umbra: none; penumbra: the parts left after quantitative
+ * invisibility against the silhouettes of the objects whose penumbra holds
+ * the point.
+ */
+#ifndef SENKO_SHADOW_H
+#define SENKO_SHADOW_H
+
+#include <stdint.h>
+#include "fixed.h"
+
+struct fw;
+
+enum shd_state {
+    SHD_LIT = 0,      /* whole lit range visible */
+    SHD_PENUMBRA = 1, /* part of it visible */
+    SHD_UMBRA = 2,    /* none of it visible (hidden by objects) */
+    SHD_DARK = 3      /* no lit range at all (class c) */
+};
+
+struct shd_part {
+    int32_t s0, s1;   /* metres Q16.16 from the lamp's q1 end, s0 < s1 */
+};
+#define SHD_MAX_PARTS 16
+
+/* Who: fw_main, once, after cls_prepare and the view set-up, before pass 1.
+ * Builds the per-lamp shadow polyhedra (CORE_LAMP) and per-face loops
+ * (CORE_FRAME). */
+void shd_prepare(struct fw *fw);
+
+/* Who: pass 2, at the start of scan line j (after the caller took its own
+ * CORE_LINE blocks; the caller releases CORE_LINE after the line). */
+void shd_line(struct fw *fw, int j);
+
+/* Who: pass 2, per pixel i of the current line whose visible face is f and
+ * whose point on it is p (metres Q16.16): the visible parts of lamp l. */
+enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,
+                           struct shd_part *parts, int *nparts);
+
+/* Who: the lux meter.  The same for any point p with unit normal n (Q2.30),
+ * with no per-line state (3D tests against every object). */
+enum shd_state shd_visible_point(struct fw *fw, unsigned l, const struct fx_vec *p,
+                                 const struct fx_vec *n, struct shd_part *parts, int *nparts);
+
+#endif
