@@ -1,0 +1,270 @@
+#!/usr/bin/env python3
+"""mkscenes.py -- writes senko's shipped scenes (scenes/*.scn) and the
+benchmark grids, so every coordinate in them is reproducible.
+
+  python3 tools/mkscenes.py scenes            # the shipped scenes
+  python3 tools/mkscenes.py grid N OUT.scn    # N boxes on a floor, two lamps
+
+All lengths are whole millimetres (the machine's resolution for solids).
+Faces of every polyhedron are oriented clockwise seen from outside (the
+paper's convention) by construction and checked here.
+"""
+import math
+import os
+import sys
+
+
+def mm(v):
+    return round(v * 1000) / 1000
+
+
+def fmt(v):
+    s = "%.3f" % mm(v)
+    s = s.rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
+
+
+def vec(p):
+    return " ".join(fmt(c) for c in p)
+
+
+def sub(a, b):
+    return [a[i] - b[i] for i in range(3)]
+
+
+def cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def dot(a, b):
+    return sum(a[i] * b[i] for i in range(3))
+
+
+class Scene:
+    def __init__(self, title):
+        self.lines = ["# " + l for l in title.strip().splitlines()] + ["senko 1"]
+        self.names = set()
+
+    def add(self, s):
+        self.lines.append(s)
+
+    def name(self, n):
+        assert n not in self.names, n
+        self.names.add(n)
+        return n
+
+    def camera(self, eye, look, fov):
+        self.add("camera eye %s look %s fov %s" % (vec(eye), vec(look), fmt(fov)))
+
+    def lamp(self, name, a, b, intensity, color=None):
+        s = "lamp %s from %s to %s intensity %s" % (self.name(name), vec(a), vec(b), fmt(intensity))
+        if color:
+            s += " color %s" % " ".join(fmt(c) for c in color)
+        self.add(s)
+
+    def box(self, name, lo, hi, rgb):
+        assert all(lo[i] < hi[i] for i in range(3)), name
+        self.add("box %s min %s max %s color %s" % (self.name(name), vec(lo), vec(hi),
+                                                   " ".join(fmt(c) for c in rgb)))
+
+    def poly(self, name, verts, faces, rgb):
+        verts = [[mm(c) for c in v] for v in verts]
+        centre = [sum(v[i] for v in verts) / len(verts) for i in range(3)]
+        out = []
+        for f in faces:
+            p1, p2, p3 = verts[f[0]], verts[f[1]], verts[f[2]]
+            n = cross(sub(p1, p2), sub(p3, p2))
+            fc = [sum(verts[k][i] for k in f) / len(f) for i in range(3)]
+            if dot(n, sub(fc, centre)) < 0:
+                f = list(reversed(f))
+            out.append(f)
+        # convexity and planarity check
+        for f in out:
+            p1, p2, p3 = verts[f[0]], verts[f[1]], verts[f[2]]
+            n = cross(sub(p1, p2), sub(p3, p2))
+            ln = math.sqrt(dot(n, n))
+            n = [c / ln for c in n]
+            for k in f:
+                assert abs(dot(sub(verts[k], p1), n)) < 1e-4, (name, "not planar")
+            for v in verts:
+                assert dot(sub(v, p1), n) < 1e-4, (name, "not convex")
+        self.add("polyhedron %s color %s" % (self.name(name), " ".join(fmt(c) for c in rgb)))
+        for v in verts:
+            self.add("  v %s" % vec(v))
+        for f in out:
+            self.add("  f %s" % " ".join(str(k + 1) for k in f))
+
+    def prism(self, name, cx, cy, z0, z1, r, n, rgb, phase=0.0):
+        """A regular n-gon prism standing on z0 (a bin, a pen holder, a post)."""
+        ring = [(cx + r * math.cos(phase + 2 * math.pi * k / n),
+                 cy + r * math.sin(phase + 2 * math.pi * k / n)) for k in range(n)]
+        verts = [[x, y, z0] for x, y in ring] + [[x, y, z1] for x, y in ring]
+        faces = [list(range(n)), list(range(n, 2 * n))]
+        faces += [[k, (k + 1) % n, n + (k + 1) % n, n + k] for k in range(n)]
+        self.poly(name, verts, faces, rgb)
+
+    def pyramid(self, name, x0, y0, x1, y1, z0, h, rgb):
+        verts = [[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
+                 [(x0 + x1) / 2, (y0 + y1) / 2, z0 + h]]
+        faces = [[0, 1, 2, 3], [0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]]
+        self.poly(name, verts, faces, rgb)
+
+    def wedge(self, name, x0, y0, x1, y1, z0, h, rgb):
+        """A ramp: full height h at y0, zero at y1."""
+        verts = [[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
+                 [x0, y0, z0 + h], [x1, y0, z0 + h]]
+        faces = [[0, 1, 2, 3], [0, 1, 5, 4], [1, 2, 5], [0, 3, 4], [3, 2, 5, 4]]
+        self.poly(name, verts, faces, rgb)
+
+    def write(self, path):
+        self.add("end")
+        with open(path, "w") as f:
+            f.write("\n".join(self.lines) + "\n")
+
+
+FLOOR = (0.72, 0.70, 0.64)
+WALL = (0.82, 0.80, 0.74)
+
+
+def fig7_simple(tag, lamp, note):
+    s = Scene("""Nishita & Nakamae 1982, Fig. 7 (%s): a simple model -- boxes and a
+pyramid on a floor by a wall -- under one 1.2 m fluorescent tube
+(40 W, about 3000 lm: I = 3000 / pi^2 / 1.2 = 253 cd/m), %s.""" % (tag, note))
+    s.camera((1.6, -3.4, 2.1), (0.0, 1.3, 0.45), 44)
+    s.add("exposure 220")
+    s.add("ambient 4")
+    s.add("background 16 20 40")
+    s.lamp("tube", lamp[0], lamp[1], 253)
+    s.box("floor", (-2.5, -1.5, -0.05), (2.5, 3.0, 0.0), FLOOR)
+    s.box("wall", (-2.5, 3.0, 0.0), (2.5, 3.08, 2.6), WALL)
+    s.box("crate", (-1.25, 1.35, 0.0), (-0.55, 2.05, 0.7), (0.85, 0.45, 0.30))
+    s.box("tower", (0.45, 1.9, 0.0), (0.85, 2.3, 1.15), (0.35, 0.55, 0.85))
+    s.box("slab", (0.15, 0.55, 0.0), (1.05, 1.1, 0.25), (0.40, 0.75, 0.40))
+    s.pyramid("pyramid", -0.55, 0.25, 0.05, 0.85, 0.0, 0.65, (0.90, 0.80, 0.35))
+    return s
+
+
+def fig7d_room(view):
+    s = Scene("""Nishita & Nakamae 1982, Fig. 7 (%s): a furnished room -- floor, two
+walls, desk, chair, cabinet, objects on the desk -- under a ceiling
+fluorescent tube, 1.2 m, 40 W, about 3000 lm (I = 253 cd/m), 2.6 m up.
+Viewpoint %s.""" % (view, "from the front right" if view == "d" else "from the left, higher"))
+    if view == "d":
+        s.camera((4.6, -1.9, 1.75), (1.5, 2.2, 0.7), 48)
+    else:
+        s.camera((-0.9, -2.2, 2.5), (2.0, 2.4, 0.55), 46)
+    s.add("exposure 260")
+    s.add("gamma 2.2")
+    s.add("ambient 6")
+    s.add("background 10 12 24")
+    s.lamp("ceiling_tube", (1.3, 2.1, 2.6), (2.5, 2.1, 2.6), 253)
+    s.box("floor", (0.0, 0.0, -0.04), (4.2, 4.2, 0.0), FLOOR)
+    s.box("back_wall", (0.0, 4.2, 0.0), (4.2, 4.3, 2.7), WALL)
+    s.box("left_wall", (-0.1, 0.0, 0.0), (0.0, 4.3, 2.7), (0.78, 0.82, 0.80))
+    # desk against the back wall
+    wood = (0.62, 0.42, 0.25)
+    dx0, dx1, dy0, dy1, top = 1.1, 2.7, 3.35, 4.15, 0.72
+    s.box("desk_top", (dx0, dy0, top - 0.04), (dx1, dy1, top), wood)
+    for k, (x, y) in enumerate([(dx0, dy0), (dx1 - 0.05, dy0), (dx0, dy1 - 0.05), (dx1 - 0.05, dy1 - 0.05)]):
+        s.box("desk_leg%d" % (k + 1), (x, y, 0.0), (x + 0.05, y + 0.05, top - 0.04), (0.30, 0.22, 0.16))
+    # chair in front of the desk
+    red = (0.75, 0.20, 0.18)
+    cx0, cy0, seat = 1.65, 2.5, 0.45
+    s.box("chair_seat", (cx0, cy0, seat - 0.04), (cx0 + 0.45, cy0 + 0.45, seat), red)
+    s.box("chair_back", (cx0, cy0 - 0.04, seat), (cx0 + 0.45, cy0, seat + 0.45), red)
+    for k, (x, y) in enumerate([(cx0, cy0), (cx0 + 0.41, cy0), (cx0, cy0 + 0.41), (cx0 + 0.41, cy0 + 0.41)]):
+        s.box("chair_leg%d" % (k + 1), (x, y, 0.0), (x + 0.04, y + 0.04, seat - 0.04), (0.25, 0.25, 0.28))
+    # cabinet by the left wall
+    s.box("cabinet", (0.0, 2.0, 0.0), (0.5, 2.9, 1.3), (0.55, 0.60, 0.68))
+    # objects on the desk
+    s.box("monitor", (1.55, 3.85, top), (2.1, 4.0, top + 0.38), (0.12, 0.12, 0.14))
+    s.box("books", (2.25, 3.5, top), (2.55, 3.75, top + 0.12), (0.20, 0.45, 0.70))
+    s.prism("pen_holder", 1.3, 3.55, top, top + 0.13, 0.045, 6, (0.85, 0.75, 0.25))
+    s.pyramid("paperweight", 2.3, 3.9, 2.45, 4.05, top, 0.1, (0.35, 0.75, 0.55))
+    s.prism("bin", 3.2, 3.7, 0.0, 0.35, 0.16, 8, (0.45, 0.50, 0.45), phase=math.pi / 8)
+    return s
+
+
+def office30():
+    s = Scene("""An office with two ceiling tubes of different colours and 30+
+objects: desks, chairs, cabinets, shelves -- many overlapping penumbrae.""")
+    s.camera((6.2, -2.4, 2.8), (2.6, 2.6, 0.5), 50)
+    s.add("exposure 300")
+    s.add("gamma 2.2")
+    s.add("ambient 5")
+    s.lamp("tube_warm", (1.0, 1.6, 2.7), (2.2, 1.6, 2.7), 253, (1.0, 0.86, 0.70))
+    s.lamp("tube_cool", (2.8, 3.2, 2.7), (4.0, 3.2, 2.7), 253, (0.80, 0.90, 1.0))
+    s.box("floor", (0.0, 0.0, -0.04), (5.2, 5.0, 0.0), FLOOR)
+    s.box("back_wall", (0.0, 5.0, 0.0), (5.2, 5.1, 2.8), WALL)
+    s.box("left_wall", (-0.1, 0.0, 0.0), (0.0, 5.1, 2.8), (0.78, 0.82, 0.80))
+    n = 3
+    for d, (x0, y0) in enumerate([(0.8, 3.9), (2.9, 3.9), (1.2, 1.2)]):
+        top = 0.72
+        s.box("desk%d_top" % d, (x0, y0, top - 0.04), (x0 + 1.4, y0 + 0.7, top), (0.62, 0.42, 0.25))
+        s.box("desk%d_side_l" % d, (x0, y0, 0.0), (x0 + 0.04, y0 + 0.7, top - 0.04), (0.4, 0.3, 0.2))
+        s.box("desk%d_side_r" % d, (x0 + 1.36, y0, 0.0), (x0 + 1.4, y0 + 0.7, top - 0.04), (0.4, 0.3, 0.2))
+        s.box("chair%d_seat" % d, (x0 + 0.5, y0 - 0.6, 0.41), (x0 + 0.95, y0 - 0.15, 0.45), (0.2, 0.3, 0.7))
+        s.box("chair%d_back" % d, (x0 + 0.5, y0 - 0.64, 0.45), (x0 + 0.95, y0 - 0.6, 0.9), (0.2, 0.3, 0.7))
+        s.prism("chair%d_post" % d, x0 + 0.725, y0 - 0.375, 0.0, 0.41, 0.03, 6, (0.25, 0.25, 0.28))
+        s.box("monitor%d" % d, (x0 + 0.45, y0 + 0.5, top), (x0 + 1.0, y0 + 0.6, top + 0.36), (0.1, 0.1, 0.12))
+        n += 7
+    s.box("cabinet1", (0.0, 0.3, 0.0), (0.5, 1.1, 1.4), (0.55, 0.60, 0.68))
+    s.box("cabinet2", (4.6, 4.4, 0.0), (5.2, 5.0, 1.1), (0.55, 0.60, 0.68))
+    for k in range(4):
+        s.box("shelf%d" % k, (0.0, 1.6, 0.35 + 0.45 * k), (0.35, 2.8, 0.38 + 0.45 * k), (0.7, 0.55, 0.35))
+    s.box("shelf_side1", (0.0, 1.56, 0.0), (0.35, 1.6, 1.8), (0.6, 0.45, 0.3))
+    s.box("shelf_side2", (0.0, 2.8, 0.0), (0.35, 2.84, 1.8), (0.6, 0.45, 0.3))
+    s.prism("plant_pot", 4.6, 0.6, 0.0, 0.4, 0.18, 8, (0.6, 0.35, 0.2))
+    s.pyramid("plant", 4.42, 0.42, 4.78, 0.78, 0.4, 0.8, (0.2, 0.6, 0.25))
+    s.prism("bin", 3.5, 1.5, 0.0, 0.32, 0.15, 8, (0.45, 0.5, 0.45))
+    s.wedge("ramp", 3.6, 0.2, 4.2, 0.9, 0.0, 0.25, (0.7, 0.7, 0.2))
+    s.pyramid("lamp_shade", 1.45, 1.45, 1.65, 1.65, 0.72, 0.25, (0.9, 0.9, 0.8))
+    return s
+
+
+def grid(n, path):
+    """n boxes on a floor in a square-ish grid, two lamps (make bench)."""
+    side = max(1, math.ceil(math.sqrt(n)))
+    pitch = 0.3
+    span = side * pitch
+    s = Scene("A benchmark grid of %d boxes under two lamps (tools/mkscenes.py grid)." % n)
+    s.camera((span / 2 + span * 0.9, -span * 0.9 - 1, span * 0.8 + 1.5), (span / 2, span / 2, 0), 50)
+    s.add("exposure %d" % 300)
+    h = max(2.0, span * 0.6)
+    s.lamp("lamp1", (span * 0.2, span * 0.35, h), (span * 0.45, span * 0.35, h), 253)
+    s.lamp("lamp2", (span * 0.55, span * 0.65, h), (span * 0.8, span * 0.65, h), 253, (0.9, 0.95, 1.0))
+    s.box("floor", (-0.3, -0.3, -0.04), (span + 0.3, span + 0.3, 0), FLOOR)
+    k = 0
+    for j in range(side):
+        for i in range(side):
+            if k == n:
+                break
+            x, y = i * pitch + 0.08, j * pitch + 0.08
+            hgt = 0.08 + 0.04 * ((i * 7 + j * 3) % 5)
+            s.box("b%d" % k, (x, y, 0), (x + 0.14, y + 0.14, hgt),
+                  (0.3 + 0.1 * (i % 5), 0.4 + 0.1 * (j % 4), 0.6))
+            k += 1
+    s.write(path)
+
+
+def main():
+    if len(sys.argv) >= 2 and sys.argv[1] == "grid":
+        grid(int(sys.argv[2]), sys.argv[3])
+        return
+    out = sys.argv[1] if len(sys.argv) > 1 else "scenes"
+    os.makedirs(out, exist_ok=True)
+    h = 2.2
+    fig7_simple("a", ((-0.15, 0.35, h), (-0.15, 1.55, h)),
+                "parallel to the floor and perpendicular to the wall").write(os.path.join(out, "fig7a.scn"))
+    fig7_simple("b", ((-0.15, 0.95, 1.25), (-0.15, 0.95, 2.45)),
+                "perpendicular to the floor").write(os.path.join(out, "fig7b.scn"))
+    d = 0.6 / math.sqrt(2)
+    fig7_simple("c", ((-0.15 - d, 0.95 - d, h), (-0.15 + d, 0.95 + d, h)),
+                "parallel to the floor at 45 degrees to the wall").write(os.path.join(out, "fig7c.scn"))
+    fig7d_room("d").write(os.path.join(out, "fig7d.scn"))
+    fig7d_room("e").write(os.path.join(out, "fig7e.scn"))
+    office30().write(os.path.join(out, "office30.scn"))
+
+
+if __name__ == "__main__":
+    main()
