@@ -12,8 +12,10 @@
  * never fragments.
  *
  * Every block starts on an even word (so 32-bit fields are aligned) and is
- * preceded by a one-word... see core.c for the header layout and the
- * invariants core_check() verifies.
+ * preceded by a CORE_HDR_WORDS-word header (its size as asked; its lifetime
+ * and a check pattern), so core_check() can walk every block; see core.c for
+ * the layout and the invariants it verifies.  A block holds at most
+ * CORE_BLOCK_MAX words.
  *
  * Word index 0 is never a block (it is in the stack reservation), so 0 is
  * the null index (CORE_NIL).
@@ -48,6 +50,24 @@ struct core {
     uint32_t peak;       /* high-water mark of top - base */
     uint32_t life_peak[CORE_NLIFE];  /* most words each lifetime held at once */
     uint32_t last;       /* index of the most recent block's header, 0 if none */
+    uint32_t life_last[CORE_NLIFE]; /* newest block header of each lifetime, 0 if none */
+};
+
+#define CORE_HDR_WORDS 2       /* header words before every block */
+#define CORE_BLOCK_MAX 65532u  /* largest block (16-bit size, 16-bit space) */
+#define CORE_STACK_MIN 2       /* least stack reservation: word 0 is never a block */
+
+/* core_check() results: 0, or the first broken invariant. */
+enum core_err {
+    CORE_OK = 0,
+    CORE_ERR_BOUNDS = -1,   /* base/top/words out of order or odd */
+    CORE_ERR_LIFE_START = -2, /* life_start not monotone within [base, top] */
+    CORE_ERR_HEADER = -3,   /* a block header's check pattern is broken */
+    CORE_ERR_SIZE = -4,     /* a block runs past top */
+    CORE_ERR_LIFE = -5,     /* block lifetimes not monotone, or a block outside
+                               its lifetime's region */
+    CORE_ERR_LAST = -6,     /* last / life_last do not name the newest blocks */
+    CORE_ERR_PEAK = -7      /* peak or a lifetime peak below what is held */
 };
 
 /* Who: fw_main, once.  Takes over core above the stack reservation. */
@@ -64,7 +84,8 @@ core_ix core_alloc(struct core *c, enum core_life life, uint32_t words, const ch
  * core_alloc.  For readers that learn a size as they go. */
 void core_grow(struct core *c, core_ix block, uint32_t more, const char *what);
 
-/* Give back the unused tail of the most recent block, keeping `words`. */
+/* Give back the unused tail of the most recent block, keeping `words`
+ * (at most its size; halts with HW_HALT_BUG otherwise). */
 void core_shrink(struct core *c, core_ix block, uint32_t words);
 
 /* Free every block of lifetime `life` and of all shorter lifetimes. */
@@ -73,7 +94,7 @@ void core_release(struct core *c, enum core_life life);
 /* Words a block holds (as asked for). */
 uint32_t core_size(const struct core *c, core_ix block);
 
-/* Words still free. */
+/* Words still free (a new block also costs CORE_HDR_WORDS and rounding). */
 uint32_t core_free_words(const struct core *c);
 
 /* Walk every block and check the invariants; returns 0 when consistent,
