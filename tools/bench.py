@@ -1,0 +1,331 @@
+#!/usr/bin/env python3
+"""bench.py BUILD -- senko's benchmark report (`make bench`).
+
+Measures, on this machine, in one run (so figures compare as ratios):
+  memory   per shipped scene: core peak at 48 kW (stack included), the
+           per-phase breakdown, and the smallest --core-words it still
+           renders in (binary search; the picture there must be identical
+           to the one at 48 kW), with the allocation that decides it;
+  scaling  a grid of N boxes under two lamps, N = 1, 4, 16, 64, 256 and
+           beyond: peak words and frame time against N, and the largest N
+           that fits in 48 kW;
+  speed    frame time per scene (median of several runs, pass 1 and pass 2
+           apart) beside build/senko-ref on the same scene, as a ratio;
+  link     the link's figures, from tools/bench_link.sh when it exists.
+Writes BUILD/bench.json, BUILD/bench.md (tables for docs/benchmarks.md) and
+docs/bench-scaling.png (time and memory against N).
+"""
+import json
+import os
+import re
+import statistics
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import zlib
+
+BUILD = sys.argv[1] if len(sys.argv) > 1 else "build"
+EMU = os.path.join(BUILD, "senko-emu")
+REF = os.path.join(BUILD, "senko-ref")
+LIMIT = 49152
+RUNS = int(os.environ.get("BENCH_RUNS", "5"))
+TMP = tempfile.mkdtemp(prefix="senko-bench-")
+T0 = time.time()
+
+
+def log(msg):
+    print(msg, flush=True)
+
+
+def run_emu(scene, core=LIMIT, out=None, extra=()):
+    stats = os.path.join(TMP, "stats.json")
+    cmd = [EMU, scene, "--core-words", str(core), "--stats", stats] + list(extra)
+    if out:
+        cmd += ["-o", out]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    st = None
+    if p.returncode == 0:
+        with open(stats) as f:
+            st = json.load(f)
+    return p.returncode, st, p.stderr
+
+
+def run_ref(scene, out=None):
+    stats = os.path.join(TMP, "ref.json")
+    cmd = [REF, scene, "--stats", stats] + (["-o", out] if out else [])
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        return None
+    with open(stats) as f:
+        return json.load(f)
+
+
+def same_file(a, b):
+    with open(a, "rb") as fa, open(b, "rb") as fb:
+        return fa.read() == fb.read()
+
+
+def min_core(scene, ref_png, peak):
+    """Smallest core (words) that renders the identical picture."""
+    lo, hi = 1024, LIMIT  # hi renders; search (lo, hi]
+    if peak:
+        lo = max(1024, min(peak - 1, LIMIT) - 2048)
+    why = ""
+    out = os.path.join(TMP, "min.png")
+    # make sure lo fails (or is the floor)
+    while lo > 1024:
+        rc, _, err = run_emu(scene, lo, out)
+        if rc != 0:
+            break
+        lo = max(1024, lo - 4096)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        rc, _, err = run_emu(scene, mid, out)
+        if rc == 0 and same_file(out, ref_png):
+            hi = mid
+        else:
+            lo = mid
+            m = re.search(r"core exhausted: (.*?) needs", err)
+            why = m.group(1) if m else ("stack" if "stack" in err else err.strip().splitlines()[-1:] and err.strip().splitlines()[-1] or "picture differs")
+    return hi, why
+
+
+def scenes():
+    d = "scenes"
+    return sorted(os.path.join(d, f) for f in os.listdir(d) if f.endswith(".scn"))
+
+
+def grid_scene(n):
+    path = os.path.join(TMP, "grid%d.scn" % n)
+    subprocess.run([sys.executable, "tools/mkscenes.py", "grid", str(n), path], check=True)
+    return path
+
+
+def median_times(scene, runs):
+    r, p1, p2 = [], [], []
+    st = None
+    for _ in range(runs):
+        rc, st, err = run_emu(scene)
+        if rc != 0:
+            return None
+        r.append(st.get("render_ms", 0))
+        p1.append(st.get("pass1_ms", 0))
+        p2.append(st.get("pass2_ms", 0))
+    return {"render_ms": statistics.median(r), "pass1_ms": statistics.median(p1),
+            "pass2_ms": statistics.median(p2), "stats": st}
+
+
+def breakdown(st):
+    return {k: v for k, v in st.items() if k.startswith("core_") and k not in ("core_words_limit",)}
+
+
+# ---------------------------------------------------------------- memory
+def bench_memory():
+    rows = []
+    for sc in scenes():
+        png = os.path.join(TMP, "full.png")
+        rc, st, err = run_emu(sc, LIMIT, png)
+        if rc != 0:
+            rows.append({"scene": sc, "error": err.strip()[-200:]})
+            log("  %-24s FAILED at 48 kW: %s" % (os.path.basename(sc), err.strip()[-120:]))
+            continue
+        mn, why = min_core(sc, png, st.get("core_words_peak"))
+        row = {"scene": os.path.basename(sc), "core_words_peak": st.get("core_words_peak"),
+               "stack_words_peak": st.get("stack_words_peak"), "breakdown": breakdown(st),
+               "min_core_words": mn, "decided_by": why}
+        rows.append(row)
+        log("  %-16s peak %6d words (stack %5d)  smallest core %6d words, decided by: %s" % (
+            row["scene"], row["core_words_peak"] or -1, row["stack_words_peak"] or -1, mn, why))
+    return rows
+
+
+# ---------------------------------------------------------------- scaling
+def bench_scaling():
+    rows = []
+    ns = [1, 4, 16, 64, 256]
+    last_ok = None
+    for n in ns:
+        sc = grid_scene(n)
+        t = median_times(sc, 3)
+        if t is None:
+            rc, _, err = run_emu(sc)
+            rows.append({"n": n, "fits": False, "error": err.strip()[-200:]})
+            log("  N=%-5d does not fit in 48 kW: %s" % (n, err.strip()[-120:]))
+            break
+        st = t["stats"]
+        rows.append({"n": n, "fits": True, "core_words_peak": st.get("core_words_peak"),
+                     "render_ms": t["render_ms"], "pass1_ms": t["pass1_ms"], "pass2_ms": t["pass2_ms"],
+                     "pixels_penumbra": st.get("pixels_penumbra")})
+        log("  N=%-5d peak %6d words  frame %8.1f ms (pass1 %.1f, pass2 %.1f)" % (
+            n, st.get("core_words_peak", -1), t["render_ms"], t["pass1_ms"], t["pass2_ms"]))
+        last_ok = n
+    # the largest N that fits: grow, then bisect
+    largest = None
+    if last_ok == ns[-1]:
+        lo, hi = last_ok, None
+        n = last_ok * 2
+        while n <= 16384 and time.time() - T0 < 300:
+            rc, st, err = run_emu(grid_scene(n))
+            if rc == 0:
+                lo = n
+                rows.append({"n": n, "fits": True, "core_words_peak": st.get("core_words_peak"),
+                             "render_ms": st.get("render_ms"), "pass1_ms": st.get("pass1_ms"),
+                             "pass2_ms": st.get("pass2_ms")})
+                log("  N=%-5d peak %6d words  frame %8.1f ms" % (n, st.get("core_words_peak", -1), st.get("render_ms", -1)))
+                n *= 2
+            else:
+                hi = n
+                break
+        if hi:
+            while hi - lo > 1 and time.time() - T0 < 400:
+                mid = (lo + hi) // 2
+                rc, _, _ = run_emu(grid_scene(mid))
+                if rc == 0:
+                    lo = mid
+                else:
+                    hi = mid
+        largest = lo
+        log("  largest grid that fits in 48 kW: N = %d" % largest)
+    return rows, largest
+
+
+# ---------------------------------------------------------------- speed
+def bench_speed():
+    rows = []
+    for sc in scenes():
+        t = median_times(sc, RUNS)
+        if t is None:
+            continue
+        refs = []
+        for _ in range(3 if os.path.exists(REF) else 0):
+            st = run_ref(sc)
+            if st:
+                refs.append(st.get("render_ms", 0))
+        ref_ms = statistics.median(refs) if refs else None
+        row = {"scene": os.path.basename(sc), "render_ms": t["render_ms"], "pass1_ms": t["pass1_ms"],
+               "pass2_ms": t["pass2_ms"], "ref_ms": ref_ms,
+               "speedup_vs_ref": (ref_ms / t["render_ms"]) if ref_ms and t["render_ms"] else None}
+        rows.append(row)
+        log("  %-16s frame %8.1f ms (pass1 %6.1f, pass2 %7.1f)  senko-ref %s  ratio %s" % (
+            row["scene"], t["render_ms"], t["pass1_ms"], t["pass2_ms"],
+            "%.1f ms" % ref_ms if ref_ms else "-",
+            "%.1fx" % row["speedup_vs_ref"] if row["speedup_vs_ref"] else "-"))
+    return rows
+
+
+# ---------------------------------------------------------------- link
+def bench_link():
+    sh = "tools/bench_link.sh"
+    if not os.path.exists(sh):
+        log("  (no link yet)")
+        return None
+    out = os.path.join(TMP, "link.json")
+    p = subprocess.run(["sh", sh, BUILD, out], text=True)
+    if p.returncode != 0 or not os.path.exists(out):
+        log("  link benchmark failed (exit %d)" % p.returncode)
+        return None
+    with open(out) as f:
+        return json.load(f)
+
+
+# ---------------------------------------------------------------- plot
+def png_write(path, w, h, px):
+    raw = b"".join(b"\x00" + bytes(px[y * w * 3:(y + 1) * w * 3]) for y in range(h))
+    def chunk(t, d):
+        c = struct.pack(">I", len(d)) + t + d
+        return c + struct.pack(">I", zlib.crc32(t + d) & 0xFFFFFFFF)
+    data = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+    data += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
+    with open(path, "wb") as f:
+        f.write(data)
+
+
+def plot(rows, path):
+    """Two log-log panels: frame time (ms) and core peak (words) against N."""
+    pts = [r for r in rows if r.get("fits") and r.get("render_ms")]
+    if len(pts) < 2:
+        return
+    import math
+    W, H, M = 640, 300, 40
+    px = bytearray([255] * W * H * 3)
+    def put(x, y, c):
+        if 0 <= x < W and 0 <= y < H:
+            px[(y * W + x) * 3:(y * W + x) * 3 + 3] = bytes(c)
+    def line(x0, y0, x1, y1, c):
+        n = max(abs(x1 - x0), abs(y1 - y0), 1)
+        for k in range(n + 1):
+            put(round(x0 + (x1 - x0) * k / n), round(y0 + (y1 - y0) * k / n), c)
+    for panel, key, col in ((0, "render_ms", (200, 40, 40)), (1, "core_words_peak", (40, 80, 200))):
+        x0 = panel * W // 2 + M
+        x1 = (panel + 1) * W // 2 - 10
+        y0, y1 = H - M, 20
+        line(x0, y0, x1, y0, (0, 0, 0))
+        line(x0, y0, x0, y1, (0, 0, 0))
+        xs = [math.log(r["n"]) for r in pts]
+        ys = [math.log(max(r[key], 1e-3)) for r in pts]
+        if key == "core_words_peak":
+            ys.append(math.log(LIMIT))
+        xa, xb = min(xs), max(xs) or 1
+        ya, yb = min(ys), max(ys)
+        def sx(v):
+            return round(x0 + (v - xa) / ((xb - xa) or 1) * (x1 - x0 - 10))
+        def sy(v):
+            return round(y0 - (v - ya) / ((yb - ya) or 1) * (y0 - y1))
+        prev = None
+        for r in pts:
+            p = (sx(math.log(r["n"])), sy(math.log(max(r[key], 1e-3))))
+            for dx in range(-2, 3):
+                for dy in range(-2, 3):
+                    put(p[0] + dx, p[1] + dy, col)
+            if prev:
+                line(prev[0], prev[1], p[0], p[1], col)
+            prev = p
+        if key == "core_words_peak":
+            yl = sy(math.log(LIMIT))
+            for x in range(x0, x1, 4):
+                put(x, yl, (120, 120, 120))
+    png_write(path, W, H, px)
+
+
+def main():
+    if not os.path.exists(EMU):
+        sys.exit("bench: %s is missing; run make first" % EMU)
+    report = {"machine": {"nproc": os.cpu_count(), "uname": " ".join(os.uname()),
+                          "cpu": next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo")
+                                       if l.startswith("model name")), "?")},
+              "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+    log("senko benchmarks on %s (%d cores)" % (report["machine"]["cpu"], report["machine"]["nproc"]))
+    log("\nMemory against the 48 kW limit (words of 16 bits, stack included):")
+    report["memory"] = bench_memory()
+    log("\nScaling: a grid of N boxes under two lamps:")
+    report["scaling"], report["largest_grid_in_48kw"] = bench_scaling()
+    log("\nSpeed (median of %d runs; senko-ref median of 3, single-threaded both):" % RUNS)
+    report["speed"] = bench_speed()
+    log("\nLink:")
+    report["link"] = bench_link()
+    sc = report["scaling"]
+    t16 = next((r["render_ms"] for r in sc if r.get("n") == 16 and r.get("fits")), None)
+    t256 = next((r["render_ms"] for r in sc if r.get("n") == 256 and r.get("fits")), None)
+    report["targets"] = {
+        "all_scenes_within_48kw": all(r.get("core_words_peak") and r["core_words_peak"] <= LIMIT for r in report["memory"]),
+        "fig7abc_within_16kw": all(r.get("min_core_words", 1 << 30) <= 16384 for r in report["memory"]
+                                   if r.get("scene", "").startswith(("fig7a", "fig7b", "fig7c"))),
+        "grid256_within_48kw": any(r.get("n") == 256 and r.get("fits") for r in sc),
+        "time256_over_time16": (t256 / t16) if t16 and t256 else None,
+        "fig7d_ms": next((r["render_ms"] for r in report["speed"] if r["scene"] == "fig7d.scn"), None),
+        "fig7d_speedup_vs_ref": next((r["speedup_vs_ref"] for r in report["speed"] if r["scene"] == "fig7d.scn"), None),
+    }
+    log("\nTargets:")
+    for k, v in report["targets"].items():
+        log("  %-28s %s" % (k, ("%.2f" % v) if isinstance(v, float) else v))
+    report["bench_seconds"] = round(time.time() - T0, 1)
+    with open(os.path.join(BUILD, "bench.json"), "w") as f:
+        json.dump(report, f, indent=1)
+    plot(report["scaling"], "docs/bench-scaling.png")
+    log("\nwrote %s/bench.json and docs/bench-scaling.png in %.0f s" % (BUILD, time.time() - T0))
+
+
+if __name__ == "__main__":
+    main()
