@@ -1,0 +1,271 @@
+/*
+ * proto.h -- the senko link protocol, version 1 (docs/protocol.md).
+ * Pure code: no sockets, no threads, no clock.  Bytes go in through *_feed,
+ * bytes come out through a callback (receiver) or *_poll (sender), and time
+ * is passed in explicitly as now_ms (any monotonic millisecond count), so
+ * tests are deterministic.
+ *
+ *   host:     rx = proto_rx_new(&cfg);            cfg.out writes to the xport,
+ *             proto_rx_start(rx, now);            cfg.ev gets the events
+ *             loop: n = xp_read(x, buf, ..., proto_rx_wait_ms(rx, now));
+ *                   if (n > 0) proto_rx_feed(rx, buf, n, now); else proto_rx_tick(rx, now);
+ *                   events: PROTO_EV_LINE (y, x0, n updated in proto_rx_fb(rx)),
+ *                   PROTO_EV_FRAME_END (ok = checksum verified), PROTO_EV_HALT,
+ *                   PROTO_EV_ERROR (exit 4), PROTO_EV_TIMEOUT (machine silent)
+ *             done: proto_rx_bye(rx, now); xp_close(x); proto_rx_free(rx);
+ *
+ *   machine:  tx = proto_tx_new(&cfg);            cfg.read_line reads frame memory
+ *             proto_tx_touch(tx, y) / _frame_begin / _frame_end / _halt
+ *             loop: proto_tx_feed(tx, in, n, now); n = proto_tx_poll(tx, now, out, cap);
+ *             host gone: proto_tx_reset(tx);  done when proto_tx_done(tx)
+ *
+ * Layers, bottom up: CRC (FCS-32/FCS-16, RFC 1662), HDLC-like framing
+ * (0x7E flags, 0x7D escapes), messages, line compression, ARQ.
+ */
+#ifndef SENKO_PROTO_H
+#define SENKO_PROTO_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define PROTO_VERSION 1
+#define PROTO_W 512
+#define PROTO_H 512
+#define PROTO_LINE_BYTES (PROTO_W * 3)              /* R,G,B per pixel */
+#define PROTO_FRAME_BYTES (PROTO_LINE_BYTES * PROTO_H) /* 786432 */
+
+/* ---- CRC (proto_crc.c) ----------------------------------------------------
+ * FCS-32 and FCS-16 exactly as RFC 1662 (reflected; init all ones; the
+ * transmitted FCS is the complement, least significant byte first; running
+ * the FCS over data + transmitted FCS leaves the GOOD residue). */
+#define PROTO_FCS32_INIT 0xFFFFFFFFu
+#define PROTO_FCS32_GOOD 0xDEBB20E3u
+#define PROTO_FCS16_INIT 0xFFFFu
+#define PROTO_FCS16_GOOD 0xF0B8u
+uint32_t proto_fcs32(uint32_t fcs, const void *p, size_t n);
+uint16_t proto_fcs16(uint16_t fcs, const void *p, size_t n);
+/* The standard CRC-32 (= ~proto_fcs32(INIT, p, n)); "123456789" -> 0xCBF43926.
+ * The frame checksum is proto_crc32 of the 786432 bytes, rows top to bottom,
+ * pixels left to right, R G B. */
+uint32_t proto_crc32(const void *p, size_t n);
+
+/* ---- framing (proto_frame.c) ----------------------------------------------
+ * wire = 0x7E, escape(packet || FCS-32), 0x7E, where escape replaces 0x7E
+ * and 0x7D by 0x7D, byte ^ 0x20.  0x7D 0x7E aborts a packet. */
+#define PROTO_FLAG 0x7E
+#define PROTO_ESC 0x7D
+#define PROTO_PKT_MAX 1600                           /* packet, FCS excluded */
+#define PROTO_WIRE_MAX(n) (2 * ((size_t)(n) + 4) + 2) /* worst-case wire size */
+
+/* Frame packet p[0..n) onto out (cap bytes).  Returns the wire length, or 0
+ * if it does not fit or n is 0 or above PROTO_PKT_MAX. */
+size_t proto_frame_encode(const uint8_t *p, size_t n, uint8_t *out, size_t cap);
+
+struct proto_deframer {
+    uint8_t buf[PROTO_PKT_MAX + 4];
+    size_t len;
+    int esc;        /* last byte was 0x7D */
+    int overflow;   /* current packet too long: discard up to the next flag */
+    uint64_t good, bad, bytes; /* packets passed / failed the FCS, bytes fed */
+};
+void proto_deframer_init(struct proto_deframer *d);
+/* Feed one byte.  Returns the packet length (FCS stripped, packet in d->buf)
+ * when a good packet ended, 0 when nothing completed (flags, empty packets,
+ * mid-packet), -1 when a packet ended that failed the FCS, was too short,
+ * too long or aborted. */
+int proto_deframe_byte(struct proto_deframer *d, uint8_t b);
+
+/* ---- messages (proto_msg.c) -----------------------------------------------
+ * Multi-byte fields little-endian.  Sequenced types (machine -> host) carry
+ * a 16-bit sequence number after the type byte and are delivered in order,
+ * exactly once, by the ARQ; the others are single packets. */
+enum proto_type {
+    /* machine -> host, sequenced */
+    PROTO_WELCOME = 0x01,     /* version, caps, nonce, width, height, frame, state */
+    PROTO_FRAME_BEGIN = 0x02, /* frame */
+    PROTO_LINE = 0x03,        /* y, x0, n, enc, data: pixels x0..x0+n-1 of row y */
+    PROTO_FRAME_END = 0x04,   /* frame, crc (proto_crc32 of the whole frame) */
+    PROTO_HALT = 0x05,        /* code: the machine halted; no more changes */
+    /* unsequenced */
+    PROTO_HELLO = 0x40,       /* host -> machine: magic "SNK", version, caps, nonce, window */
+    PROTO_ACK = 0x41,         /* host -> machine: next expected seq, sack bitmap */
+    PROTO_NAK = 0x42,         /* host -> machine: seq missing / packet damaged */
+    PROTO_KEEPALIVE = 0x43,   /* both: time (ms, sender's clock, informative) */
+    PROTO_BYE = 0x44,         /* host -> machine: reason; the host leaves */
+    PROTO_RESYNC = 0x45       /* host -> machine: please resend everything */
+};
+
+#define PROTO_ENC_RAW 0      /* n*3 bytes R G B */
+#define PROTO_ENC_DELTA 1    /* proto_line_encode */
+
+#define PROTO_CAP_DELTA 0x01 /* understands PROTO_ENC_DELTA */
+
+#define PROTO_STATE_IDLE 0   /* WELCOME.state: no frame begun yet */
+#define PROTO_STATE_FRAME 1  /* a frame is being drawn */
+#define PROTO_STATE_ENDED 2  /* the last frame ended */
+#define PROTO_STATE_HALTED 3 /* ...and the machine halted */
+
+#define PROTO_BYE_DONE 0     /* host holds what it wanted */
+#define PROTO_BYE_QUIT 1     /* host interrupted */
+
+struct proto_msg {
+    uint8_t type;
+    uint16_t seq;
+    union {
+        struct { uint8_t version, caps, window; uint32_t nonce; } hello;
+        struct { uint8_t version, caps, state; uint32_t nonce, frame; uint16_t width, height; } welcome;
+        struct { uint32_t frame; } begin;
+        struct { uint16_t y, x0, n; uint8_t enc; uint16_t len; const uint8_t *data; } line;
+        struct { uint32_t frame, crc; } end;
+        struct { uint8_t code; } halt;
+        struct { uint16_t next; uint32_t sack; } ack; /* sack bit i: next+1+i received */
+        struct { uint16_t seq; } nak;
+        struct { uint32_t time; } keepalive;
+        struct { uint8_t reason; } bye;
+    } u;
+};
+/* Parse a packet (FCS stripped).  0 ok, -1 malformed (unknown type, wrong
+ * length, field out of range).  line.data points into p. */
+int proto_msg_parse(const uint8_t *p, size_t n, struct proto_msg *m);
+/* Build a packet.  Returns its length, 0 if it does not fit in cap. */
+size_t proto_msg_build(const struct proto_msg *m, uint8_t *out, size_t cap);
+const char *proto_type_name(int type);
+
+/* ---- line compression (proto_line.c) -----------------------------------
+ * Per-pixel delta (mod 256, per channel, from the pixel to the left; the
+ * first pixel of a run from 0,0,0) coded in one of four ops:
+ *   00nnnnnn           RUN: the previous pixel n+1 more times (1..64)
+ *   01rrggbb           DIFF: dr, dg, db each -2..1 (stored +2)
+ *   10gggggg rrrrbbbb  LUMA: dg -32..31 (+32); dr-dg, db-dg -8..7 (+8)
+ *   11111110 R G B     RGB: literal pixel
+ * (other 11xxxxxx bytes are invalid). */
+/* Encode n pixels (rgb, 3n bytes) into out.  Returns the code length, or 0
+ * if it would exceed cap. */
+size_t proto_line_encode(const uint8_t *rgb, int n, uint8_t *out, size_t cap);
+/* Encode as many whole pixels of rgb[0..n) as fit in cap; *used = pixels
+ * taken.  Returns the code length. */
+size_t proto_line_encode_part(const uint8_t *rgb, int n, uint8_t *out, size_t cap, int *used);
+/* Decode exactly n pixels from in[0..len) (all of it) into rgb.  0, or -1
+ * if the code is malformed, short or long.  Never writes beyond 3n bytes. */
+int proto_line_decode(const uint8_t *in, size_t len, uint8_t *rgb, int n);
+
+/* ---- statistics ------------------------------------------------------- */
+struct proto_stats {
+    uint64_t bytes_in, bytes_out;        /* wire bytes */
+    uint64_t pkts_in, pkts_bad;          /* packets good / failed FCS (or malformed) */
+    uint64_t pkts_out, retransmits;      /* sequenced packets sent / re-sent */
+    uint64_t naks, timeouts;             /* NAKs received or sent, RTO expiries */
+    uint64_t line_raw, line_code;        /* pixel bytes carried raw vs. on the wire in LINEs */
+    uint64_t frames;                     /* frame ends (rx: verified) */
+    uint32_t rtt_ms, mtu;                /* sender: smoothed RTT, current LINE payload limit */
+};
+
+/* ---- the host's receiver (proto_rx.c) ------------------------------------ */
+enum proto_ev_type {
+    PROTO_EV_ATTACHED = 1,  /* WELCOME received: frame, state; the mirror was
+                               cleared and a full resync follows */
+    PROTO_EV_FRAME_BEGIN,   /* frame */
+    PROTO_EV_LINE,          /* y, x0, n: pixels updated in proto_rx_fb() */
+    PROTO_EV_FRAME_END,     /* frame, crc, ok: 1 = mirror matches crc (else a
+                               resync was requested automatically) */
+    PROTO_EV_HALT,          /* code: the machine halted; after a verified
+                               FRAME_END the mirror is final */
+    PROTO_EV_ERROR,         /* code PROTO_E_*, msg: the link failed (exit 4) */
+    PROTO_EV_TIMEOUT        /* nothing valid heard for silence_ms (msg) */
+};
+#define PROTO_E_GARBAGE 1   /* bytes keep coming but no valid packet */
+#define PROTO_E_VERSION 2   /* the machine speaks another version */
+#define PROTO_E_MALFORMED 3 /* a packet with a good FCS but bad contents */
+
+struct proto_event {
+    int type;
+    uint32_t frame, crc;
+    int y, x0, n;
+    int ok, code, state;
+    const char *msg;
+};
+
+typedef void (*proto_out_fn)(void *ctx, const uint8_t *bytes, size_t n);
+typedef void (*proto_ev_fn)(void *ctx, const struct proto_event *ev);
+
+struct proto_rx_cfg {
+    proto_out_fn out;      /* bytes to send to the machine (required) */
+    proto_ev_fn ev;        /* events (required) */
+    void *ctx;
+    uint32_t nonce;        /* session nonce for HELLO (0: derived from time) */
+    int silence_ms;        /* PROTO_EV_TIMEOUT after this (0: 20000) */
+    int garbage_ms;        /* PROTO_E_GARBAGE: bytes but no valid packet for
+                              this long (0: 5000) ... */
+    int garbage_bytes;     /* ... or this many bytes (0: 16384) */
+};
+
+struct proto_rx;
+struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg);
+void proto_rx_free(struct proto_rx *rx);
+/* Say HELLO (repeated every 500 ms until WELCOME). */
+void proto_rx_start(struct proto_rx *rx, uint64_t now_ms);
+void proto_rx_feed(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t now_ms);
+/* Run timers (HELLO repeat, delayed ACK, keepalive, silence). */
+void proto_rx_tick(struct proto_rx *rx, uint64_t now_ms);
+/* Milliseconds until proto_rx_tick has something to do (0..1000). */
+int proto_rx_wait_ms(const struct proto_rx *rx, uint64_t now_ms);
+/* Send BYE (reason PROTO_BYE_*) three times over; call before closing. */
+void proto_rx_bye(struct proto_rx *rx, int reason, uint64_t now_ms);
+/* The mirror of the frame memory, PROTO_FRAME_BYTES, row-major RGB. */
+const uint8_t *proto_rx_fb(const struct proto_rx *rx);
+void proto_rx_stats(const struct proto_rx *rx, struct proto_stats *st);
+
+/* ---- the machine's sender (proto_tx.c) ------------------------------------ */
+/* Copy row y of the frame memory (PROTO_LINE_BYTES) into rgb.  Called from
+ * proto_tx_poll only. */
+typedef void (*proto_line_fn)(void *ctx, int y, uint8_t *rgb);
+
+struct proto_tx_cfg {
+    proto_line_fn read_line;
+    void *ctx;
+    int window;            /* packets in flight, 1..64 (0: 32) */
+    int mtu;               /* largest LINE packet, 64..PROTO_PKT_MAX (0: 1024);
+                              shrinks on loss, regrows on success */
+    int garbage_ms;        /* as in proto_rx_cfg (0: 5000, 0: 16384) */
+    int garbage_bytes;
+    int host_silence_ms;   /* data unacknowledged and nothing valid heard for
+                              this long: the host is gone (0: 15000) */
+};
+
+enum proto_tx_state {
+    PROTO_TX_WAIT = 0,     /* no host: waiting for HELLO */
+    PROTO_TX_ACTIVE,       /* a session is running */
+    PROTO_TX_BYE,          /* the host said BYE (session over) */
+    PROTO_TX_GARBAGE,      /* no valid packet within the garbage limits */
+    PROTO_TX_LOST          /* the host fell silent with data outstanding */
+};
+
+struct proto_tx;
+struct proto_tx *proto_tx_new(const struct proto_tx_cfg *cfg);
+void proto_tx_free(struct proto_tx *tx);
+/* Row y of the frame memory may have changed. */
+void proto_tx_touch(struct proto_tx *tx, int y);
+void proto_tx_touch_all(struct proto_tx *tx);
+/* Frame events, in machine order.  FRAME_END is sent once every touched
+ * row has been sent (its crc is that of the rows as sent); HALT after it. */
+void proto_tx_frame_begin(struct proto_tx *tx, uint32_t frame);
+void proto_tx_frame_end(struct proto_tx *tx, uint32_t frame);
+void proto_tx_halt(struct proto_tx *tx, int code);
+/* Bytes from the host. */
+void proto_tx_feed(struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t now_ms);
+/* Up to cap bytes to send now (new, retransmitted, keepalive).  Returns 0
+ * when there is nothing to send yet. */
+size_t proto_tx_poll(struct proto_tx *tx, uint64_t now_ms, uint8_t *out, size_t cap);
+/* The byte stream to the host broke (EOF, new connection): forget the
+ * session, wait for HELLO.  The frame state is kept for the next host. */
+void proto_tx_reset(struct proto_tx *tx, uint64_t now_ms);
+int proto_tx_state(const struct proto_tx *tx);
+/* 1 when the host holds everything: all touched rows sent and acknowledged,
+ * and FRAME_END and HALT (if given) acknowledged. */
+int proto_tx_synced(const struct proto_tx *tx);
+/* Milliseconds until proto_tx_poll may have something new (0..100). */
+int proto_tx_wait_ms(const struct proto_tx *tx, uint64_t now_ms);
+void proto_tx_stats(const struct proto_tx *tx, struct proto_stats *st);
+const char *proto_tx_error(const struct proto_tx *tx);
+
+#endif
