@@ -49,10 +49,10 @@ int usb_open(struct usb_link **out, const struct usb_id *id, int timeout_ms,
  * libusb code (LIBUSB_ERROR_NO_DEVICE: unplugged). */
 long usb_read(struct usb_link *u, void *buf, size_t n, int timeout_ms);
 
-/* Write all n bytes, each transfer bounded by the link's timeout.  Returns n
- * or a negative libusb code (LIBUSB_ERROR_TIMEOUT: the device stopped
- * reading; the message says how many bytes did go out). */
-long usb_write(struct usb_link *u, const void *buf, size_t n);
+/* Write all n bytes, each transfer bounded by timeout_ms (<0: the link's
+ * timeout).  Returns n or a negative libusb code (LIBUSB_ERROR_TIMEOUT: the
+ * device stopped reading; the message says how many bytes did go out). */
+long usb_write(struct usb_link *u, const void *buf, size_t n, int timeout_ms);
 
 /* The last error's sentence ("" if none). */
 const char *usb_message(const struct usb_link *u);

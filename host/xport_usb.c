@@ -22,6 +22,7 @@
 #include <libusb.h>
 
 #include "usb.h"
+#include "xport.h"
 
 struct usb_link {
     libusb_context *ctx;
@@ -324,8 +325,9 @@ long usb_read(struct usb_link *u, void *buf, size_t n, int timeout_ms)
     if (u->in_pos == u->in_len) {
         int done = 0;
         u->in_pos = u->in_len = 0;
+        /* libusb reads timeout 0 as "forever": the shortest wait is 1 ms */
         int rc = bulk(u, u->ep_in, u->in, (int)sizeof u->in, &done,
-                      timeout_ms < 0 ? u->timeout_ms : timeout_ms);
+                      timeout_ms < 0 ? u->timeout_ms : timeout_ms == 0 ? 1 : timeout_ms);
         if (done > 0)
             u->in_len = (size_t)done;        /* data counts, even with a timeout */
         else if (rc == LIBUSB_ERROR_TIMEOUT || rc == LIBUSB_ERROR_INTERRUPTED || rc == 0)
@@ -343,7 +345,7 @@ long usb_read(struct usb_link *u, void *buf, size_t n, int timeout_ms)
     return (long)k;
 }
 
-long usb_write(struct usb_link *u, const void *buf, size_t n)
+long usb_write(struct usb_link *u, const void *buf, size_t n, int timeout_ms)
 {
     if (u->gone)
         return LIBUSB_ERROR_NO_DEVICE;
@@ -354,7 +356,7 @@ long usb_write(struct usb_link *u, const void *buf, size_t n)
         int done = 0;
         /* libusb takes a non-const buffer even for OUT transfers */
         int rc = bulk(u, u->ep_out, (unsigned char *)(uintptr_t)(p + sent), (int)chunk,
-                      &done, u->timeout_ms);
+                      &done, timeout_ms <= 0 ? u->timeout_ms : timeout_ms);
         if (done > 0)
             sent += (size_t)done;
         if (rc == LIBUSB_ERROR_INTERRUPTED && done >= 0)
@@ -386,4 +388,82 @@ void usb_close(struct usb_link *u)
     if (u->ctx)
         libusb_exit(u->ctx);
     free(u);
+}
+
+/* ---- the xport face (xport.h) ------------------------------------------------ */
+
+/* XP_EOF for an unplugged device (the peer went away; x->err says so),
+ * XP_ERR for the rest, with usb_explain's sentence in x->err. */
+static long xpu_status(struct xport *x, long rc)
+{
+    struct usb_link *u = x->priv;
+    const char *m = usb_message(u);
+    size_t k = strlen(m);
+    if (k >= sizeof x->err)
+        k = sizeof x->err - 1;             /* the sentences fit; be safe anyway */
+    memcpy(x->err, m, k);
+    x->err[k] = 0;
+    return rc == LIBUSB_ERROR_NO_DEVICE ? XP_EOF : XP_ERR;
+}
+
+static long xpu_read(struct xport *x, void *buf, size_t n, int timeout_ms)
+{
+    struct usb_link *u = x->priv;
+    for (;;) {
+        long r = usb_read(u, buf, n, timeout_ms < 0 ? u->timeout_ms : timeout_ms);
+        if (r < 0)
+            return xpu_status(x, r);
+        if (r > 0 || timeout_ms >= 0)
+            return r;
+    }
+}
+
+static long xpu_write(struct xport *x, const void *buf, size_t n, int timeout_ms)
+{
+    struct usb_link *u = x->priv;
+    long r;
+    do
+        r = usb_write(u, buf, n, timeout_ms);
+    while (r == LIBUSB_ERROR_TIMEOUT && timeout_ms < 0);
+    return r < 0 ? xpu_status(x, r) : r;
+}
+
+static void xpu_close(struct xport *x)
+{
+    usb_close(x->priv);
+    free(x);
+}
+
+static const struct xport_ops xpu_ops = {
+    .name = "usb", .read = xpu_read, .write = xpu_write, .close = xpu_close,
+};
+
+struct xport *xp_usb_attach(const char *arg, int timeout_ms, char *err, size_t errlen)
+{
+    char spec[128];
+    if (!arg || !*arg)
+        snprintf(spec, sizeof spec, "usb");
+    else if (strncmp(arg, "usb", 3) == 0)
+        snprintf(spec, sizeof spec, "%s", arg);
+    else
+        snprintf(spec, sizeof spec, "usb:%s", arg);
+    struct usb_id id;
+    if (usb_parse_spec(spec, &id, err, errlen) < 0)
+        return NULL;
+    struct xport *x = calloc(1, sizeof *x);
+    if (!x) {
+        snprintf(err, errlen, "%s: out of memory", spec);
+        return NULL;
+    }
+    struct usb_link *u = NULL;
+    if (usb_open(&u, &id, timeout_ms > 0 ? timeout_ms : USB_TIMEOUT_MS, err, errlen) < 0) {
+        free(x);
+        return NULL;
+    }
+    x->ops = &xpu_ops;
+    x->fd = x->wfd = x->lfd = -1;
+    x->child_status = -1;
+    x->priv = u;
+    snprintf(x->path, sizeof x->path, "%04x:%04x", id.vid, id.pid);
+    return x;
 }

@@ -18,6 +18,7 @@
 #include <libusb.h>
 
 #include "usb.h"
+#include "xport.h"
 
 /* ---- the fake bus ---------------------------------------------------------- */
 
@@ -345,7 +346,7 @@ static void test_usb_open_claims_vendor_interface(void **state)
     /* the endpoints are the vendor interface's, with the link's timeout */
     static const unsigned char hello[] = "hi";
     queue_bulk(0, -1, NULL);
-    assert_int_equal(usb_write(u, hello, 2), 2);
+    assert_int_equal(usb_write(u, hello, 2, -1), 2);
     assert_int_equal(fk_last_ep, 0x01);
     assert_int_equal(fk_last_timeout, 250);
     unsigned char buf[8];
@@ -541,7 +542,7 @@ static void test_usb_read_unplug_mid_frame_is_sticky(void **state)
     assert_non_null(strstr(usb_message(u), "unplugged"));
     /* nothing queued: a second call must not reach libusb */
     assert_int_equal(usb_read(u, buf, sizeof buf, 10), LIBUSB_ERROR_NO_DEVICE);
-    assert_int_equal(usb_write(u, buf, 3), LIBUSB_ERROR_NO_DEVICE);
+    assert_int_equal(usb_write(u, buf, 3, -1), LIBUSB_ERROR_NO_DEVICE);
     usb_close(u);
     assert_int_equal(fk_released, 0);          /* a gone device is only closed */
     assert_cleaned_up();
@@ -591,7 +592,7 @@ static void test_usb_write_timeout_says_bytes_sent(void **state)
         big[i] = (unsigned char)(i * 7);
     queue_bulk(0, USB_BUF_BYTES, NULL);
     queue_bulk(LIBUSB_ERROR_TIMEOUT, 100, NULL);
-    assert_int_equal(usb_write(u, big, sizeof big), LIBUSB_ERROR_TIMEOUT);
+    assert_int_equal(usb_write(u, big, sizeof big, -1), LIBUSB_ERROR_TIMEOUT);
     assert_non_null(strstr(usb_message(u), "16484 of 40000 bytes"));
     assert_non_null(strstr(usb_message(u), "not answering"));
     assert_int_equal(fk_out_len, USB_BUF_BYTES + 100);
@@ -611,7 +612,7 @@ static void test_usb_write_chunks_and_resumes(void **state)
     queue_bulk(LIBUSB_ERROR_INTERRUPTED, 1000, NULL);
     queue_bulk(0, -1, NULL);                   /* rest of the 2nd chunk */
     queue_bulk(0, -1, NULL);                   /* the tail */
-    assert_int_equal(usb_write(u, big, sizeof big), (long)sizeof big);
+    assert_int_equal(usb_write(u, big, sizeof big, -1), (long)sizeof big);
     assert_int_equal(fk_out_len, sizeof big);
     assert_memory_equal(fk_out, big, sizeof big);
     usb_close(u);
@@ -623,7 +624,7 @@ static void test_usb_write_unplugged(void **state)
     (void)state;
     struct usb_link *u = open_default();
     queue_bulk(LIBUSB_ERROR_NO_DEVICE, 0, NULL);
-    assert_int_equal(usb_write(u, "x", 1), LIBUSB_ERROR_NO_DEVICE);
+    assert_int_equal(usb_write(u, "x", 1, -1), LIBUSB_ERROR_NO_DEVICE);
     assert_non_null(strstr(usb_message(u), "gone"));
     usb_close(u);
     assert_cleaned_up();
@@ -650,6 +651,51 @@ static void test_usb_explain_one_sentence_per_code(void **state)
     }
 }
 
+/* ---- through the xport table ------------------------------------------------ */
+
+static void test_usb_xport_attach_read_write_unplug(void **state)
+{
+    (void)state;
+    add_dev(0x0403, 0x6001, NULL);
+    queue_open_ok();
+    char err[256];
+    struct xport *x = xp_usb_attach("usb:0403:6001", 300, err, sizeof err);
+    assert_non_null(x);
+    assert_string_equal(x->ops->name, "usb");
+    assert_int_equal(x->fd, -1);               /* nothing to poll: reads time out */
+    unsigned char buf[8];
+    queue_bulk(LIBUSB_ERROR_TIMEOUT, 0, NULL);
+    assert_int_equal(x->ops->read(x, buf, sizeof buf, 0), 0);
+    assert_int_equal(fk_last_timeout, 1);      /* "don't wait" is not libusb's 0 = forever */
+    queue_bulk(LIBUSB_ERROR_TIMEOUT, 0, NULL);
+    queue_bulk(LIBUSB_ERROR_TIMEOUT, 0, NULL);
+    queue_bulk(0, 4, "SNKO");
+    assert_int_equal(x->ops->read(x, buf, sizeof buf, -1), 4);   /* -1: until data */
+    queue_bulk(0, -1, NULL);
+    assert_int_equal(x->ops->write(x, "ack", 3, 100), 3);
+    assert_int_equal(fk_last_timeout, 100);
+    queue_bulk(LIBUSB_ERROR_NO_DEVICE, 0, NULL);
+    assert_int_equal(x->ops->read(x, buf, sizeof buf, 10), XP_EOF);
+    assert_non_null(strstr(x->err, "unplugged"));
+    x->ops->close(x);
+    assert_cleaned_up();
+    (void)err;
+}
+
+static void test_usb_xport_attach_failure_message(void **state)
+{
+    (void)state;
+    char err[256] = "";
+    assert_null(xp_usb_attach("usb:zz", 300, err, sizeof err));
+    assert_non_null(strstr(err, "bad link SPEC"));
+    will_return(__wrap_libusb_init, 0);
+    will_return(__wrap_libusb_get_device_list, 0);
+    assert_null(xp_usb_attach("usb", 300, err, sizeof err));
+    assert_non_null(strstr(err, "1209:0001"));
+    assert_non_null(strstr(err, "not found"));
+    assert_cleaned_up();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -672,6 +718,8 @@ int main(void)
         cmocka_unit_test_setup(test_usb_write_chunks_and_resumes, fake_setup),
         cmocka_unit_test_setup(test_usb_write_unplugged, fake_setup),
         cmocka_unit_test_setup(test_usb_explain_one_sentence_per_code, fake_setup),
+        cmocka_unit_test_setup(test_usb_xport_attach_read_write_unplug, fake_setup),
+        cmocka_unit_test_setup(test_usb_xport_attach_failure_message, fake_setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
