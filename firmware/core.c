@@ -27,7 +27,8 @@
 #define CORE_TAG_SEED 0x5E4Bu
 #define CORE_ADDR_LIMIT 65536u /* 16-bit word indices */
 
-static const char *const core_life_name[CORE_NLIFE] = {"SCENE", "LAMP", "FRAME", "LINE"};
+/* a char table, not a pointer table: pointers would need relocated data */
+static const char core_life_name[CORE_NLIFE][6] = {"SCENE", "LAMP", "FRAME", "LINE"};
 
 static uint32_t core_even(uint32_t w)
 {

@@ -1,4 +1,4 @@
-/* test-objs: fw/core fw/io fw/fixed tests/hw_double */
+/* test-objs: fw/core fw/io tests/hw_double */
 /*
  * test_core.c -- the lifetime-stack allocator (firmware/core.c) on the
  * hw_double machine.
