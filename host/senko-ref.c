@@ -1,0 +1,183 @@
+/*
+ * senko-ref -- the double-precision reference renderer (see ref.h).
+ *
+ *   senko-ref SCENE [-o FILE.png|.ppm] [--probe FILE] [--no-shadows]
+ *                   [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]
+ *
+ * Renders SCENE's 512x512 picture by SPEC.md's conventions (ray casting,
+ * exact shadows, closed-form illuminance) when -o, --edge-mask or --stats
+ * asks for it; --probe prints the direct illuminance (lux, all lamps,
+ * shadows included unless --no-shadows, ambient excluded) at each line
+ * "x y z nx ny nz" of FILE, one %.9g a line on stdout.  --edge-mask writes
+ * 255 where the pixel centre is within D pixels (default 0.02) of a change
+ * of the visible face (definition in ref_render.c), 0 elsewhere.
+ * Exit codes: 0 done, 1 usage (or unreadable probe file, failed write),
+ * 2 bad scene.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "ref.h"
+
+static void usage(void)
+{
+    fprintf(stderr, "usage: senko-ref SCENE [-o FILE.png|.ppm] [--probe FILE] [--no-shadows]\n"
+                    "                 [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]\n");
+}
+
+static int probe(const struct ref_scene *s, const char *path, int shadows)
+{
+    FILE *fp = strcmp(path, "-") == 0 ? stdin : fopen(path, "r");
+    if (!fp) {
+        fprintf(stderr, "senko-ref: %s: %s\n", path, strerror(errno));
+        return 1;
+    }
+    char line[1024];
+    int ln = 0, rc = 0;
+    while (fgets(line, sizeof line, fp)) {
+        ln++;
+        char *hash = strchr(line, '#');
+        if (hash)
+            *hash = 0;
+        double v[6];
+        int used = 0;
+        char junk[2];
+        int k = sscanf(line, "%lf %lf %lf %lf %lf %lf%n", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &used);
+        if (k <= 0 && sscanf(line, " %1s", junk) != 1)
+            continue; /* blank line */
+        int ok = k == 6 && sscanf(line + used, " %1s", junk) != 1;
+        for (int i = 0; ok && i < 6; i++)
+            ok = isfinite(v[i]);
+        ref_vec n = ref_v(v[3], v[4], v[5]);
+        if (ok && !(ref_len(n) > 0))
+            ok = 0;
+        if (!ok) {
+            fprintf(stderr, "senko-ref: %s:%d: expected \"x y z nx ny nz\" with a non-zero normal\n", path, ln);
+            rc = 1;
+            break;
+        }
+        n = ref_norm(n);
+        ref_vec p = ref_v(v[0], v[1], v[2]);
+        double e = 0;
+        for (int l = 0; l < s->nlamps; l++)
+            e += ref_lamp_lux(s, &s->lamps[l], p, n, -1, shadows, NULL);
+        printf("%.9g\n", e);
+    }
+    if (fp != stdin)
+        fclose(fp);
+    fflush(stdout);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    const char *scene = NULL, *out = NULL, *probe_file = NULL, *mask = NULL, *stats = NULL;
+    int shadows = 1;
+    double edge_px = REF_EDGE_PX;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int more = i + 1 < argc;
+        if (strcmp(a, "-o") == 0 && more)
+            out = argv[++i];
+        else if (strcmp(a, "--probe") == 0 && more)
+            probe_file = argv[++i];
+        else if (strcmp(a, "--edge-mask") == 0 && more)
+            mask = argv[++i];
+        else if (strcmp(a, "--stats") == 0 && more)
+            stats = argv[++i];
+        else if (strcmp(a, "--edge-px") == 0 && more) {
+            char *end;
+            edge_px = strtod(argv[++i], &end);
+            if (*end || !(edge_px >= 0 && edge_px <= 64)) {
+                fprintf(stderr, "senko-ref: --edge-px wants a distance 0..64 pixels\n");
+                return 1;
+            }
+        } else if (strcmp(a, "--no-shadows") == 0)
+            shadows = 0;
+        else if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            usage();
+            return 0;
+        } else if (a[0] == '-' && a[1] != 0) {
+            fprintf(stderr, "senko-ref: unknown option or missing argument: %s\n", a);
+            usage();
+            return 1;
+        } else if (!scene)
+            scene = a;
+        else {
+            fprintf(stderr, "senko-ref: more than one scene: %s\n", a);
+            usage();
+            return 1;
+        }
+    }
+    if (!scene || (!out && !probe_file && !mask && !stats)) {
+        if (scene)
+            fprintf(stderr, "senko-ref: nothing to do (give -o, --probe, --edge-mask or --stats)\n");
+        usage();
+        return 1;
+    }
+    if (out) {
+        size_t n = strlen(out);
+        if (n < 4 || (strcmp(out + n - 4, ".png") != 0 && strcmp(out + n - 4, ".ppm") != 0)) {
+            fprintf(stderr, "senko-ref: -o wants FILE.png or FILE.ppm: %s\n", out);
+            return 1;
+        }
+    }
+    struct ref_scene s;
+    char err[512];
+    if (ref_scene_load(scene, &s, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
+    int rc = 0;
+    if (probe_file)
+        rc = probe(&s, probe_file, shadows);
+    if (rc == 0 && (out || mask || stats)) {
+        if (!s.have_camera) {
+            fprintf(stderr, "%s: the scene has no camera statement; cannot render a picture\n", scene);
+            ref_scene_free(&s);
+            return 2;
+        }
+        unsigned char *rgb = malloc(3 * REF_W * REF_H);
+        unsigned char *edge = mask ? malloc(REF_W * REF_H) : NULL;
+        if (!rgb || (mask && !edge)) {
+            fprintf(stderr, "senko-ref: out of memory\n");
+            return 1;
+        }
+        struct ref_stats st;
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        ref_render(&s, shadows, rgb, edge, edge_px, &st);
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        double ms = (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) / 1e6;
+        fprintf(stderr, "senko-ref: %s: %d objects, %d faces, %d lamps, %.0f ms%s\n", scene, s.nobjects, s.nfaces,
+                s.nlamps, ms, shadows ? "" : " (no shadows)");
+        if (out && ref_img_write(out, REF_W, REF_H, 3, rgb) != 0)
+            rc = 1;
+        if (mask && ref_img_write(mask, REF_W, REF_H, 1, edge) != 0)
+            rc = 1;
+        if (stats) {
+            FILE *fp = strcmp(stats, "-") == 0 ? stdout : fopen(stats, "w");
+            if (!fp) {
+                fprintf(stderr, "senko-ref: %s: %s\n", stats, strerror(errno));
+                rc = 1;
+            } else {
+                fprintf(fp,
+                        "{\"renderer\": \"senko-ref\", \"render_ms\": %.3f, \"objects\": %d, \"faces\": %d, "
+                        "\"lamps\": %d, \"pixels_lit\": %ld, \"pixels_penumbra\": %ld, \"pixels_umbra\": %ld, "
+                        "\"pixels_background\": %ld, \"shadows\": %s, \"shading\": \"exact\"}\n",
+                        ms, s.nobjects, s.nfaces, s.nlamps, st.pixels_lit, st.pixels_penumbra, st.pixels_umbra,
+                        st.pixels_background, shadows ? "true" : "false");
+                if (fp != stdout && fclose(fp) != 0)
+                    rc = 1;
+            }
+        }
+        free(rgb);
+        free(edge);
+    }
+    ref_scene_free(&s);
+    return rc;
+}
