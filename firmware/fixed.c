@@ -1,29 +1,45 @@
 /*
  * fixed.c -- fixed-point primitives (see fixed.h for formats and bounds).
  * Integer only; no libc.  64-bit division is a single machine divide on the
- * host; 128-bit arithmetic is never used (it would call libgcc).
+ * host; 128-bit arithmetic is used for products only (inline code), never
+ * for division (it would call libgcc).  Tables are const (ROM).
+ *
+ * Internal precision: dimensionless quantities in Q60 (int64, |v| < 8),
+ * products through fx_mul60.  Every public function states its bound in
+ * fixed.h; tests/test_fixed.c checks each against libm.
  */
 #include "fixed.h"
+
+static uint64_t fx_abs64(int64_t v)
+{
+    return v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
+}
+
+static int fx_clz64(uint64_t v) /* v != 0 */
+{
+    return __builtin_clzll(v);
+}
 
 int64_t fx_div_shl(int64_t a, int64_t b, int s)
 {
     if (b == 0)
         return a < 0 ? -INT64_MAX : INT64_MAX;
     int neg = (a < 0) != (b < 0);
-    uint64_t ua = a < 0 ? (uint64_t)0 - (uint64_t)a : (uint64_t)a;
-    uint64_t ub = b < 0 ? (uint64_t)0 - (uint64_t)b : (uint64_t)b;
-    /* long division, one bit at a time past the integer quotient, so that
-     * (ua << s) never has to exist in 64 bits */
+    uint64_t ua = fx_abs64(a), ub = fx_abs64(b);
+    /* long division in chunks: each step shifts the remainder as far as it
+     * fits in 64 bits, so (ua << s) never has to exist */
     uint64_t q = ua / ub, r = ua % ub;
-    for (int i = 0; i < s; i++) {
-        if (q >> 62)
+    int left = s;
+    while (left > 0) {
+        int k = left;
+        if (r != 0 && fx_clz64(r) < k)
+            k = fx_clz64(r); /* r < ub <= 2^63, so k >= 1 */
+        if (q >> (63 - k))
             return neg ? -INT64_MAX : INT64_MAX;
-        q <<= 1;
-        r <<= 1; /* r < ub <= 2^63, so r << 1 < 2^64 */
-        if (r >= ub) {
-            r -= ub;
-            q |= 1;
-        }
+        uint64_t rr = r << k;
+        q = (q << k) | (rr / ub);
+        r = rr % ub;
+        left -= k;
     }
     if (r >= ub - r) /* remainder >= half the divisor: round away from zero */
         q++;
@@ -49,6 +65,24 @@ uint32_t fx_isqrt64(uint64_t v)
     return (uint32_t)r;
 }
 
+/* floor(sqrt(v)) for a 128-bit v; the same digit-by-digit method. */
+static uint64_t fx_isqrt128(unsigned __int128 v)
+{
+    unsigned __int128 r = 0, bit = (unsigned __int128)1 << 126;
+    while (bit > v)
+        bit >>= 2;
+    while (bit) {
+        if (v >= r + bit) {
+            v -= r + bit;
+            r = (r >> 1) + bit;
+        } else {
+            r >>= 1;
+        }
+        bit >>= 2;
+    }
+    return (uint64_t)r;
+}
+
 int64_t fx_dot(const struct fx_vec *a, const struct fx_vec *b)
 {
     return (int64_t)a->x * b->x + (int64_t)a->y * b->y + (int64_t)a->z * b->z;
@@ -59,21 +93,16 @@ void fx_cross_shr(const struct fx_vec *a, const struct fx_vec *b, int s, struct 
     int64_t x = (int64_t)a->y * b->z - (int64_t)a->z * b->y;
     int64_t y = (int64_t)a->z * b->x - (int64_t)a->x * b->z;
     int64_t z = (int64_t)a->x * b->y - (int64_t)a->y * b->x;
-    out->x = (int32_t)fx_shr_round(x, s);
-    out->y = (int32_t)fx_shr_round(y, s);
-    out->z = (int32_t)fx_shr_round(z, s);
+    out->x = fx_sat32(fx_shr_round(x, s));
+    out->y = fx_sat32(fx_shr_round(y, s));
+    out->z = fx_sat32(fx_shr_round(z, s));
 }
 
 void fx_sub(const struct fx_vec *a, const struct fx_vec *b, struct fx_vec *out)
 {
-    out->x = a->x - b->x;
-    out->y = a->y - b->y;
-    out->z = a->z - b->z;
-}
-
-static uint64_t fx_abs64(int64_t v)
-{
-    return v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
+    out->x = fx_sat32((int64_t)a->x - b->x);
+    out->y = fx_sat32((int64_t)a->y - b->y);
+    out->z = fx_sat32((int64_t)a->z - b->z);
 }
 
 int fx_normalize64(int64_t x, int64_t y, int64_t z, struct fx_vec *out)
@@ -81,24 +110,428 @@ int fx_normalize64(int64_t x, int64_t y, int64_t z, struct fx_vec *out)
     uint64_t m = fx_abs64(x) | fx_abs64(y) | fx_abs64(z);
     if (m == 0)
         return -1;
-    /* scale so the largest component lies in [2^29, 2^30): the squared
-     * length then fits comfortably (< 3 * 2^60) and keeps 29+ bits */
-    int sh = 0;
-    while ((m >> sh) >= ((uint64_t)1 << 30))
-        sh++;
-    int up = 0;
-    while ((m << up) < ((uint64_t)1 << 29))
-        up++;
-    int64_t sx = sh ? fx_shr_round(x, sh) : x << up;
-    int64_t sy = sh ? fx_shr_round(y, sh) : y << up;
-    int64_t sz = sh ? fx_shr_round(z, sh) : z << up;
-    uint64_t n2 = (uint64_t)(sx * sx + sy * sy + sz * sz);
-    /* length in Q?: sqrt(n2 << 2) has one extra bit of resolution */
-    uint64_t len = fx_isqrt64(n2 << 2); /* = 2|s| within 1 */
+    /* scale so the largest component lies in [2^29, 2^30]: the squared
+     * length then fits comfortably (<= 3 * 2^60) and keeps 29+ bits */
+    int sh = (64 - fx_clz64(m)) - 30;
+    int64_t sx, sy, sz;
+    if (sh > 0) {
+        sx = fx_shr_round(x, sh);
+        sy = fx_shr_round(y, sh);
+        sz = fx_shr_round(z, sh);
+    } else {
+        int64_t f = (int64_t)1 << -sh;
+        sx = x * f;
+        sy = y * f;
+        sz = z * f;
+    }
+    uint64_t n4 = (uint64_t)(sx * sx + sy * sy + sz * sz) << 2;
+    /* twice the length, rounded to nearest: one extra bit of resolution */
+    uint64_t len = fx_isqrt64(n4);
+    if (n4 - len * len > len)
+        len++;
     if (len == 0)
         return -1;
     out->x = (int32_t)fx_div_shl(sx, (int64_t)len, FX_UNIT_FRAC + 1);
     out->y = (int32_t)fx_div_shl(sy, (int64_t)len, FX_UNIT_FRAC + 1);
     out->z = (int32_t)fx_div_shl(sz, (int64_t)len, FX_UNIT_FRAC + 1);
     return 0;
+}
+
+/* --- reciprocal, divide, square root ------------------------------------- */
+
+uint64_t fx_recip_norm(uint64_t d)
+{
+    /* 32-bit estimate: 2^124/d ~ (2^63 / (d >> 31)) << 30, relative error
+     * < 2^-30; each Newton step r += r (1 - d r) squares the error. */
+    uint64_t d32 = d >> 31; /* in [2^31, 2^32) */
+    uint64_t r = (((uint64_t)1 << 63) / d32) << 30;
+    for (int i = 0; i < 2; i++) {
+        __int128 diff = ((__int128)1 << 124) - (__int128)((unsigned __int128)d * r);
+        int64_t e = (int64_t)(diff >> 62); /* Q62 of 1 - d r / 2^124 */
+        r = (uint64_t)((__int128)r + (((__int128)(int64_t)r * e + ((__int128)1 << 61)) >> 62));
+    }
+    return r;
+}
+
+uint64_t fx_ratio60(uint64_t num, uint64_t den)
+{
+    if (num == 0 || den == 0)
+        return 0;
+    if (num >= den)
+        return (uint64_t)1 << 60;
+    int k = fx_clz64(den);
+    uint64_t d, n;
+    if (k >= 1) {
+        d = den << (k - 1);
+        n = num << (k - 1);
+    } else {
+        d = den >> 1;
+        n = num >> 1;
+        if (d < ((uint64_t)1 << 62)) /* cannot happen: den >= 2^63 */
+            d = (uint64_t)1 << 62;
+    }
+    /* n/d * 2^60 = n * (2^124/d) / 2^64, rounded */
+    uint64_t r = fx_recip_norm(d);
+    unsigned __int128 p = (unsigned __int128)n * r + ((unsigned __int128)1 << 63);
+    return (uint64_t)(p >> 64);
+}
+
+int64_t fx_recip(int64_t b, int s)
+{
+    return fx_div_shl(1, b, s);
+}
+
+uint64_t fx_sqrt_q(uint64_t v, int f)
+{
+    unsigned __int128 w = (unsigned __int128)v << f;
+    uint64_t r = fx_isqrt128(w);
+    /* round: sqrt(w) >= r + 1/2  <=>  w > r^2 + r */
+    if (w - (unsigned __int128)r * r > r)
+        r++;
+    return r;
+}
+
+/* --- angles ------------------------------------------------------------------ */
+
+#define FX_PI_Q60 ((int64_t)3622009729038561421)
+#define FX_PI_2_Q60 ((int64_t)1811004864519280711)
+
+/* atan(j/32) in Q60, j = 0..32 */
+static const int64_t fx_atan_tab[33] = {
+    0LL, 36017075762092179LL, 71963988336308046LL, 107771391179165929LL,
+    143371547418228444LL, 178699076908109195LL, 213691637384831045LL,
+    248290523164185665LL, 282441168888798124LL, 316093550259101194LL,
+    349202478169518835LL, 381727786923151991LL, 413634420977155108LL,
+    444892427804133723LL, 475476866842033966LL, 505367646115625955LL,
+    534549298976576474LL, 563010713602557427LL, 590744827526146019LL,
+    617748298654635131LL, 644021163118254586LL, 669566488965224559LL,
+    694390033311587746LL, 718499909137562143LL, 741906266566127762LL,
+    764620992210472797LL, 786657429064354824LL, 808030118448481129LL,
+    828754564720302567LL, 848847022799236904LL, 868324308043507300LL,
+    887203627624102869LL, 905502432259640355LL};
+
+int64_t fx_atan_q60(int64_t z)
+{
+    if (z <= 0)
+        return 0;
+    if (z > FX_Q60_ONE)
+        z = FX_Q60_ONE;
+    int j = (int)((z + ((int64_t)1 << 54)) >> 55); /* nearest j/32 */
+    int64_t c = (int64_t)j << 55;
+    int64_t num = z - c; /* |num| <= 2^54 */
+    int64_t t;
+    if (j == 0) {
+        t = z;
+    } else if (num == 0) {
+        return fx_atan_tab[j];
+    } else {
+        /* t = (z - c) / (1 + z c), |t| <= 1/64 */
+        int64_t den = FX_Q60_ONE + fx_mul60(z, c); /* in [2^60, 2^61) */
+        uint64_t r = fx_recip_norm((uint64_t)den << 2); /* 2^122 / den */
+        t = (int64_t)(((__int128)num * (int64_t)r + ((__int128)1 << 61)) >> 62);
+    }
+    /* atan t = t (1 - t^2/3 + t^4/5 - t^6/7 + t^8/9); next term < 2^-66 */
+    int64_t t2 = fx_mul60(t, t);
+    int64_t p = FX_Q60_ONE / 9;
+    p = FX_Q60_ONE / 7 - fx_mul60(t2, p);
+    p = FX_Q60_ONE / 5 - fx_mul60(t2, p);
+    p = FX_Q60_ONE / 3 - fx_mul60(t2, p);
+    p = FX_Q60_ONE - fx_mul60(t2, p);
+    return fx_atan_tab[j] + fx_mul60(t, p);
+}
+
+int64_t fx_atan2_q60(int64_t y, int64_t x)
+{
+    uint64_t ax = fx_abs64(x), ay = fx_abs64(y);
+    if (ax == 0 && ay == 0)
+        return 0;
+    int64_t a;
+    if (ay <= ax)
+        a = fx_atan_q60((int64_t)fx_ratio60(ay, ax));
+    else
+        a = FX_PI_2_Q60 - fx_atan_q60((int64_t)fx_ratio60(ax, ay));
+    if (x < 0)
+        a = FX_PI_Q60 - a;
+    return y < 0 ? -a : a;
+}
+
+static fx_ang fx_q60_to_q30(int64_t a)
+{
+    return fx_shr_round(a, 30);
+}
+
+fx_ang fx_atan(int64_t u)
+{
+    uint64_t au = fx_abs64(u);
+    int64_t a;
+    if (au <= ((uint64_t)1 << 32)) {
+        a = fx_atan_q60((int64_t)(au << 28));
+    } else {
+        /* 1/u in Q60 = 2^92 / au; au = d / 2^(n-1) with d normalised */
+        int n = fx_clz64(au);
+        uint64_t r = fx_recip_norm(n ? au << (n - 1) : au >> 1); /* 2^124 / d */
+        int sh = 33 - n; /* >= 2 */
+        uint64_t w = (r + ((uint64_t)1 << (sh - 1))) >> sh;
+        a = FX_PI_2_Q60 - fx_atan_q60((int64_t)w);
+    }
+    return fx_q60_to_q30(u < 0 ? -a : a);
+}
+
+fx_ang fx_atan2(int64_t y, int64_t x)
+{
+    return fx_q60_to_q30(fx_atan2_q60(y, x));
+}
+
+/* 1/k! in Q60, k = 0..18 */
+static const int64_t fx_inv_fact[19] = {
+    1152921504606846976LL, 1152921504606846976LL, 576460752303423488LL,
+    192153584101141163LL, 48038396025285291LL, 9607679205057058LL,
+    1601279867509510LL, 228754266787073LL, 28594283348384LL, 3177142594265LL,
+    317714259426LL, 28883114493LL, 2406926208LL, 185148170LL, 13224869LL,
+    881658LL, 55104LL, 3241LL, 180LL};
+
+/* sin and cos of r in Q60, |r| <= pi/4 + 2^-50: Taylor to degree 17/18. */
+static void fx_sincos_q60(int64_t r, int64_t *s, int64_t *c)
+{
+    int64_t r2 = fx_mul60(r, r);
+    int64_t ps = fx_inv_fact[17], pc = fx_inv_fact[18];
+    for (int k = 15; k >= 1; k -= 2)
+        ps = fx_inv_fact[k] - fx_mul60(r2, ps);
+    for (int k = 16; k >= 0; k -= 2)
+        pc = fx_inv_fact[k] - fx_mul60(r2, pc);
+    *s = fx_mul60(r, ps);
+    *c = pc;
+}
+
+void fx_sincos(fx_ang a, int32_t *s, int32_t *c)
+{
+    /* k = round(a / (pi/2)) by 64-bit division on the Q30 angle, then the
+     * remainder in Q60 with a 128-bit product of k and pi/2 (Q60) */
+    int64_t k = a / FX_PI_2_Q30;
+    __int128 r = ((__int128)a * ((int64_t)1 << 30)) - (__int128)k * FX_PI_2_Q60;
+    while (r > FX_PI_2_Q60 / 2) {
+        r -= FX_PI_2_Q60;
+        k++;
+    }
+    while (r < -(FX_PI_2_Q60 / 2)) {
+        r += FX_PI_2_Q60;
+        k--;
+    }
+    int64_t sr, cr, so, co;
+    fx_sincos_q60((int64_t)r, &sr, &cr);
+    switch ((int)(k & 3)) {
+    case 0: so = sr; co = cr; break;
+    case 1: so = cr; co = -sr; break;
+    case 2: so = -sr; co = -cr; break;
+    default: so = -cr; co = sr; break;
+    }
+    *s = (int32_t)fx_shr_round(so, 30);
+    *c = (int32_t)fx_shr_round(co, 30);
+}
+
+#define FX_PI_180_Q64 ((int64_t)321956420358983237) /* pi/180 * 2^64 */
+
+/* d degrees (Q16.16, 0 <= d <= 45 deg) in radians Q60, rounded */
+static int64_t fx_deg_q60(int32_t d)
+{
+    return (int64_t)(((__int128)d * FX_PI_180_Q64 + ((__int128)1 << 19)) >> 20);
+}
+
+int64_t fx_tan_deg(int32_t deg)
+{
+    const int32_t d180 = 180 * FX_LEN_ONE, d90 = 90 * FX_LEN_ONE, d45 = 45 * FX_LEN_ONE;
+    int32_t d = deg % d180; /* tan has period 180 deg: exact in Q16.16 */
+    if (d < 0)
+        d += d180;
+    int neg = 0;
+    if (d > d90) {
+        d = d180 - d;
+        neg = 1;
+    }
+    /* d in [0, 90] deg: sin, cos of d, or cos, sin of 90 - d */
+    int64_t s, c;
+    if (d <= d45) {
+        fx_sincos_q60(fx_deg_q60(d), &s, &c);
+    } else {
+        fx_sincos_q60(fx_deg_q60(d90 - d), &c, &s);
+    }
+    int64_t t = fx_div_shl(s, c, 30);
+    return neg ? -t : t;
+}
+
+/* --- logarithm, exponential, power -------------------------------------- */
+
+#define FX_SQRT2_Q61 ((int64_t)1630477228166597777LL * 2) /* sqrt 2 in Q61 */
+
+/* 2 / ((2k+1) ln 2) in Q60, k = 0..11 */
+static const int64_t fx_log2_c[12] = {
+    3326628274461080623LL, 1108876091487026874LL, 665325654892216125LL,
+    475232610637297232LL, 369625363829008958LL, 302420752223734602LL,
+    255894482650852356LL, 221775218297405375LL, 195684016144769448LL,
+    175085698655846349LL, 158410870212432411LL, 144636011933090462LL};
+
+int64_t fx_log2(uint64_t x, int f)
+{
+    if (x == 0)
+        return INT64_MIN;
+    int b = 63 - fx_clz64(x); /* x in [2^b, 2^(b+1)) */
+    int e = b - f;
+    /* mantissa m in Q61, value in [1, 2) */
+    uint64_t m = b <= 61 ? x << (61 - b) : (x >> (b - 61)) + ((x >> (b - 62)) & 1);
+    if (m >= ((uint64_t)1 << 62)) { /* rounding carried into 2 */
+        m >>= 1;
+        e++;
+    }
+    int64_t num, den;
+    if ((int64_t)m > FX_SQRT2_Q61) { /* use m/2 in [0.707, 1): t = (m-2)/(m+2) */
+        num = (int64_t)m - ((int64_t)1 << 62);
+        den = (int64_t)m + ((int64_t)1 << 62);
+        e++;
+    } else {
+        num = (int64_t)m - ((int64_t)1 << 61);
+        den = (int64_t)m + ((int64_t)1 << 61);
+    }
+    /* t = num/den in Q60, |t| <= 0.1716; den < 2^63 */
+    int neg = num < 0;
+    uint64_t t = fx_ratio60(neg ? (uint64_t)-num : (uint64_t)num, (uint64_t)den);
+    int64_t st = neg ? -(int64_t)t : (int64_t)t;
+    /* log2 m = (2/ln2) sum t^(2k+1)/(2k+1); t^24 < 2^-61 */
+    int64_t t2 = fx_mul60(st, st);
+    int64_t p = fx_log2_c[11];
+    for (int k = 10; k >= 0; k--)
+        p = fx_log2_c[k] + fx_mul60(t2, p);
+    int64_t l = fx_mul60(st, p); /* Q60, |l| <= 0.5 */
+    return (int64_t)e * ((int64_t)1 << 56) + fx_shr_round(l, 4);
+}
+
+/* (ln 2)^k / k! in Q60, k = 0..15 */
+static const int64_t fx_exp2_c[16] = {
+    1152921504606846976LL, 799144290325165979LL, 276962305849733589LL,
+    63991880473708028LL, 11088947882269934LL, 1537254591994316LL,
+    177590614373948LL, 17585204806744LL, 1523641891421LL, 117345342358LL,
+    8133759321LL, 512535667LL, 29605221LL, 1578521LL, 78153LL, 3611LL};
+
+int64_t fx_exp2(int64_t y, int f)
+{
+    /* y = n + r, n = round(y), r in [-1/2, 1/2] */
+    int64_t n = (y + ((int64_t)1 << 55)) >> 56;
+    int64_t r = (y - n * ((int64_t)1 << 56)) * 16; /* Q60 */
+    int64_t sh = n + f - 60; /* result = 2^r (Q60) * 2^sh */
+    if (sh >= 4)
+        return INT64_MAX; /* 2^r >= 0.7 and 2^(sh+60) >= 2^64: does not fit */
+    if (sh < -63)
+        return 0;
+    int64_t p = fx_exp2_c[15];
+    for (int k = 14; k >= 0; k--)
+        p = fx_exp2_c[k] + fx_mul60(r, p); /* 2^r in Q60, in [0.707, 1.415] */
+    if (sh >= 0) {
+        if (p > (INT64_MAX >> sh))
+            return INT64_MAX;
+        return p << sh;
+    }
+    return fx_shr_round(p, (int)-sh);
+}
+
+int32_t fx_pow_unit(int32_t x, int32_t p)
+{
+    if (p <= 0)
+        return FX_UNIT_ONE;
+    if (x <= 0)
+        return 0;
+    if (x >= FX_UNIT_ONE)
+        return FX_UNIT_ONE;
+    int64_t l = fx_log2((uint64_t)x, FX_UNIT_FRAC); /* in [-30, 0) Q56 */
+    /* y = p l; below -40 the result is under half a Q30 unit */
+    __int128 y = ((__int128)l * p) >> FX_LEN_FRAC;
+    if (y < -((__int128)40 << 56))
+        return 0;
+    return (int32_t)fx_exp2((int64_t)y, FX_UNIT_FRAC);
+}
+
+/* --- printing ------------------------------------------------------------------ */
+
+/* round(v * 10^D / 2^24) for v >= 0, with ties away from zero; the caller
+ * keeps it below 2^63 */
+static const uint64_t fx_pow10[20] = {
+    1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 1000000ULL, 10000000ULL,
+    100000000ULL, 1000000000ULL, 10000000000ULL, 100000000000ULL,
+    1000000000000ULL, 10000000000000ULL, 100000000000000ULL,
+    1000000000000000ULL, 10000000000000000ULL, 100000000000000000ULL,
+    1000000000000000000ULL, 10000000000000000000ULL};
+
+static uint64_t fx_scaled_dec(uint64_t v, int d)
+{
+    unsigned __int128 p = (unsigned __int128)v * fx_pow10[d];
+    p += (unsigned __int128)1 << (FX_LUX_FRAC - 1);
+    return (uint64_t)(p >> FX_LUX_FRAC);
+}
+
+int fx_format_lux(fx_lux val, char *buf, int bufsize)
+{
+    char tmp[32];
+    int n = 0;
+    uint64_t v = fx_abs64(val);
+    if (val < 0)
+        tmp[n++] = '-';
+    if (v == 0) {
+        tmp[n++] = '0';
+    } else {
+        /* D decimals so that round(v 10^D) has 7 digits (or more for big
+         * values, D = 0) */
+        int d = 0;
+        uint64_t N;
+        if ((v >> FX_LUX_FRAC) >= 1000000) {
+            d = 0;
+        } else {
+            /* smallest D with v 10^D >= 10^6 (exactly, before rounding):
+             * v 10^D / 2^24 >= 10^6 <=> v 10^D >= 10^6 2^24 */
+            unsigned __int128 lim = (unsigned __int128)1000000 << FX_LUX_FRAC;
+            while ((unsigned __int128)v * fx_pow10[d] < lim)
+                d++;
+        }
+        N = fx_scaled_dec(v, d);
+        if (d > 0 && N >= 10000000) { /* rounded up to 10^7: one decimal less */
+            d--;
+            N = fx_scaled_dec(v, d);
+        }
+        char dg[24];
+        int nd = 0;
+        for (uint64_t q = N; q; q /= 10)
+            dg[nd++] = (char)('0' + q % 10);
+        /* dg holds the digits, least significant first; value = N 10^-d */
+        int exp10 = nd - 1 - d; /* position of the leading digit */
+        if (exp10 < -4) {
+            tmp[n++] = dg[nd - 1];
+            tmp[n++] = '.';
+            for (int i = nd - 2; i >= 0; i--)
+                tmp[n++] = dg[i];
+            tmp[n++] = 'e';
+            tmp[n++] = '-';
+            int ex = -exp10;
+            tmp[n++] = (char)('0' + ex / 10);
+            tmp[n++] = (char)('0' + ex % 10);
+        } else if (exp10 < 0) {
+            tmp[n++] = '0';
+            tmp[n++] = '.';
+            for (int i = 0; i < -exp10 - 1; i++)
+                tmp[n++] = '0';
+            for (int i = nd - 1; i >= 0; i--)
+                tmp[n++] = dg[i];
+        } else {
+            for (int i = nd - 1; i >= 0; i--) {
+                tmp[n++] = dg[i];
+                if (i == d && d > 0)
+                    tmp[n++] = '.';
+            }
+        }
+    }
+    if (n + 1 > bufsize) {
+        if (bufsize > 0)
+            buf[0] = '\0';
+        return -1;
+    }
+    for (int i = 0; i < n; i++)
+        buf[i] = tmp[i];
+    buf[n] = '\0';
+    return n;
 }

@@ -10,8 +10,8 @@
  *            whole millimetres, int16; see scene.h.)
  *   fx_unit  unit-vector components, cosines, dimensionless ratios in
  *            [-2, 2): Q2.30 in int32.  Resolution 9.3e-10.
- *   fx_ang   angles in radians, Q2.30 in int32 (|a| <= pi fits: pi*2^30 <
- *            2^31).
+ *   fx_ang   angles in radians, Q2.30 -- in int64, because pi*2^30 does not
+ *            fit in int32 (it is 3.37e9 > 2^31); any int64 is a valid angle.
  *   fx_lux   illuminance in lux, Q40.24 in int64 (10^5 lux uses 41 bits).
  *
  * Every function states its error bound beside it; tests/test_fixed.c
@@ -33,12 +33,12 @@
 #define FX_COORD_MAX_M 32 /* scene coordinates within +-32.767 m (int16 mm) */
 
 /* pi in Q2.30, rounded. */
-#define FX_PI_Q30 3373259426u  /* note: exceeds INT32_MAX; use FX_PI_2_Q30 */
+#define FX_PI_Q30 3373259426u  /* note: exceeds INT32_MAX (fx_ang is int64) */
 #define FX_PI_2_Q30 ((int32_t)1686629713) /* pi/2 in Q2.30 */
 
 typedef int32_t fx_len;
 typedef int32_t fx_unit;
-typedef int32_t fx_ang;
+typedef int64_t fx_ang; /* Q2.30 radians, int64 so that +-pi fits */
 typedef int64_t fx_lux;
 
 /* A 3-vector; lengths (Q16.16) or unit components (Q2.30) by context. */
@@ -78,17 +78,119 @@ int64_t fx_div_shl(int64_t a, int64_t b, int s);
 uint32_t fx_isqrt64(uint64_t v);
 
 /* Vector helpers on int32 components; results widen to int64 where stated. */
-int64_t fx_dot(const struct fx_vec *a, const struct fx_vec *b); /* exact */
+/* Exact when every component of a and b is below 2^30.5 in magnitude (the
+ * sum of three products then stays below 2^63); Q16.16 coordinates (< 2^23)
+ * and Q2.30 unit vectors (<= 2^30 + a few) always are. */
+int64_t fx_dot(const struct fx_vec *a, const struct fx_vec *b);
 /* Cross product of a and b, each component shifted right by s (rounded):
- * exact to 0.5 unit.  Caller picks s so the result fits int32; components of
- * a and b below 2^30 in magnitude never overflow the int64 intermediate. */
+ * exact to 0.5 unit, saturating to +-INT32_MAX when a component does not fit
+ * int32.  Components of a and b below 2^30 in magnitude never overflow the
+ * int64 intermediate. */
 void fx_cross_shr(const struct fx_vec *a, const struct fx_vec *b, int s,
                   struct fx_vec *out);
+/* a - b per component, exact; saturates to +-INT32_MAX (never wraps). */
 void fx_sub(const struct fx_vec *a, const struct fx_vec *b, struct fx_vec *out);
 
 /* Normalise a non-zero vector of int64 components (any magnitude up to
  * 2^62) to a unit vector in Q2.30.  Returns 0 on success, -1 for a zero
  * vector.  Error <= 2 units of Q2.30 per component (|result| = 1 +- 4e-9). */
 int fx_normalize64(int64_t x, int64_t y, int64_t z, struct fx_vec *out);
+
+/* --- wide products (64 x 64 -> 128-bit multiply is inline code; 128-bit
+ * division is never used) --------------------------------------------------- */
+
+/* a * b >> s rounded to nearest (ties up), 0 <= s <= 126.  The caller
+ * guarantees the result fits int64.  Error <= 0.5 unit. */
+static inline int64_t fx_mulq(int64_t a, int64_t b, int s)
+{
+    __int128 p = (__int128)a * b;
+    if (s > 0)
+        p += (__int128)1 << (s - 1);
+    return (int64_t)(p >> s);
+}
+#define FX_Q60_ONE ((int64_t)1 << 60)
+static inline int64_t fx_mul60(int64_t a, int64_t b) { return fx_mulq(a, b, 60); }
+
+/* --- reciprocal, divide, square root ------------------------------------- */
+
+/* Reciprocal of a normalised mantissa: d in [2^62, 2^63) (the value d/2^62
+ * in [1, 2)); returns r ~ 2^124 / d in (2^61, 2^62].  One 64/64 divide and
+ * one Newton step.  Error <= 2 units of r (relative 2^-60).  Out-of-range d
+ * is a caller bug (the result is then meaningless but never traps). */
+uint64_t fx_recip_norm(uint64_t d);
+
+/* num / den in Q60 for 0 <= num <= den, den > 0 (result in [0, 2^60]).
+ * Error <= 3 units of Q60 (2.6e-18). */
+uint64_t fx_ratio60(uint64_t num, uint64_t den);
+
+/* 2^s / b rounded to nearest, 0 <= s <= 62; saturates like fx_div_shl
+ * (b == 0 gives INT64_MAX).  Exact to 0.5 unit. */
+int64_t fx_recip(int64_t b, int s);
+
+/* sqrt of the Qf value v in Qf: round(sqrt(v * 2^f)), 0 <= f <= 62, v >= 0.
+ * Exact to 0.5 unit (always fits: result < 2^63). */
+uint64_t fx_sqrt_q(uint64_t v, int f);
+
+/* --- angles ------------------------------------------------------------------ */
+
+/* atan(z) for z in [0, 1], both Q60 (z > 2^60 is treated as 1).  Table of 33
+ * atan(j/32) plus a 5-term odd series on the reduced argument (|t| <= 1/64).
+ * Error <= 4 units of Q60 (3.5e-18 rad); for z < 1/64 at most 0.5 unit +
+ * 2^-58 relative, so tiny arguments keep their precision. */
+int64_t fx_atan_q60(int64_t z);
+
+/* atan2(y, x) in Q60, in (-pi, pi] (pi*2^60 < 2^62).  atan2(0, 0) = 0.
+ * Any int64 y, x (same units).  Error <= 8 units of Q60 (7e-18 rad). */
+int64_t fx_atan2_q60(int64_t y, int64_t x);
+
+/* atan(u) for u in Q32 (any int64, i.e. |u| < 2^31; |u| > 1 uses
+ * pi/2 - atan(1/u), exact for large u) -> Q2.30 in (-pi/2, pi/2).
+ * Error <= 0.5 unit + 1e-17 rad (<= 4.7e-10 rad), from the final rounding. */
+fx_ang fx_atan(int64_t u);
+
+/* atan2(y, x) -> Q2.30 in [-pi, pi]; any int64 y, x; atan2(0, 0) = 0.
+ * Error <= 0.5 unit + 1e-17 rad (<= 4.7e-10 rad). */
+fx_ang fx_atan2(int64_t y, int64_t x);
+
+/* sin and cos of any angle a (Q2.30 radians) in Q2.30.  Reduction by pi/2
+ * in 128-bit products, Taylor series to degree 18 on |r| <= pi/4.
+ * Error <= 0.5 unit + 1e-17 + |a| 2^-61 (the last from the Q60 pi/2
+ * constant): <= 4.7e-10 for any |a| <= 1000 rad. */
+void fx_sincos(fx_ang a, int32_t *s, int32_t *c);
+
+/* tan(deg) for deg in degrees Q16.16 (any int32; exact reduction mod 180),
+ * result Q2.30 in int64, saturating to +-INT64_MAX near 90 deg (tan > 8.6e9
+ * never happens below 90 deg in Q16.16 steps).  Error <= 0.5 unit + 1e-15
+ * relative + tan^2 * 2^-60 (the Q60 angle, felt only near 90 deg): 0.5 unit
+ * + 1e-15 for |tan| <= 1000; e.g. the camera's s = tan(fov/2). */
+int64_t fx_tan_deg(int32_t deg);
+
+/* --- logarithm, exponential, power -------------------------------------- */
+
+/* log2 of the Qf value x (x > 0, 0 <= f <= 63) in Q56 (range +-64).
+ * x <= 0 gives INT64_MIN.  Error <= 8 units of Q56 (1.2e-16). */
+int64_t fx_log2(uint64_t x, int f);
+
+/* 2^y for y in Q56, result in Qf (0 <= f <= 62) rounded to nearest,
+ * saturating to INT64_MAX when it does not fit, 0 when below half a unit.
+ * Error <= 0.5 unit + 1e-15 relative. */
+int64_t fx_exp2(int64_t y, int f);
+
+/* x^p for x in [0, 1] (Q2.30; below 0 is 0, above 1 is 1) and p > 0 in
+ * Q16.16 (p <= 0 gives FX_UNIT_ONE), result Q2.30.  Display gamma:
+ * v = fx_pow_unit(x, 1/gamma).  Error <= 0.5 unit + 1e-14 relative
+ * (<= 1 unit of Q2.30). */
+int32_t fx_pow_unit(int32_t x, int32_t p);
+
+/* --- printing ------------------------------------------------------------------ */
+
+/* Decimal text of a lux value (Q40.24), correctly rounded (ties away from
+ * zero) from the exact binary value, with 7 significant digits: "123.4567",
+ * "0.001234567", "1234567", integers above 10^7 in full ("12345678"), and
+ * exponent form below 1e-4 ("5.960464e-08"); "0" for 0, "-" before
+ * negatives.  Writes at most bufsize bytes including the final NUL; returns
+ * the length, or -1 (and "" when bufsize > 0) when it does not fit.  At most
+ * 22 characters plus the NUL are ever needed. */
+int fx_format_lux(fx_lux v, char *buf, int bufsize);
 
 #endif
