@@ -15,53 +15,8 @@
 #include <strings.h>
 #include <unistd.h>
 
-#include <png.h>
-
-#include "sink.h"
-
-#if defined(__has_include)
-#if __has_include("img.h")
 #include "img.h"
-#define SINK_HAVE_IMG 1
-#endif
-#endif
-
-#ifndef SINK_HAVE_IMG
-/* Until host/img.h lands: the same two writers, minimal. */
-static int img_write_ppm(const char *path, int w, int h, const uint8_t *rgb, size_t stride)
-{
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return -1;
-    int ok = fprintf(f, "P6\n%d %d\n255\n", w, h) > 0;
-    for (int y = 0; ok && y < h; y++)
-        ok = fwrite(rgb + (size_t)y * stride, 3, (size_t)w, f) == (size_t)w;
-    return (fclose(f) == 0 && ok) ? 0 : -1;
-}
-
-static int img_write_png(const char *path, int w, int h, const uint8_t *rgb, size_t stride)
-{
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return -1;
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    if (!png || !info || setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        fclose(f);
-        return -1;
-    }
-    png_init_io(png, f);
-    png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
-                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    for (int y = 0; y < h; y++)
-        png_write_row(png, rgb + (size_t)y * stride);
-    png_write_end(png, NULL);
-    png_destroy_write_struct(&png, &info);
-    return fclose(f) == 0 ? 0 : -1;
-}
-#endif
+#include "sink.h"
 
 struct pngs {
     struct sink s;
@@ -146,8 +101,7 @@ static int png_end(struct sink *s, uint32_t frame, const uint8_t *fb)
     int rc = p->ppm ? img_write_ppm(tmp, SINK_W, SINK_H, fb, SINK_STRIDE)
                     : img_write_png(tmp, SINK_W, SINK_H, fb, SINK_STRIDE);
     if (rc != 0) {
-        fprintf(stderr, "senko-host: -o %s: cannot write the picture (%s)\n", name,
-                errno ? strerror(errno) : "writer failed");
+        fprintf(stderr, "senko-host: -o %s: cannot write the picture: %s\n", name, img_error());
         remove(tmp);
         return -1;
     }
