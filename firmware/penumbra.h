@@ -1,0 +1,69 @@
+/*
+ * penumbra.h -- illuminance in penumbra (PAPER.md 3.5.3, appendix 2-4): the
+ * visible parts of a lamp seen from a point P.
+ *
+ * Per object V whose penumbra holds P, the part of the lamp hidden by V is
+ * one interval of the lamp (the shadow volume of V from P is convex).  It is
+ * found from the silhouette of V seen from P: each silhouette edge P_i P_i+1
+ * spans the plane S_t = [P, P_i, P_i+1]; the lamp crosses it at
+ * t = F_St(Q1) / (F_St(Q1) - F_St(Q2)) (app. 3-4), and the sign of the
+ * denominator says which side stays visible.  The faces of V front to P
+ * close the volume on the lamp's side (they matter only when the lamp runs
+ * into V, case B).  The crossings of all objects, sorted from Q1, give the
+ * invisibility count along the lamp; count zero = visible (Fig. 6).
+ */
+#ifndef SENKO_PENUMBRA_H
+#define SENKO_PENUMBRA_H
+
+#include <stdint.h>
+#include "fixed.h"
+#include "shadow.h"
+
+struct fw;
+
+/* The lamp as penumbra.c sees it: ends and length (metres Q16.16); s is
+ * measured from q1, Q(s) = q1 + (s / len) (q2 - q1). */
+struct pen_lamp {
+    struct fx_vec q1, q2;
+    int32_t len;
+};
+
+/* Tolerance: P within PEN_EPS (Q16.16, 0.24 mm) of V or inside it is not
+ * shadowed by V (the receiver's own object, contact with it); a silhouette
+ * edge whose line passes within PEN_EPS of P gives no plane (its neighbours
+ * bound the volume). */
+#define PEN_EPS 16
+
+/* Most objects one call of pen_visible takes; the crossings of more are
+ * folded as it goes (see penumbra.c). */
+#define PEN_MAX_CROSS 64
+
+void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx_vec *q2);
+
+/* The part of [lo, hi] of the lamp hidden from p by object obj: returns 1
+ * and [*h0, *h1] (h0 < h1) when some is hidden, else 0.  Exact up to
+ * rounding of the planes (a few units of Q16.16 along the lamp). */
+int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
+               int32_t lo, int32_t hi, int32_t *h0, int32_t *h1);
+
+/* Visible parts of [lo, hi] seen from p, against the objects objs[0..n)
+ * (object skip, if < nobjects, is left out: the receiver's own object).
+ * Returns SHD_LIT (parts = the whole range), SHD_PENUMBRA or SHD_UMBRA.
+ * When more than SHD_MAX_PARTS parts are visible, the smallest hidden gaps
+ * are filled (documented approximation; never seen outside stress tests). */
+enum shd_state pen_visible(struct fw *fw, const struct pen_lamp *pl, const struct fx_vec *p,
+                           int32_t lo, int32_t hi, const uint16_t *objs, unsigned n,
+                           unsigned skip, struct shd_part *parts, int *nparts);
+
+/* The same against every object of the scene whose bounding box meets the
+ * bounding box of the triangle p-q1-q2 (the lux meter's 3D test). */
+enum shd_state pen_visible_all(struct fw *fw, const struct pen_lamp *pl, const struct fx_vec *p,
+                               int32_t lo, int32_t hi, unsigned skip, struct shd_part *parts,
+                               int *nparts);
+
+/* Whether object obj's bounding box meets the bounding box of the triangle
+ * p-q1-q2 (else it cannot hide any of the lamp from p). */
+int pen_box_may_hide(struct fw *fw, unsigned obj, const struct pen_lamp *pl,
+                     const struct fx_vec *p);
+
+#endif

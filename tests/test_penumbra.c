@@ -1,0 +1,561 @@
+/* test-objs: fw/penumbra fw/fixed fw/core fw/io tests/hw_double */
+/*
+ * test_penumbra.c -- visible parts of a lamp seen from a point (penumbra.c,
+ * PAPER.md 3.5.3) against an exact double-precision computation: the set of
+ * lamp points whose sight line from P meets a convex polyhedron, found by
+ * clipping the triangle P-Q1-Q2 by the polyhedron's face planes (as
+ * senko-ref does).  Random configurations and the hard cases of the brief.
+ *
+ * The scene accessors of scene.h are implemented here on host arrays (the
+ * same layout rules: faces clockwise seen from outside, vertices in whole
+ * millimetres), so this test depends on no other module's progress.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fw.h"
+#include "penumbra.h"
+#include "scene.h"
+
+/* --- a small scene on host arrays ----------------------------------------- */
+
+#define T_MAXO 300
+#define T_MAXV 32
+#define T_MAXF 2400
+static struct scn_scene T_sc;
+static struct scn_object T_obj[T_MAXO];
+static struct scn_vtx T_vtx[T_MAXO][T_MAXV];
+static uint16_t T_facebuf[T_MAXF * 16];
+static unsigned T_facetop;
+static struct scn_face *T_face[T_MAXF];
+static struct fw T_fw;
+
+struct scn_scene *scn_get(struct fw *fw)
+{
+    (void)fw;
+    return &T_sc;
+}
+struct scn_object *scn_object(struct fw *fw, unsigned i)
+{
+    (void)fw;
+    return &T_obj[i];
+}
+struct scn_face *scn_face(struct fw *fw, unsigned i)
+{
+    (void)fw;
+    return T_face[i];
+}
+struct scn_vtx *scn_vertex(struct fw *fw, const struct scn_object *o, unsigned v)
+{
+    (void)fw;
+    return &T_vtx[o - T_obj][v];
+}
+static int32_t t_mm_to_q16(int v)
+{
+    int64_t n = (int64_t)v * 65536;
+    return (int32_t)(n >= 0 ? (n + 500) / 1000 : -((-n + 500) / 1000));
+}
+void scn_vertex_m(struct fw *fw, const struct scn_object *o, unsigned v, struct fx_vec *out)
+{
+    struct scn_vtx *p = scn_vertex(fw, o, v);
+    out->x = t_mm_to_q16(p->x);
+    out->y = t_mm_to_q16(p->y);
+    out->z = t_mm_to_q16(p->z);
+}
+void scn_plane(struct fw *fw, unsigned f, struct scn_plane *out)
+{
+    *out = scn_face(fw, f)->plane;
+}
+
+static void t_reset(void)
+{
+    memset(&T_sc, 0, sizeof T_sc);
+    T_facetop = 0;
+}
+
+/* Add a convex polyhedron: nv vertices (mm), nf faces given as vertex
+ * cycles in either orientation (fixed here to clockwise from outside). */
+static unsigned t_poly(int nv, const int (*v)[3], int nf, const int *fn, const int *fv)
+{
+    unsigned o = T_sc.nobjects++;
+    struct scn_object *ob = &T_obj[o];
+    memset(ob, 0, sizeof *ob);
+    ob->nverts = (uint16_t)nv;
+    ob->first_face = T_sc.nfaces;
+    ob->nfaces = (uint16_t)nf;
+    double c[3] = {0, 0, 0};
+    ob->bmin.x = ob->bmin.y = ob->bmin.z = INT16_MAX;
+    ob->bmax.x = ob->bmax.y = ob->bmax.z = INT16_MIN;
+    for (int i = 0; i < nv; i++) {
+        T_vtx[o][i].x = (int16_t)v[i][0];
+        T_vtx[o][i].y = (int16_t)v[i][1];
+        T_vtx[o][i].z = (int16_t)v[i][2];
+        int16_t *mn = &ob->bmin.x, *mx = &ob->bmax.x;
+        for (int k = 0; k < 3; k++) {
+            c[k] += v[i][k] / (double)nv;
+            if (v[i][k] < mn[k]) mn[k] = (int16_t)v[i][k];
+            if (v[i][k] > mx[k]) mx[k] = (int16_t)v[i][k];
+        }
+    }
+    int at = 0;
+    for (int f = 0; f < nf; f++) {
+        struct scn_face *fc = (struct scn_face *)&T_facebuf[T_facetop];
+        T_face[T_sc.nfaces++] = fc;
+        fc->object = (uint16_t)o;
+        fc->nverts = (uint16_t)fn[f];
+        uint16_t *iv = scn_face_verts(fc);
+        for (int k = 0; k < fn[f]; k++)
+            iv[k] = (uint16_t)fv[at + k];
+        at += fn[f];
+        /* normal (P1 - P2) x (P3 - P2) (app. 1), exact in mm */
+        const int *p1 = v[iv[0]], *p2 = v[iv[1]], *p3 = v[iv[2]];
+        int64_t a[3] = {p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2]};
+        int64_t b[3] = {p3[0] - p2[0], p3[1] - p2[1], p3[2] - p2[2]};
+        int64_t n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                        a[0] * b[1] - a[1] * b[0]};
+        double fcx[3] = {0, 0, 0};
+        for (int k = 0; k < fn[f]; k++)
+            for (int q = 0; q < 3; q++)
+                fcx[q] += v[iv[k]][q] / (double)fn[f];
+        if (n[0] * (fcx[0] - c[0]) + n[1] * (fcx[1] - c[1]) + n[2] * (fcx[2] - c[2]) < 0) {
+            for (int k = 0; k < fn[f] / 2; k++) {
+                uint16_t t = iv[k];
+                iv[k] = iv[fn[f] - 1 - k];
+                iv[fn[f] - 1 - k] = t;
+            }
+            for (int q = 0; q < 3; q++)
+                n[q] = -n[q];
+        }
+        fx_normalize64(n[0], n[1], n[2], &fc->plane.n);
+        double d = (fc->plane.n.x * (double)v[iv[0]][0] + fc->plane.n.y * (double)v[iv[0]][1] +
+                    fc->plane.n.z * (double)v[iv[0]][2]) /
+                   (1 << 30) * 65536.0 / 1000.0;
+        fc->plane.d = (int32_t)llround(d);
+        T_facetop += (unsigned)((sizeof(struct scn_face) / 2 + (unsigned)fn[f] + 1) & ~1u);
+    }
+    return o;
+}
+
+static unsigned t_box(int x0, int y0, int z0, int x1, int y1, int z1)
+{
+    int v[8][3];
+    for (int i = 0; i < 8; i++) {
+        v[i][0] = i & 1 ? x1 : x0;
+        v[i][1] = i & 2 ? y1 : y0;
+        v[i][2] = i & 4 ? z1 : z0;
+    }
+    static const int fn[6] = {4, 4, 4, 4, 4, 4};
+    static const int fv[24] = {0, 2, 6, 4, 1, 3, 7, 5, 0, 1, 5, 4,
+                               2, 3, 7, 6, 0, 1, 3, 2, 4, 5, 7, 6};
+    return t_poly(8, (const int(*)[3])v, 6, fn, fv);
+}
+
+static unsigned t_tet(const int v[4][3])
+{
+    static const int fn[4] = {3, 3, 3, 3};
+    static const int fv[12] = {0, 1, 2, 0, 1, 3, 0, 2, 3, 1, 2, 3};
+    return t_poly(4, v, 4, fn, fv);
+}
+
+/* hexagonal prism, vertical, centre (cx, cy), radius r, z0..z1 (mm) */
+static unsigned t_prism(int cx, int cy, int r, int z0, int z1)
+{
+    int v[12][3];
+    static const double cs[6][2] = {{1, 0}, {0.5, 0.8660254}, {-0.5, 0.8660254},
+                                    {-1, 0}, {-0.5, -0.8660254}, {0.5, -0.8660254}};
+    for (int i = 0; i < 6; i++) {
+        v[i][0] = v[i + 6][0] = cx + (int)lround(r * cs[i][0]);
+        v[i][1] = v[i + 6][1] = cy + (int)lround(r * cs[i][1]);
+        v[i][2] = z0;
+        v[i + 6][2] = z1;
+    }
+    int fn[8] = {6, 6, 4, 4, 4, 4, 4, 4};
+    int fv[36] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+    for (int i = 0; i < 6; i++) {
+        int j = (i + 1) % 6;
+        fv[12 + 4 * i] = i;
+        fv[13 + 4 * i] = j;
+        fv[14 + 4 * i] = j + 6;
+        fv[15 + 4 * i] = i + 6;
+    }
+    return t_poly(12, (const int(*)[3])v, 8, fn, fv);
+}
+
+/* --- the exact computation, in double --------------------------------------- */
+
+struct d_iv {
+    double a, b;
+};
+
+/* Hidden interval of the lamp [0, L] by object o seen from p: clip the
+ * triangle P, Q1, Q2 (coordinates (a, b): X = P + a (Q1 - P) + b (Q2 - P))
+ * by the face half-spaces F <= -eps. */
+static int d_hidden(unsigned o, const double p[3], const double q1[3], const double q2[3],
+                    double L, struct d_iv *out)
+{
+    struct scn_object *ob = &T_obj[o];
+    double poly[64][2], tmp[64][2];
+    int n = 3;
+    poly[0][0] = 0; poly[0][1] = 0;
+    poly[1][0] = 1; poly[1][1] = 0;
+    poly[2][0] = 0; poly[2][1] = 1;
+    for (unsigned f = 0; f < ob->nfaces; f++) {
+        struct scn_face *fc = T_face[ob->first_face + f];
+        uint16_t *iv = scn_face_verts(fc);
+        struct scn_vtx *P1 = &T_vtx[o][iv[0]], *P2 = &T_vtx[o][iv[1]], *P3 = &T_vtx[o][iv[2]];
+        double a[3] = {(P1->x - P2->x) / 1e3, (P1->y - P2->y) / 1e3, (P1->z - P2->z) / 1e3};
+        double b[3] = {(P3->x - P2->x) / 1e3, (P3->y - P2->y) / 1e3, (P3->z - P2->z) / 1e3};
+        double nn[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                        a[0] * b[1] - a[1] * b[0]};
+        double ln = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+        for (int k = 0; k < 3; k++)
+            nn[k] /= ln;
+        double p1[3] = {P1->x / 1e3, P1->y / 1e3, P1->z / 1e3};
+#define DF(X) (nn[0] * ((X)[0] - p1[0]) + nn[1] * ((X)[1] - p1[1]) + nn[2] * ((X)[2] - p1[2]) + 1e-9)
+        double fp = DF(p), f1 = DF(q1) - fp, f2 = DF(q2) - fp;
+        int m = 0;
+        for (int i = 0; i < n; i++) {
+            double *u = poly[i], *w = poly[(i + 1) % n];
+            double gu = fp + u[0] * f1 + u[1] * f2, gw = fp + w[0] * f1 + w[1] * f2;
+            if (gu <= 0) {
+                tmp[m][0] = u[0];
+                tmp[m][1] = u[1];
+                m++;
+            }
+            if ((gu <= 0) != (gw <= 0)) {
+                double t = gu / (gu - gw);
+                tmp[m][0] = u[0] + t * (w[0] - u[0]);
+                tmp[m][1] = u[1] + t * (w[1] - u[1]);
+                m++;
+            }
+        }
+        n = m;
+        if (n == 0)
+            return 0;
+        memcpy(poly, tmp, sizeof(double) * 2 * (size_t)n);
+    }
+    double smin = 2, smax = -1;
+    for (int i = 0; i < n; i++) {
+        double w = poly[i][0] + poly[i][1];
+        if (w < 1e-12)
+            continue;
+        double s = poly[i][1] / w;
+        if (s < smin) smin = s;
+        if (s > smax) smax = s;
+    }
+    if (smax <= smin)
+        return 0;
+    out->a = smin * L;
+    out->b = smax * L;
+    return 1;
+}
+
+static double t_q(int32_t v)
+{
+    return v / 65536.0;
+}
+
+/* Length of the lamp range [lo, hi] (metres) that is visible in exactly one
+ * of: the firmware's parts, the exact computation. */
+static double t_disagreement(const struct pen_lamp *pl, const struct fx_vec *p, int32_t lo,
+                             int32_t hi, const struct shd_part *parts, int np, unsigned skip)
+{
+    double P[3] = {t_q(p->x), t_q(p->y), t_q(p->z)};
+    double Q1[3] = {t_q(pl->q1.x), t_q(pl->q1.y), t_q(pl->q1.z)};
+    double Q2[3] = {t_q(pl->q2.x), t_q(pl->q2.y), t_q(pl->q2.z)};
+    double L = sqrt((Q2[0] - Q1[0]) * (Q2[0] - Q1[0]) + (Q2[1] - Q1[1]) * (Q2[1] - Q1[1]) +
+                    (Q2[2] - Q1[2]) * (Q2[2] - Q1[2]));
+    struct d_iv hid[T_MAXO];
+    int nh = 0;
+    for (unsigned o = 0; o < T_sc.nobjects; o++)
+        if (o != skip && d_hidden(o, P, Q1, Q2, L, &hid[nh]))
+            nh++;
+    /* sample the range finely: exact enough for a measure (step 10 um) */
+    double a = t_q(lo), b = t_q(hi), bad = 0, step = 1e-5;
+    for (double s = a + step / 2; s < b; s += step) {
+        int vis_exact = 1, vis_fw = 0;
+        for (int k = 0; k < nh; k++)
+            if (s > hid[k].a && s < hid[k].b)
+                vis_exact = 0;
+        for (int k = 0; k < np; k++)
+            if (s > t_q(parts[k].s0) && s < t_q(parts[k].s1))
+                vis_fw = 1;
+        if (vis_exact != vis_fw)
+            bad += step;
+    }
+    return bad;
+}
+
+void t_debug_case(double px, double py, double pz, double ax, double ay, double az, double bx, double by, double bz);
+static void t_vec(struct fx_vec *v, double x, double y, double z)
+{
+    v->x = (int32_t)llround(x * 65536);
+    v->y = (int32_t)llround(y * 65536);
+    v->z = (int32_t)llround(z * 65536);
+}
+
+/* run pen_visible_all and compare; returns the disagreement (metres) */
+static double t_check(double px, double py, double pz, double ax, double ay, double az,
+                      double bx, double by, double bz, unsigned skip, enum shd_state *st_out)
+{
+    struct pen_lamp pl;
+    struct fx_vec p, q1, q2;
+    struct shd_part parts[SHD_MAX_PARTS];
+    int np = -1;
+    t_vec(&p, px, py, pz);
+    t_vec(&q1, ax, ay, az);
+    t_vec(&q2, bx, by, bz);
+    pen_lamp_init(&pl, &q1, &q2);
+    enum shd_state st = pen_visible_all(&T_fw, &pl, &p, 0, pl.len, skip, parts, &np);
+    assert_true(np >= 0 && np <= SHD_MAX_PARTS);
+    for (int k = 0; k < np; k++) {
+        assert_true(parts[k].s0 < parts[k].s1);
+        assert_true(parts[k].s0 >= 0 && parts[k].s1 <= pl.len);
+        if (k)
+            assert_true(parts[k - 1].s1 < parts[k].s0);
+    }
+    if (st_out)
+        *st_out = st;
+    return t_disagreement(&pl, &p, 0, pl.len, parts, np, skip);
+}
+
+#define TOL 5e-4 /* metres of lamp (lamps here are 1-3 m long) */
+
+/* --- tests -------------------------------------------------------------- */
+
+static void test_penumbra_box_half_hides_lamp(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-500, -500, 1000, 0, 500, 1200); /* a slab under the lamp's left half */
+    enum shd_state st;
+    double d = t_check(0, 0, 0, -1, 0, 2, 1, 0, 2, 99, &st);
+    assert_int_equal(st, SHD_PENUMBRA);
+    assert_true(d < TOL);
+}
+
+static void test_penumbra_umbra_and_lit(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-2000, -500, 1000, 2000, 500, 1200); /* covers the whole lamp */
+    enum shd_state st;
+    assert_true(t_check(0, 0, 0, -1, 0, 2, 1, 0, 2, 99, &st) < TOL);
+    assert_int_equal(st, SHD_UMBRA);
+    assert_true(t_check(0, 3, 0, -1, 0, 2, 1, 0, 2, 99, &st) < TOL);
+    assert_int_equal(st, SHD_LIT);
+}
+
+static void test_penumbra_two_objects_three_parts(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-600, -300, 1000, -300, 300, 1100);
+    t_box(200, -300, 1000, 400, 300, 1100);
+    enum shd_state st;
+    assert_true(t_check(0, 0, 0, -1, 0, 2, 1, 0, 2, 99, &st) < TOL);
+    assert_int_equal(st, SHD_PENUMBRA);
+}
+
+/* case B: the lamp line runs through the object */
+static void test_penumbra_lamp_through_object(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-200, -200, 1800, 200, 200, 2200);
+    for (int i = 0; i < 50; i++) {
+        double x = -2 + 0.08 * i;
+        assert_true(t_check(x, 0.3, 0, -1, 0, 2, 1, 0, 2, 99, NULL) < TOL);
+        assert_true(t_check(x, 0.1, 2.5, -1, 0, 2, 1, 0, 2, 99, NULL) < TOL);
+    }
+}
+
+/* lamp parallel to an edge, and in the plane of a face */
+static void test_penumbra_lamp_parallel_and_coplanar(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-300, -300, 1000, 300, 0, 1400); /* face y = 0 */
+    for (int i = 0; i < 40; i++) {
+        double y = -0.8 + 0.04 * i;
+        /* lamp along x at height 2, in the face's plane y = 0 */
+        { double dd = t_check(0.05 * i - 1, y, 0, -1, 0, 2, 1, 0, 2, 99, NULL); if (dd >= TOL) fprintf(stderr, "i=%d y=%g d=%g\n", i, y, dd); assert_true(dd < TOL); }
+        /* lamp along x at the height of the top face: coplanar with it */
+        assert_true(t_check(0.05 * i - 1, y, 0, -1, 0.5, 1.4, 1, 0.5, 1.4, 99, NULL) < TOL);
+        /* lamp parallel to a top edge, just above it */
+        assert_true(t_check(0.05 * i - 1, y, 0, -1, 0.0, 1.401, 1, 0.0, 1.401, 99, NULL) < TOL);
+    }
+}
+
+/* lamp touching or very close to an object; a lamp end closer to the face
+ * than the occluder's vertices */
+static void test_penumbra_lamp_touching(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-300, -300, 1000, 300, 300, 1500);
+    for (int i = 0; i < 40; i++) {
+        double x = -1 + 0.05 * i;
+        assert_true(t_check(x, 0.2, 0, -1, 0, 1.5, 1, 0, 1.5, 99, NULL) < TOL);      /* on top */
+        assert_true(t_check(x, 0.2, 0, -1, 0, 1.5001, 1, 0, 1.5001, 99, NULL) < TOL);
+        assert_true(t_check(x, 0.2, 0, 0.2, 0, 0.5, 0.2, 0.4, 2.5, 99, NULL) < TOL); /* end low */
+        assert_true(t_check(x, 0.7, 1.2, 0.31, -1, 1.2, 0.31, 1, 1.2, 99, NULL) < TOL);
+    }
+}
+
+/* contact shadows: points on the floor right at the foot of a box */
+static void test_penumbra_contact_shadow(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(0, 0, 0, 500, 500, 500); /* resting on the floor z = 0 */
+    t_box(-3000, -3000, -40, 3000, 3000, 0); /* the floor */
+    for (int i = 0; i < 60; i++) {
+        double d = 0.0003 + 0.002 * i;
+        /* just beside the face x = 0.5, on the floor; lamp over the box */
+        assert_true(t_check(0.5 + d, 0.25, 0, 0, 0.25, 1.5, 0.4, 0.25, 1.6, 1, NULL) < TOL);
+        assert_true(t_check(0.5 + d, 0.5 + d, 0, -0.5, -0.5, 1.2, 0.2, 0.1, 1.6, 1, NULL) < TOL);
+    }
+}
+
+/* many overlapping penumbrae and random configurations against the exact
+ * computation */
+static void test_penumbra_random_against_exact(void **state)
+{
+    (void)state;
+    srand(1982);
+    double worst = 0;
+    int cases = 0, pen = 0;
+    for (int sc = 0; sc < 40; sc++) {
+        t_reset();
+        int nobj = 1 + rand() % 12;
+        for (int k = 0; k < nobj; k++) {
+            int cx = rand() % 2000 - 1000, cy = rand() % 2000 - 1000, cz = 300 + rand() % 1200;
+            int kind = rand() % 3;
+            if (kind == 0) {
+                t_box(cx, cy, cz, cx + 50 + rand() % 600, cy + 50 + rand() % 600,
+                      cz + 20 + rand() % 400);
+            } else if (kind == 1) {
+                int v[4][3];
+                for (int q = 0; q < 4; q++) {
+                    v[q][0] = cx + rand() % 600;
+                    v[q][1] = cy + rand() % 600;
+                    v[q][2] = cz + rand() % 600;
+                }
+                /* avoid flat tetrahedra */
+                int64_t a[3], b[3], c[3];
+                for (int q = 0; q < 3; q++) {
+                    a[q] = v[1][q] - v[0][q];
+                    b[q] = v[2][q] - v[0][q];
+                    c[q] = v[3][q] - v[0][q];
+                }
+                int64_t det = a[0] * (b[1] * c[2] - b[2] * c[1]) -
+                              a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                              a[2] * (b[0] * c[1] - b[1] * c[0]);
+                if (llabs(det) < 3000000) {
+                    k--;
+                    continue;
+                }
+                t_tet((const int(*)[3])v);
+            } else {
+                t_prism(cx, cy, 30 + rand() % 300, cz, cz + 30 + rand() % 500);
+            }
+        }
+        for (int t = 0; t < 60; t++) {
+            double ax = (rand() % 3000 - 1500) / 1e3, ay = (rand() % 3000 - 1500) / 1e3;
+            double az = 1.6 + (rand() % 1000) / 1e3;
+            double bx = ax + (rand() % 3000 - 1500) / 1e3, by = ay + (rand() % 3000 - 1500) / 1e3;
+            double bz = 1.6 + (rand() % 1000) / 1e3;
+            double px = (rand() % 4000 - 2000) / 1e3, py = (rand() % 4000 - 2000) / 1e3;
+            double pz = (rand() % 600) / 1e3 - 0.3;
+            enum shd_state st;
+            double d = t_check(px, py, pz, ax, ay, az, bx, by, bz, 999, &st);
+            if (d > worst)
+                worst = d;
+            if (d >= TOL)
+                { fprintf(stderr, "scene %d case %d: disagreement %.6f m\n", sc, t, d); t_debug_case(px, py, pz, ax, ay, az, bx, by, bz); }
+            assert_true(d < TOL);
+            cases++;
+            pen += st == SHD_PENUMBRA;
+        }
+    }
+    fprintf(stderr, "random: %d cases, %d in penumbra, worst disagreement %.3g m of lamp\n",
+            cases, pen, worst);
+}
+
+/* more objects than one batch of crossings (PEN_MAX_CROSS): folding keeps
+ * it exact */
+static void test_penumbra_many_overlapping_penumbrae(void **state)
+{
+    (void)state;
+    t_reset();
+    for (int k = 0; k < 200; k++)
+        t_box(-1000 + 7 * k, -100 - k, 1000, -1000 + 7 * k + 60, 100 + k, 1010 + k);
+    for (int i = 0; i < 20; i++)
+        assert_true(t_check(-0.3 + 0.03 * i, 0.05, 0, -1, 0, 2, 1, 0, 2, 999, NULL) < TOL);
+}
+
+/* more visible parts than SHD_MAX_PARTS: the smallest hidden gaps are
+ * filled, the parts stay valid */
+static void test_penumbra_too_many_parts_degrade_gracefully(void **state)
+{
+    (void)state;
+    t_reset();
+    for (int k = 0; k < 200; k++)
+        t_box(-2000 + 20 * k, -100, 1000, -2000 + 20 * k + 8, 100, 1010);
+    for (int i = 0; i < 20; i++) {
+        double d = t_check(-0.3 + 0.03 * i, 0.05, 0, -1, 0, 2, 1, 0, 2, 999, NULL);
+        assert_true(d < 1.0); /* 16 of ~50 parts: the gaps between them filled */
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_penumbra_box_half_hides_lamp),
+        cmocka_unit_test(test_penumbra_umbra_and_lit),
+        cmocka_unit_test(test_penumbra_two_objects_three_parts),
+        cmocka_unit_test(test_penumbra_lamp_through_object),
+        cmocka_unit_test(test_penumbra_lamp_parallel_and_coplanar),
+        cmocka_unit_test(test_penumbra_lamp_touching),
+        cmocka_unit_test(test_penumbra_contact_shadow),
+        cmocka_unit_test(test_penumbra_random_against_exact),
+        cmocka_unit_test(test_penumbra_many_overlapping_penumbrae),
+        cmocka_unit_test(test_penumbra_too_many_parts_degrade_gracefully),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
+/* debug helper */
+void t_debug_case(double px, double py, double pz, double ax, double ay, double az, double bx,
+                  double by, double bz);
+void t_debug_case(double px, double py, double pz, double ax, double ay, double az, double bx,
+                  double by, double bz)
+{
+    struct pen_lamp pl;
+    struct fx_vec p, q1, q2;
+    t_vec(&p, px, py, pz);
+    t_vec(&q1, ax, ay, az);
+    t_vec(&q2, bx, by, bz);
+    pen_lamp_init(&pl, &q1, &q2);
+    double P[3] = {t_q(p.x), t_q(p.y), t_q(p.z)};
+    double Q1[3] = {t_q(q1.x), t_q(q1.y), t_q(q1.z)};
+    double Q2[3] = {t_q(q2.x), t_q(q2.y), t_q(q2.z)};
+    double L = t_q(pl.len);
+    for (unsigned o = 0; o < T_sc.nobjects; o++) {
+        int32_t h0, h1;
+        struct d_iv iv;
+        int a = pen_hidden(&T_fw, o, &pl, &p, 0, pl.len, &h0, &h1);
+        int b = d_hidden(o, P, Q1, Q2, L, &iv);
+        if (a || b)
+            fprintf(stderr, "obj %u (nv %d): fw %d [%.6f %.6f]  exact %d [%.6f %.6f]\n", o,
+                    T_obj[o].nverts, a, a ? t_q(h0) : 0, a ? t_q(h1) : 0, b, iv.a, iv.b);
+    }
+}
