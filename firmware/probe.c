@@ -199,80 +199,15 @@ static void prb_skip_blank(struct prb_rd *r)
             prb_next(r);
 }
 
-/* --- output: lux with 7 significant digits ------------------------------ */
+/* --- output ------------------------------------------------------------- */
 
-/* Print v (lux Q40.24, >= 0) rounded to 7 significant digits (half away
- * from zero), as a plain decimal without exponent and without trailing
- * zeros after the point; "0" for zero. */
+/* Print v (lux Q40.24) with 7 significant digits (fx_format_lux). */
 static void prb_print_lux(fx_lux v)
 {
-    char dg[24];
-    int nd = 0, pt = 0, k;
-    if (v <= 0) {
-        io_puts(IO_PRINTER, "0\n");
-        return;
-    }
-    uint64_t ip = (uint64_t)v >> FX_LUX_FRAC;
-    uint64_t fp = (uint64_t)v & (((uint64_t)1 << FX_LUX_FRAC) - 1);
-    if (ip) {
-        char id[24];
-        int ni = 0;
-        while (ip) {
-            id[ni++] = (char)('0' + ip % 10);
-            ip /= 10;
-        }
-        pt = ni;
-        for (k = ni - 1; k >= 0 && nd < 8; k--)
-            dg[nd++] = id[k];
-    }
-    while (nd < 8 && fp) {
-        fp *= 10;
-        int dd = (int)(fp >> FX_LUX_FRAC);
-        fp &= ((uint64_t)1 << FX_LUX_FRAC) - 1;
-        if (nd == 0 && dd == 0) {
-            pt--;
-            continue;
-        }
-        dg[nd++] = (char)('0' + dd);
-    }
-    if (nd == 8) {
-        int up = dg[7] >= '5';
-        nd = 7;
-        for (k = 6; up && k >= 0; k--) {
-            if (dg[k] == '9') {
-                dg[k] = '0';
-            } else {
-                dg[k]++;
-                up = 0;
-            }
-        }
-        if (up) {
-            dg[0] = '1';
-            for (k = 1; k < 7; k++)
-                dg[k] = '0';
-            pt++;
-        }
-    }
-    while (nd > 1 && nd > pt && dg[nd - 1] == '0')
-        nd--;
-    if (pt <= 0) {
-        io_puts(IO_PRINTER, "0.");
-        for (k = 0; k < -pt; k++)
-            io_putc(IO_PRINTER, '0');
-        for (k = 0; k < nd; k++)
-            io_putc(IO_PRINTER, dg[k]);
-    } else if (pt >= nd) {
-        for (k = 0; k < nd; k++)
-            io_putc(IO_PRINTER, dg[k]);
-        for (k = nd; k < pt; k++)
-            io_putc(IO_PRINTER, '0');
-    } else {
-        for (k = 0; k < pt; k++)
-            io_putc(IO_PRINTER, dg[k]);
-        io_putc(IO_PRINTER, '.');
-        for (k = pt; k < nd; k++)
-            io_putc(IO_PRINTER, dg[k]);
-    }
+    char buf[32];
+    if (fx_format_lux(v, buf, (int)sizeof buf) < 0)
+        hw_halt(HW_HALT_BUG);
+    io_puts(IO_PRINTER, buf);
     io_putc(IO_PRINTER, '\n');
 }
 
