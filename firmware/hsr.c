@@ -1,0 +1,277 @@
+/*
+ * hsr.c -- pass 1, scan-line hidden-surface removal (see hsr.h).
+ *
+ * Invariants:
+ *  - a face enters the row list only if the eye is strictly in front of
+ *    its plane (n . (eye - P0) > 0, exact in Q8.24 x Q2.30) and part of it
+ *    lies in front of the near plane within the view's sides;
+ *  - the row range [y0, y1] of a listed face holds every row whose scan
+ *    plane meets the face in front of the near plane (one row of margin
+ *    for rounding); per-line work decides exactly;
+ *  - on a line, depth[i] is the largest 1/z (Q?.50 per metre: 2^50 / z)
+ *    over the faces drawn so far at pixel i, 0 for none, and face[i] is
+ *    that face's number + 1 (lower number on equal depth).
+ * Camera coordinates are Q26.38 (view.h); the cut points of a face's edges
+ * with the scan plane are interpolated with a Q0.40 parameter (position
+ * error < 2^-40 of the edge plus 1 unit).
+ */
+#include "hsr.h"
+#include "core.h"
+#include "display.h"
+#include "fw.h"
+#include "hw.h"
+#include "scene.h"
+#include "view.h"
+
+#define HSR_SIDE 520 /* sides of the view, in units of k (pixel = 2) */
+
+struct hsr_row {
+    uint16_t face, y0, y1;
+};
+
+struct hsr_pt {
+    int64_t x, z; /* xr, zf of a point in the scan plane, Q26.38 */
+};
+
+/* Cut the segment a-b to where g = ga + (gb - ga) t >= 0.  Returns 0 when
+ * nothing is left. */
+static int hsr_clip(struct hsr_pt *a, struct hsr_pt *b, int64_t ga, int64_t gb)
+{
+    if (ga < 0 && gb < 0)
+        return 0;
+    if (ga < 0) {
+        int64_t t = vw_div_shl(ga, ga - gb, 40);
+        a->x += vw_mul_shr(b->x - a->x, t, 40);
+        a->z += vw_mul_shr(b->z - a->z, t, 40);
+    } else if (gb < 0) {
+        int64_t t = vw_div_shl(gb, gb - ga, 40);
+        b->x += vw_mul_shr(a->x - b->x, t, 40);
+        b->z += vw_mul_shr(a->z - b->z, t, 40);
+    }
+    return 1;
+}
+
+/* Row range of face f, or -1 when it is a back face or out of view. */
+static int hsr_rows(struct fw *fw, const struct vw_view *v, unsigned f, int *y0, int *y1)
+{
+    struct scn_face *fc = scn_face(fw, f);
+    struct scn_object *o = scn_object(fw, fc->object);
+    uint16_t *vn = scn_face_verts(fc);
+    unsigned nv = fc->nverts;
+    if (nv < 3)
+        return -1;
+    struct scn_plane pl;
+    struct fx_vec rel;
+    scn_plane(fw, f, &pl);
+    vw_rel_mm(v, scn_vertex(fw, o, vn[0]), &rel);
+    if (-fx_dot(&pl.n, &rel) <= 0)
+        return -1;
+    int64_t mmin = INT64_MAX, mmax = INT64_MIN, kmin = INT64_MAX, kmax = INT64_MIN;
+    int64_t px = 0, py = 0, pz = 0, fx0 = 0, fy0 = 0, fz0 = 0;
+    int any = 0;
+    for (unsigned e = 0; e <= nv; e++) {
+        int64_t x, y, z;
+        if (e < nv) {
+            vw_rel_mm(v, scn_vertex(fw, o, vn[e]), &rel);
+            vw_cam(v, &rel, &x, &y, &z);
+        } else {
+            x = fx0;
+            y = fy0;
+            z = fz0;
+        }
+        if (e == 0) {
+            fx0 = x;
+            fy0 = y;
+            fz0 = z;
+        }
+        /* up to two points per step: the edge's crossing of the near plane,
+         * and the vertex itself when in front */
+        int64_t qx[2], qy[2], qz[2];
+        int nq = 0;
+        if (e > 0 && (pz < v->near_zf) != (z < v->near_zf)) {
+            int64_t ga = pz - v->near_zf, gb = z - v->near_zf;
+            int64_t t = fx_div_shl(ga, ga - gb, 40);
+            qx[nq] = px + vw_mul_shr(x - px, t, 40);
+            qy[nq] = py + vw_mul_shr(y - py, t, 40);
+            qz[nq] = v->near_zf;
+            nq++;
+        }
+        if (e < nv && z >= v->near_zf) {
+            qx[nq] = x;
+            qy[nq] = y;
+            qz[nq] = z;
+            nq++;
+        }
+        for (int q = 0; q < nq; q++) {
+            int64_t k = fx_div_shl(qx[q], qz[q], 25); /* 512 x / z, Q16 */
+            int64_t m = fx_div_shl(qy[q], qz[q], 25);
+            k = fx_sat32(k);
+            m = fx_sat32(m);
+            if (k < kmin) kmin = k;
+            if (k > kmax) kmax = k;
+            if (m < mmin) mmin = m;
+            if (m > mmax) mmax = m;
+            any = 1;
+        }
+        px = x;
+        py = y;
+        pz = z;
+    }
+    if (!any)
+        return -1;
+    if (kmax < -((int64_t)HSR_SIDE << 16) || kmin > ((int64_t)HSR_SIDE << 16))
+        return -1;
+    /* row j's scan plane is m = 511 - 2j */
+    int64_t a = ((int64_t)511 << 16) - mmax, b = ((int64_t)511 << 16) - mmin;
+    int64_t j0 = (a >> 17) - 1;                 /* floor(a / 2) - 1 */
+    int64_t j1 = -((-b) >> 17) + 1;             /* ceil(b / 2) + 1 */
+    if (j0 < 0)
+        j0 = 0;
+    if (j1 > HW_DSP_HEIGHT - 1)
+        j1 = HW_DSP_HEIGHT - 1;
+    if (j0 > j1)
+        return -1;
+    *y0 = (int)j0;
+    *y1 = (int)j1;
+    return 0;
+}
+
+/* Draw face f into row j's lines (m = 511 - 2j). */
+static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t m,
+                     uint16_t *fline, int64_t *depth)
+{
+    struct scn_face *fc = scn_face(fw, f);
+    struct scn_object *o = scn_object(fw, fc->object);
+    uint16_t *vn = scn_face_verts(fc);
+    unsigned nv = fc->nverts;
+    struct hsr_pt cut[2];
+    int ncut = 0;
+    int64_t px = 0, pz = 0, pw = 0, x0 = 0, z0 = 0, w0 = 0;
+    for (unsigned e = 0; e <= nv; e++) {
+        int64_t x, y, z, w;
+        if (e < nv) {
+            struct fx_vec rel;
+            vw_rel_mm(v, scn_vertex(fw, o, vn[e]), &rel);
+            vw_cam(v, &rel, &x, &y, &z);
+            w = 512 * y - m * z; /* > 0 above the scan plane */
+        } else {
+            x = x0;
+            z = z0;
+            w = w0;
+        }
+        if (e == 0) {
+            x0 = x;
+            z0 = z;
+            w0 = w;
+        } else if ((pw > 0) != (w > 0) && ncut < 2) {
+            int64_t t = vw_div_shl(pw, pw - w, 40);
+            cut[ncut].x = px + vw_mul_shr(x - px, t, 40);
+            cut[ncut].z = pz + vw_mul_shr(z - pz, t, 40);
+            ncut++;
+        }
+        px = x;
+        pz = z;
+        pw = w;
+    }
+    if (ncut < 2)
+        return;
+    struct hsr_pt *a = &cut[0], *b = &cut[1];
+    if (!hsr_clip(a, b, a->z - v->near_zf, b->z - v->near_zf))
+        return;
+    if (!hsr_clip(a, b, HSR_SIDE * a->z - 512 * a->x, HSR_SIDE * b->z - 512 * b->x))
+        return;
+    if (!hsr_clip(a, b, HSR_SIDE * a->z + 512 * a->x, HSR_SIDE * b->z + 512 * b->x))
+        return;
+    if (a->z < v->near_zf || b->z < v->near_zf) /* rounding at the near cut */
+        return;
+    int64_t k1 = vw_div_shl(512 * a->x, a->z, 30), k2 = vw_div_shl(512 * b->x, b->z, 30);
+    int64_t iz1 = vw_div_shl(v->sn, a->z, 58), iz2 = vw_div_shl(v->sn, b->z, 58);
+    if (k1 > k2) {
+        int64_t t = k1;
+        k1 = k2;
+        k2 = t;
+        t = iz1;
+        iz1 = iz2;
+        iz2 = t;
+    }
+    /* pixel centres k = 2i - 511 in [k1, k2] */
+    int64_t lo = k1 + ((int64_t)511 << 30), hi = k2 + ((int64_t)511 << 30);
+    int64_t i0 = -((-lo) >> 31), i1 = hi >> 31;
+    if (i0 < 0)
+        i0 = 0;
+    if (i1 > HW_DSP_WIDTH - 1)
+        i1 = HW_DSP_WIDTH - 1;
+    if (i0 > i1)
+        return;
+    int64_t zv, step = 0;
+    if (k2 > k1) {
+        int64_t ks = (2 * i0 - 511) * ((int64_t)1 << 30);
+        int64_t frac = vw_div_shl(ks - k1, k2 - k1, 62);
+        zv = iz1 + vw_mul_shr(iz2 - iz1, frac, 62);
+        if (i1 > i0)
+            step = vw_div_shl(iz2 - iz1, k2 - k1, 31);
+    } else {
+        zv = iz1 > iz2 ? iz1 : iz2;
+    }
+    uint16_t fn = (uint16_t)(f + 1);
+    for (int64_t i = i0; i <= i1; i++, zv += step) {
+        if (zv > depth[i] || (zv == depth[i] && fn < fline[i])) {
+            depth[i] = zv;
+            fline[i] = fn;
+        }
+    }
+}
+
+void hsr_pass1(struct fw *fw)
+{
+    struct scn_scene *sc = scn_get(fw);
+    const struct vw_view *v = vw_get(fw);
+    unsigned nf = sc->nfaces;
+    /* the row list: count, then fill */
+    unsigned n = 0;
+    for (unsigned f = 0; f < nf; f++) {
+        int y0, y1;
+        if (hsr_rows(fw, v, f, &y0, &y1) == 0)
+            n++;
+    }
+    core_ix rix = core_alloc(&fw->core, CORE_FRAME, 3 * (n ? n : 1), "pass 1 row list");
+    struct hsr_row *rows = (struct hsr_row *)core_ptr(&fw->core, rix);
+    unsigned k = 0;
+    for (unsigned f = 0; f < nf && k < n; f++) {
+        int y0, y1;
+        if (hsr_rows(fw, v, f, &y0, &y1) == 0) {
+            rows[k].face = (uint16_t)f;
+            rows[k].y0 = (uint16_t)y0;
+            rows[k].y1 = (uint16_t)y1;
+            k++;
+        }
+    }
+    /* sort by first row (shell sort, in place) so a line stops early */
+    for (unsigned gap = n / 2; gap > 0; gap /= 2)
+        for (unsigned a = gap; a < n; a++) {
+            struct hsr_row t = rows[a];
+            unsigned b = a;
+            while (b >= gap && rows[b - gap].y0 > t.y0) {
+                rows[b] = rows[b - gap];
+                b -= gap;
+            }
+            rows[b] = t;
+        }
+    core_ix lix = core_alloc(&fw->core, CORE_LINE, HW_DSP_WIDTH, "pass 1 face line");
+    core_ix dix = core_alloc(&fw->core, CORE_LINE, 4 * HW_DSP_WIDTH + 2, "pass 1 depth line");
+    uint16_t *fline = (uint16_t *)core_ptr(&fw->core, lix);
+    int64_t *depth = (int64_t *)vw_align64(core_ptr(&fw->core, dix));
+    dsp_erase();
+    for (int j = 0; j < HW_DSP_HEIGHT; j++) {
+        for (int i = 0; i < HW_DSP_WIDTH; i++) {
+            fline[i] = 0;
+            depth[i] = 0;
+        }
+        int64_t m = 511 - 2 * j;
+        for (unsigned r = 0; r < n && rows[r].y0 <= j; r++)
+            if (rows[r].y1 >= j)
+                hsr_span(fw, v, rows[r].face, m, fline, depth);
+        dsp_write_faces(j, lix);
+    }
+    core_release(&fw->core, CORE_LINE);
+}

@@ -1,0 +1,30 @@
+/*
+ * hsr.h -- pass 1: scan-line hidden-surface removal into frame memory.
+ *
+ * For every pixel (i, j) the frame memory's R and G planes get the number
+ * + 1 of the front face (eye on its outer side) nearest along the
+ * pixel-centre ray, 0 where none is hit.  Rows are done top to bottom.
+ *
+ * Per scan line, each face whose row range (computed once per frame) holds
+ * the line is cut by the scan plane (through the eye and the row's pixel
+ * centres) in 3D: the cut is a segment, clipped at the near distance
+ * (2^-12 m along f, view.h) and to the sides of the view; the pixel centres
+ * whose rays cross it form its span.  Depth is the inverse distance along
+ * f, 1/z, linear along the row for a plane: it is computed exactly at the
+ * span's ends and stepped per pixel (error < 2^-40 relative), and compared
+ * as exact integers.  Ties go to the lower face number.
+ *
+ * Core: one CORE_FRAME block of 3 words per front face in view (face
+ * number, first and last row), two CORE_LINE blocks for the pass (the
+ * 512-word face line and a 512-entry 64-bit depth line), released at its
+ * end.
+ */
+#ifndef SENKO_HSR_H
+#define SENKO_HSR_H
+
+struct fw;
+
+/* Who: fw_main, in phase HW_PH_PASS1, after vw_setup and shd_prepare. */
+void hsr_pass1(struct fw *fw);
+
+#endif
