@@ -247,7 +247,8 @@ void proto_tx_free(struct proto_tx *tx);
 void proto_tx_touch(struct proto_tx *tx, int y);
 void proto_tx_touch_all(struct proto_tx *tx);
 /* Frame events, in machine order.  FRAME_END is sent once every touched
- * row has been sent (its crc is that of the rows as sent); HALT after it. */
+ * row has been sent; its crc is that of the frame memory (read_line of
+ * every row) at that moment.  HALT after it. */
 void proto_tx_frame_begin(struct proto_tx *tx, uint32_t frame);
 void proto_tx_frame_end(struct proto_tx *tx, uint32_t frame);
 void proto_tx_halt(struct proto_tx *tx, int code);
@@ -263,6 +264,9 @@ int proto_tx_state(const struct proto_tx *tx);
 /* 1 when the host holds everything: all touched rows sent and acknowledged,
  * and FRAME_END and HALT (if given) acknowledged. */
 int proto_tx_synced(const struct proto_tx *tx);
+/* 1 when the host said BYE (done) while the frame state was ENDED or
+ * HALTED: it holds the final frame. */
+int proto_tx_final_bye(const struct proto_tx *tx);
 /* Milliseconds until proto_tx_poll may have something new (0..100). */
 int proto_tx_wait_ms(const struct proto_tx *tx, uint64_t now_ms);
 void proto_tx_stats(const struct proto_tx *tx, struct proto_stats *st);

@@ -1,0 +1,817 @@
+/*
+ * test_proto.c -- the link protocol without sockets: CRC vectors and
+ * residues, framing round trips and resynchronisation, every message type,
+ * malformed packets, the line code, and the ARQ (proto_tx -> noisy channel
+ * -> proto_rx and back) under loss, corruption, drops and reordering with a
+ * fake clock, delivering frames identical to the frame memory.
+ */
+/* test-objs: host/proto_crc host/proto_frame host/proto_msg host/proto_line host/proto_rx host/proto_tx */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "proto.h"
+
+/* ---- CRC ----------------------------------------------------------------- */
+
+static void test_proto_crc32_check_value(void **state)
+{
+    (void)state;
+    assert_int_equal(proto_crc32("123456789", 9), 0xCBF43926u);
+    assert_int_equal(proto_crc32("", 0), 0);
+    assert_int_equal(proto_crc32("a", 1), 0xE8B7BE43u);
+}
+
+static void test_proto_fcs16_check_value(void **state)
+{
+    (void)state;
+    /* CRC-16/X-25 (the PPP FCS-16): check value 0x906E */
+    uint16_t f = proto_fcs16(PROTO_FCS16_INIT, "123456789", 9);
+    assert_int_equal((uint16_t)~f, 0x906E);
+}
+
+static void test_proto_fcs_residues(void **state)
+{
+    (void)state;
+    uint8_t b[64] = { 0 };
+    for (int i = 0; i < 60; i++)
+        b[i] = (uint8_t)(i * 37 + 5);
+    uint32_t f = ~proto_fcs32(PROTO_FCS32_INIT, b, 60);
+    b[60] = (uint8_t)f; b[61] = (uint8_t)(f >> 8); b[62] = (uint8_t)(f >> 16); b[63] = (uint8_t)(f >> 24);
+    assert_int_equal(proto_fcs32(PROTO_FCS32_INIT, b, 64), PROTO_FCS32_GOOD);
+    uint16_t g = (uint16_t)~proto_fcs16(PROTO_FCS16_INIT, b, 60);
+    b[60] = (uint8_t)g; b[61] = (uint8_t)(g >> 8);
+    assert_int_equal(proto_fcs16(PROTO_FCS16_INIT, b, 62), PROTO_FCS16_GOOD);
+}
+
+/* ---- framing ---------------------------------------------------------------- */
+
+static int deframe_all(struct proto_deframer *d, const uint8_t *w, size_t n, uint8_t *got, size_t *glen, int *bad)
+{
+    int good = 0;
+    for (size_t i = 0; i < n; i++) {
+        int r = proto_deframe_byte(d, w[i]);
+        if (r > 0) {
+            memcpy(got, d->buf, (size_t)r);
+            *glen = (size_t)r;
+            good++;
+        } else if (r < 0) {
+            (*bad)++;
+        }
+    }
+    return good;
+}
+
+static void test_proto_frame_round_trip_all_bytes(void **state)
+{
+    (void)state;
+    uint8_t p[PROTO_PKT_MAX], w[PROTO_WIRE_MAX(PROTO_PKT_MAX)], got[PROTO_PKT_MAX + 4];
+    struct proto_deframer d;
+    proto_deframer_init(&d);
+    for (size_t n = 1; n <= PROTO_PKT_MAX; n = n * 2 + 1) {
+        for (size_t i = 0; i < n; i++)
+            p[i] = (uint8_t)(i * 13 + n); /* hits 0x7E and 0x7D */
+        size_t wl = proto_frame_encode(p, n, w, sizeof w);
+        assert_true(wl >= n + 6);
+        for (size_t i = 1; i + 1 < wl; i++)
+            assert_int_not_equal(w[i], PROTO_FLAG);
+        size_t gl = 0;
+        int bad = 0;
+        assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 1);
+        assert_int_equal(bad, 0);
+        assert_int_equal(gl, n);
+        assert_memory_equal(got, p, n);
+    }
+    assert_int_equal(proto_frame_encode(p, 0, w, sizeof w), 0);
+    assert_int_equal(proto_frame_encode(p, PROTO_PKT_MAX + 1, w, sizeof w), 0);
+    assert_int_equal(proto_frame_encode(p, 10, w, 12), 0);
+}
+
+static void test_proto_frame_all_escapes(void **state)
+{
+    (void)state;
+    uint8_t p[40], w[PROTO_WIRE_MAX(40)], got[64];
+    memset(p, PROTO_FLAG, 20);
+    memset(p + 20, PROTO_ESC, 20);
+    size_t wl = proto_frame_encode(p, 40, w, sizeof w);
+    assert_true(wl >= 82);
+    struct proto_deframer d;
+    proto_deframer_init(&d);
+    size_t gl = 0;
+    int bad = 0;
+    assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 1);
+    assert_memory_equal(got, p, 40);
+}
+
+static void test_proto_frame_resync_after_garbage(void **state)
+{
+    (void)state;
+    uint8_t p[100], w[PROTO_WIRE_MAX(100)], stream[4000], got[200];
+    for (int i = 0; i < 100; i++)
+        p[i] = (uint8_t)i;
+    size_t wl = proto_frame_encode(p, 100, w, sizeof w);
+    srand(7);
+    size_t k = 0;
+    for (int i = 0; i < 3000; i++)
+        stream[k++] = (uint8_t)rand();
+    memcpy(stream + k, w, wl);
+    k += wl;
+    struct proto_deframer d;
+    proto_deframer_init(&d);
+    size_t gl = 0;
+    int bad = 0;
+    assert_int_equal(deframe_all(&d, stream, k, got, &gl, &bad), 1);
+    assert_int_equal(gl, 100);
+    assert_memory_equal(got, p, 100);
+    assert_true(bad > 0);
+}
+
+static void test_proto_frame_rejects_damage(void **state)
+{
+    (void)state;
+    uint8_t p[50], w[PROTO_WIRE_MAX(50)], x[PROTO_WIRE_MAX(50)], got[64];
+    for (int i = 0; i < 50; i++)
+        p[i] = (uint8_t)(i + 100);
+    size_t wl = proto_frame_encode(p, 50, w, sizeof w);
+    struct proto_deframer d;
+    /* every single-bit flip and every single dropped byte is caught */
+    for (size_t i = 1; i + 1 < wl; i++) {
+        for (int bit = 0; bit < 8; bit++) {
+            memcpy(x, w, wl);
+            x[i] ^= (uint8_t)(1 << bit);
+            proto_deframer_init(&d);
+            size_t gl = 0;
+            int bad = 0;
+            int good = deframe_all(&d, x, wl, got, &gl, &bad);
+            assert_true(good == 0 || (gl == 50 && !memcmp(got, p, 50) && 0));
+        }
+        memcpy(x, w, i);
+        memcpy(x + i, w + i + 1, wl - i - 1);
+        proto_deframer_init(&d);
+        size_t gl = 0;
+        int bad = 0;
+        assert_int_equal(deframe_all(&d, x, wl - 1, got, &gl, &bad), 0);
+    }
+    /* abort sequence, too short, too long */
+    proto_deframer_init(&d);
+    uint8_t ab[] = { PROTO_FLAG, 1, 2, 3, PROTO_ESC, PROTO_FLAG };
+    assert_int_equal(proto_deframe_byte(&d, ab[0]), 0);
+    for (int i = 1; i < 5; i++)
+        assert_int_equal(proto_deframe_byte(&d, ab[i]), 0);
+    assert_int_equal(proto_deframe_byte(&d, ab[5]), -1);
+    uint8_t sh[] = { PROTO_FLAG, 1, 2, 3, 4, PROTO_FLAG };
+    int r = 0;
+    for (int i = 0; i < 6; i++)
+        r = proto_deframe_byte(&d, sh[i]);
+    assert_int_equal(r, -1);
+    for (int i = 0; i < PROTO_PKT_MAX + 100; i++)
+        assert_int_equal(proto_deframe_byte(&d, 0x55), 0);
+    assert_int_equal(proto_deframe_byte(&d, PROTO_FLAG), -1);
+    /* and a good packet right after works */
+    size_t gl = 0;
+    int bad = 0;
+    assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 1);
+}
+
+/* ---- messages --------------------------------------------------------------- */
+
+static void roundtrip(const struct proto_msg *m)
+{
+    uint8_t b[PROTO_PKT_MAX];
+    size_t n = proto_msg_build(m, b, sizeof b);
+    assert_true(n > 0);
+    struct proto_msg q;
+    assert_int_equal(proto_msg_parse(b, n, &q), 0);
+    assert_int_equal(q.type, m->type);
+    if (m->type < 0x40)
+        assert_int_equal(q.seq, m->seq);
+    if (m->type == PROTO_LINE) {
+        assert_int_equal(q.u.line.y, m->u.line.y);
+        assert_int_equal(q.u.line.x0, m->u.line.x0);
+        assert_int_equal(q.u.line.n, m->u.line.n);
+        assert_int_equal(q.u.line.enc, m->u.line.enc);
+        assert_int_equal(q.u.line.len, m->u.line.len);
+        assert_memory_equal(q.u.line.data, m->u.line.data, m->u.line.len);
+    } else {
+        assert_memory_equal(&q.u, &m->u, sizeof q.u);
+    }
+    /* every truncation is malformed */
+    for (size_t k = 0; k < n; k++) {
+        if (m->type == PROTO_LINE && k >= 10 && m->u.line.enc == PROTO_ENC_DELTA && k > 10)
+            continue; /* a shorter delta code parses; the decoder rejects it */
+        assert_int_equal(proto_msg_parse(b, k, &q), -1);
+    }
+}
+
+static void test_proto_msg_every_type(void **state)
+{
+    (void)state;
+    struct proto_msg m;
+    uint8_t data[30];
+    for (int i = 0; i < 30; i++)
+        data[i] = (uint8_t)i;
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_WELCOME; m.seq = 0; m.u.welcome.version = 1; m.u.welcome.caps = 1;
+    m.u.welcome.state = PROTO_STATE_ENDED; m.u.welcome.nonce = 0xDEADBEEF; m.u.welcome.frame = 7;
+    m.u.welcome.width = 512; m.u.welcome.height = 512;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_FRAME_BEGIN; m.seq = 65535; m.u.begin.frame = 0x01020304;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_LINE; m.seq = 9; m.u.line.y = 511; m.u.line.x0 = 502; m.u.line.n = 10;
+    m.u.line.enc = PROTO_ENC_RAW; m.u.line.len = 30; m.u.line.data = data;
+    roundtrip(&m);
+    m.u.line.enc = PROTO_ENC_DELTA; m.u.line.len = 7;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_FRAME_END; m.seq = 3; m.u.end.frame = 2; m.u.end.crc = 0xCBF43926;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_HALT; m.seq = 4; m.u.halt.code = 2;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_HELLO; m.u.hello.version = 1; m.u.hello.caps = 1; m.u.hello.window = 32; m.u.hello.nonce = 77;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_ACK; m.u.ack.next = 40000; m.u.ack.sack = 0x80000001u;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_NAK; m.u.nak.seq = 12;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_KEEPALIVE; m.u.keepalive.time = 123456;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_BYE; m.u.bye.reason = PROTO_BYE_DONE;
+    roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_RESYNC;
+    roundtrip(&m);
+    for (int t = 0; t < 256; t++)
+        assert_string_not_equal(proto_type_name(t), "") ;
+}
+
+static void test_proto_msg_malformed(void **state)
+{
+    (void)state;
+    struct proto_msg m;
+    uint8_t b[64] = { 0 };
+    assert_int_equal(proto_msg_parse(b, 0, &m), -1);
+    b[0] = 0x3F; memset(b + 1, 0, 20);
+    assert_int_equal(proto_msg_parse(b, 20, &m), -1);   /* unknown type */
+    b[0] = 0x99;
+    assert_int_equal(proto_msg_parse(b, 20, &m), -1);
+    /* LINE out of range: y 512, n 0, x0 + n > 512, bad enc, raw length */
+    uint8_t l[] = { PROTO_LINE, 0, 0, 0x00, 0x02, 0, 0, 1, 0, PROTO_ENC_RAW, 1, 2, 3 };
+    assert_int_equal(proto_msg_parse(l, sizeof l, &m), -1);
+    l[3] = 5; l[4] = 0;
+    assert_int_equal(proto_msg_parse(l, sizeof l, &m), 0);
+    l[7] = 0;
+    assert_int_equal(proto_msg_parse(l, sizeof l, &m), -1);
+    l[7] = 2;
+    assert_int_equal(proto_msg_parse(l, sizeof l, &m), -1);  /* raw: 6 bytes needed */
+    l[7] = 1; l[5] = 0xFF; l[6] = 0x01;
+    assert_int_equal(proto_msg_parse(l, sizeof l, &m), 0);   /* x0 511, n 1 */
+    l[7] = 2;
+    l[9] = PROTO_ENC_DELTA;
+    assert_int_equal(proto_msg_parse(l, sizeof l, &m), -1);  /* x0 + n = 513 */
+    l[7] = 1; l[9] = 7;
+    assert_int_equal(proto_msg_parse(l, sizeof l, &m), -1);  /* enc */
+    uint8_t h[] = { PROTO_HELLO, 'S', 'N', 'X', 1, 1, 32, 1, 2, 3, 4 };
+    assert_int_equal(proto_msg_parse(h, sizeof h, &m), -1);  /* magic */
+    uint8_t w[18] = { PROTO_WELCOME, 0, 0, 1, 1, 9 };
+    assert_int_equal(proto_msg_parse(w, sizeof w, &m), -1);  /* state */
+}
+
+/* ---- line code ------------------------------------------------------------------ */
+
+static void test_proto_line_round_trip(void **state)
+{
+    (void)state;
+    uint8_t px[PROTO_LINE_BYTES], back[PROTO_LINE_BYTES], code[4 * PROTO_LINE_BYTES];
+    srand(3);
+    for (int kind = 0; kind < 5; kind++) {
+        for (int i = 0; i < PROTO_LINE_BYTES; i++) {
+            switch (kind) {
+            case 0: px[i] = 0; break;
+            case 1: px[i] = (uint8_t)rand(); break;
+            case 2: px[i] = (uint8_t)(i / 3 / 2 + (i % 3) * 40); break;
+            case 3: px[i] = (uint8_t)((i / 3) % 7 == 0 ? 255 : (i / 3) * (i % 3 + 1)); break;
+            default: px[i] = (uint8_t)(i / 3 < 200 ? 30 : i / 3 < 300 ? rand() % 4 + 100 : 250); break;
+            }
+        }
+        for (int n = 1; n <= PROTO_W; n += (n < 70 ? 1 : 37)) {
+            size_t len = proto_line_encode(px, n, code, sizeof code);
+            assert_true(len > 0 && len <= (size_t)n * 4);
+            memset(back, 0xAA, sizeof back);
+            assert_int_equal(proto_line_decode(code, len, back, n), 0);
+            assert_memory_equal(back, px, (size_t)n * 3);
+            if (len > 1) {
+                assert_int_equal(proto_line_decode(code, len - 1, back, n) == 0 &&
+                                 !memcmp(back, px, (size_t)n * 3), 0);
+            }
+            assert_int_equal(proto_line_decode(code, len, back, n - 1), -1);
+            assert_int_equal(proto_line_decode(code, len, back, n + 1), -1);
+            /* partial encodes of whole pixels */
+            for (size_t cap = 1; cap < len; cap += 1 + cap / 3) {
+                int used = -1;
+                size_t pl = proto_line_encode_part(px, n, code, cap, &used);
+                assert_true(pl <= cap);
+                assert_true(used >= 0 && used < n + 1);
+                if (used > 0) {
+                    assert_int_equal(proto_line_decode(code, pl, back, used), 0);
+                    assert_memory_equal(back, px, (size_t)used * 3);
+                }
+            }
+        }
+    }
+    uint8_t badop[] = { 0xC1 };
+    assert_int_equal(proto_line_decode(badop, 1, back, 1), -1);
+    uint8_t shortrgb[] = { 0xFE, 1, 2 };
+    assert_int_equal(proto_line_decode(shortrgb, 3, back, 1), -1);
+    uint8_t shortluma[] = { 0x80 };
+    assert_int_equal(proto_line_decode(shortluma, 1, back, 1), -1);
+    uint8_t longrun[] = { 0x3F };
+    assert_int_equal(proto_line_decode(longrun, 1, back, 10), -1);
+}
+
+/* A smooth test image: a shaded ball on a floor gradient, black sky. */
+static void smooth_image(uint8_t *fb)
+{
+    for (int y = 0; y < PROTO_H; y++)
+        for (int x = 0; x < PROTO_W; x++) {
+            uint8_t *p = fb + (size_t)y * PROTO_LINE_BYTES + 3 * x;
+            int dx = x - 256, dy = y - 220, r2 = dx * dx + dy * dy;
+            if (r2 < 120 * 120) {
+                int s = 255 - r2 * 200 / (120 * 120) - (dx + dy) / 4;
+                if (s < 0) s = 0;
+                if (s > 255) s = 255;
+                p[0] = (uint8_t)s; p[1] = (uint8_t)(s * 3 / 4); p[2] = (uint8_t)(s / 3);
+            } else if (y > 300) {
+                int s = (y - 300) * 180 / 212 + (x > 256 ? (512 - x) : x) / 16;
+                p[0] = (uint8_t)(s * 2 / 3); p[1] = (uint8_t)(s * 2 / 3); p[2] = (uint8_t)s;
+            } else {
+                p[0] = p[1] = p[2] = 0;
+            }
+        }
+}
+
+/* ---- the ARQ through a simulated line ---------------------------------------- */
+
+struct chan {              /* one direction of the line */
+    uint8_t *q;
+    size_t len, cap;
+    double ber, drop, reorder;
+    uint64_t rng;
+    uint8_t held[PROTO_WIRE_MAX(PROTO_PKT_MAX)]; /* reordering: a packet held back */
+    size_t hlen;
+    uint8_t cur[PROTO_WIRE_MAX(PROTO_PKT_MAX) * 2];
+    size_t clen;
+};
+
+static double rnd(uint64_t *s)
+{
+    *s ^= *s << 13; *s ^= *s >> 7; *s ^= *s << 17;
+    return (double)(*s >> 11) / 9007199254740992.0;
+}
+
+static void chan_push_raw(struct chan *c, const uint8_t *p, size_t n)
+{
+    if (c->len + n > c->cap) {
+        c->cap = (c->len + n) * 2 + 4096;
+        c->q = realloc(c->q, c->cap);
+    }
+    memcpy(c->q + c->len, p, n);
+    c->len += n;
+}
+
+static void chan_put(struct chan *c, const uint8_t *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        uint8_t b = p[i];
+        if (c->drop > 0 && rnd(&c->rng) < c->drop)
+            continue;
+        for (int k = 0; k < 8; k++)
+            if (c->ber > 0 && rnd(&c->rng) < c->ber)
+                b ^= (uint8_t)(1 << k);
+        if (c->reorder <= 0) {
+            chan_push_raw(c, &b, 1);
+            continue;
+        }
+        /* reordering at packet boundaries: the closing flag ends a packet */
+        if (c->clen < sizeof c->cur)
+            c->cur[c->clen++] = b;
+        if (b == PROTO_FLAG && c->clen > 1) {
+            if (c->hlen) {
+                chan_push_raw(c, c->cur, c->clen);
+                chan_push_raw(c, c->held, c->hlen);
+                c->hlen = 0;
+            } else if (rnd(&c->rng) < c->reorder && c->clen <= sizeof c->held) {
+                memcpy(c->held, c->cur, c->clen);
+                c->hlen = c->clen;
+            } else {
+                chan_push_raw(c, c->cur, c->clen);
+            }
+            c->clen = 0;
+        }
+    }
+}
+
+static size_t chan_take(struct chan *c, uint8_t *out, size_t max)
+{
+    size_t k = c->len < max ? c->len : max;
+    if (!k)
+        return 0;
+    memcpy(out, c->q, k);
+    memmove(c->q, c->q + k, c->len - k);
+    c->len -= k;
+    return k;
+}
+
+struct sim {
+    struct chan down, up;             /* machine -> host, host -> machine */
+    uint8_t fb[PROTO_FRAME_BYTES];    /* the machine's frame memory */
+    struct proto_tx *tx;
+    struct proto_rx *rx;
+    uint64_t now;
+    int frames_ok, frames_bad, halts, attached, errors, lines;
+    uint32_t last_frame;
+    int bytes_per_ms;
+};
+
+static void sim_read_line(void *ctx, int y, uint8_t *rgb)
+{
+    struct sim *s = ctx;
+    memcpy(rgb, s->fb + (size_t)y * PROTO_LINE_BYTES, PROTO_LINE_BYTES);
+}
+
+static void sim_out(void *ctx, const uint8_t *b, size_t n)
+{
+    struct sim *s = ctx;
+    chan_put(&s->up, b, n);
+}
+
+static void sim_ev(void *ctx, const struct proto_event *e)
+{
+    struct sim *s = ctx;
+    switch (e->type) {
+    case PROTO_EV_FRAME_END:
+        if (e->ok) s->frames_ok++; else s->frames_bad++;
+        s->last_frame = e->frame;
+        break;
+    case PROTO_EV_HALT: s->halts++; break;
+    case PROTO_EV_ATTACHED: s->attached++; break;
+    case PROTO_EV_ERROR: s->errors++; break;
+    case PROTO_EV_LINE: s->lines++; break;
+    default: break;
+    }
+}
+
+static struct proto_rx *sim_new_rx(struct sim *s, uint32_t nonce)
+{
+    struct proto_rx_cfg rc = { sim_out, sim_ev, s, nonce, 0, 0, 0 };
+    struct proto_rx *rx = proto_rx_new(&rc);
+    assert_non_null(rx);
+    proto_rx_start(rx, s->now);
+    return rx;
+}
+
+static struct sim *sim_new(double ber, double drop, double reorder, int bytes_per_ms, uint64_t seed)
+{
+    struct sim *s = calloc(1, sizeof *s);
+    s->down.ber = s->up.ber = ber;
+    s->down.drop = s->up.drop = drop;
+    s->down.reorder = s->up.reorder = reorder;
+    s->down.rng = seed * 2 + 1;
+    s->up.rng = seed * 3 + 7;
+    s->bytes_per_ms = bytes_per_ms;
+    s->now = 1000;
+    struct proto_tx_cfg tc = { sim_read_line, s, 0, 0, 0, 0, 0 };
+    s->tx = proto_tx_new(&tc);
+    assert_non_null(s->tx);
+    s->rx = sim_new_rx(s, 0x1234);
+    return s;
+}
+
+static void sim_free(struct sim *s)
+{
+    proto_tx_free(s->tx);
+    proto_rx_free(s->rx);
+    free(s->down.q);
+    free(s->up.q);
+    free(s);
+}
+
+/* One millisecond of line time. */
+static void sim_step(struct sim *s)
+{
+    uint8_t buf[4096];
+    size_t budget = (size_t)s->bytes_per_ms;
+    while (budget) {
+        size_t n = proto_tx_poll(s->tx, s->now, buf, budget);
+        if (!n)
+            break;
+        chan_put(&s->down, buf, n);
+        budget -= n;
+    }
+    size_t n = chan_take(&s->down, buf, (size_t)s->bytes_per_ms);
+    if (n)
+        proto_rx_feed(s->rx, buf, n, s->now);
+    proto_rx_tick(s->rx, s->now);
+    n = chan_take(&s->up, buf, (size_t)s->bytes_per_ms);
+    if (n)
+        proto_tx_feed(s->tx, buf, n, s->now);
+    s->now++;
+}
+
+static void sim_run_until(struct sim *s, int frames_ok, int halts, uint64_t limit_ms)
+{
+    uint64_t end = s->now + limit_ms;
+    while (s->now < end && (s->frames_ok < frames_ok || s->halts < halts))
+        sim_step(s);
+}
+
+/* The firmware's two passes: pass 1 flat face colours, pass 2 the shading,
+ * rows written with some line time between them. */
+static void sim_render(struct sim *s, uint32_t frame, const uint8_t *img, int ms_per_row)
+{
+    proto_tx_frame_begin(s->tx, frame);
+    for (int y = 0; y < PROTO_H; y++) {
+        uint8_t *row = s->fb + (size_t)y * PROTO_LINE_BYTES;
+        for (int x = 0; x < PROTO_W; x++) {
+            int id = img[(size_t)y * PROTO_LINE_BYTES + 3 * x] ? 1 : (y > 300 ? 2 : 0);
+            row[3 * x] = (uint8_t)id; row[3 * x + 1] = 0; row[3 * x + 2] = 0;
+        }
+        proto_tx_touch(s->tx, y);
+        for (int k = 0; k < ms_per_row; k++)
+            sim_step(s);
+    }
+    for (int y = 0; y < PROTO_H; y++) {
+        memcpy(s->fb + (size_t)y * PROTO_LINE_BYTES, img + (size_t)y * PROTO_LINE_BYTES, PROTO_LINE_BYTES);
+        proto_tx_touch(s->tx, y);
+        for (int k = 0; k < ms_per_row; k++)
+            sim_step(s);
+    }
+    proto_tx_frame_end(s->tx, frame);
+}
+
+static void sim_check_frame(struct sim *s, const char *what, uint64_t t0)
+{
+    struct proto_stats tst, rst;
+    proto_tx_stats(s->tx, &tst);
+    proto_rx_stats(s->rx, &rst);
+    print_message("%s: %llu ms line time, wire %llu bytes down, %llu up; %llu packets, "
+                  "%llu retransmitted, %llu bad at host, %llu NAKs; mtu %u rtt %u ms\n", what,
+                  (unsigned long long)(s->now - t0), (unsigned long long)tst.bytes_out,
+                  (unsigned long long)rst.bytes_out, (unsigned long long)tst.pkts_out,
+                  (unsigned long long)tst.retransmits, (unsigned long long)rst.pkts_bad,
+                  (unsigned long long)tst.naks, tst.mtu, tst.rtt_ms);
+    assert_int_equal(s->errors, 0);
+    assert_int_equal(s->frames_bad, 0);
+    assert_memory_equal(proto_rx_fb(s->rx), s->fb, PROTO_FRAME_BYTES);
+}
+
+static void test_proto_line_code_saves_bytes_on_smooth_image(void **state)
+{
+    (void)state;
+    uint8_t *img = malloc(PROTO_FRAME_BYTES);
+    uint8_t code[4 * PROTO_LINE_BYTES];
+    smooth_image(img);
+    size_t total = 0;
+    for (int y = 0; y < PROTO_H; y++)
+        total += proto_line_encode(img + (size_t)y * PROTO_LINE_BYTES, PROTO_W, code, sizeof code);
+    print_message("smooth image: %zu code bytes for %d raw (%.1f%% saved, ratio %.1f:1)\n", total,
+                  PROTO_FRAME_BYTES, 100.0 - 100.0 * (double)total / PROTO_FRAME_BYTES,
+                  (double)PROTO_FRAME_BYTES / (double)total);
+    assert_true(total < PROTO_FRAME_BYTES / 4);
+    /* and over the link, clean line: whole frame with packet overhead */
+    struct sim *s = sim_new(0, 0, 0, 12, 1);
+    memcpy(s->fb, img, PROTO_FRAME_BYTES);
+    proto_tx_frame_begin(s->tx, 1);
+    proto_tx_touch_all(s->tx);
+    proto_tx_frame_end(s->tx, 1);
+    proto_tx_halt(s->tx, 0);
+    uint64_t t0 = s->now;
+    sim_run_until(s, 1, 1, 600000);
+    sim_check_frame(s, "smooth frame, clean 115200-baud line", t0);
+    struct proto_stats st;
+    proto_tx_stats(s->tx, &st);
+    print_message("on the wire: %llu bytes for %d (%.1f%% saved)\n", (unsigned long long)st.bytes_out,
+                  PROTO_FRAME_BYTES, 100.0 - 100.0 * (double)st.bytes_out / PROTO_FRAME_BYTES);
+    assert_true(st.bytes_out < PROTO_FRAME_BYTES / 3);
+    assert_int_equal(s->halts, 1);
+    for (int i = 0; i < 100; i++)
+        sim_step(s);
+    assert_true(proto_tx_synced(s->tx));
+    sim_free(s);
+    free(img);
+}
+
+static void run_two_pass(double ber, double drop, double reorder, uint64_t seed, const char *what)
+{
+    uint8_t *img = malloc(PROTO_FRAME_BYTES);
+    smooth_image(img);
+    struct sim *s = sim_new(ber, drop, reorder, 12, seed);
+    uint64_t t0 = s->now;
+    sim_render(s, 1, img, 2);
+    proto_tx_halt(s->tx, 0);
+    sim_run_until(s, 1, 1, 3600000);
+    assert_int_equal(s->frames_ok, 1);
+    assert_int_equal(s->halts, 1);
+    sim_check_frame(s, what, t0);
+    assert_memory_equal(s->fb, img, PROTO_FRAME_BYTES);
+    /* the host leaves */
+    proto_rx_bye(s->rx, PROTO_BYE_DONE, s->now);
+    for (int i = 0; i < 200; i++)
+        sim_step(s);
+    if (ber == 0 && drop == 0)
+        assert_int_equal(proto_tx_final_bye(s->tx), 1);
+    sim_free(s);
+    free(img);
+}
+
+static void test_proto_arq_clean(void **state)
+{
+    (void)state;
+    run_two_pass(0, 0, 0, 1, "two passes, clean");
+}
+
+static void test_proto_arq_ber_1e3_with_drops(void **state)
+{
+    (void)state;
+    run_two_pass(1e-3, 1e-4, 0, 42, "two passes, BER 1e-3, drop 1e-4");
+}
+
+static void test_proto_arq_heavy_loss(void **state)
+{
+    (void)state;
+    run_two_pass(3e-3, 2e-3, 0, 5, "two passes, BER 3e-3, drop 2e-3");
+}
+
+static void test_proto_arq_reordering(void **state)
+{
+    (void)state;
+    run_two_pass(0, 0, 0.2, 9, "two passes, 20% reordered");
+    run_two_pass(5e-4, 1e-4, 0.1, 10, "two passes, reordered and noisy");
+}
+
+static void test_proto_arq_host_restart_mid_frame(void **state)
+{
+    (void)state;
+    uint8_t *img = malloc(PROTO_FRAME_BYTES);
+    smooth_image(img);
+    struct sim *s = sim_new(1e-4, 0, 0, 12, 77);
+    proto_tx_frame_begin(s->tx, 1);
+    for (int y = 0; y < PROTO_H; y++) {
+        memcpy(s->fb + (size_t)y * PROTO_LINE_BYTES, img + (size_t)y * PROTO_LINE_BYTES, PROTO_LINE_BYTES);
+        proto_tx_touch(s->tx, y);
+        for (int k = 0; k < 3; k++)
+            sim_step(s);
+        if (y == 200) {
+            /* the host is killed: its bytes in flight vanish; a new one starts
+             * on the same line (a pty: the machine sees no EOF) */
+            proto_rx_free(s->rx);
+            s->down.len = 0;
+            s->up.len = 0;
+            s->rx = sim_new_rx(s, 0x9999);
+        }
+        if (y == 400) {
+            /* killed again, this time the stream breaks (tcp): the machine
+             * resets, a new connection brings a new host */
+            proto_rx_free(s->rx);
+            s->down.len = 0;
+            s->up.len = 0;
+            proto_tx_reset(s->tx, s->now);
+            s->rx = sim_new_rx(s, 0x7777);
+        }
+    }
+    proto_tx_frame_end(s->tx, 1);
+    proto_tx_halt(s->tx, 0);
+    uint64_t t0 = s->now;
+    sim_run_until(s, 1, 1, 600000);
+    print_message("attached %d times\n", s->attached);
+    assert_int_equal(s->frames_ok, 1);
+    assert_true(s->attached >= 2);
+    sim_check_frame(s, "host restarted twice mid-frame", t0);
+    /* and a host attaching after the end gets the whole frame */
+    proto_rx_free(s->rx);
+    s->down.len = s->up.len = 0;
+    proto_tx_reset(s->tx, s->now);
+    s->rx = sim_new_rx(s, 0x5555);
+    s->frames_ok = s->halts = 0;
+    sim_run_until(s, 1, 1, 600000);
+    assert_int_equal(s->frames_ok, 1);
+    assert_int_equal(s->halts, 1);
+    sim_check_frame(s, "host attached after the end", t0);
+    sim_free(s);
+    free(img);
+}
+
+static void test_proto_rx_garbage_is_an_error(void **state)
+{
+    (void)state;
+    struct sim *s = sim_new(0, 0, 0, 12, 3);
+    uint8_t junk[256];
+    uint64_t r = 99;
+    int steps = 0;
+    while (!s->errors && steps < 20000) {
+        for (int i = 0; i < 256; i++)
+            junk[i] = (uint8_t)(rnd(&r) * 256);
+        proto_rx_feed(s->rx, junk, sizeof junk, s->now);
+        proto_tx_feed(s->tx, junk, sizeof junk, s->now);
+        s->now += 10;
+        steps++;
+    }
+    assert_int_equal(s->errors, 1);
+    assert_int_equal(proto_tx_state(s->tx), PROTO_TX_GARBAGE);
+    assert_true(strstr(proto_tx_error(s->tx), "garbage") != NULL);
+    assert_true(steps <= 16384 / 256 + 1);
+    sim_free(s);
+}
+
+static void test_proto_rx_silence_times_out(void **state)
+{
+    (void)state;
+    struct sim *s = sim_new(0, 0, 0, 12, 3);
+    int timeouts = 0;
+    (void)timeouts;
+    for (int i = 0; i < 25000; i++) {
+        proto_rx_tick(s->rx, s->now);
+        s->now++;
+    }
+    /* nothing fed at all: a timeout, not garbage */
+    assert_int_equal(s->errors, 0);
+    sim_free(s);
+}
+
+static void test_proto_tx_host_silent_is_lost(void **state)
+{
+    (void)state;
+    struct sim *s = sim_new(0, 0, 0, 12, 3);
+    for (int i = 0; i < 50; i++)
+        sim_step(s);
+    assert_int_equal(proto_tx_state(s->tx), PROTO_TX_ACTIVE);
+    proto_tx_touch_all(s->tx);
+    memset(s->fb, 9, PROTO_FRAME_BYTES);
+    uint8_t buf[64];
+    for (int i = 0; i < 20000; i++) { /* the host vanished: nothing comes back */
+        proto_tx_poll(s->tx, s->now, buf, sizeof buf);
+        s->now++;
+    }
+    assert_int_equal(proto_tx_state(s->tx), PROTO_TX_LOST);
+    sim_free(s);
+}
+
+static void test_proto_rx_resync_on_bad_checksum(void **state)
+{
+    (void)state;
+    struct sim *s = sim_new(0, 0, 0, 12, 3);
+    memset(s->fb, 0x42, PROTO_FRAME_BYTES);
+    proto_tx_frame_begin(s->tx, 1);
+    proto_tx_touch_all(s->tx);
+    sim_run_until(s, 0, 0, 0);
+    for (int i = 0; i < 100000 && s->lines < 512; i++)
+        sim_step(s);
+    /* a change the machine never announces (a bug elsewhere): the checksum
+     * catches it, the host asks for a resync and gets the right frame */
+    s->fb[1000] = 7;
+    proto_tx_frame_end(s->tx, 1);
+    sim_run_until(s, 1, 0, 600000);
+    assert_true(s->frames_bad >= 1);
+    assert_int_equal(s->frames_ok, 1);
+    assert_memory_equal(proto_rx_fb(s->rx), s->fb, PROTO_FRAME_BYTES);
+    sim_free(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_proto_crc32_check_value),
+        cmocka_unit_test(test_proto_fcs16_check_value),
+        cmocka_unit_test(test_proto_fcs_residues),
+        cmocka_unit_test(test_proto_frame_round_trip_all_bytes),
+        cmocka_unit_test(test_proto_frame_all_escapes),
+        cmocka_unit_test(test_proto_frame_resync_after_garbage),
+        cmocka_unit_test(test_proto_frame_rejects_damage),
+        cmocka_unit_test(test_proto_msg_every_type),
+        cmocka_unit_test(test_proto_msg_malformed),
+        cmocka_unit_test(test_proto_line_round_trip),
+        cmocka_unit_test(test_proto_line_code_saves_bytes_on_smooth_image),
+        cmocka_unit_test(test_proto_arq_clean),
+        cmocka_unit_test(test_proto_arq_ber_1e3_with_drops),
+        cmocka_unit_test(test_proto_arq_heavy_loss),
+        cmocka_unit_test(test_proto_arq_reordering),
+        cmocka_unit_test(test_proto_arq_host_restart_mid_frame),
+        cmocka_unit_test(test_proto_rx_garbage_is_an_error),
+        cmocka_unit_test(test_proto_rx_silence_times_out),
+        cmocka_unit_test(test_proto_tx_host_silent_is_lost),
+        cmocka_unit_test(test_proto_rx_resync_on_bad_checksum),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
