@@ -1,0 +1,147 @@
+/*
+ * dev_reader.c -- the paper-tape reader, two units: unit 0 holds the scene
+ * file, unit 1 the probe list.  Each tape is read whole into memory when the
+ * machine is created (so a missing file is reported before the run, and the
+ * run does no file I/O).  Each unit keeps its own position: selecting a unit
+ * (HW_RDR_UNIT) rewinds only its label.  HW_RDR_DATA gives the next byte or
+ * HW_RDR_EOF, for ever, at the end or when no tape is mounted;
+ * HW_RDR_NAME gives the label (the file name as given) then 0.
+ */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "machine.h"
+
+static const struct mach_reg rdr_regs[] = {
+    MREG("UNIT", rdr.unit, 0),
+    MREG("POS0", rdr.u[0].pos, 0),
+    MREG("POS1", rdr.u[1].pos, 0),
+    MREG("BYTES", rdr.bytes, MREG_RO),
+    MREG_END};
+
+static const char *const rdr_what[MACH_TAPES] = {"scene file", "probe file"};
+
+static int rdr_load(struct machine *m, unsigned k)
+{
+    struct rdr_unit *u = &m->rdr.u[k];
+    const char *path = m->cfg.tape[k];
+    FILE *f;
+    uint8_t *buf = NULL;
+    size_t len = 0, cap = 0;
+
+    u->label = path ? path : "";
+    if (m->cfg.tape_mem[k]) {
+        u->data = m->cfg.tape_mem[k];
+        u->len = m->cfg.tape_len[k];
+        u->mounted = 1;
+        return MST_OK;
+    }
+    if (!path)
+        return MST_OK;
+    f = fopen(path, "rb");
+    if (!f) {
+        mach_fault(m, MACH_FAULT_DEVICE, "cannot read %s %s: %s", rdr_what[k], path,
+                   strerror(errno));
+        return MST_FAULT;
+    }
+    for (;;) {
+        size_t n;
+        if (len == cap) {
+            uint8_t *nb = realloc(buf, cap ? cap * 2 : 65536);
+            if (!nb) {
+                free(buf);
+                fclose(f);
+                mach_fault(m, MACH_FAULT_DEVICE, "cannot read %s %s: out of memory",
+                           rdr_what[k], path);
+                return MST_FAULT;
+            }
+            buf = nb;
+            cap = cap ? cap * 2 : 65536;
+        }
+        n = fread(buf + len, 1, cap - len, f);
+        len += n;
+        if (n == 0)
+            break;
+    }
+    if (ferror(f)) {
+        int e = errno;
+        free(buf);
+        fclose(f);
+        mach_fault(m, MACH_FAULT_DEVICE, "cannot read %s %s: %s", rdr_what[k], path,
+                   strerror(e));
+        return MST_FAULT;
+    }
+    fclose(f);
+    u->data = buf;
+    u->len = len;
+    u->owned = 1;
+    u->mounted = 1;
+    return MST_OK;
+}
+
+static void rdr_close(struct machine *m)
+{
+    unsigned k;
+    for (k = 0; k < MACH_TAPES; k++) {
+        if (m->rdr.u[k].owned)
+            free((void *)m->rdr.u[k].data);
+        m->rdr.u[k].owned = 0;
+        m->rdr.u[k].data = NULL;
+    }
+}
+
+static int rdr_reset(struct machine *m)
+{
+    unsigned k;
+    memset(&m->rdr, 0, sizeof m->rdr);
+    for (k = 0; k < MACH_TAPES; k++) {
+        if (rdr_load(m, k) != MST_OK) {
+            rdr_close(m);
+            return MST_FAULT;
+        }
+    }
+    return MST_OK;
+}
+
+static int rdr_in(struct machine *m, uint16_t port, uint16_t *val)
+{
+    struct rdr_unit *u = &m->rdr.u[m->rdr.unit];
+    switch (port) {
+    case HW_RDR_DATA:
+        if (u->mounted && u->pos < u->len) {
+            *val = u->data[u->pos++];
+            m->rdr.bytes++;
+        } else {
+            *val = HW_RDR_EOF;
+        }
+        return MST_OK;
+    case HW_RDR_NAME:
+        *val = (uint8_t)u->label[u->label_pos];
+        if (*val)
+            u->label_pos++;
+        return MST_OK;
+    case HW_RDR_UNIT:
+        *val = m->rdr.unit;
+        return MST_OK;
+    default:
+        return MST_NXP;
+    }
+}
+
+static int rdr_out(struct machine *m, uint16_t port, uint16_t val)
+{
+    if (port != HW_RDR_UNIT)
+        return MST_NXP;
+    if (val >= MACH_TAPES) {
+        mach_fault(m, MACH_FAULT_DEVICE, "machine fault: reader: no unit %u (units are 0 and 1)",
+                   val);
+        return MST_FAULT;
+    }
+    m->rdr.unit = val;
+    m->rdr.u[val].label_pos = 0;
+    return MST_OK;
+}
+
+const struct mach_dev dev_reader = {
+    "RDR", HW_RDR_UNIT, 8, rdr_regs, rdr_reset, rdr_in, rdr_out, NULL, NULL, rdr_close};

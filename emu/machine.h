@@ -1,0 +1,277 @@
+/*
+ * machine.h -- the emulated machine: core memory, the device list, the run
+ * loop and its measurements.  A reconstruction of an OKITAC System 50/40
+ * with a Graphica M508R display (docs/machine.md): the originals' ISA and
+ * registers are not public, so the machine offers the port map of
+ * firmware/hw.h, in the manner of SIMH.
+ *
+ * Life of a machine (who calls what, and when):
+ *   mach_cfg_default(&cfg); ... set fields ...     senko-emu or a test
+ *   mach_create(&m, &cfg, why, sizeof why)        once; allocates core, reads tapes
+ *   serial_open(m, ...) / dsp_listen(m, ...)       optional: attach observers
+ *   mach_run(m)                                   once; runs cfg.entry on the
+ *                                                 core stack until hw_halt or a fault
+ *   mach_finish(m)                                after the run: devices that serve
+ *                                                 (the serial line) do so
+ *   mach_destroy(m)
+ *
+ * Every device has the same shape (struct mach_dev: name, ports, register
+ * table, handlers) and sits in one list (mach_devices[], machine.c).  Device
+ * state lives in struct machine, one sub-struct a device, so each register
+ * table can describe it by offset (mach_examine / mach_deposit work on any
+ * device without its help).  Time inside the machine is counted in events
+ * (every port access and every DMA word is one), so a run is deterministic;
+ * wall-clock time is only measured, for --stats.
+ *
+ * Faults: an access to a port no device decodes, a direction a register
+ * does not support, a DMA beyond core, the firmware running its stack past
+ * word 0 (a PROT_NONE guard lies below core), the firmware returning from its
+ * entry, or halting with HW_HALT_BUG: the run stops, mach_run returns
+ * MACH_EXIT_FAULT (3) and mach_fault_msg() says what happened.
+ */
+#ifndef SENKO_MACHINE_H
+#define SENKO_MACHINE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <ucontext.h>
+#include <setjmp.h>
+
+#include "hw.h"
+#include "dev_display.h"
+
+/* --- settings ------------------------------------------------------------- */
+
+#define MACH_CORE_DEFAULT 49152u  /* 48 kW: the OKITAC's user area */
+#define MACH_CORE_MIN 1u        /* smaller than the stack: core exhausted */
+#define MACH_CORE_MAX 65536u      /* 16-bit word addresses */
+#define MACH_STACK_DEFAULT 4096u  /* see docs/machine.md for the measured need */
+#define MACH_STACK_MIN 256u
+#define MACH_STACK_MAX 65535u
+#define MACH_STACK_PAINT 0x5AA5u  /* stack words are painted with this */
+#define MACH_TAPES 2              /* reader units */
+
+struct mach_cfg {
+    uint32_t core_words;          /* MACH_CORE_MIN..MACH_CORE_MAX */
+    uint32_t stack_words;         /* MACH_STACK_MIN..MACH_STACK_MAX, < core_words */
+    void (*entry)(void);          /* run on the core stack: fw_main, or a test's */
+    uint16_t switches;            /* front panel, HW_SW_* */
+    const char *tape[MACH_TAPES]; /* reader units: file names (NULL: no tape) */
+    const void *tape_mem[MACH_TAPES]; /* ...or the tape's bytes (then tape[]
+                                         is only its label) */
+    size_t tape_len[MACH_TAPES];
+    FILE *console;                /* console teleprinter (NULL: stderr) */
+    FILE *printer;                /* line printer (NULL: stdout) */
+};
+
+/* Results of mach_create / mach_run, usable directly as exit codes. */
+#define MACH_EXIT_OK 0
+#define MACH_EXIT_USAGE 1   /* settings out of range, or halt HW_HALT_USAGE */
+#define MACH_EXIT_SCENE 2   /* a tape cannot be read, or halt HW_HALT_SCENE */
+#define MACH_EXIT_FAULT 3   /* halt HW_HALT_CORE, or any machine fault */
+
+enum mach_fault {
+    MACH_FAULT_NONE = 0,
+    MACH_FAULT_STACK,       /* stack ran into the guard below word 0 */
+    MACH_FAULT_BOUNDS,      /* an access beyond the last page of core */
+    MACH_FAULT_PORT,        /* no device decodes the port, or wrong direction */
+    MACH_FAULT_DEVICE,      /* a device refused an access (message says why) */
+    MACH_FAULT_DMA,         /* DMA beyond the end of core */
+    MACH_FAULT_RETURN,      /* the entry function returned */
+    MACH_FAULT_BUG,         /* halt HW_HALT_BUG */
+    MACH_FAULT_HALT         /* halt with a code hw.h does not define */
+};
+
+/* --- devices -------------------------------------------------------------- */
+
+struct machine;
+
+/* Status of every device routine (SIMH's t_stat). */
+#define MST_OK 0
+#define MST_NXP 1   /* this register does not exist / not in that direction */
+#define MST_FAULT 2 /* the device set a fault message (mach_fault) */
+
+/* One entry of a device's register table: a field of struct machine. */
+struct mach_reg {
+    const char *name;
+    size_t offset;      /* offsetof(struct machine, ...) */
+    unsigned width;     /* bits: 8, 16, 32 or 64 */
+    unsigned depth;     /* elements: 1 for a scalar */
+    unsigned flags;     /* MREG_* */
+};
+#define MREG_RO 1       /* examine only */
+#define MREG_FIELD(f) (((struct machine *)0)->f)
+#define MREG(n, f, fl) {n, offsetof(struct machine, f), 8 * sizeof MREG_FIELD(f), 1, fl}
+#define MREGA(n, f, fl) {n, offsetof(struct machine, f), 8 * sizeof MREG_FIELD(f)[0], \
+        sizeof MREG_FIELD(f) / sizeof MREG_FIELD(f)[0], fl}
+#define MREG_END {NULL, 0, 0, 0, 0}
+
+struct mach_dev {
+    const char *name;             /* "CON", "RDR", ... */
+    uint16_t base, nports;        /* ports [base, base + nports); 0 ports: none */
+    const struct mach_reg *regs;  /* ends with a NULL name */
+    int (*reset)(struct machine *m);                        /* at create */
+    int (*in)(struct machine *m, uint16_t port, uint16_t *val);
+    int (*out)(struct machine *m, uint16_t port, uint16_t val);
+    int (*halt)(struct machine *m);   /* the firmware stopped: flush */
+    int (*finish)(struct machine *m); /* after the run; returns an exit code */
+    void (*close)(struct machine *m); /* at destroy: free */
+};
+
+extern const struct mach_dev *const mach_devices[]; /* NULL-terminated */
+
+/* --- device state (one struct a device; see each dev_*.c) ------------------ */
+
+struct con_state {            /* dev_console.c */
+    FILE *out;
+    char line[256];
+    uint32_t len;             /* characters waiting for the end of the line */
+    uint64_t chars;
+};
+
+struct rdr_unit {
+    const uint8_t *data;      /* the tape's bytes (owned when `owned`) */
+    size_t len;
+    uint64_t pos;             /* next byte */
+    const char *label;        /* the file name as given */
+    uint32_t label_pos;
+    int owned, mounted;
+};
+struct rdr_state {            /* dev_reader.c */
+    uint16_t unit;
+    struct rdr_unit u[MACH_TAPES];
+    uint64_t bytes;
+};
+
+struct lpt_state {            /* dev_printer.c */
+    FILE *out;
+    uint64_t chars;
+};
+
+struct pnl_state {            /* dev_panel.c */
+    uint16_t switches;
+    uint16_t phase;
+    uint16_t val_lo, val_hi;
+    uint32_t measure[HW_MK_COUNT];
+    uint32_t measured;        /* bit k: key k was recorded */
+    uint64_t phase_t0_ns;     /* when the current phase began */
+    uint64_t phase_e0;        /* event count then */
+    uint64_t phase_ns[HW_PH_COUNT];     /* wall time spent in each phase */
+    uint64_t phase_events[HW_PH_COUNT]; /* events in each phase */
+    uint32_t phase_entries[HW_PH_COUNT];
+};
+
+struct clk_state {            /* dev_clock.c */
+    uint64_t events;          /* every port access and DMA word */
+    uint16_t latch;           /* high half latched by a read of CLK_LO */
+};
+
+#define DSP_LISTENERS 4
+struct dsp_state {            /* dev_display.c */
+    uint8_t *fb;              /* HW_DSP_WIDTH * HW_DSP_HEIGHT * 3, RGB row-major */
+    uint16_t csr;             /* AUTOINC | FMT bits as written */
+    uint16_t x, y, mask;
+    uint16_t half;            /* RGB2: 1 after the first word of a pixel */
+    uint16_t latch_rg, latch_b;
+    int32_t dirty_row;        /* row with unannounced changes, -1: none */
+    uint32_t frame;           /* frames begun */
+    int32_t frame_open;
+    uint64_t reads, writes;   /* pixels */
+    uint64_t erases, range_errors;
+    uint64_t line_notes;      /* line notifications sent */
+    struct dsp_listener lis[DSP_LISTENERS];
+    uint32_t nlis;
+};
+
+/* --- the machine ---------------------------------------------------------- */
+
+struct machine {
+    struct mach_cfg cfg;
+    uint16_t *core;           /* word 0; a PROT_NONE guard lies below it */
+    uint8_t *map;             /* the whole mapping (guard + core + slack) */
+    size_t map_len, guard_len, core_len;
+    uint8_t devport[8192];    /* port >> 3 -> 1 + index in mach_devices, 0: none */
+
+    struct con_state con;
+    struct rdr_state rdr;
+    struct lpt_state lpt;
+    struct pnl_state pnl;
+    struct clk_state clk;
+    struct dsp_state dsp;
+    void *serial;             /* the serial line's state (dev_serial.c owns it) */
+
+    /* the run */
+    int ran, running, fw_entered, halt_code, exit_code;
+    enum mach_fault fault;
+    char fault_msg[256];
+    uint32_t stack_peak;      /* words of the stack ever touched */
+    uint64_t run_ns;          /* reset to halt, wall clock */
+    uint64_t t0_ns;
+
+    /* contexts: the machine's own, the firmware's (on core), the device stack */
+    ucontext_t main_uc, fw_uc;
+    sigjmp_buf fault_jb;
+    uint8_t *devstack;
+    size_t devstack_len;
+    void *asan_fake;          /* sanitizer fiber bookkeeping */
+    const void *main_bottom;
+    size_t main_size;
+};
+
+/* --- API -------------------------------------------------------------------- */
+
+void mach_cfg_default(struct mach_cfg *cfg);
+
+/* Check cfg, allocate core and the frame memory, mount the tapes, reset
+ * every device.  Returns MACH_EXIT_OK with *out set, or MACH_EXIT_USAGE
+ * (settings), MACH_EXIT_SCENE (a tape cannot be read) or MACH_EXIT_FAULT
+ * (the stack does not fit in core: "core exhausted: ...", or no host
+ * memory) with a one-line reason in why. */
+int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, size_t whylen);
+
+/* Run cfg.entry on the core stack until it halts or faults.  Once per
+ * machine.  Returns the exit code (MACH_EXIT_*). */
+int mach_run(struct machine *m);
+
+/* After the run: each device's finish routine (the serial line serves the
+ * final frame).  Returns the worst exit code they gave (0, or 4). */
+int mach_finish(struct machine *m);
+
+void mach_destroy(struct machine *m);
+
+/* The fault's message ("machine fault: ..."), "" when none. */
+const char *mach_fault_msg(const struct machine *m);
+
+/* Record a fault (devices call this and return MST_FAULT).  The first
+ * fault of a run wins. */
+void mach_fault(struct machine *m, enum mach_fault f, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* The register tables: look a register up by device and name; examine or
+ * deposit element `ix`.  Return 0, or -1 when there is no such register
+ * (deposit: or it is read-only). */
+int mach_examine(const struct machine *m, const char *dev, const char *reg,
+                 unsigned ix, uint64_t *val);
+int mach_deposit(struct machine *m, const char *dev, const char *reg,
+                 unsigned ix, uint64_t val);
+/* Print every device's registers (scalars only), one "DEV.REG=value" line each. */
+void mach_dump_regs(const struct machine *m, FILE *f);
+
+/* Wall clock for measurements (CLOCK_MONOTONIC, ns). */
+uint64_t mach_now_ns(void);
+
+/* Device-to-device hooks (called by the panel when the firmware enters a
+ * phase, and by the machine at halt). */
+void dsp_phase(struct machine *m, uint16_t phase);
+void dsp_halt(struct machine *m, int complete);
+
+/* Derived numbers for --stats. */
+uint32_t mach_heap_peak(const struct machine *m);   /* HW_MK_HEAP_PEAK, 0 if unset */
+uint32_t mach_core_peak(const struct machine *m);   /* stack peak + heap peak */
+
+/* The devices (one file each). */
+extern const struct mach_dev dev_console, dev_reader, dev_printer, dev_panel,
+    dev_clock, dev_display;
+
+#endif
