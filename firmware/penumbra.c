@@ -81,6 +81,25 @@ static int64_t pen_fplane(const struct scn_plane *pl, const struct fx_vec *x)
     return fx_shr_round(d, FX_UNIT_FRAC) - pl->d;
 }
 
+/* (a x b) >> PEN_CROSS_SHIFT, rounded, in int64 (components of a, b below
+ * 2^23: the products stay below 2^47). */
+struct pen_v64 {
+    int64_t x, y, z;
+};
+static void pen_cross(const struct fx_vec *a, const struct fx_vec *b, struct pen_v64 *m)
+{
+    m->x = fx_shr_round((int64_t)a->y * b->z - (int64_t)a->z * b->y, PEN_CROSS_SHIFT);
+    m->y = fx_shr_round((int64_t)a->z * b->x - (int64_t)a->x * b->z, PEN_CROSS_SHIFT);
+    m->z = fx_shr_round((int64_t)a->x * b->y - (int64_t)a->y * b->x, PEN_CROSS_SHIFT);
+}
+/* m . d, m below 2^40, d below 2^23: below 2^64.6 in the worst corner, but
+ * m = (a-P) x (b-P) >> 8 with all differences below 2^22 is below 2^37, so
+ * the sum stays below 2^61. */
+static int64_t pen_dot(const struct pen_v64 *m, const struct fx_vec *d)
+{
+    return m->x * d->x + m->y * d->y + m->z * d->z;
+}
+
 static int64_t pen_absmax3(int64_t a, int64_t b, int64_t c)
 {
     a = a < 0 ? -a : a;
@@ -183,19 +202,20 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
             }
             if (!sil)
                 continue;
-            struct fx_vec pa, pb, m, ab;
+            struct fx_vec pa, pb, ab;
+            struct pen_v64 m;
             scn_vertex_m(fw, o, va, &a);
             scn_vertex_m(fw, o, vb, &b);
             fx_sub(&a, p, &pa);
             fx_sub(&b, p, &pb);
             fx_sub(&b, &a, &ab);
-            fx_cross_shr(&pa, &pb, PEN_CROSS_SHIFT, &m);
+            pen_cross(&pa, &pb, &m);
             /* |m| = |ab| * dist(P, line ab): skip edges seen end-on */
             if (pen_absmax3(m.x, m.y, m.z) * ((int64_t)1 << PEN_CROSS_SHIFT) <
                 pen_absmax3(ab.x, ab.y, ab.z) * PEN_EPS)
                 continue;
-            int64_t side = fx_dot(&m, &pc);
-            int64_t g1 = fx_dot(&m, &pq1), g2 = fx_dot(&m, &pq2);
+            int64_t side = pen_dot(&m, &pc);
+            int64_t g1 = pen_dot(&m, &pq1), g2 = pen_dot(&m, &pq2);
             if (side < 0) {
                 g1 = -g1;
                 g2 = -g2;

@@ -36,6 +36,7 @@ static struct scn_vtx T_vtx[T_MAXO][T_MAXV];
 static uint16_t T_facebuf[T_MAXF * 16];
 static unsigned T_facetop;
 static struct scn_face *T_face[T_MAXF];
+static struct scn_plane T_plane[T_MAXF];
 static struct fw T_fw;
 
 struct scn_scene *scn_get(struct fw *fw)
@@ -72,7 +73,8 @@ void scn_vertex_m(struct fw *fw, const struct scn_object *o, unsigned v, struct 
 }
 void scn_plane(struct fw *fw, unsigned f, struct scn_plane *out)
 {
-    *out = scn_face(fw, f)->plane;
+    (void)fw;
+    *out = T_plane[f];
 }
 
 static void t_reset(void)
@@ -107,10 +109,14 @@ static unsigned t_poly(int nv, const int (*v)[3], int nf, const int *fn, const i
     }
     int at = 0;
     for (int f = 0; f < nf; f++) {
-        struct scn_face *fc = (struct scn_face *)&T_facebuf[T_facetop];
+        /* vertex numbers first, the record after them (scene.h: vback) */
+        unsigned vw = ((unsigned)fn[f] + 1) & ~1u;
+        struct scn_face *fc = (struct scn_face *)&T_facebuf[T_facetop + vw];
+        unsigned fnum = T_sc.nfaces;
         T_face[T_sc.nfaces++] = fc;
         fc->object = (uint16_t)o;
         fc->nverts = (uint16_t)fn[f];
+        fc->vback = (uint16_t)vw;
         uint16_t *iv = scn_face_verts(fc);
         for (int k = 0; k < fn[f]; k++)
             iv[k] = (uint16_t)fv[at + k];
@@ -134,12 +140,13 @@ static unsigned t_poly(int nv, const int (*v)[3], int nf, const int *fn, const i
             for (int q = 0; q < 3; q++)
                 n[q] = -n[q];
         }
-        fx_normalize64(n[0], n[1], n[2], &fc->plane.n);
-        double d = (fc->plane.n.x * (double)v[iv[0]][0] + fc->plane.n.y * (double)v[iv[0]][1] +
-                    fc->plane.n.z * (double)v[iv[0]][2]) /
+        struct scn_plane *pl = &T_plane[fnum];
+        fx_normalize64(n[0], n[1], n[2], &pl->n);
+        double d = (pl->n.x * (double)v[iv[0]][0] + pl->n.y * (double)v[iv[0]][1] +
+                    pl->n.z * (double)v[iv[0]][2]) /
                    (1 << 30) * 65536.0 / 1000.0;
-        fc->plane.d = (int32_t)llround(d);
-        T_facetop += (unsigned)((sizeof(struct scn_face) / 2 + (unsigned)fn[f] + 1) & ~1u);
+        pl->d = (int32_t)llround(d);
+        T_facetop += vw + 4;
     }
     return o;
 }
@@ -491,6 +498,26 @@ static void test_penumbra_random_against_exact(void **state)
             cases, pen, worst);
 }
 
+/* the far corners of the coordinate range: differences near 2^22 units */
+static void test_penumbra_far_coordinates(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-2000, -32000, 1000, 2000, -20000, 3000);
+    t_box(-32000, 30000, 200, -20000, 32000, 800);
+    double worst = 0;
+    for (int i = 0; i < 40; i++) {
+        double d = t_check(-32 + 1.6 * i, -32.5, 0, 30, 32, 20, -31, 30, 22, 999, NULL);
+        if (d > worst)
+            worst = d;
+        d = t_check(-32 + 1.6 * i, 32.5, 0, 30, -32, 20, 31, -30, 22, 999, NULL);
+        if (d > worst)
+            worst = d;
+    }
+    fprintf(stderr, "far: worst disagreement %.3g m of a %.0f m lamp\n", worst, 61.0);
+    assert_true(worst < 5e-3);
+}
+
 /* more objects than one batch of crossings (PEN_MAX_CROSS): folding keeps
  * it exact */
 static void test_penumbra_many_overlapping_penumbrae(void **state)
@@ -528,6 +555,7 @@ int main(void)
         cmocka_unit_test(test_penumbra_lamp_touching),
         cmocka_unit_test(test_penumbra_contact_shadow),
         cmocka_unit_test(test_penumbra_random_against_exact),
+        cmocka_unit_test(test_penumbra_far_coordinates),
         cmocka_unit_test(test_penumbra_many_overlapping_penumbrae),
         cmocka_unit_test(test_penumbra_too_many_parts_degrade_gracefully),
     };
