@@ -249,10 +249,11 @@ int ref_object_build(struct ref_object *o, const ref_vec *verts, int nverts, con
         for (int a = 0; a < m; a++) {
             double off = ref_dot(f->n, verts[f->v[a]]) - f->d;
             if (fabs(off) > REF_PLANE_TOL) {
+                int vn = f->v[a] + 1;
                 ref_object_free(o);
                 return build_fail(err, errsz, bad_face, k,
-                                  "face %d is not planar (vertex %d is %.1f mm off its plane)", k + 1,
-                                  f->v[a] + 1, fabs(off) * 1000);
+                                  "face %d is not planar (vertex %d is %.1f mm off its plane)", k + 1, vn,
+                                  fabs(off) * 1000);
             }
         }
     }
