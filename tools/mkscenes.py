@@ -131,7 +131,8 @@ def fig7_simple(tag, lamp, note):
 pyramid on a floor by a wall -- under one 1.2 m fluorescent tube
 (40 W, about 3000 lm: I = 3000 / pi^2 / 1.2 = 253 cd/m), %s.""" % (tag, note))
     s.camera((1.6, -3.4, 2.1), (0.0, 1.3, 0.45), 44)
-    s.add("exposure 220")
+    s.add("exposure 170")
+    s.add("gamma 2.2")
     s.add("ambient 4")
     s.add("background 16 20 40")
     s.lamp("tube", lamp[0], lamp[1], 253)
@@ -152,7 +153,7 @@ Viewpoint %s.""" % (view, "from the front right" if view == "d" else "from the l
     if view == "d":
         s.camera((4.6, -1.9, 1.75), (1.5, 2.2, 0.7), 48)
     else:
-        s.camera((-0.9, -2.2, 2.5), (2.0, 2.4, 0.55), 46)
+        s.camera((0.35, -1.6, 2.55), (2.3, 2.9, 0.45), 50)
     s.add("exposure 260")
     s.add("gamma 2.2")
     s.add("ambient 6")
