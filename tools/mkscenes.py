@@ -248,9 +248,54 @@ def grid(n, path):
     s.write(path)
 
 
+def random_scene(seed, path):
+    """A random scene for accuracy tests: 2-7 solids (boxes, prisms,
+    pyramids, wedges, some resting on others or floating) on a floor by a
+    wall, 1-3 lamps of random orientation and colour, a random camera."""
+    import random
+    rnd = random.Random(seed)
+    s = Scene("Random accuracy scene, seed %d (tools/mkscenes.py random)." % seed)
+    eye = (rnd.uniform(-2.5, 2.5), rnd.uniform(-4.5, -2.5), rnd.uniform(0.8, 3.2))
+    s.camera(eye, (rnd.uniform(-0.4, 0.4), rnd.uniform(0.8, 1.8), rnd.uniform(0.0, 0.6)), rnd.uniform(35, 60))
+    s.add("exposure %d" % rnd.choice([120, 200, 300]))
+    if rnd.random() < 0.5:
+        s.add("gamma 2.2")
+    if rnd.random() < 0.5:
+        s.add("ambient %d" % rnd.randint(1, 10))
+    for k in range(rnd.randint(1, 3)):
+        c = (rnd.uniform(-1.2, 1.2), rnd.uniform(0.2, 2.2), rnd.uniform(1.2, 2.6))
+        a, b = rnd.uniform(0, math.pi), rnd.uniform(-0.7, 0.7)
+        L = rnd.uniform(0.3, 1.5)
+        d = (math.cos(a) * math.cos(b) * L / 2, math.sin(a) * math.cos(b) * L / 2, math.sin(b) * L / 2)
+        col = None if rnd.random() < 0.5 else tuple(round(rnd.uniform(0.5, 1.0), 2) for _ in range(3))
+        s.lamp("lamp%d" % k, [c[i] - d[i] for i in range(3)], [c[i] + d[i] for i in range(3)],
+               rnd.choice([120, 253, 400]), col)
+    s.box("floor", (-3, -1.5, -0.05), (3, 3.5, 0), FLOOR)
+    s.box("wall", (-3, 3.5, 0), (3, 3.6, 2.8), WALL)
+    for k in range(rnd.randint(2, 7)):
+        x, y = rnd.uniform(-1.6, 1.4), rnd.uniform(-0.2, 2.6)
+        z0 = 0.0 if rnd.random() < 0.75 else rnd.uniform(0.2, 1.0)
+        w, dd, h = rnd.uniform(0.1, 0.6), rnd.uniform(0.1, 0.6), rnd.uniform(0.1, 0.9)
+        col = tuple(round(rnd.uniform(0.2, 0.95), 2) for _ in range(3))
+        kind = rnd.choice(["box", "box", "prism", "pyramid", "wedge"])
+        n = "o%d" % k
+        if kind == "box":
+            s.box(n, (x, y, z0), (x + w, y + dd, z0 + h), col)
+        elif kind == "prism":
+            s.prism(n, x, y, z0, z0 + h, w / 2, rnd.randint(3, 9), col, phase=rnd.uniform(0, 1))
+        elif kind == "pyramid":
+            s.pyramid(n, x, y, x + w, y + dd, z0, h, col)
+        else:
+            s.wedge(n, x, y, x + w, y + dd, z0, h, col)
+    s.write(path)
+
+
 def main():
     if len(sys.argv) >= 2 and sys.argv[1] == "grid":
         grid(int(sys.argv[2]), sys.argv[3])
+        return
+    if len(sys.argv) >= 2 and sys.argv[1] == "random":
+        random_scene(int(sys.argv[2]), sys.argv[3])
         return
     out = sys.argv[1] if len(sys.argv) > 1 else "scenes"
     os.makedirs(out, exist_ok=True)

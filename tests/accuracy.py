@@ -1,0 +1,162 @@
+#!/usr/bin/env python3
+"""accuracy.py BUILD [--seeds N] [--json FILE] -- the firmware against the
+double-precision reference, on every shipped scene and on generated ones.
+
+Per scene, both shading modes:
+  picture  build/senko-emu -o vs build/senko-ref -o; senko-cmp with the
+           reference's edge mask (pixels whose centre lies within 0.02 px
+           of a change of the visible face: there a silhouette crosses the
+           pixel centre and either answer is right).  Exact mode must have
+           >= 99.5% of pixels within 1 level and no pixel outside the mask
+           more than 8 levels off; paper mode has the same limits widened
+           by its documented approximation (LIMITS below).
+  probes   lux-meter readings at points on the floor (1 mm above it, normal
+           up: many in penumbra near the solids) and at random points and
+           normals in the room; |E_fw - E_ref| <= tol * E_ref + 1e-4 lux
+           with tol 0.1% (exact) and 1% (paper).
+Prints a line per check and, last, "e2e_accuracy: N passed, M failed".
+"""
+import json
+import os
+import random
+import re
+import subprocess
+import sys
+import tempfile
+
+BUILD = sys.argv[1] if len(sys.argv) > 1 and not sys.argv[1].startswith("-") else "build"
+SEEDS = 6
+JSON_OUT = None
+args = sys.argv[2:] if len(sys.argv) > 1 and not sys.argv[1].startswith("-") else sys.argv[1:]
+i = 0
+while i < len(args):
+    if args[i] == "--seeds":
+        SEEDS = int(args[i + 1]); i += 2
+    elif args[i] == "--json":
+        JSON_OUT = args[i + 1]; i += 2
+    else:
+        sys.exit("usage: accuracy.py BUILD [--seeds N] [--json FILE]")
+
+EMU = os.path.join(BUILD, "senko-emu")
+REF = os.path.join(BUILD, "senko-ref")
+CMP = os.path.join(BUILD, "senko-cmp")
+TMP = tempfile.mkdtemp(prefix="senko-acc-")
+# mode: (share within 1 level, pixels > 8 off outside the mask, probe tolerance)
+LIMITS = {"exact": (0.995, 0, 1e-3), "paper": (0.99, 0, 1e-2)}
+
+passed = failed = 0
+results = []
+
+
+def check(ok, what):
+    global passed, failed
+    if ok:
+        passed += 1
+    else:
+        failed += 1
+    print("%s %s" % ("ok  " if ok else "FAIL", what), flush=True)
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=600, **kw)
+
+
+def floor_box(path):
+    for line in open(path):
+        m = re.match(r"\s*box\s+floor\s+min\s+(\S+)\s+(\S+)\s+(\S+)\s+max\s+(\S+)\s+(\S+)\s+(\S+)", line)
+        if m:
+            return [float(v) for v in m.groups()]
+    return [-2, -1, -0.05, 2, 3, 0]
+
+
+def probes(path, seed):
+    """Points 1 mm above the floor on a grid, and random points in the room."""
+    x0, y0, _, x1, y1, z1 = floor_box(path)
+    rnd = random.Random(seed)
+    pts = []
+    n = 12
+    for a in range(n):
+        for b in range(n):
+            x = x0 + (x1 - x0) * (a + 0.5) / n
+            y = y0 + (y1 - y0) * (b + 0.5) / n
+            pts.append((x, y, z1 + 0.001, 0, 0, 1))
+    for _ in range(40):
+        nx, ny, nz = rnd.gauss(0, 1), rnd.gauss(0, 1), rnd.gauss(0, 1)
+        pts.append((rnd.uniform(x0, x1), rnd.uniform(y0, y1), rnd.uniform(0.05, 2.0), nx, ny, nz))
+    f = os.path.join(TMP, "probe.txt")
+    with open(f, "w") as fh:
+        for p in pts:
+            fh.write("%.6f %.6f %.6f %.6f %.6f %.6f\n" % p)
+    return f
+
+
+def one(scene, name):
+    ref_png = os.path.join(TMP, name + "-ref.png")
+    mask = os.path.join(TMP, name + "-mask.pgm")
+    r = run([REF, scene, "-o", ref_png, "--edge-mask", mask])
+    if r.returncode != 0:
+        check(False, "%s: senko-ref failed: %s" % (name, r.stderr.strip()[-200:]))
+        return
+    pf = probes(scene, hash(name) & 0xFFFF)
+    rp = run([REF, scene, "--probe", pf])
+    ref_e = [float(v) for v in rp.stdout.split()]
+    for mode in ("exact", "paper"):
+        share, maxoff, tol = LIMITS[mode]
+        png = os.path.join(TMP, "%s-%s.png" % (name, mode))
+        r = run([EMU, scene, "-o", png, "--shading", mode])
+        if r.returncode != 0:
+            check(False, "%s %s: senko-emu failed (%d): %s" % (name, mode, r.returncode, r.stderr.strip()[-200:]))
+            continue
+        c = run([CMP, png, ref_png, "--mask", mask, "--json", "-"])
+        try:
+            js = json.loads(c.stdout)
+        except ValueError:
+            check(False, "%s %s: senko-cmp: %s" % (name, mode, c.stderr.strip()))
+            continue
+        ok = js["within1"] >= share and js["off8_outside_mask"] <= maxoff
+        check(ok, "%s %s picture: %.3f%% within 1 level, %d px > 8 off outside the edge mask (%d masked), worst %d" % (
+            name, mode, 100 * js["within1"], js["off8_outside_mask"], js["masked_pixels"], js["worst_outside_mask"]))
+        p = run([EMU, scene, "--probe", pf, "--shading", mode])
+        fw_e = [float(v) for v in p.stdout.split()] if p.returncode == 0 else []
+        if len(fw_e) != len(ref_e) or not ref_e:
+            check(False, "%s %s probes: %d values from senko-emu (exit %d), %d from senko-ref: %s" % (
+                name, mode, len(fw_e), p.returncode, len(ref_e), p.stderr.strip()[-200:]))
+            continue
+        worst, worst_i = 0.0, 0
+        bad = 0
+        for k, (a, b) in enumerate(zip(fw_e, ref_e)):
+            err = abs(a - b) / max(b, 1e-9)
+            if abs(a - b) > tol * b + 1e-4:
+                bad += 1
+            if b > 1e-3 and err > worst:
+                worst, worst_i = err, k
+        check(bad == 0, "%s %s probes: %d points, worst relative error %.2e (point %d: %.6g vs %.6g), %d beyond %.1f%%" % (
+            name, mode, len(ref_e), worst, worst_i, fw_e[worst_i], ref_e[worst_i], bad, 100 * tol))
+        results.append({"scene": name, "mode": mode, "within1": js["within1"],
+                        "off8_outside_mask": js["off8_outside_mask"], "worst_level": js["worst_outside_mask"],
+                        "masked": js["masked_pixels"], "probe_worst_rel": worst, "probe_bad": bad,
+                        "probes": len(ref_e)})
+
+
+def main():
+    for tool in (EMU, REF, CMP):
+        if not os.access(tool, os.X_OK):
+            print("accuracy: %s missing" % tool)
+            print("e2e_accuracy: 0 passed, 1 failed")
+            sys.exit(1)
+    for f in sorted(os.listdir("scenes")):
+        if f.endswith(".scn"):
+            one(os.path.join("scenes", f), f[:-4])
+    for seed in range(1, SEEDS + 1):
+        sc = os.path.join(TMP, "random%d.scn" % seed)
+        subprocess.run([sys.executable, "tools/mkscenes.py", "random", str(seed), sc], check=True)
+        one(sc, "random%d" % seed)
+    if JSON_OUT:
+        with open(JSON_OUT, "w") as f:
+            json.dump(results, f, indent=1)
+    print("e2e_accuracy: %d passed, %d failed" % (passed, failed))
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
