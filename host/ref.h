@@ -184,13 +184,14 @@ void ref_shade_point(const struct ref_scene *s, int obj, int face, ref_vec p, in
 
 /* ---- ref_img.c: image files ------------------------------------------------- */
 
-/* Write w x h pixels of ch channels (1 gray, 3 RGB) to path: .png by
- * libpng, .ppm (P6) or .pgm (P5) by extension.  0 or -1 (errno-style
- * message on stderr). */
+/* Write w x h pixels of ch channels (1 gray, 3 RGB) to path by its
+ * extension: .png or .ppm through img.h (gray expanded to RGB), .pgm (P5)
+ * here; written to a temporary name and renamed.  0 or -1 (message on
+ * stderr). */
 int ref_img_write(const char *path, int w, int h, int ch, const unsigned char *px);
-/* Read a PNG (any 8/16-bit gray/RGB/palette/alpha, converted) or binary
- * PNM (P5/P6, maxval 255) as ch channels (1 or 3; gray<->RGB converted).
- * Returns 0 with *px malloc'ed, or -1 with a message in err. */
+/* Read a PNG or P6 PPM (img.h) or a P5 PGM (maxval 255) as ch channels
+ * (1 or 3; gray<->RGB converted).  Returns 0 with *px malloc'ed, or -1
+ * with a message in err. */
 int ref_img_read(const char *path, int ch, int *w, int *h, unsigned char **px, char *err,
                  size_t errsz);
 

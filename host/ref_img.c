@@ -1,17 +1,18 @@
 /*
- * ref_img.c -- image files for the reference tools: PNG through libpng,
- * binary PNM (P5 gray, P6 RGB, maxval 255).  The format is chosen by the
- * file name's extension when writing, by the file's magic when reading.
+ * ref_img.c -- image files for the reference tools: RGB PNG and PPM (P6)
+ * through img.h, gray masks as binary PGM (P5, maxval 255) here.  The
+ * format is chosen by the file name's extension when writing, by the
+ * file's first bytes when reading.
  * A file is written to a temporary name and renamed, so a failed write
  * never leaves a partial picture under the requested name.
  */
 #include <errno.h>
-#include <png.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
+#include "img.h"
 #include "ref.h"
 
 static int ends_with(const char *s, const char *suf)
@@ -20,59 +21,55 @@ static int ends_with(const char *s, const char *suf)
     return a >= b && strcasecmp(s + a - b, suf) == 0;
 }
 
-static int write_png(FILE *fp, int w, int h, int ch, const unsigned char *px)
-{
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
-    if (!png)
-        return -1;
-    png_infop info = png_create_info_struct(png);
-    if (!info) {
-        png_destroy_write_struct(&png, NULL);
-        return -1;
-    }
-    if (setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        return -1;
-    }
-    png_init_io(png, fp);
-    png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, ch == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB,
-                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    for (int y = 0; y < h; y++)
-        png_write_row(png, (png_const_bytep)(px + (size_t)y * (size_t)w * (size_t)ch));
-    png_write_end(png, NULL);
-    png_destroy_write_struct(&png, &info);
-    return 0;
-}
-
 int ref_img_write(const char *path, int w, int h, int ch, const unsigned char *px)
 {
     size_t n = strlen(path);
     char *tmp = malloc(n + 16);
+    unsigned char *rgb = NULL;
     if (!tmp)
         return -1;
     snprintf(tmp, n + 16, "%s.tmp%ld", path, (long)(rand() & 0xffff));
-    FILE *fp = fopen(tmp, "wb");
-    if (!fp) {
-        fprintf(stderr, "%s: cannot create: %s\n", path, strerror(errno));
-        free(tmp);
-        return -1;
-    }
     int rc;
-    if (ends_with(path, ".png")) {
-        rc = write_png(fp, w, h, ch, px);
+    if (ends_with(path, ".pgm") || (ch == 1 && !ends_with(path, ".png") && !ends_with(path, ".ppm"))) {
+        /* gray: binary PGM, our own (img.h is RGB only) */
+        FILE *fp = fopen(tmp, "wb");
+        if (!fp) {
+            fprintf(stderr, "%s: cannot create: %s\n", path, strerror(errno));
+            free(tmp);
+            return -1;
+        }
+        size_t npx = (size_t)w * (size_t)h;
+        rc = 0;
+        fprintf(fp, "P5\n%d %d\n255\n", w, h);
+        for (size_t i = 0; i < npx && rc == 0; i++)
+            if (putc(ch == 1 ? px[i] : (px[3 * i] * 299 + px[3 * i + 1] * 587 + px[3 * i + 2] * 114 + 500) / 1000,
+                     fp) == EOF)
+                rc = -1;
+        if (fclose(fp) != 0)
+            rc = -1;
     } else {
-        fprintf(fp, "P%d\n%d %d\n255\n", ch == 1 ? 5 : 6, w, h);
-        rc = fwrite(px, (size_t)w * (size_t)h * (size_t)ch, 1, fp) == 1 ? 0 : -1;
+        if (ch == 1) {
+            size_t npx = (size_t)w * (size_t)h;
+            rgb = malloc(3 * npx);
+            if (!rgb) {
+                free(tmp);
+                return -1;
+            }
+            for (size_t i = 0; i < npx; i++)
+                rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = px[i];
+            px = rgb;
+        }
+        rc = ends_with(path, ".png") ? img_write_png(tmp, w, h, px, 0) : img_write_ppm(tmp, w, h, px, 0);
+        if (rc != 0)
+            fprintf(stderr, "%s: %s\n", path, img_error());
     }
-    if (fclose(fp) != 0)
-        rc = -1;
     if (rc == 0 && rename(tmp, path) != 0)
         rc = -1;
     if (rc != 0) {
         fprintf(stderr, "%s: write failed\n", path);
         remove(tmp);
     }
+    free(rgb);
     free(tmp);
     return rc;
 }
@@ -123,53 +120,22 @@ int ref_img_read(const char *path, int ch, int *w, int *h, unsigned char **px, c
     size_t got = fread(magic, 1, 8, fp);
     unsigned char *raw = NULL;
     int sch = 0;
-    if (got == 8 && png_sig_cmp(magic, 0, 8) == 0) {
-        png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
-        png_infop info = png ? png_create_info_struct(png) : NULL;
-        if (!info) {
-            png_destroy_read_struct(&png, NULL, NULL);
-            fclose(fp);
-            snprintf(err, errsz, "%s: out of memory", path);
+    if (!(got >= 2 && magic[0] == 'P' && magic[1] == '5')) {
+        /* PNG or P6: img.h's reader, RGB */
+        fclose(fp);
+        if (img_read(path, w, h, &raw) != 0) {
+            snprintf(err, errsz, "%s: %s", path, img_error());
             return -1;
         }
-        png_bytep *rows = NULL;
-        if (setjmp(png_jmpbuf(png))) {
-            png_destroy_read_struct(&png, &info, NULL);
-            free(rows);
-            free(raw);
-            fclose(fp);
-            snprintf(err, errsz, "%s: bad PNG", path);
-            return -1;
-        }
-        png_init_io(png, fp);
-        png_set_sig_bytes(png, 8);
-        png_read_info(png, info);
-        png_set_expand(png);
-        png_set_strip_16(png);
-        png_set_strip_alpha(png);
-        png_read_update_info(png, info);
-        *w = (int)png_get_image_width(png, info);
-        *h = (int)png_get_image_height(png, info);
-        sch = png_get_channels(png, info);
-        if ((sch != 1 && sch != 3) || *w <= 0 || *h <= 0 || *w > 16384 || *h > 16384)
-            png_error(png, "unsupported");
-        raw = malloc((size_t)*w * (size_t)*h * (size_t)sch);
-        rows = malloc(sizeof *rows * (size_t)*h);
-        if (!raw || !rows)
-            png_error(png, "out of memory");
-        for (int y = 0; y < *h; y++)
-            rows[y] = raw + (size_t)y * (size_t)*w * (size_t)sch;
-        png_read_image(png, rows);
-        png_read_end(png, NULL);
-        png_destroy_read_struct(&png, &info, NULL);
-        free(rows);
-    } else if (got >= 2 && magic[0] == 'P' && (magic[1] == '5' || magic[1] == '6')) {
-        sch = magic[1] == '5' ? 1 : 3;
+        sch = 3;
+        fp = NULL;
+    } else {
+        sch = 1;
         int maxv;
         if (fseek(fp, 2, SEEK_SET) != 0 || pnm_int(fp, w) || pnm_int(fp, h) || pnm_int(fp, &maxv) || maxv != 255 ||
             *w <= 0 || *h <= 0 || *w > 16384 || *h > 16384) {
             fclose(fp);
-            snprintf(err, errsz, "%s: unsupported PNM header (need P5/P6, maxval 255)", path);
+            snprintf(err, errsz, "%s: unsupported PGM header (need P5, maxval 255)", path);
             return -1;
         }
         size_t n = (size_t)*w * (size_t)*h * (size_t)sch;
@@ -177,15 +143,11 @@ int ref_img_read(const char *path, int ch, int *w, int *h, unsigned char **px, c
         if (!raw || fread(raw, 1, n, fp) != n) {
             free(raw);
             fclose(fp);
-            snprintf(err, errsz, "%s: truncated PNM", path);
+            snprintf(err, errsz, "%s: truncated PGM", path);
             return -1;
         }
-    } else {
         fclose(fp);
-        snprintf(err, errsz, "%s: neither PNG nor binary PNM", path);
-        return -1;
     }
-    fclose(fp);
     size_t npx = (size_t)*w * (size_t)*h;
     *px = malloc(npx * (size_t)ch);
     if (!*px) {
