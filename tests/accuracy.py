@@ -23,6 +23,7 @@ import re
 import subprocess
 import sys
 import tempfile
+import zlib
 
 BUILD = sys.argv[1] if len(sys.argv) > 1 and not sys.argv[1].startswith("-") else "build"
 SEEDS = 6
@@ -97,7 +98,7 @@ def one(scene, name):
     if r.returncode != 0:
         check(False, "%s: senko-ref failed: %s" % (name, r.stderr.strip()[-200:]))
         return
-    pf = probes(scene, hash(name) & 0xFFFF)
+    pf = probes(scene, zlib.crc32(name.encode()))
     rp = run([REF, scene, "--probe", pf])
     ref_e = [float(v) for v in rp.stdout.split()]
     for mode in ("exact", "paper"):
