@@ -60,6 +60,11 @@ void sink_progress_format(char *out, size_t n, uint32_t frame, int rows_done,
     } else {
         snprintf(eta, sizeof eta, "ETA -");
     }
+    if (frame == 0 && rows_done == 0) {
+        snprintf(out, n, "senko-host: waiting for the machine  %llu bytes in",
+                 (unsigned long long)bytes);
+        return;
+    }
     snprintf(out, n, "senko-host: frame %u  rows %d/%d  %s  retx %llu  bad %llu  %s",
              (unsigned)frame, rows_done, SINK_H, rate,
              (unsigned long long)c->retransmits, (unsigned long long)c->bad, eta);

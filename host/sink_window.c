@@ -160,8 +160,30 @@ int sink_window_snapshot(struct sink *s, uint8_t *rgb)
 struct sink *sink_window_new(int hold_ms, char *err, size_t errlen)
 {
     SDL_SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");   /* senko-host handles signals */
+    if (!getenv("SDL_VIDEODRIVER")) {
+        const char *x11 = getenv("DISPLAY"), *wl = getenv("WAYLAND_DISPLAY");
+        if ((!x11 || !*x11) && (!wl || !*wl)) {
+            snprintf(err, errlen, "--window: no display to open a window on "
+                     "(neither DISPLAY nor WAYLAND_DISPLAY is set)");
+            return NULL;
+        }
+        if (!wl || !*wl)
+            SDL_SetHint(SDL_HINT_VIDEODRIVER, "x11");   /* skip SDL's Wayland probe */
+    }
     if (SDL_InitSubSystem(SDL_INIT_VIDEO) < 0) {
-        snprintf(err, errlen, "--window: no display (%s); is DISPLAY set?", SDL_GetError());
+        snprintf(err, errlen, "--window: cannot open the display %s (%s)",
+                 getenv("DISPLAY") ? getenv("DISPLAY") : "", SDL_GetError());
+        return NULL;
+    }
+    /* SDL falls back to its invisible "offscreen" driver when there is no
+     * display: that is no window.  A driver the user asked for is fine
+     * (SDL_VIDEODRIVER=dummy in the tests). */
+    const char *drv = SDL_GetCurrentVideoDriver();
+    if (!getenv("SDL_VIDEODRIVER") && drv &&
+        (strcmp(drv, "offscreen") == 0 || strcmp(drv, "dummy") == 0)) {
+        snprintf(err, errlen, "--window: no display to open a window on (DISPLAY=%s)",
+                 getenv("DISPLAY") ? getenv("DISPLAY") : "unset");
+        SDL_QuitSubSystem(SDL_INIT_VIDEO);
         return NULL;
     }
     struct win *v = calloc(1, sizeof *v);

@@ -1,0 +1,160 @@
+#!/bin/sh
+# bench_link.sh BUILD [OUT.json] -- the link's figures for `make bench`
+# (tools/bench.py calls it and merges OUT.json into build/bench.json).
+#
+# Per shipped scene, over real links on this machine (127.0.0.1 only):
+#   live   the host starts the machine on its stdio and receives the frame
+#          while it is drawn (both passes of the two-pass flow go over the
+#          line): wire bytes in, the pixel bytes those LINEs carried raw
+#          (3 per pixel) against their compressed size;
+#   late   the machine serves TCP, renders, and a host attaches after the
+#          frame is done and receives the whole frame memory once: the bytes
+#          one frame needs on the wire (raw = 786,432 pixel bytes + framing),
+#          and the unthrottled throughput (time from attach to verified).
+# Time per frame at emulated 9600 and 115,200 baud is *computed* from the
+# late wire bytes (10 bit times a byte, 8N1); one scene is also measured at
+# 115,200 baud to check the computation.  Goodput under line noise: late
+# attach with --line-noise at BER 1e-4 and 1e-3 (+ byte drops), unthrottled.
+# Prints a table; writes the JSON object to OUT.json (default BUILD/bench_link.json).
+set -u
+B=${1:-build}
+OUT=${2:-$B/bench_link.json}
+exec python3 - "$B" "$OUT" <<'PY'
+import glob, json, os, socket, subprocess, sys, tempfile, time
+
+B, OUT = sys.argv[1], sys.argv[2]
+EMU, HOST = os.path.join(B, "senko-emu"), os.path.join(B, "senko-host")
+TMP = tempfile.mkdtemp(prefix="bench-link-")
+FRAME = 512 * 512 * 3
+for p in (EMU, HOST):
+    if not os.access(p, os.X_OK):
+        sys.exit("bench_link: %s is not built" % p)
+
+def log(*a):
+    print(*a, flush=True)
+
+def freeport():
+    s = socket.socket(); s.bind(("127.0.0.1", 0)); p = s.getsockname()[1]; s.close(); return p
+
+def host(args, timeout):
+    st = os.path.join(TMP, "stats.json")
+    if os.path.exists(st): os.remove(st)
+    t0 = time.time()
+    p = subprocess.run([HOST, "-q", "--stats", st] + args, stderr=subprocess.PIPE,
+                       text=True, timeout=timeout)
+    dt = time.time() - t0
+    if p.returncode != 0 or not os.path.exists(st):
+        raise RuntimeError("senko-host exit %d: %s" % (p.returncode, p.stderr.strip()[-300:]))
+    with open(st) as f:
+        s = json.load(f)
+    s["wall_s"] = dt
+    return s
+
+def render_time(scene):
+    t0 = time.time()
+    p = subprocess.run([EMU, scene, "-o", os.path.join(TMP, "ref.ppm")], stderr=subprocess.PIPE,
+                       text=True, timeout=600)
+    if p.returncode != 0:
+        raise RuntimeError("senko-emu exit %d: %s" % (p.returncode, p.stderr.strip()[-200:]))
+    return time.time() - t0
+
+def late(scene, render_s, emu_extra=(), timeout=600):
+    """Serve TCP, wait for the render, attach: the whole frame memory once."""
+    port = freeport()
+    spec = "tcp:127.0.0.1:%d" % port
+    e = subprocess.Popen([EMU, scene, "--link", spec] + list(emu_extra),
+                         stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(render_s * 1.3 + 0.5)
+        s = host(["--link", spec, "--timeout", "60"], timeout)
+    finally:
+        try:
+            e.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            e.kill(); e.wait()
+    return s
+
+scenes = sorted(glob.glob("scenes/*.scn"))
+rows, res = [], {"scenes": {}, "notes": []}
+log("link: bytes on the wire per frame, throughput (127.0.0.1, this machine)")
+for sc in scenes:
+    name = os.path.splitext(os.path.basename(sc))[0]
+    try:
+        rt = render_time(sc)
+        lv = host(["--", EMU, sc, "--link", "stdio"], 600)
+        lt = late(sc, rt)
+    except (RuntimeError, subprocess.TimeoutExpired) as ex:
+        log("  %-10s failed: %s" % (name, ex)); res["scenes"][name] = {"error": str(ex)}; continue
+    xfer_s = max(lt["first_frame_ms"], 1) / 1000.0
+    wire = lt["first_frame_bytes_in"]
+    r = {
+        "render_s": round(rt, 3),
+        "live_wire_bytes": lv["first_frame_bytes_in"],
+        "live_pixel_bytes_raw": lv["line_raw"], "live_pixel_bytes_coded": lv["line_code"],
+        "live_frame_s": round(lv["first_frame_ms"] / 1000.0, 3),
+        "frame_wire_bytes": wire, "frame_raw_bytes": FRAME,
+        "frame_pixel_bytes_coded": lt["line_code"],
+        "compression": round(FRAME / max(wire, 1), 2),
+        "unthrottled_s": round(xfer_s, 3),
+        "unthrottled_wire_Bps": round(wire / xfer_s),
+        "unthrottled_pixel_Bps": round(FRAME / xfer_s),
+        "s_at_9600_computed": round(wire / 960.0, 1),
+        "s_at_115200_computed": round(wire / 11520.0, 2),
+        "raw_s_at_9600_computed": round(FRAME / 960.0, 1),
+    }
+    res["scenes"][name] = r
+    rows.append((name, r))
+
+log("")
+log("| scene | frame on the wire (late attach) | raw pixels | ratio | live run, both passes | unthrottled | at 115200 (computed) | at 9600 (computed) |")
+log("|---|---:|---:|---:|---:|---:|---:|---:|")
+for name, r in rows:
+    log("| %s | %d B | %d B | %.1fx | %d B | %.2f MB/s wire, %.1f ms | %.1f s | %.0f s (raw: %.0f s) |" % (
+        name, r["frame_wire_bytes"], FRAME, r["compression"], r["live_wire_bytes"],
+        r["unthrottled_wire_Bps"] / 1e6, r["unthrottled_s"] * 1000,
+        r["s_at_115200_computed"], r["s_at_9600_computed"], r["raw_s_at_9600_computed"]))
+res["notes"].append("9600 and 115200 baud times are computed: late-attach wire bytes / (baud / 10), 8N1.")
+
+# one real measurement at 115200 baud, to check the computation
+if rows:
+    name, r = min(rows, key=lambda t: t[1]["frame_wire_bytes"])
+    sc = "scenes/%s.scn" % name
+    try:
+        m = late(sc, r["render_s"], ["--baud", "115200"], timeout=300)
+        meas = m["first_frame_ms"] / 1000.0
+        res["measured_115200"] = {"scene": name, "s": round(meas, 2),
+                                  "computed_s": r["s_at_115200_computed"]}
+        log("\nmeasured at --baud 115200, %s: %.2f s for the frame (computed %.2f s)" % (
+            name, meas, r["s_at_115200_computed"]))
+    except (RuntimeError, subprocess.TimeoutExpired) as ex:
+        log("\nmeasured at 115200: failed: %s" % ex)
+
+    # goodput under noise
+    log("\n| line noise (%s, late attach, unthrottled) | wire bytes | retransmits | bad packets | time | goodput (pixel bytes/s) | wire overhead vs clean |" % name)
+    log("|---|---:|---:|---:|---:|---:|---:|")
+    res["noise"] = []
+    for ber, drop in (("0", "0"), ("1e-4", "1e-4"), ("1e-3", "1e-3")):
+        for seed in (1, 2):
+            extra = [] if ber == "0" else ["--line-noise", "ber=%s,drop=%s,seed=%d" % (ber, drop, seed)]
+            if ber == "0" and seed == 2:
+                continue
+            try:
+                m = late(sc, r["render_s"], extra, timeout=300)
+            except (RuntimeError, subprocess.TimeoutExpired) as ex:
+                log("| ber=%s drop=%s seed=%d | failed: %s |" % (ber, drop, seed, ex)); continue
+            t = max(m["first_frame_ms"], 1) / 1000.0
+            g = {"ber": float(ber), "drop": float(drop), "seed": seed,
+                 "wire_bytes": m["first_frame_bytes_in"], "retransmits": m["retransmits"],
+                 "bad_packets": m["pkts_bad"], "s": round(t, 3),
+                 "goodput_Bps": round(FRAME / t),
+                 "overhead": round(m["first_frame_bytes_in"] / max(r["frame_wire_bytes"], 1), 3)}
+            res["noise"].append(g)
+            log("| ber=%s drop=%s seed=%d | %d | %d | %d | %.3f s | %.2f MB/s | %.3fx |" % (
+                ber, drop, seed, g["wire_bytes"], g["retransmits"], g["bad_packets"], t,
+                g["goodput_Bps"] / 1e6, g["overhead"]))
+
+os.makedirs(os.path.dirname(os.path.abspath(OUT)), exist_ok=True)
+with open(OUT, "w") as f:
+    json.dump(res, f, indent=1)
+log("\nwrote %s" % OUT)
+PY
