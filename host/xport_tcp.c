@@ -1,0 +1,213 @@
+/*
+ * xport_tcp.c -- tcp:ADDR:PORT.  Serving: listen on ADDR:PORT (PORT 0 picks
+ * one; xp_path says which), one host at a time, the next accepted when the
+ * current one is dropped.  Attaching: connect within the timeout.  ADDR may
+ * be a name, an IPv4 address or an IPv6 one in brackets.  TCP_NODELAY on
+ * both ends (packets are small and latency drives the ARQ).  Also the
+ * accept/drop/connect helpers the unix transport shares.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "xport_impl.h"
+
+int xpi_sock_accept(struct xport *x, int timeout_ms)
+{
+    if (x->fd >= 0)
+        return 1;
+    short rev;
+    int r = xpi_poll1(x->lfd, POLLIN, timeout_ms, &rev);
+    if (r < 0) {
+        xp_seterr(x, "poll: %s", strerror(errno));
+        return XP_ERR;
+    }
+    if (r == 0)
+        return 0;
+    int fd = accept4(x->lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0) {
+        if (errno == EAGAIN || errno == EINTR || errno == ECONNABORTED)
+            return 0;
+        xp_seterr(x, "accept: %s", strerror(errno));
+        return XP_ERR;
+    }
+    int one = 1;
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one); /* fails quietly on unix */
+    x->fd = x->wfd = fd;
+    return 1;
+}
+
+void xpi_sock_drop(struct xport *x)
+{
+    if (x->fd >= 0)
+        close(x->fd);
+    x->fd = x->wfd = -1;
+}
+
+int xpi_connect(int fd, const void *sa, unsigned salen, int timeout_ms)
+{
+    if (connect(fd, sa, (socklen_t)salen) == 0)
+        return 0;
+    if (errno != EINPROGRESS && errno != EAGAIN)
+        return -1;
+    short rev;
+    int r = xpi_poll1(fd, POLLOUT, timeout_ms < 0 ? 30000 : timeout_ms, &rev);
+    if (r <= 0) {
+        errno = r == 0 ? ETIMEDOUT : errno;
+        return -1;
+    }
+    int e = 0;
+    socklen_t el = sizeof e;
+    getsockopt(fd, SOL_SOCKET, SO_ERROR, &e, &el);
+    if (e) {
+        errno = e;
+        return -1;
+    }
+    return 0;
+}
+
+static void sock_close(struct xport *x)
+{
+    xpi_sock_drop(x);
+    if (x->lfd >= 0)
+        close(x->lfd);
+    free(x);
+}
+
+static const struct xport_ops tcp_serve_ops = {
+    "tcp", xpi_fd_read, xpi_fd_write, xpi_sock_accept, xpi_sock_drop, sock_close,
+};
+static const struct xport_ops tcp_attach_ops = {
+    "tcp", xpi_fd_read, xpi_fd_write, NULL, xpi_sock_drop, sock_close,
+};
+
+/* "ADDR:PORT" -> host, port.  0 or -1. */
+static int split_addr(const char *arg, char *host, size_t hl, char *port, size_t pl)
+{
+    const char *c = strrchr(arg, ':');
+    if (!c || !c[1])
+        return -1;
+    size_t n = (size_t)(c - arg);
+    if (n >= 2 && arg[0] == '[' && arg[n - 1] == ']') {
+        arg++;
+        n -= 2;
+    }
+    if (n >= hl || strlen(c + 1) >= pl)
+        return -1;
+    memcpy(host, arg, n);
+    host[n] = 0;
+    strcpy(port, c + 1);
+    for (const char *p = port; *p; p++)
+        if (*p < '0' || *p > '9')
+            return -1;
+    return 0;
+}
+
+struct xport *xpi_tcp_serve(const char *arg, char *err, size_t errlen)
+{
+    char host[200], port[16];
+    if (split_addr(arg, host, sizeof host, port, sizeof port) < 0) {
+        snprintf(err, errlen, "tcp:%s: expected tcp:ADDR:PORT", arg);
+        return NULL;
+    }
+    struct addrinfo hints, *ai = NULL;
+    memset(&hints, 0, sizeof hints);
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_STREAM;
+    hints.ai_flags = AI_PASSIVE;
+    int g = getaddrinfo(host[0] ? host : NULL, port, &hints, &ai);
+    if (g) {
+        snprintf(err, errlen, "tcp:%s: %s", arg, gai_strerror(g));
+        return NULL;
+    }
+    int fd = -1, e = 0;
+    for (struct addrinfo *a = ai; a; a = a->ai_next) {
+        fd = socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
+        if (fd < 0) {
+            e = errno;
+            continue;
+        }
+        int one = 1;
+        setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+        if (bind(fd, a->ai_addr, a->ai_addrlen) == 0 && listen(fd, 4) == 0)
+            break;
+        e = errno;
+        close(fd);
+        fd = -1;
+    }
+    freeaddrinfo(ai);
+    if (fd < 0) {
+        snprintf(err, errlen, "tcp:%s: cannot listen: %s", arg, strerror(e));
+        return NULL;
+    }
+    struct xport *x = xpi_new(&tcp_serve_ops);
+    if (!x) {
+        close(fd);
+        snprintf(err, errlen, "tcp: out of memory");
+        return NULL;
+    }
+    x->lfd = fd;
+    x->listening = 1;
+    struct sockaddr_storage ss;
+    socklen_t sl = sizeof ss;
+    char hb[NI_MAXHOST] = "?", pb[NI_MAXSERV] = "?";
+    if (getsockname(fd, (struct sockaddr *)&ss, &sl) == 0)
+        getnameinfo((struct sockaddr *)&ss, sl, hb, sizeof hb, pb, sizeof pb, NI_NUMERICHOST | NI_NUMERICSERV);
+    snprintf(x->path, sizeof x->path, "%s:%s", hb, pb);
+    return x;
+}
+
+struct xport *xpi_tcp_attach(const char *arg, int timeout_ms, char *err, size_t errlen)
+{
+    char host[200], port[16];
+    if (split_addr(arg, host, sizeof host, port, sizeof port) < 0 || !host[0]) {
+        snprintf(err, errlen, "tcp:%s: expected tcp:ADDR:PORT", arg);
+        return NULL;
+    }
+    struct addrinfo hints, *ai = NULL;
+    memset(&hints, 0, sizeof hints);
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_STREAM;
+    int g = getaddrinfo(host, port, &hints, &ai);
+    if (g) {
+        snprintf(err, errlen, "tcp:%s: %s", arg, gai_strerror(g));
+        return NULL;
+    }
+    int fd = -1, e = 0;
+    for (struct addrinfo *a = ai; a; a = a->ai_next) {
+        fd = socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
+        if (fd < 0) {
+            e = errno;
+            continue;
+        }
+        if (xpi_connect(fd, a->ai_addr, a->ai_addrlen, timeout_ms) == 0)
+            break;
+        e = errno;
+        close(fd);
+        fd = -1;
+    }
+    freeaddrinfo(ai);
+    if (fd < 0) {
+        snprintf(err, errlen, "tcp:%s: cannot connect: %s", arg, strerror(e));
+        return NULL;
+    }
+    int one = 1;
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    struct xport *x = xpi_new(&tcp_attach_ops);
+    if (!x) {
+        close(fd);
+        snprintf(err, errlen, "tcp: out of memory");
+        return NULL;
+    }
+    x->fd = x->wfd = fd;
+    snprintf(x->path, sizeof x->path, "%s", arg);
+    return x;
+}
