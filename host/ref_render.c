@@ -11,7 +11,10 @@
  *   (b) the picture-plane projection of an edge of a face turned toward the
  *       eye passes within delta of c and, at its nearest point to c, that
  *       edge is not behind the plane of the face visible at c (over
- *       background, any such edge counts).
+ *       background, any such edge counts), or
+ *   (c) the ray through c enters another object at the same distance
+ *       (within 1e-9 relative): coplanar faces of two solids overlap there
+ *       and which one is "nearest" is a tie.
  * Shadows add nothing: for linear lamps the hidden parts of the lamp vary
  * continuously with the receiving point, so illuminance is continuous on a
  * face; the picture is discontinuous only where the visible face changes.
@@ -79,11 +82,22 @@ void ref_shade_point(const struct ref_scene *s, int obj, int face, ref_vec p, in
         *pixstate = pen ? REF_PENUMBRA : (could > 0 && umbra == could) ? REF_UMBRA : REF_LIT;
 }
 
-/* ---- edge mask, part (b) ------------------------------------------------ */
+/* ---- edge mask, parts (b) and (c) ---------------------------------------- */
+
+/* (c): does another object than obj start at distance t along the ray? */
+static int depth_tie(const struct ref_scene *s, ref_vec o, ref_vec d, double t, int obj)
+{
+    for (int i = 0; i < s->nobjects; i++) {
+        double tt;
+        int ff;
+        if (i != obj && ref_ray_object(&s->objects[i], o, d, &tt, &ff) && fabs(tt - t) <= 1e-9 * t)
+            return 1;
+    }
+    return 0;
+}
 
 struct hitmap {
     int *face;   /* global face number or -1 */
-    double *t;
 };
 
 static void mark_edge(const struct ref_scene *s, const struct ref_camera *cam, const struct hitmap *hm, ref_vec X0,
@@ -171,11 +185,10 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
     struct ref_camera cam;
     ref_camera_init(s, &cam);
     memset(st, 0, sizeof *st);
-    struct hitmap hm = {NULL, NULL};
+    struct hitmap hm = {NULL};
     if (edge) {
         hm.face = malloc(sizeof *hm.face * REF_W * REF_H);
-        hm.t = malloc(sizeof *hm.t * REF_W * REF_H);
-        if (!hm.face || !hm.t)
+        if (!hm.face)
             abort();
         memset(edge, 0, REF_W * REF_H);
     }
@@ -184,7 +197,7 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
             size_t ix = (size_t)j * REF_W + (size_t)i;
             ref_vec d = ref_camera_dir(&cam, i + 0.5, j + 0.5);
             double t;
-            int obj, face;
+            int obj = -1, face;
             unsigned char *px = rgb + 3 * ix;
             if (ref_ray_scene(s, cam.eye, d, &t, &obj, &face)) {
                 enum ref_state ps;
@@ -204,7 +217,8 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
             }
             if (edge) {
                 hm.face[ix] = face;
-                hm.t[ix] = t;
+                if (face >= 0 && depth_tie(s, cam.eye, d, t, obj))
+                    edge[ix] = 255;
                 static const double off[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
                 for (int k = 0; k < 4; k++) {
                     ref_vec d2 = ref_camera_dir(&cam, i + 0.5 + off[k][0] * edge_px, j + 0.5 + off[k][1] * edge_px);
@@ -232,6 +246,5 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
             }
         }
         free(hm.face);
-        free(hm.t);
     }
 }

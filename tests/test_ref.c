@@ -794,6 +794,49 @@ static void test_ref_render_floor_pixel_matches_formula(void **state)
     ref_scene_free(&s);
 }
 
+static void test_ref_edge_mask_marks_coplanar_ties(void **state)
+{
+    (void)state;
+    /* two overlapping boxes share the front plane y = 0: a depth tie */
+    const char *text = "senko 1\ncamera eye 0.75 -4 0.5 look 0.75 0 0.5 fov 30\n"
+                       "lamp t from -1 -2 2 to 2 -2 2 intensity 100\n"
+                       "box a min 0 0 0 max 1 1 1 color 1 0 0\n"
+                       "box b min 0.5 0 0 max 1.5 1 1 color 0 1 0\n";
+    struct ref_scene s;
+    char err[512];
+    assert_int_equal(ref_scene_parse("tie.scn", text, strlen(text), &s, err, sizeof err), 0);
+    unsigned char *rgb = malloc(3 * REF_W * REF_H), *edge = malloc(REF_W * REF_H);
+    assert_non_null(rgb);
+    assert_non_null(edge);
+    struct ref_stats st;
+    ref_render(&s, 1, rgb, edge, REF_EDGE_PX, &st);
+    struct ref_camera cam;
+    ref_camera_init(&s, &cam);
+    long tie = 0, single = 0;
+    for (int j = 0; j < REF_H; j++)
+        for (int i = 0; i < REF_W; i++) {
+            ref_vec d = ref_camera_dir(&cam, i + 0.5, j + 0.5);
+            double t;
+            int o, f;
+            if (!ref_ray_scene(&s, cam.eye, d, &t, &o, &f))
+                continue;
+            ref_vec p = ref_madd(cam.eye, t, d);
+            if (p.x > 0.51 && p.x < 0.99 && p.z > 0.01 && p.z < 0.99) {
+                tie++;
+                assert_int_equal(edge[j * REF_W + i], 255);
+            } else if ((p.x > 0.01 && p.x < 0.49) || (p.x > 1.01 && p.x < 1.49)) {
+                if (p.z > 0.01 && p.z < 0.99) {
+                    single++;
+                    assert_int_equal(edge[j * REF_W + i], 0);
+                }
+            }
+        }
+    assert_true(tie > 1000 && single > 1000);
+    free(rgb);
+    free(edge);
+    ref_scene_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -809,6 +852,7 @@ int main(void)
         cmocka_unit_test(test_ref_scene_reads_statements_and_boxes),
         cmocka_unit_test(test_ref_scene_errors_name_line_and_column),
         cmocka_unit_test(test_ref_render_floor_pixel_matches_formula),
+        cmocka_unit_test(test_ref_edge_mask_marks_coplanar_ties),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
