@@ -112,6 +112,9 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
         /* --name=value or --name value */
         eq = strncmp(a, "--", 2) == 0 ? strchr(a, '=') : NULL;
         snprintf(name, sizeof name, "%.*s", eq ? (int)(eq - a) : (int)strlen(a), a);
+        if (eq && (!strcmp(name, "--help") || !strcmp(name, "--version") ||
+                   !strcmp(name, "--no-shadows") || !strcmp(name, "--regs")))
+            return emu_bad("%s: takes no value%s", name, "");
         if (!strcmp(name, "--help") || !strcmp(name, "-h")) {
             emu_usage(stdout);
             exit(0);

@@ -1,0 +1,140 @@
+#!/bin/sh
+# e2e_cli.sh BUILD -- senko-emu's command line, per SPEC: usage errors exit
+# 1 with a message on stderr and nothing on stdout; --help and --version;
+# unreadable scene or probe files; core too small and stack too small are
+# machine faults (3) that write no picture; a good run writes a whole
+# 512x512 picture and --stats JSON with the SPEC's fields; standard output
+# carries only results.  Prints "e2e_cli: N passed, M failed" last.
+set -u
+B=${1:-build}
+EMU=$B/senko-emu
+T=$(mktemp -d /tmp/e2e_cli.XXXXXX)
+trap 'rm -rf "$T"' EXIT
+pass=0; fail=0
+ok() { pass=$((pass+1)); }
+bad() { fail=$((fail+1)); echo "e2e_cli: FAIL: $*" >&2; }
+
+# run ARGS...: sets rc, out (stdout file), err (stderr file)
+run() { "$EMU" "$@" >"$T/out" 2>"$T/err"; rc=$?; }
+# expect CODE DESCRIPTION ARGS...
+expect() {
+    want=$1; what=$2; shift 2
+    run "$@"
+    if [ "$rc" = "$want" ]; then ok; else bad "$what: exit $rc, wanted $want ($(head -c 300 "$T/err"))"; fi
+}
+usage() { # usage DESCRIPTION ARGS...: exit 1, a message, empty stdout
+    what=$1; shift
+    expect 1 "$what" "$@"
+    [ -s "$T/err" ] && ok || bad "$what: no message on stderr"
+    [ -s "$T/out" ] && bad "$what: stdout not empty" || ok
+}
+
+if [ ! -x "$EMU" ]; then
+    echo "e2e_cli: $EMU not built" >&2
+    echo "e2e_cli: 0 passed, 1 failed"; exit 1
+fi
+S=scenes/fig7a.scn
+printf 'senko 1\nbox b min 0 0 0 max 1 1 1 color 0.5 0.5 0.5\n' >"$T/nolamp.scn"
+
+# --- help and version ----------------------------------------------------------
+expect 0 "--help" --help
+grep -q "usage: senko-emu SCENE" "$T/out" && ok || bad "--help: no usage on stdout"
+grep -q -- "--core-words" "$T/out" && ok || bad "--help: options not listed"
+expect 0 "--version" --version
+grep -q "^senko-emu " "$T/out" && ok || bad "--version: no version on stdout"
+
+# --- usage errors -----------------------------------------------------------------
+usage "no arguments"
+usage "unknown option" "$S" --frobnicate
+usage "two scenes" "$S" "$S"
+usage "-o without a value" "$S" -o
+usage "-o with a bad extension" "$S" -o "$T/x.jpg"
+usage "--shading bogus" "$S" --shading bogus
+usage "--core-words not a number" "$S" --core-words lots
+usage "--core-words negative" "$S" --core-words -5
+usage "--core-words 0" "$S" --core-words 0
+usage "--core-words too big" "$S" --core-words 65537
+usage "--core-words trailing junk" "$S" --core-words 4096k
+usage "--stack-words too small" "$S" --stack-words 10
+usage "--stack-words not a number" "$S" --stack-words 1e3
+usage "--baud not a number" "$S" --baud fast
+usage "--baud 0" "$S" --baud 0
+usage "--stats without a value" "$S" --stats
+usage "--help=x" --help=x
+[ -e "$T/x.jpg" ] && bad "a usage error wrote a file" || ok
+
+# --- files that cannot be read ------------------------------------------------------
+expect 2 "missing scene file" "$T/none.scn" -o "$T/none.png"
+grep -q "none.scn" "$T/err" && ok || bad "missing scene: message does not name the file"
+[ -e "$T/none.png" ] && bad "missing scene: a picture was written" || ok
+expect 2 "missing probe file" "$S" --probe "$T/none.txt"
+grep -q "none.txt" "$T/err" && ok || bad "missing probe file: message does not name it"
+expect 2 "a directory as scene" "$T"
+
+# --- the machine's limits --------------------------------------------------------------
+expect 3 "core smaller than the stack" "$S" --core-words 2000 -o "$T/small.png"
+grep -q "core exhausted" "$T/err" && ok || bad "core 2000: no 'core exhausted' message"
+[ -e "$T/small.png" ] && bad "core 2000: a picture was written" || ok
+expect 3 "core too small for the scene" "$S" --core-words 4400 --stack-words 4096 -o "$T/small.png"
+grep -q "core exhausted" "$T/err" && ok || bad "core 4400: no 'core exhausted' message"
+[ -e "$T/small.png" ] && bad "core 4400: a picture was written" || ok
+expect 3 "stack too small" "$S" --stack-words 256 -o "$T/small.png"
+grep -q "stack overflow" "$T/err" && ok || bad "stack 256: no 'stack overflow' message"
+[ -e "$T/small.png" ] && bad "stack 256: a picture was written" || ok
+
+# --- a good run -------------------------------------------------------------------------
+expect 0 "render fig7a" "$S" -o "$T/a.png" --stats "$T/a.json"
+[ -s "$T/out" ] && bad "render: stdout not empty" || ok
+if [ -s "$T/a.png" ] && python3 - "$T/a.png" <<'PY'
+import struct, sys
+d = open(sys.argv[1], 'rb').read()
+assert d[:8] == b'\x89PNG\r\n\x1a\n'
+w, h = struct.unpack('>II', d[16:24])
+assert (w, h) == (512, 512), (w, h)
+PY
+then ok; else bad "render: no 512x512 PNG"; fi
+ls "$T" | grep -q tmp && bad "render: a temporary file was left" || ok
+expect 0 "render fig7a to PPM" "$S" -o "$T/a.ppm"
+[ "$(head -c 15 "$T/a.ppm" | tr '\n' ' ')" = "P6 512 512 255 " ] && ok || bad "render: no P6 512x512 PPM"
+[ "$(wc -c <"$T/a.ppm")" = 786447 ] && ok || bad "render: PPM of the wrong size"
+
+expect 0 "--stats -" "$S" --stats -
+if python3 - "$T/out" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+need = ("core_words_limit core_words_peak stack_words_peak render_ms pass1_ms pass2_ms "
+        "objects faces lamps pixels_lit pixels_penumbra pixels_umbra fb_reads fb_writes "
+        "shading stack_words_limit heap_words_peak read_ms prepare_ms events").split()
+miss = [k for k in need if k not in s]
+assert not miss, miss
+assert s["core_words_limit"] == 49152
+assert s["shading"] == "exact"
+assert 0 < s["stack_words_peak"] <= s["stack_words_limit"]
+assert s["core_words_peak"] == s["stack_words_peak"] + s["heap_words_peak"]
+assert s["core_words_peak"] <= s["core_words_limit"]
+assert s["fb_writes"] >= 512 * 512
+PY
+then ok; else bad "--stats -: stdout is not the JSON with the SPEC's fields"; fi
+expect 0 "--stats= and --shading paper" "$S" --shading=paper --stats="$T/p.json"
+grep -q '"shading": "paper"' "$T/p.json" && ok || bad "--shading paper: not in stats"
+
+# the same run twice: the same picture and the same event count (deterministic)
+expect 0 "render again" "$S" -o "$T/b.png" --stats "$T/b.json"
+cmp -s "$T/a.png" "$T/b.png" && ok || bad "two runs gave different pictures"
+[ "$(grep '"events"' "$T/a.json")" = "$(grep '"events"' "$T/b.json")" ] && ok \
+    || bad "two runs counted different events"
+
+# --- probe mode: numbers on stdout, one a line ---------------------------------------------
+printf '0 0 0 0 0 1\n0.5 0.5 0 0 0 1\n' >"$T/probe.txt"
+expect 0 "--probe" "$S" --probe "$T/probe.txt"
+[ "$(grep -cE '^-?[0-9.]+([eE][-+]?[0-9]+)?$' "$T/out")" = 2 ] && ok \
+    || bad "--probe: stdout is not two numbers ($(head -c 200 "$T/out"))"
+
+# --- bad scene: exit 2, no picture -------------------------------------------------------------
+printf 'senko 9\n' >"$T/bad.scn"
+expect 2 "bad scene" "$T/bad.scn" -o "$T/bad.png"
+[ -e "$T/bad.png" ] && bad "bad scene: a picture was written" || ok
+[ -s "$T/err" ] && ok || bad "bad scene: no message"
+
+echo "e2e_cli: $pass passed, $fail failed"
+[ "$fail" = 0 ]
