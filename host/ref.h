@@ -73,7 +73,7 @@ struct ref_lamp {
 };
 
 struct ref_scene {
-    int have_camera;
+    int have_camera;  /* a camera statement was given (else eye 0 -10 0, look 0 0 0) */
     ref_vec eye, look;
     double fov;       /* degrees, full angle (default 40) */
     double exposure;  /* lux at full scale (default 1000) */

@@ -9,7 +9,8 @@
  * included) are rounded to whole millimetres on their decimal digits, ties
  * away from zero, the firmware's rule (scene.h); lamps and camera keep the
  * full double value of their text.  A box becomes an 8-vertex, 6-face
- * polyhedron.
+ * polyhedron.  As in the firmware, the camera defaults to eye 0 -10 0,
+ * look 0 0 0, fov 40; the scene's closing 'end' may be left out here.
  */
 #include <ctype.h>
 #include <errno.h>
@@ -699,6 +700,7 @@ static void rd_scene(struct rd *r, const char *text, size_t len)
         if (tok_is(kw, "camera")) {
             if (seen_cam++)
                 rd_fail(r, kw->col, "second camera statement");
+            s->fov = 40;
             rd_kw(r, "eye");
             s->eye = rd_point(r, "an eye coordinate");
             rd_kw(r, "look");
@@ -821,6 +823,9 @@ int ref_scene_parse(const char *file, const char *text, size_t len, struct ref_s
         return -1;
     }
     memset(s, 0, sizeof *s);
+    /* no camera statement: the firmware's default view (scene.c) */
+    s->eye = ref_v(0, -10, 0);
+    s->look = ref_v(0, 0, 0);
     s->fov = 40;
     s->exposure = 1000;
     s->gamma = 1;

@@ -136,11 +136,6 @@ int main(int argc, char **argv)
     if (probe_file)
         rc = probe(&s, probe_file, shadows);
     if (rc == 0 && (out || mask || stats)) {
-        if (!s.have_camera) {
-            fprintf(stderr, "%s: the scene has no camera statement; cannot render a picture\n", scene);
-            ref_scene_free(&s);
-            return 2;
-        }
         unsigned char *rgb = malloc(3 * REF_W * REF_H);
         unsigned char *edge = mask ? malloc(REF_W * REF_H) : NULL;
         if (!rgb || (mask && !edge)) {
