@@ -65,14 +65,20 @@ d = open(shot, "rb").read()
 h = struct.unpack(">25I", d[:100])
 hsize, W, H, order, bpp, bpl, ncol = h[0], h[4], h[5], h[7], h[11], h[12], h[19]
 rm, gm, bm = h[14], h[15], h[16]
-assert bpp == 32, "expects a 32-bit visual"
+# TrueColor, 24 bits of colour in 3 or 4 bytes a pixel (bits_per_pixel 24 or
+# 32), rows bytes_per_line apart (padded)
+Bpp = bpp // 8
+assert bpp in (24, 32) and h[13] in (4, 5), "expects a TrueColor visual"
 px = d[hsize + 12 * ncol:]
 def sh(m): return (m & -m).bit_length() - 1
 rs, gs, bs = sh(rm), sh(gm), sh(bm)
-fmt = "<%dI" % W if order == 0 else ">%dI" % W
 rows = []
 for y in range(H):
-    v = struct.unpack(fmt, px[y * bpl:y * bpl + 4 * W])
+    line = px[y * bpl:y * bpl + Bpp * W]
+    if Bpp == 4:
+        v = struct.unpack(("<%dI" if order == 0 else ">%dI") % W, line)
+    else:
+        v = [int.from_bytes(line[3 * i:3 * i + 3], "little" if order == 0 else "big") for i in range(W)]
     rows.append(bytes(b for p in v for b in ((p & rm) >> rs, (p & gm) >> gs, (p & bm) >> bs)))
 r = open(ref, "rb").read()[-512 * 512 * 3:]
 R = [r[y * 1536:(y + 1) * 1536] for y in range(512)]
