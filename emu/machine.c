@@ -406,7 +406,10 @@ int mach_run(struct machine *m)
     }
     m->ran = 1;
     m->halt_code = -1;
-    for (i = 0; i < s; i++)
+    /* paint all of core: the stack to measure its depth, the rest to see how
+     * high the firmware's data reached (and because core is not zero on a
+     * real machine: the allocator must clear what it hands out) */
+    for (i = 0; i < m->cfg.core_words; i++)
         m->core[i] = MACH_STACK_PAINT;
 
     if (getcontext(&m->fw_uc) != 0)
@@ -444,6 +447,9 @@ int mach_run(struct machine *m)
     for (i = 0; i < s && m->core[i] == MACH_STACK_PAINT; i++)
         ;
     m->stack_peak = m->fault == MACH_FAULT_STACK ? s : s - i;
+    for (i = m->cfg.core_words; i > s && m->core[i - 1] == MACH_STACK_PAINT; i--)
+        ;
+    m->heap_touched = i - s;
 
     m->exit_code = mach_exit_code(m);
     for (d = mach_devices; *d; d++)

@@ -49,7 +49,7 @@
 #define MACH_STACK_DEFAULT 4096u  /* see docs/machine.md for the measured need */
 #define MACH_STACK_MIN 256u
 #define MACH_STACK_MAX 65535u
-#define MACH_STACK_PAINT 0x5AA5u  /* stack words are painted with this */
+#define MACH_STACK_PAINT 0x5AA5u  /* core words are painted with this before the run */
 #define MACH_TAPES 2              /* reader units */
 
 struct mach_cfg {
@@ -206,6 +206,8 @@ struct machine {
     enum mach_fault fault;
     char fault_msg[256];
     uint32_t stack_peak;      /* words of the stack ever touched */
+    uint32_t heap_touched;    /* words from the stack's top to the highest word
+                                 of data written (painted core, see mach_run) */
     uint64_t run_ns;          /* reset to halt, wall clock */
     uint64_t t0_ns;
 

@@ -184,6 +184,9 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
     }
     if (!o->scene)
         return emu_bad("no scene file given%s%s", "", "");
+    if (o->ser.spec && strcmp(o->ser.spec, "stdio") == 0 && o->stats &&
+        strcmp(o->stats, "-") == 0)
+        return emu_bad("--stats -: standard output is the link (--link stdio)%s%s", "", "");
     if (o->stats && o->out && strcmp(o->stats, o->out) == 0)
         return emu_bad("--stats and -o name the same file %s%s", o->out, "");
     return 0;
@@ -258,6 +261,7 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     fprintf(f, "  \"stack_words_peak\": %u,\n", m->stack_peak);
     fprintf(f, "  \"heap_words_limit\": %u,\n", m->cfg.core_words - m->cfg.stack_words);
     fprintf(f, "  \"heap_words_peak\": %u,\n", mach_heap_peak(m));
+    fprintf(f, "  \"heap_words_touched\": %u,\n", m->heap_touched);
     fprintf(f, "  \"core_scene_words\": %u,\n", emu_measure(m, HW_MK_CORE_SCENE));
     fprintf(f, "  \"core_lamp_words\": %u,\n", emu_measure(m, HW_MK_CORE_LAMP));
     fprintf(f, "  \"core_frame_words\": %u,\n", emu_measure(m, HW_MK_CORE_FRAME));
@@ -344,6 +348,10 @@ int main(int argc, char **argv)
                               (o.no_shadows ? HW_SW_NO_SHADOWS : 0));
     cfg.tape[0] = o.scene;
     cfg.tape[1] = o.probe;
+    /* --link stdio: standard output is the line, so the printer goes to
+     * standard error rather than into the frame stream */
+    if (o.ser.spec && strcmp(o.ser.spec, "stdio") == 0)
+        cfg.printer = stderr;
     rc = mach_create(&m, &cfg, why, sizeof why);
     if (rc != MACH_EXIT_OK) {
         fprintf(stderr, "senko-emu: %s\n", why);

@@ -298,6 +298,7 @@ static void test_machine_core_extremes_run(void **state)
     assert_int_equal(run_cfg(&c), 0);
     assert_int_equal(seen[0], 65536);
     assert_int_equal(seen[2], 65535);
+    assert_int_equal(M->heap_touched, 65536 - 4096); /* e_sizes wrote every word */
     assert_int_equal(mach_core_peak(M), M->stack_peak); /* no heap peak reported */
 }
 
@@ -307,8 +308,10 @@ static void test_machine_stack_painted_and_peak_measured(void **state)
     uint32_t idle = M->stack_peak;
     assert_true(idle > 0);
     assert_true(idle < 2048); /* 44 words unsanitized, ~1.2 kW under ASan */
-    /* untouched stack words keep the paint */
+    /* untouched words keep the paint, all of core */
     assert_int_equal(M->core[0], MACH_STACK_PAINT);
+    assert_int_equal(M->core[M->cfg.core_words - 1], MACH_STACK_PAINT);
+    assert_int_equal(M->heap_touched, 0);
     teardown(state);
 
     assert_int_equal(run(e_uses_stack), 0);
