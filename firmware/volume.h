@@ -1,0 +1,82 @@
+/*
+ * volume.h -- penumbra and umbra polyhedra (PAPER.md 3.4.1, appendix 2) per
+ * lamp and object, and the cylindrical angle spans of eq. 7.
+ *
+ * C1, C2: the silhouettes of object V seen from the lamp ends Q1, Q2
+ * (clockwise seen from the end).  Case A (the lamp's line misses V): the
+ * critical vertices P_L (eq. 4: V on the positive side of [Q1, Q2, P_L]) and
+ * P_R (eq. 5) lie on both; the penumbra polyhedron is bounded by the planes
+ * [Q1, C1 edges from P_L to P_R], [Q2, C2 edges from P_R to P_L], the planes
+ * [Q2, Q1, P_L] and [Q1, Q2, P_R], and V's class-a faces; the umbra
+ * polyhedron by [Q1, C1 edges from P_R to P_L], [Q2, C2 edges from P_L to
+ * P_R] and V's class-a/b faces.  Case B (the line meets V beyond the lamp):
+ * after the swap of eq. 6 (Q1 the end nearer V), the penumbra polyhedron is
+ * the shadow volume from Q1 ([Q1, C1 edges] and V's faces front to Q1), the
+ * umbra polyhedron that from Q2.  When the lamp segment itself meets V (or a
+ * silhouette is degenerate) V is VOL_THROUGH: every point may be in its
+ * penumbra and none is known in umbra; the exact test decides.
+ *
+ * Storage ("or better" than appendix 2's two vertex-number lists, which
+ * repeat every vertex): C1 and C2 once each, with the positions of P_L and
+ * P_R in both -- the penumbra list of appendix 2 is C1[iL1..iR1] +
+ * C2[iR2..iL2], the umbra list C1[iR1..iL1] + C2[iL2..iR2].  Vertex numbers
+ * are bytes when the object has at most 256 vertices.  One block of
+ * lifetime CORE_LAMP per lamp: an offset table (one word per object), then
+ * the records.
+ */
+#ifndef SENKO_VOLUME_H
+#define SENKO_VOLUME_H
+
+#include <stdint.h>
+#include "core.h"
+#include "fixed.h"
+
+struct fw;
+
+enum vol_case {
+    VOL_NONE = 0,    /* V casts no shadow (no face front to either end) */
+    VOL_A = 1,       /* the lamp's line misses V */
+    VOL_B = 2,       /* the line meets V beyond the lamp (eq. 6 swap applied) */
+    VOL_THROUGH = 3  /* the segment meets V, or a degenerate silhouette */
+};
+
+/* Record header (words); vertex numbers follow. */
+struct vol_rec {
+    uint8_t vcase;      /* enum vol_case */
+    uint8_t swap;       /* 1: Q1 and Q2 exchanged (case B, eq. 6) */
+    uint8_t wide;       /* 1: vertex numbers are words, else bytes */
+    uint8_t pad;
+    uint16_t n1, n2;    /* vertices of C1, C2 */
+    uint16_t il1, ir1;  /* positions of P_L, P_R in C1 (case A) */
+    uint16_t il2, ir2;  /* ... in C2 */
+    uint16_t gl, gw;    /* eq. 7 span: start angle and width around the lamp
+                           axis, binary angle (65536 = 2 pi); gw = 0xFFFF:
+                           all around (case B / through) */
+};
+
+/* Who: shd_prepare, once per lamp, after cls_prepare.  Builds lamp l's
+ * block and returns its index; *words gets its size. */
+core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words);
+
+/* The record of object o in lamp block blk. */
+const struct vol_rec *vol_get(struct fw *fw, core_ix blk, unsigned o);
+
+/* Vertex k (0 <= k < n1 + n2; C1 first) of a record. */
+unsigned vol_vertex(const struct vol_rec *r, unsigned k);
+
+/* Whether point p is inside (by at least -tol: tol > 0 widens, tol < 0
+ * shrinks; Q16.16 metres) the penumbra (umbra = 0) or umbra (umbra = 1)
+ * polyhedron of object o for lamp l.  VOL_THROUGH: penumbra always,
+ * umbra never; VOL_NONE: neither. */
+int vol_inside(struct fw *fw, unsigned l, core_ix blk, unsigned o, const struct fx_vec *p,
+               int umbra, int32_t tol);
+
+/* Whether face f (global) may meet object o's penumbra polyhedron (a
+ * conservative separating-plane test: 0 means certainly not). */
+int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsigned f);
+
+/* Eq. 7: 0 when the angle spans of objects a and b around lamp l's axis do
+ * not overlap (then neither can shadow the other). */
+int vol_spans_overlap(const struct vol_rec *a, const struct vol_rec *b);
+
+#endif

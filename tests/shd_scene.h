@@ -1,0 +1,323 @@
+/*
+ * shd_scene.h -- for the shadow tests (test_penumbra, test_volume,
+ * test_shadow): the scene accessors of scene.h on host arrays (faces
+ * clockwise seen from outside, vertices in whole millimetres, planes from
+ * appendix 1), builders for boxes, tetrahedra and prisms, and the exact
+ * double-precision hidden interval (triangle P-Q1-Q2 clipped by the face
+ * planes, as senko-ref computes it).  Include once, after cmocka.h.
+ */
+#ifndef SENKO_SHD_SCENE_H
+#define SENKO_SHD_SCENE_H
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fw.h"
+#include "penumbra.h"
+#include "scene.h"
+
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wunused-variable"
+
+/* --- a small scene on host arrays ----------------------------------------- */
+
+#define T_MAXO 300
+#define T_MAXV 32
+#define T_MAXF 2400
+static struct scn_scene T_sc;
+static struct scn_object T_obj[T_MAXO];
+static struct scn_vtx T_vtx[T_MAXO][T_MAXV];
+static uint16_t T_facebuf[T_MAXF * 16];
+static unsigned T_facetop;
+static struct scn_face *T_face[T_MAXF];
+static struct scn_plane T_plane[T_MAXF];
+static struct fw T_fw;
+static struct scn_lamp T_lamp[8];
+
+struct scn_lamp *scn_lamp(struct fw *fw, unsigned i)
+{
+    (void)fw;
+    return &T_lamp[i];
+}
+
+static void t_lamp(double ax, double ay, double az, double bx, double by, double bz)
+{
+    struct scn_lamp *la = &T_lamp[T_sc.nlamps++];
+    memset(la, 0, sizeof *la);
+    la->q1.x = (int32_t)llround(ax * 65536);
+    la->q1.y = (int32_t)llround(ay * 65536);
+    la->q1.z = (int32_t)llround(az * 65536);
+    la->q2.x = (int32_t)llround(bx * 65536);
+    la->q2.y = (int32_t)llround(by * 65536);
+    la->q2.z = (int32_t)llround(bz * 65536);
+    la->intensity = 100 << 16;
+    la->rgb[0] = la->rgb[1] = la->rgb[2] = SCN_RGB_ONE;
+}
+
+struct scn_scene *scn_get(struct fw *fw)
+{
+    (void)fw;
+    return &T_sc;
+}
+struct scn_object *scn_object(struct fw *fw, unsigned i)
+{
+    (void)fw;
+    return &T_obj[i];
+}
+struct scn_face *scn_face(struct fw *fw, unsigned i)
+{
+    (void)fw;
+    return T_face[i];
+}
+struct scn_vtx *scn_vertex(struct fw *fw, const struct scn_object *o, unsigned v)
+{
+    (void)fw;
+    return &T_vtx[o - T_obj][v];
+}
+static int32_t t_mm_to_q16(int v)
+{
+    int64_t n = (int64_t)v * 65536;
+    return (int32_t)(n >= 0 ? (n + 500) / 1000 : -((-n + 500) / 1000));
+}
+void scn_vertex_m(struct fw *fw, const struct scn_object *o, unsigned v, struct fx_vec *out)
+{
+    struct scn_vtx *p = scn_vertex(fw, o, v);
+    out->x = t_mm_to_q16(p->x);
+    out->y = t_mm_to_q16(p->y);
+    out->z = t_mm_to_q16(p->z);
+}
+void scn_plane(struct fw *fw, unsigned f, struct scn_plane *out)
+{
+    (void)fw;
+    *out = T_plane[f];
+}
+
+static void t_reset(void)
+{
+    memset(&T_sc, 0, sizeof T_sc);
+    T_facetop = 0;
+}
+
+/* Add a convex polyhedron: nv vertices (mm), nf faces given as vertex
+ * cycles in either orientation (fixed here to clockwise from outside). */
+static unsigned t_poly(int nv, const int (*v)[3], int nf, const int *fn, const int *fv)
+{
+    unsigned o = T_sc.nobjects++;
+    struct scn_object *ob = &T_obj[o];
+    memset(ob, 0, sizeof *ob);
+    ob->nverts = (uint16_t)nv;
+    ob->first_face = T_sc.nfaces;
+    ob->nfaces = (uint16_t)nf;
+    double c[3] = {0, 0, 0};
+    ob->bmin.x = ob->bmin.y = ob->bmin.z = INT16_MAX;
+    ob->bmax.x = ob->bmax.y = ob->bmax.z = INT16_MIN;
+    for (int i = 0; i < nv; i++) {
+        T_vtx[o][i].x = (int16_t)v[i][0];
+        T_vtx[o][i].y = (int16_t)v[i][1];
+        T_vtx[o][i].z = (int16_t)v[i][2];
+        int16_t *mn = &ob->bmin.x, *mx = &ob->bmax.x;
+        for (int k = 0; k < 3; k++) {
+            c[k] += v[i][k] / (double)nv;
+            if (v[i][k] < mn[k]) mn[k] = (int16_t)v[i][k];
+            if (v[i][k] > mx[k]) mx[k] = (int16_t)v[i][k];
+        }
+    }
+    int at = 0;
+    for (int f = 0; f < nf; f++) {
+        /* vertex numbers first, the record after them (scene.h: vback) */
+        unsigned vw = ((unsigned)fn[f] + 1) & ~1u;
+        struct scn_face *fc = (struct scn_face *)&T_facebuf[T_facetop + vw];
+        unsigned fnum = T_sc.nfaces;
+        T_face[T_sc.nfaces++] = fc;
+        fc->object = (uint16_t)o;
+        fc->nverts = (uint16_t)fn[f];
+        fc->vback = (uint16_t)vw;
+        uint16_t *iv = scn_face_verts(fc);
+        for (int k = 0; k < fn[f]; k++)
+            iv[k] = (uint16_t)fv[at + k];
+        at += fn[f];
+        /* normal (P1 - P2) x (P3 - P2) (app. 1), exact in mm */
+        const int *p1 = v[iv[0]], *p2 = v[iv[1]], *p3 = v[iv[2]];
+        int64_t a[3] = {p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2]};
+        int64_t b[3] = {p3[0] - p2[0], p3[1] - p2[1], p3[2] - p2[2]};
+        int64_t n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                        a[0] * b[1] - a[1] * b[0]};
+        double fcx[3] = {0, 0, 0};
+        for (int k = 0; k < fn[f]; k++)
+            for (int q = 0; q < 3; q++)
+                fcx[q] += v[iv[k]][q] / (double)fn[f];
+        if (n[0] * (fcx[0] - c[0]) + n[1] * (fcx[1] - c[1]) + n[2] * (fcx[2] - c[2]) < 0) {
+            for (int k = 0; k < fn[f] / 2; k++) {
+                uint16_t t = iv[k];
+                iv[k] = iv[fn[f] - 1 - k];
+                iv[fn[f] - 1 - k] = t;
+            }
+            for (int q = 0; q < 3; q++)
+                n[q] = -n[q];
+        }
+        struct scn_plane *pl = &T_plane[fnum];
+        fx_normalize64(n[0], n[1], n[2], &pl->n);
+        double d = (pl->n.x * (double)v[iv[0]][0] + pl->n.y * (double)v[iv[0]][1] +
+                    pl->n.z * (double)v[iv[0]][2]) /
+                   (1 << 30) * 65536.0 / 1000.0;
+        pl->d = (int32_t)llround(d);
+        T_facetop += vw + 4;
+    }
+    return o;
+}
+
+static unsigned t_box(int x0, int y0, int z0, int x1, int y1, int z1)
+{
+    int v[8][3];
+    for (int i = 0; i < 8; i++) {
+        v[i][0] = i & 1 ? x1 : x0;
+        v[i][1] = i & 2 ? y1 : y0;
+        v[i][2] = i & 4 ? z1 : z0;
+    }
+    static const int fn[6] = {4, 4, 4, 4, 4, 4};
+    static const int fv[24] = {0, 2, 6, 4, 1, 3, 7, 5, 0, 1, 5, 4,
+                               2, 3, 7, 6, 0, 1, 3, 2, 4, 5, 7, 6};
+    return t_poly(8, (const int(*)[3])v, 6, fn, fv);
+}
+
+static unsigned t_tet(const int v[4][3])
+{
+    static const int fn[4] = {3, 3, 3, 3};
+    static const int fv[12] = {0, 1, 2, 0, 1, 3, 0, 2, 3, 1, 2, 3};
+    return t_poly(4, v, 4, fn, fv);
+}
+
+/* hexagonal prism, vertical, centre (cx, cy), radius r, z0..z1 (mm) */
+static unsigned t_prism(int cx, int cy, int r, int z0, int z1)
+{
+    int v[12][3];
+    static const double cs[6][2] = {{1, 0}, {0.5, 0.8660254}, {-0.5, 0.8660254},
+                                    {-1, 0}, {-0.5, -0.8660254}, {0.5, -0.8660254}};
+    for (int i = 0; i < 6; i++) {
+        v[i][0] = v[i + 6][0] = cx + (int)lround(r * cs[i][0]);
+        v[i][1] = v[i + 6][1] = cy + (int)lround(r * cs[i][1]);
+        v[i][2] = z0;
+        v[i + 6][2] = z1;
+    }
+    int fn[8] = {6, 6, 4, 4, 4, 4, 4, 4};
+    int fv[36] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+    for (int i = 0; i < 6; i++) {
+        int j = (i + 1) % 6;
+        fv[12 + 4 * i] = i;
+        fv[13 + 4 * i] = j;
+        fv[14 + 4 * i] = j + 6;
+        fv[15 + 4 * i] = i + 6;
+    }
+    return t_poly(12, (const int(*)[3])v, 8, fn, fv);
+}
+
+/* --- the exact computation, in double --------------------------------------- */
+
+struct d_iv {
+    double a, b;
+};
+
+/* Hidden interval of the lamp [0, L] by object o seen from p: clip the
+ * triangle P, Q1, Q2 (coordinates (a, b): X = P + a (Q1 - P) + b (Q2 - P))
+ * by the face half-spaces F <= -eps. */
+static int d_hidden(unsigned o, const double p[3], const double q1[3], const double q2[3],
+                    double L, struct d_iv *out)
+{
+    struct scn_object *ob = &T_obj[o];
+    double poly[64][2], tmp[64][2];
+    int n = 3;
+    poly[0][0] = 0; poly[0][1] = 0;
+    poly[1][0] = 1; poly[1][1] = 0;
+    poly[2][0] = 0; poly[2][1] = 1;
+    for (unsigned f = 0; f < ob->nfaces; f++) {
+        struct scn_face *fc = T_face[ob->first_face + f];
+        uint16_t *iv = scn_face_verts(fc);
+        struct scn_vtx *P1 = &T_vtx[o][iv[0]], *P2 = &T_vtx[o][iv[1]], *P3 = &T_vtx[o][iv[2]];
+        double a[3] = {(P1->x - P2->x) / 1e3, (P1->y - P2->y) / 1e3, (P1->z - P2->z) / 1e3};
+        double b[3] = {(P3->x - P2->x) / 1e3, (P3->y - P2->y) / 1e3, (P3->z - P2->z) / 1e3};
+        double nn[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                        a[0] * b[1] - a[1] * b[0]};
+        double ln = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+        for (int k = 0; k < 3; k++)
+            nn[k] /= ln;
+        double p1[3] = {P1->x / 1e3, P1->y / 1e3, P1->z / 1e3};
+#define DF(X) (nn[0] * ((X)[0] - p1[0]) + nn[1] * ((X)[1] - p1[1]) + nn[2] * ((X)[2] - p1[2]) + 1e-9)
+        double fp = DF(p), f1 = DF(q1) - fp, f2 = DF(q2) - fp;
+        int m = 0;
+        for (int i = 0; i < n; i++) {
+            double *u = poly[i], *w = poly[(i + 1) % n];
+            double gu = fp + u[0] * f1 + u[1] * f2, gw = fp + w[0] * f1 + w[1] * f2;
+            if (gu <= 0) {
+                tmp[m][0] = u[0];
+                tmp[m][1] = u[1];
+                m++;
+            }
+            if ((gu <= 0) != (gw <= 0)) {
+                double t = gu / (gu - gw);
+                tmp[m][0] = u[0] + t * (w[0] - u[0]);
+                tmp[m][1] = u[1] + t * (w[1] - u[1]);
+                m++;
+            }
+        }
+        n = m;
+        if (n == 0)
+            return 0;
+        memcpy(poly, tmp, sizeof(double) * 2 * (size_t)n);
+    }
+    double smin = 2, smax = -1;
+    for (int i = 0; i < n; i++) {
+        double w = poly[i][0] + poly[i][1];
+        if (w < 1e-12)
+            continue;
+        double s = poly[i][1] / w;
+        if (s < smin) smin = s;
+        if (s > smax) smax = s;
+    }
+    if (smax <= smin)
+        return 0;
+    out->a = smin * L;
+    out->b = smax * L;
+    return 1;
+}
+
+static double t_q(int32_t v)
+{
+    return v / 65536.0;
+}
+
+/* Length of the lamp range [lo, hi] (metres) that is visible in exactly one
+ * of: the firmware's parts, the exact computation. */
+static double t_disagreement(const struct pen_lamp *pl, const struct fx_vec *p, int32_t lo,
+                             int32_t hi, const struct shd_part *parts, int np, unsigned skip)
+{
+    double P[3] = {t_q(p->x), t_q(p->y), t_q(p->z)};
+    double Q1[3] = {t_q(pl->q1.x), t_q(pl->q1.y), t_q(pl->q1.z)};
+    double Q2[3] = {t_q(pl->q2.x), t_q(pl->q2.y), t_q(pl->q2.z)};
+    double L = sqrt((Q2[0] - Q1[0]) * (Q2[0] - Q1[0]) + (Q2[1] - Q1[1]) * (Q2[1] - Q1[1]) +
+                    (Q2[2] - Q1[2]) * (Q2[2] - Q1[2]));
+    struct d_iv hid[T_MAXO];
+    int nh = 0;
+    for (unsigned o = 0; o < T_sc.nobjects; o++)
+        if (o != skip && d_hidden(o, P, Q1, Q2, L, &hid[nh]))
+            nh++;
+    /* sample the range finely: exact enough for a measure (step 10 um) */
+    double a = t_q(lo), b = t_q(hi), bad = 0, step = 1e-5;
+    for (double s = a + step / 2; s < b; s += step) {
+        int vis_exact = 1, vis_fw = 0;
+        for (int k = 0; k < nh; k++)
+            if (s > hid[k].a && s < hid[k].b)
+                vis_exact = 0;
+        for (int k = 0; k < np; k++)
+            if (s > t_q(parts[k].s0) && s < t_q(parts[k].s1))
+                vis_fw = 1;
+        if (vis_exact != vis_fw)
+            bad += step;
+    }
+    return bad;
+}
+
+void t_debug_case(double px, double py, double pz, double ax, double ay, double az, double bx, double by, double bz);
+
+#endif

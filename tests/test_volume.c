@@ -1,0 +1,240 @@
+/* test-objs: fw/volume fw/penumbra fw/fixed fw/core fw/io tests/hw_double */
+/*
+ * test_volume.c -- penumbra and umbra polyhedra (volume.c, PAPER.md 3.4.1):
+ * cases A and B, critical vertices, storage, and the polyhedra against the
+ * exact computation: every point the object hides part of the lamp from is
+ * inside its penumbra polyhedron; every point inside its umbra polyhedron
+ * sees none of the lamp.  Eq. 7 spans never separate an object from one
+ * that shadows it.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "hw.h"
+#include "hw_double.h"
+#include "shd_scene.h"
+#include "volume.h"
+
+static core_ix t_build(unsigned l, uint32_t *words)
+{
+    hwd_reset(49152, 2048);
+    core_init(&T_fw.core, hw_core(), hw_core_words(), hw_stack_words());
+    return vol_build(&T_fw, l, words);
+}
+
+/* exact: 0 lit, 1 penumbra, 2 umbra, as far as object o alone goes */
+static int t_exact_state(unsigned o, unsigned l, const double P[3])
+{
+    struct scn_lamp *la = &T_lamp[l];
+    double Q1[3] = {t_q(la->q1.x), t_q(la->q1.y), t_q(la->q1.z)};
+    double Q2[3] = {t_q(la->q2.x), t_q(la->q2.y), t_q(la->q2.z)};
+    double L = sqrt((Q2[0] - Q1[0]) * (Q2[0] - Q1[0]) + (Q2[1] - Q1[1]) * (Q2[1] - Q1[1]) +
+                    (Q2[2] - Q1[2]) * (Q2[2] - Q1[2]));
+    struct d_iv iv;
+    if (!d_hidden(o, P, Q1, Q2, L, &iv) || iv.b - iv.a < 1e-3)
+        return 0;
+    return iv.a < 1e-3 && iv.b > L - 1e-3 ? 2 : 1;
+}
+
+/* inside the object itself (or within 1 mm of it): not a receiver */
+static int t_in_object(unsigned o, const double P[3])
+{
+    struct scn_object *ob = &T_obj[o];
+    for (unsigned k = 0; k < ob->nfaces; k++) {
+        struct scn_plane *pl = &T_plane[ob->first_face + k];
+        double f = (pl->n.x * P[0] + pl->n.y * P[1] + pl->n.z * P[2]) / (1 << 30) -
+                   pl->d / 65536.0;
+        if (f > 0.001)
+            return 0;
+    }
+    return 1;
+}
+
+static int t_exact_umbra;
+
+static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed, double span,
+                                int *pen_seen, int *umb_seen)
+{
+    srand(seed);
+    for (int t = 0; t < npts; t++) {
+        double P[3] = {(rand() % 20001 - 10000) / 10000.0 * span,
+                       (rand() % 20001 - 10000) / 10000.0 * span, (rand() % 2001) / 1000.0 - 0.3};
+        struct fx_vec p;
+        p.x = (int32_t)llround(P[0] * 65536);
+        p.y = (int32_t)llround(P[1] * 65536);
+        p.z = (int32_t)llround(P[2] * 65536);
+        P[0] = t_q(p.x);
+        P[1] = t_q(p.y);
+        P[2] = t_q(p.z);
+        for (unsigned o = 0; o < T_sc.nobjects; o++) {
+            if (t_in_object(o, P))
+                continue;
+            int ex = t_exact_state(o, l, P);
+            int inpen = vol_inside(&T_fw, l, blk, o, &p, 0, 64);
+            int inumb = vol_inside(&T_fw, l, blk, o, &p, 1, -64);
+            if (ex > 0 && !inpen)
+                fprintf(stderr, "P %.4f %.4f %.4f obj %u: exact %d, not in penumbra poly (case %d)\n",
+                        P[0], P[1], P[2], o, ex, vol_get(&T_fw, blk, o)->vcase);
+            if (inumb && ex != 2)
+                fprintf(stderr, "P %.4f %.4f %.4f obj %u: in umbra poly, exact %d (case %d)\n",
+                        P[0], P[1], P[2], o, ex, vol_get(&T_fw, blk, o)->vcase);
+            assert_true(ex == 0 || inpen);
+            assert_true(!inumb || ex == 2);
+            *pen_seen += ex == 1;
+            *umb_seen += inumb;
+            t_exact_umbra += ex == 2;
+        }
+    }
+}
+
+static void test_volume_case_a_critical_vertices(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-200, -300, 500, 300, 200, 900);
+    t_lamp(-1, 0.4, 2, 1, 0.6, 2.1);
+    uint32_t words;
+    core_ix blk = t_build(0, &words);
+    const struct vol_rec *r = vol_get(&T_fw, blk, 0);
+    assert_int_equal(r->vcase, VOL_A);
+    assert_true(r->n1 >= 4 && r->n1 <= 6 && r->n2 >= 4 && r->n2 <= 6);
+    /* P_L and P_R are the same vertices on both silhouettes */
+    assert_int_equal(vol_vertex(r, r->il1), vol_vertex(r, r->n1 + r->il2));
+    assert_int_equal(vol_vertex(r, r->ir1), vol_vertex(r, r->n1 + r->ir2));
+    assert_true(vol_vertex(r, r->il1) != vol_vertex(r, r->ir1));
+    /* compact: a box costs at most 16 words a lamp, table included */
+    assert_true(words <= 2 + 16);
+    int pen = 0, umb = 0;
+    t_exact_umbra = 0;
+    t_vol_against_exact(0, blk, 3000, 7, 1.0, &pen, &umb);
+    fprintf(stderr, "case A: %d penumbra points, %d in the umbra polyhedron of %d in umbra\n",
+            pen, umb, t_exact_umbra);
+    assert_true(pen > 50 && umb >= t_exact_umbra / 2);
+}
+
+static void test_volume_case_b_swap(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(1500, -200, 1800, 1900, 200, 2200); /* on the lamp's line, beyond q2 */
+    t_box(-1900, -200, 1800, -1500, 200, 2200); /* beyond q1 */
+    t_lamp(-1, 0, 2, 1, 0, 2);
+    uint32_t words;
+    core_ix blk = t_build(0, &words);
+    const struct vol_rec *r0 = vol_get(&T_fw, blk, 0), *r1 = vol_get(&T_fw, blk, 1);
+    assert_int_equal(r0->vcase, VOL_B);
+    assert_int_equal(r0->swap, 1);
+    assert_int_equal(r1->vcase, VOL_B);
+    assert_int_equal(r1->swap, 0);
+    int pen = 0, umb = 0;
+    t_vol_against_exact(0, blk, 3000, 8, 3.0, &pen, &umb);
+    assert_true(pen > 10);
+}
+
+static void test_volume_lamp_through_object(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-200, -200, 1800, 200, 200, 2200);
+    t_lamp(-1, 0, 2, 1, 0, 2);
+    uint32_t words;
+    core_ix blk = t_build(0, &words);
+    assert_int_equal(vol_get(&T_fw, blk, 0)->vcase, VOL_THROUGH);
+    struct fx_vec p = {0, 3 << 16, 0};
+    assert_true(vol_inside(&T_fw, 0, blk, 0, &p, 0, 0));
+    assert_false(vol_inside(&T_fw, 0, blk, 0, &p, 1, 0));
+}
+
+/* lamp parallel to an edge (several critical vertices), coplanar with a
+ * face, touching */
+static void test_volume_hard_lamps(void **state)
+{
+    (void)state;
+    static const double lamps[][6] = {
+        {-1, 0, 1.5, 1, 0, 1.5},       /* parallel to the top edges, above */
+        {-1, 0.2, 1.0, 1, 0.2, 1.0},   /* in the plane of the top face */
+        {-1, 0.2, 1.0001, 1, 0.2, 1.0001},
+        {-1, 0.3, 0.6, 1, 0.3, 0.6},   /* in the plane y = 0.3 of a side face */
+        {0.3, 0.35, 0.2, 0.3, 0.35, 2}, /* vertical, close to an edge */
+        {-1, -1, 2, 1, 1, 0.5},         /* oblique */
+    };
+    for (unsigned k = 0; k < sizeof lamps / sizeof lamps[0]; k++) {
+        t_reset();
+        t_box(-300, -300, 500, 300, 300, 1000);
+        t_box(500, 500, 0, 900, 800, 300);
+        t_lamp(lamps[k][0], lamps[k][1], lamps[k][2], lamps[k][3], lamps[k][4], lamps[k][5]);
+        uint32_t words;
+        core_ix blk = t_build(0, &words);
+        int pen = 0, umb = 0;
+        t_vol_against_exact(0, blk, 1500, 100 + k, 2.5, &pen, &umb);
+    }
+}
+
+static void test_volume_random_objects_against_exact(void **state)
+{
+    (void)state;
+    srand(4242);
+    int pen = 0, umb = 0;
+    t_exact_umbra = 0;
+    for (int sc = 0; sc < 12; sc++) {
+        t_reset();
+        for (int k = 0; k < 6; k++) {
+            int cx = rand() % 2000 - 1000, cy = rand() % 2000 - 1000, cz = 300 + rand() % 900;
+            if (k % 3 == 0) {
+                t_box(cx, cy, cz, cx + 50 + rand() % 500, cy + 50 + rand() % 500,
+                      cz + 20 + rand() % 400);
+            } else if (k % 3 == 1) {
+                t_prism(cx, cy, 40 + rand() % 300, cz, cz + 40 + rand() % 400);
+            } else {
+                int v[4][3] = {{cx, cy, cz}, {cx + 400, cy + 50, cz + 30},
+                               {cx + 100, cy + 380, cz + 60}, {cx + 120, cy + 90, cz + 420}};
+                t_tet(v);
+            }
+        }
+        double a = (rand() % 2000 - 1000) / 1e3, b = (rand() % 2000 - 1000) / 1e3;
+        t_lamp(a, b, 1.8 + (rand() % 500) / 1e3, a + (rand() % 2000 - 1000) / 1e3,
+               b + (rand() % 2000 - 1000) / 1e3, 1.8 + (rand() % 500) / 1e3);
+        uint32_t words;
+        core_ix blk = t_build(0, &words);
+        t_vol_against_exact(0, blk, 600, 900 + (unsigned)sc, 2.5, &pen, &umb);
+    }
+    fprintf(stderr, "random: %d penumbra and %d umbra-polyhedron points checked (%d in umbra)\n",
+            pen, umb, t_exact_umbra);
+}
+
+/* eq. 7: when the spans of two case-A objects do not overlap, neither
+ * shadows the other */
+static void test_volume_spans_separate_only_unshadowing_pairs(void **state)
+{
+    (void)state;
+    t_reset();
+    t_box(-300, 500, 0, 300, 900, 800);   /* one side of the lamp */
+    t_box(-300, -900, 0, 300, -500, 800); /* the other side */
+    t_box(-200, 300, 1000, 200, 400, 1200); /* between lamp and object 0 */
+    t_lamp(-1, 0, 2, 1, 0, 2);
+    uint32_t words;
+    core_ix blk = t_build(0, &words);
+    const struct vol_rec *r0 = vol_get(&T_fw, blk, 0), *r1 = vol_get(&T_fw, blk, 1),
+                         *r2 = vol_get(&T_fw, blk, 2);
+    assert_int_equal(r0->vcase, VOL_A);
+    assert_int_equal(r1->vcase, VOL_A);
+    assert_false(vol_spans_overlap(r0, r1));
+    assert_true(vol_spans_overlap(r0, r2));
+    assert_false(vol_spans_overlap(r1, r2));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_volume_case_a_critical_vertices),
+        cmocka_unit_test(test_volume_case_b_swap),
+        cmocka_unit_test(test_volume_lamp_through_object),
+        cmocka_unit_test(test_volume_hard_lamps),
+        cmocka_unit_test(test_volume_random_objects_against_exact),
+        cmocka_unit_test(test_volume_spans_separate_only_unshadowing_pairs),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
