@@ -23,6 +23,22 @@
 
 #include "ref.h"
 
+/* A file name as a JSON string. */
+static void json_str(FILE *fp, const char *v)
+{
+    putc('"', fp);
+    for (; *v; v++) {
+        unsigned char ch = (unsigned char)*v;
+        if (ch == '"' || ch == '\\')
+            fprintf(fp, "\\%c", ch);
+        else if (ch < 0x20)
+            fprintf(fp, "\\u%04x", ch);
+        else
+            putc(ch, fp);
+    }
+    putc('"', fp);
+}
+
 static void usage(void)
 {
     fprintf(stderr, "usage: senko-cmp A.png B.png [--mask MASK.pgm] [--json FILE|-]\n"
@@ -145,12 +161,15 @@ int main(int argc, char **argv)
             perror(fj);
             fail = 2;
         } else {
+            fputs("{\"a\": ", fp);
+            json_str(fp, fa);
+            fputs(", \"b\": ", fp);
+            json_str(fp, fb);
             fprintf(fp,
-                    "{\"a\": \"%s\", \"b\": \"%s\", \"pixels\": %ld, \"masked_pixels\": %ld, \"within1\": %.6f, "
+                    ", \"pixels\": %ld, \"masked_pixels\": %ld, \"within1\": %.6f, "
                     "\"within1_outside_mask\": %.6f, \"off8_outside_mask\": %ld, \"off8_inside_mask\": %ld, "
                     "\"worst_outside_mask\": %d, \"worst_inside_mask\": %d, \"mean_abs\": %.6f, \"pass\": %s}\n",
-                    fa, fb, n, in_n, share, share_out, off8_out, off8_in, worst_out, worst_in, mean,
-                    fail ? "false" : "true");
+                    n, in_n, share, share_out, off8_out, off8_in, worst_out, worst_in, mean, fail ? "false" : "true");
             if (fp != stdout)
                 fclose(fp);
         }
