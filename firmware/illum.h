@@ -41,6 +41,10 @@ void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_
                    int32_t intensity);
 void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
                     const struct fx_vec *n);
+/* lum_part's result never exceeds LUM_SAT (2^30 lux), reached only by a
+ * point on the lamp itself; sums of up to 2^9 saturated parts still fit. */
+#define LUM_SAT ((fx_lux)1 << 54)
+
 /* Illuminance (lux Q40.24, >= 0) from the part [s0, s1] of the lamp,
  * 0 <= s0 <= s1 <= len, metres Q16.16.  Error bound: see illum.c. */
 fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0, int32_t s1,
