@@ -27,10 +27,10 @@ int shade_level(uint32_t rho, fx_lux e, int32_t exposure, const int64_t *tab)
 {
     if (e <= 0 || rho == 0)
         return 0;
-    if (e > ((int64_t)1 << 50))
-        e = (int64_t)1 << 50;          /* 6.7e7 lux: beyond any exposure */
-    int64_t x = (int64_t)rho * e;      /* Q36 lux, < 2^63 */
-    int64_t full = (int64_t)exposure * ((int64_t)1 << 20); /* Q36 */
+    int64_t full = (int64_t)exposure * ((int64_t)1 << 20); /* Q36, < 2^51 */
+    if (e > INT64_MAX / (int64_t)rho)
+        return 255;                    /* rho e >= 2^63 > full */
+    int64_t x = (int64_t)rho * e;      /* Q36 lux, exact */
     if (x >= full)
         return 255;
     if (!tab)                          /* gamma 1: floor(255 x / X + 1/2) */
@@ -49,15 +49,19 @@ int shade_level(uint32_t rho, fx_lux e, int32_t exposure, const int64_t *tab)
 /* log2(y), y in (0, 1] Q0.62, as Q8.56: exact to 2^-55. */
 static int64_t shade_log2(int64_t y)
 {
-    int e = 0;
-    while (y < ((int64_t)1 << 61)) { /* bring to [1, 2) in Q1.61 */
+    int e = 2;                       /* y = m 2^-e with m in [1, 2) Q4.60 */
+    while (y < ((int64_t)1 << 60)) {
         y <<= 1;
         e++;
     }
+    while (y >= ((int64_t)1 << 61)) {
+        y >>= 1;
+        e--;
+    }
     int64_t frac = 0;
     for (int b = 55; b >= 0; b--) {
-        y = vw_mul_shr(y, y, 61);      /* [1, 4) */
-        if (y >= ((int64_t)1 << 62)) {
+        y = vw_mul_shr(y, y, 60);    /* [1, 4) */
+        if (y >= ((int64_t)1 << 61)) {
             y >>= 1;
             frac |= (int64_t)1 << b;
         }

@@ -1,0 +1,49 @@
+/*
+ * stub_shadow.c -- shadow.h without shadows, for the renderer's tests:
+ * every lit range is wholly visible (SHD_LIT), class c is SHD_DARK.
+ */
+#include "shadow.h"
+#include "classify.h"
+#include "fw.h"
+
+static enum shd_state whole(enum cls_class c, int32_t s0, int32_t s1, struct shd_part *parts,
+                            int *nparts)
+{
+    if (c == CLS_C || s1 <= s0) {
+        *nparts = 0;
+        return SHD_DARK;
+    }
+    parts[0].s0 = s0;
+    parts[0].s1 = s1;
+    *nparts = 1;
+    return SHD_LIT;
+}
+
+void shd_prepare(struct fw *fw)
+{
+    fw->shadow = CORE_NIL;
+}
+
+void shd_line(struct fw *fw, int j)
+{
+    (void)fw;
+    (void)j;
+}
+
+enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,
+                           struct shd_part *parts, int *nparts)
+{
+    int32_t s0, s1;
+    (void)i;
+    (void)p;
+    enum cls_class c = cls_face(fw, l, f, &s0, &s1);
+    return whole(c, s0, s1, parts, nparts);
+}
+
+enum shd_state shd_visible_point(struct fw *fw, unsigned l, const struct fx_vec *p,
+                                 const struct fx_vec *n, struct shd_part *parts, int *nparts)
+{
+    int32_t s0, s1;
+    enum cls_class c = cls_clip(fw, l, p, n, &s0, &s1);
+    return whole(c, s0, s1, parts, nparts);
+}
