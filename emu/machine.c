@@ -52,6 +52,15 @@ static void (*const volatile mach_asan_finish)(void *, const void **, size_t *) 
     __sanitizer_finish_switch_fiber;
 #endif
 
+/* Valgrind, when present, is told of the two stacks (a no-op otherwise). */
+#if defined(__has_include)
+#if __has_include(<valgrind/valgrind.h>)
+#include <valgrind/memcheck.h>
+#include <valgrind/valgrind.h>
+#define MACH_VALGRIND 1
+#endif
+#endif
+
 #define MACH_GUARD_BYTES (256u * 1024u) /* below word 0: deeper than any frame */
 #define MACH_DEVSTACK_BYTES (1024u * 1024u)
 #define MACH_ALTSTACK_BYTES (256u * 1024u)
@@ -444,6 +453,9 @@ int mach_run(struct machine *m)
 #ifdef MACH_ASAN
     __asan_unpoison_memory_region(m->core, (size_t)s * 2);
 #endif
+#ifdef MACH_VALGRIND
+    VALGRIND_MAKE_MEM_DEFINED(m->core, (size_t)s * 2); /* the abandoned frames */
+#endif
     for (i = 0; i < s && m->core[i] == MACH_STACK_PAINT; i++)
         ;
     m->stack_peak = m->fault == MACH_FAULT_STACK ? s : s - i;
@@ -537,6 +549,12 @@ int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, siz
         m->devstack = NULL;
         goto nomem;
     }
+#ifdef MACH_VALGRIND
+    m->vg_dev = VALGRIND_STACK_REGISTER(m->devstack, m->devstack + m->devstack_len);
+    m->vg_core = VALGRIND_STACK_REGISTER(m->core, (uint8_t *)m->core +
+                                                      (size_t)cfg->stack_words * 2);
+    m->vg_registered = 1;
+#endif
     m->dsp.fb = calloc((size_t)HW_DSP_WIDTH * HW_DSP_HEIGHT, 3);
     if (!m->dsp.fb)
         goto nomem;
@@ -576,6 +594,12 @@ void mach_destroy(struct machine *m)
     for (d = mach_devices; *d; d++)
         if ((*d)->close)
             (*d)->close(m);
+#ifdef MACH_VALGRIND
+    if (m->vg_registered) {
+        VALGRIND_STACK_DEREGISTER(m->vg_dev);
+        VALGRIND_STACK_DEREGISTER(m->vg_core);
+    }
+#endif
     if (m->map) {
 #ifdef MACH_ASAN
         __asan_unpoison_memory_region(m->core, m->core_len);

@@ -217,6 +217,8 @@ struct machine {
     uint8_t *devstack;
     size_t devstack_len;
     void *asan_fake;          /* sanitizer fiber bookkeeping */
+    unsigned vg_dev, vg_core; /* valgrind's stack ids */
+    int vg_registered;
     const void *main_bottom;
     size_t main_size;
 };
