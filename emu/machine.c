@@ -128,12 +128,28 @@ const char *mach_fault_msg(const struct machine *m)
 
 /* --- port accesses (always on the device stack) ------------------------------ */
 
+void mach_set_service(struct machine *m, void (*fn)(void *ctx), void *ctx, uint64_t every)
+{
+    m->svc.fn = fn;
+    m->svc.ctx = ctx;
+    m->svc.every = every ? every : 1;
+    m->svc.next = fn ? m->clk.events + m->svc.every : UINT64_MAX;
+}
+
+static inline void mach_tick(struct machine *m)
+{
+    if (++m->clk.events >= m->svc.next) {
+        m->svc.next = m->clk.events + m->svc.every;
+        m->svc.fn(m->svc.ctx);
+    }
+}
+
 static int mach_port_in(struct machine *m, uint16_t port, uint16_t *val)
 {
     unsigned d = m->devport[port >> 3];
     const struct mach_dev *dev;
     int st;
-    m->clk.events++;
+    mach_tick(m);
     *val = 0;
     if (!d) {
         mach_fault(m, MACH_FAULT_PORT, "machine fault: no device at port 0x%04X (read)", port);
@@ -152,7 +168,7 @@ static int mach_port_out(struct machine *m, uint16_t port, uint16_t val)
     unsigned d = m->devport[port >> 3];
     const struct mach_dev *dev;
     int st;
-    m->clk.events++;
+    mach_tick(m);
     if (!d) {
         mach_fault(m, MACH_FAULT_PORT,
                    "machine fault: no device at port 0x%04X (write 0x%04X)", port, val);
@@ -525,6 +541,7 @@ int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, siz
     if (!m)
         goto nomem;
     m->cfg = *cfg;
+    m->svc.next = UINT64_MAX;
     m->guard_len = (MACH_GUARD_BYTES + page - 1) / page * page;
     m->core_len = ((size_t)cfg->core_words * 2 + page - 1) / page * page;
     m->map_len = m->guard_len + m->core_len + page;

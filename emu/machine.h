@@ -200,6 +200,11 @@ struct machine {
     struct clk_state clk;
     struct dsp_state dsp;
     void *serial;             /* the serial line's state (dev_serial.c owns it) */
+    struct {                  /* mach_set_service */
+        void (*fn)(void *ctx);
+        void *ctx;
+        uint64_t every, next;
+    } svc;
 
     /* the run */
     int ran, running, fw_entered, halt_code, exit_code;
@@ -261,6 +266,13 @@ int mach_deposit(struct machine *m, const char *dev, const char *reg,
                  unsigned ix, uint64_t val);
 /* Print every device's registers (scalars only), one "DEV.REG=value" line each. */
 void mach_dump_regs(const struct machine *m, FILE *f);
+
+/* A routine to call while the firmware runs, every `every` machine events
+ * (at the port access that reaches the count), on the device stack: for
+ * the serial line to accept a host or answer it mid-run.  Deterministic in
+ * events; during long stretches without port accesses it is not called.
+ * fn NULL removes it. */
+void mach_set_service(struct machine *m, void (*fn)(void *ctx), void *ctx, uint64_t every);
 
 /* Wall clock for measurements (CLOCK_MONOTONIC, ns). */
 uint64_t mach_now_ns(void);

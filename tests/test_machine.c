@@ -530,6 +530,31 @@ static void test_machine_dma_beyond_core_is_a_fault(void **state)
     assert_int_equal(lpt_len, 0);
 }
 
+static uint64_t svc_at[8];
+static int svc_n;
+static void svc(void *ctx)
+{
+    assert_ptr_equal(ctx, &svc_n);
+    if (svc_n < 8)
+        svc_at[svc_n] = M->clk.events;
+    svc_n++;
+}
+
+static void test_machine_service_runs_every_n_events(void **state)
+{
+    (void)state;
+    struct mach_cfg c = cfg_for(e_clock); /* 10 events */
+    assert_int_equal(make(&c), 0);
+    svc_n = 0;
+    mach_set_service(M, svc, &svc_n, 3);
+    assert_int_equal(mach_run(M), 0);
+    assert_int_equal(svc_n, 3);
+    assert_int_equal(svc_at[0], 3);
+    assert_int_equal(svc_at[1], 6);
+    assert_int_equal(svc_at[2], 9);
+    assert_int_equal(mach_finish(M), 0); /* no serial line linked: nothing to serve */
+}
+
 static void test_machine_register_tables_examine_and_deposit(void **state)
 {
     (void)state;
@@ -581,6 +606,7 @@ int main(void)
         cmocka_unit_test_teardown(test_machine_panel_switches_phases_measurements, teardown),
         cmocka_unit_test_teardown(test_machine_dma_moves_words_in_order, teardown),
         cmocka_unit_test_teardown(test_machine_dma_beyond_core_is_a_fault, teardown),
+        cmocka_unit_test_teardown(test_machine_service_runs_every_n_events, teardown),
         cmocka_unit_test_teardown(test_machine_register_tables_examine_and_deposit, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
