@@ -4,15 +4,25 @@
  * each other by word index (core_ix), never by native pointer.  Every record
  * starts on an even word.
  *
- * Layout (all lifetime CORE_SCENE):
+ * Layout: one block of lifetime CORE_SCENE, written front to back as the
+ * tape is read (the tape cannot be rewound), then the tables:
  *   struct scn_scene          the header (its index is fw->scene)
- *   lamp table    nlamps  x core_ix -> struct scn_lamp
+ *   lamps         nlamps x struct scn_lamp, contiguous (scn->lamps: the first)
+ *   per object:   struct scn_object, then its vertices (nverts x struct
+ *                 scn_vtx, whole millimetres in int16; padded to even); a
+ *                 polyhedron's faces follow, each as its plane (struct
+ *                 scn_plane), its vertex count and its vertex numbers
+ *                 (padded to even).  A box stores no faces of its own.
+ *   box faces     the 6 x 4 vertex numbers every box shares (when there are
+ *                 boxes)
  *   object table  nobjects x core_ix -> struct scn_object
- *   face table    nfaces  x core_ix -> struct scn_face
- *   per object:   struct scn_object, its vertices (nverts x struct scn_vtx,
- *                 whole millimetres in int16), its faces, each struct
- *                 scn_face followed by nverts vertex numbers (uint16,
- *                 0-based, local to the object, clockwise seen from outside).
+ *   face table    nfaces x struct scn_face, contiguous: object, vertex count
+ *                 and where its vertex numbers are (uint16, 0-based, local
+ *                 to the object, clockwise seen from outside).
+ * A box is 57 words (object 14, vertices 24, 6 face records 18, table 1):
+ * its planes are derived from its corners (exact: axis-aligned), so a
+ * 256-box grid holds in about 14.7 kW.  A polyhedron face costs 3 + 10 +
+ * its vertex count words (rounded up to even).
  *
  * Object vertices are held to the millimetre in one 16-bit word per
  * coordinate (+-32.767 m), as the 1982 machine would have: the reader rounds
@@ -38,6 +48,10 @@
 #define SCN_MAX_FACES 65534      /* face number + 1 must fit in 16 bits */
 #define SCN_MAX_FACE_VERTS 64    /* vertices on one face */
 #define SCN_MAX_OBJ_VERTS 1024   /* vertices of one polyhedron */
+#define SCN_MAX_OBJ_FACES 2048   /* faces of one polyhedron */
+#define SCN_MAX_OBJECTS 16384    /* objects in the scene */
+#define SCN_TOL_UM 1500          /* planarity and convexity tolerance, micrometres:
+                                    rounding to mm moves a vertex up to 0.87 mm */
 
 /* Colour: reflectance or lamp colour per channel, Q4.12 (4096 = 1.0).
  * Object colours are limited to [0, 1]; lamp colours to [0, 15.99]. */
@@ -60,16 +74,22 @@ struct scn_plane {
     int32_t d;             /* metres Q16.16 */
 };
 
+/* A face: its plane is reached through scn_plane(). */
 struct scn_face {
-    struct scn_plane plane;
     uint16_t object;       /* object number */
-    uint16_t nverts;       /* vertex numbers follow this record */
+    uint16_t nverts;       /* vertex count */
+    uint16_t vback;        /* its vertex numbers begin this many words before
+                              the record (they are always earlier in core) */
 };
 
 static inline uint16_t *scn_face_verts(struct scn_face *f)
 {
-    return (uint16_t *)(f + 1);
+    return (uint16_t *)f - f->vback;
 }
+
+#define SCN_OBJ_BOX 0x0001  /* a box: vertex b has x from bit 0 (max if set), y
+                               bit 1, z bit 2; faces z max, z min, x max,
+                               x min, y max, y min */
 
 struct scn_object {
     core_ix verts;         /* nverts x struct scn_vtx */
@@ -77,7 +97,7 @@ struct scn_object {
     uint16_t first_face;   /* global number of its first face */
     uint16_t nfaces;
     uint16_t rgb[3];       /* diffuse reflectance, Q4.12 in [0, 4096] */
-    uint16_t pad;
+    uint16_t flags;        /* SCN_OBJ_* */
     struct scn_vtx bmin, bmax; /* bounding box, millimetres */
 };
 
@@ -91,9 +111,12 @@ struct scn_scene {
     int32_t ambient;          /* lux Q16.16, >= 0 (default 0) */
     uint16_t background[3];   /* 0..255 */
     uint16_t nlamps, nobjects, nfaces;
-    core_ix lamps, objects, faces; /* tables of core_ix, as above */
-    uint16_t pad;
+    core_ix lamps, objects, faces; /* as above (CORE_NIL when empty) */
+    uint16_t flags;           /* SCN_F_* */
 };
+
+#define SCN_F_CAMERA 0x0001   /* a camera statement was given; else eye
+                                 (0, -10, 0) m looking at the origin */
 
 struct fw; /* firmware state, fw.h */
 
