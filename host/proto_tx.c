@@ -25,7 +25,7 @@
 #define TX_EVQ 16
 #define TX_MTU_MIN 32
 #define TX_KEEPALIVE_MS 1000
-#define TX_RTO_MIN 100
+#define TX_RTO_MIN 50
 #define TX_RTO_MAX 8000
 
 struct tx_slot {
@@ -602,7 +602,7 @@ size_t proto_tx_poll(struct proto_tx *tx, uint64_t now, uint8_t *out, size_t cap
                 tx->mtu = tx->mtu * 7 / 8;
                 if (tx->mtu < TX_MTU_MIN)
                     tx->mtu = TX_MTU_MIN;
-                if (sl->len > tx->mtu)
+                if (sl->len > 2 * tx->mtu && sl->tries > 2)
                     tx_shrink(tx, sl);
             }
             sl->nak = 0;
@@ -623,7 +623,24 @@ size_t proto_tx_poll(struct proto_tx *tx, uint64_t now, uint8_t *out, size_t cap
         tx_wire(tx, sl->pkt, sl->len, now);
         return tx_drain(tx, out, cap);
     }
-    /* 3. keepalive when idle */
+    /* 3. nothing new may go: resend the oldest packet not acknowledged
+     * well within a round trip (the line would idle anyway; on a lossy
+     * line this keeps a lost head of the window from stalling it) */
+    uint64_t late = (uint64_t)(tx->srtt + 2 * tx->rttvar + 5);
+    if (late < (uint64_t)tx->rto / 2)
+        late = (uint64_t)tx->rto / 2;
+    for (uint16_t s = tx->una; s != tx->next; s++) {
+        struct tx_slot *sl = &tx->slots[s % TX_SLOTS];
+        if (sl->acked || now - sl->sent_ms < late)
+            continue;
+        if (sl->tries < 255)
+            sl->tries++;
+        sl->sent_ms = now;
+        tx->st_.retransmits++;
+        tx_wire(tx, sl->pkt, sl->len, now);
+        return tx_drain(tx, out, cap);
+    }
+    /* 4. keepalive when idle */
     if (now - tx->last_sent >= TX_KEEPALIVE_MS) {
         uint8_t pkt[8];
         struct proto_msg m;

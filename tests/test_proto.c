@@ -648,6 +648,25 @@ static void test_proto_arq_ber_1e3_with_drops(void **state)
     run_two_pass(1e-3, 1e-4, 0, 42, "two passes, BER 1e-3, drop 1e-4");
 }
 
+static void test_proto_arq_fast_noisy_line_does_not_stall(void **state)
+{
+    (void)state;
+    uint8_t *img = malloc(PROTO_FRAME_BYTES);
+    smooth_image(img);
+    struct sim *s = sim_new(1e-3, 1e-4, 0, 400, 11); /* ~4 Mbit/s */
+    memcpy(s->fb, img, PROTO_FRAME_BYTES);
+    proto_tx_frame_begin(s->tx, 1);
+    proto_tx_touch_all(s->tx);
+    proto_tx_frame_end(s->tx, 1);
+    proto_tx_halt(s->tx, 0);
+    uint64_t t0 = s->now;
+    sim_run_until(s, 1, 1, 600000);
+    sim_check_frame(s, "fast line, BER 1e-3, drop 1e-4", t0);
+    assert_true(s->now - t0 < 10000);
+    sim_free(s);
+    free(img);
+}
+
 static void test_proto_arq_heavy_loss(void **state)
 {
     (void)state;
@@ -805,6 +824,7 @@ int main(void)
         cmocka_unit_test(test_proto_line_code_saves_bytes_on_smooth_image),
         cmocka_unit_test(test_proto_arq_clean),
         cmocka_unit_test(test_proto_arq_ber_1e3_with_drops),
+        cmocka_unit_test(test_proto_arq_fast_noisy_line_does_not_stall),
         cmocka_unit_test(test_proto_arq_heavy_loss),
         cmocka_unit_test(test_proto_arq_reordering),
         cmocka_unit_test(test_proto_arq_host_restart_mid_frame),
