@@ -46,7 +46,18 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
 #define LUM_SAT ((fx_lux)1 << 54)
 
 /* Illuminance (lux Q40.24, >= 0) from the part [s0, s1] of the lamp,
- * 0 <= s0 <= s1 <= len, metres Q16.16.  Error bound: see illum.c. */
+ * 0 <= s0 <= s1 <= len, metres Q16.16 (s1 <= s0 gives 0).
+ * Error bound, against eq. 8 integrated exactly for the geometry as stored
+ * (q1, the Q2.30 dir, s0, s1, p, n):
+ *   LUM_EXACT  |err| <= 1e-9 E + 1e-12 Es + 2^-23 lux, where Es = I Int
+ *              sin(theta)/r^2 dl (E with every element facing the point):
+ *              relative 1e-9 except where E is small by cancellation (a lamp
+ *              nearly in the point's plane).  Measured: <= 3e-10, i.e. the
+ *              output LSB.  The stored direction's own rounding (<= 2 units
+ *              of Q2.30) moves E by up to ~2e-9 |x|/rho relative against the
+ *              exact q1..q2 line: <= 3e-7 measured in room geometry.
+ *   LUM_PAPER  |err| <= 0.5% E + 1e-6 Es + 2^-23 lux (measured <= 0.4%).
+ * Saturates at LUM_SAT (a point on the lamp itself). */
 fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0, int32_t s1,
                 enum lum_mode mode);
 

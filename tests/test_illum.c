@@ -187,7 +187,7 @@ static void check_part(struct cfg *c, int32_t s0, int32_t s1, struct stats *st, 
     ld tt = tol_true * fabsl(et) + 1e-9L * scale + 2 * lsb;
     ld tp = tol_paper * fabsl(et) + 1e-6L * scale + 2 * lsb;
     ld ds = fabsl(ex - es), dt = fabsl(ex - et), dp = fabsl(pa - et);
-    if (fabsl(et) > 1e-3L * scale && fabsl(et) > 1.0L) { /* a relative error means something */
+    if (fabsl(et) > 1e-3L * scale && fabsl(et) > 100.0L) { /* LSB below 6e-10 */ /* a relative error means something */
         if (ds / fabsl(es) > st->worst_seen)
             st->worst_seen = ds / fabsl(es);
         if (dt / fabsl(et) > st->worst_true)
@@ -203,6 +203,10 @@ static void check_part(struct cfg *c, int32_t s0, int32_t s1, struct stats *st, 
                       a, b, ex, pa, es, et, scale, c->tru.p[0], c->tru.p[1], c->tru.p[2],
                       c->tru.n[0], c->tru.n[1], c->tru.n[2], c->tru.q1[0], c->tru.q1[1],
                       c->tru.q1[2], c->tru.dir[0], c->tru.dir[1], c->tru.dir[2]);
+    if (ds > ts || dt > tt || dp > tp)
+        print_message("raw: q1 %d %d %d dir %d %d %d p %d %d %d n %d %d %d s %d %d I %d\n",
+                      c->q1.x, c->q1.y, c->q1.z, c->l.dir.x, c->l.dir.y, c->l.dir.z, c->p.x,
+                      c->p.y, c->p.z, c->n.x, c->n.y, c->n.z, s0, s1, c->I);
     assert_true(ds <= ts);
     assert_true(dt <= tt);
     assert_true(dp <= tp);
