@@ -28,8 +28,8 @@ int shade_level(uint32_t rho, fx_lux e, int32_t exposure, const int64_t *tab)
     if (e <= 0 || rho == 0)
         return 0;
     int64_t full = (int64_t)exposure * ((int64_t)1 << 20); /* Q36, < 2^51 */
-    if (e > INT64_MAX / (int64_t)rho)
-        return 255;                    /* rho e >= 2^63 > full */
+    if (e >= ((int64_t)1 << 51))
+        return 255;                    /* rho e >= 2^51 > full (rho >= 1) */
     int64_t x = (int64_t)rho * e;      /* Q36 lux, exact */
     if (x >= full)
         return 255;

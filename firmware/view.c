@@ -13,39 +13,6 @@
 #include "fw.h"
 #include "scene.h"
 
-int64_t vw_mul_shr(int64_t a, int64_t b, int s)
-{
-    int neg = (a < 0) != (b < 0);
-    uint64_t ua = a < 0 ? (uint64_t)0 - (uint64_t)a : (uint64_t)a;
-    uint64_t ub = b < 0 ? (uint64_t)0 - (uint64_t)b : (uint64_t)b;
-    uint64_t a0 = ua & 0xFFFFFFFFu, a1 = ua >> 32, b0 = ub & 0xFFFFFFFFu, b1 = ub >> 32;
-    uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
-    uint64_t mid = (p00 >> 32) + (p01 & 0xFFFFFFFFu) + (p10 & 0xFFFFFFFFu);
-    uint64_t lo = (mid << 32) | (p00 & 0xFFFFFFFFu);
-    uint64_t hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
-    uint64_t q;
-    if (s <= 0) {
-        q = lo;
-    } else {
-        if (s <= 64) {
-            uint64_t half = (uint64_t)1 << (s - 1);
-            uint64_t nlo = lo + half;
-            if (nlo < lo)
-                hi++;
-            lo = nlo;
-        } else {
-            hi += (uint64_t)1 << (s - 65);
-        }
-        if (s < 64)
-            q = (lo >> s) | (hi << (64 - s));
-        else if (s == 64)
-            q = hi;
-        else
-            q = hi >> (s - 64);
-    }
-    return neg ? -(int64_t)q : (int64_t)q;
-}
-
 int64_t vw_div_shl(int64_t a, int64_t b, int s)
 {
     int neg = (a < 0) != (b < 0);

@@ -84,10 +84,18 @@ int vw_project(const struct vw_view *v, const struct fx_vec *p, int32_t *X, int3
  * rays, oriented so that points above the row are on its positive side. */
 void vw_scan_plane(const struct vw_view *v, int j, struct fx_vec *n);
 
-/* (a * b) >> s rounded to nearest, for any int64 a, b whose exact product
- * shifted fits int64 (0 <= s <= 126).  Exact to 0.5 unit.  No 128-bit
- * type: four 32x32 products. */
-int64_t vw_mul_shr(int64_t a, int64_t b, int s);
+/* (a * b) >> s rounded to nearest (ties away from zero), for any int64 a, b
+ * whose exact product shifted fits int64 (0 <= s <= 126).  Exact to 0.5
+ * unit.  A 64 x 64 -> 128-bit product (inline code, as fixed.h's fx_mulq;
+ * no 128-bit division). */
+static inline int64_t vw_mul_shr(int64_t a, int64_t b, int s)
+{
+    __int128 p = (__int128)a * b;
+    if (s <= 0)
+        return (int64_t)p;
+    __int128 half = (__int128)1 << (s - 1);
+    return (int64_t)(p >= 0 ? (p + half) >> s : -((-p + half) >> s));
+}
 
 /* (a << s) / b rounded to nearest, 0 <= s <= 62, b != 0, the quotient
  * known to fit int64: the same value as fx_div_shl (exact to 0.5 unit) in
