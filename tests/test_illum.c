@@ -421,6 +421,60 @@ static void test_illum_far_points(void **st_)
     report("far", &st);
 }
 
+/* very short (1 mm) to very long (50 m) lamps, points anywhere in the room */
+static void test_illum_lamp_lengths(void **st_)
+{
+    (void)st_;
+    struct stats st = {0, 0, 0, 0};
+    int done = 0;
+    while (done < 2000) {
+        ld q1[3], dir[3], q2[3], p[3], n[3];
+        ld len = logu(0.001L, 50.0L);
+        rand_unit(dir);
+        int ok = 1;
+        for (int k = 0; k < 3; k++) {
+            q1[k] = -len / 2 * dir[k] + (urand() - 0.5L);
+            q2[k] = q1[k] + len * dir[k];
+            p[k] = (urand() - 0.5L) * 10;
+            ok &= fabsl(q1[k]) < 31 && fabsl(q2[k]) < 31;
+        }
+        if (!ok)
+            continue;
+        rand_unit(n);
+        struct cfg c;
+        cfg_setup(&c, q1, q2, p, n, 253);
+        int32_t lo, hi;
+        if (!cfg_front(&c, &lo, &hi))
+            continue;
+        check_part(&c, lo, hi, &st, 1e-5L, 1e-2L);
+        done++;
+    }
+    report("lamp lengths", &st);
+}
+
+/* the parts of a lamp add up to the whole, in both modes */
+static void test_illum_parts_add_up(void **st_)
+{
+    (void)st_;
+    int done = 0;
+    while (done < 2000) {
+        struct cfg c;
+        rand_cfg(&c);
+        int32_t lo, hi;
+        if (!cfg_front(&c, &lo, &hi) || hi - lo < 4)
+            continue;
+        int32_t m = lo + 1 + (int32_t)(rnd() % (uint64_t)(hi - lo - 2));
+        for (int mode = 0; mode < 2; mode++) {
+            fx_lux w = lum_part(&c.pt, &c.l, lo, hi, (enum lum_mode)mode);
+            fx_lux a = lum_part(&c.pt, &c.l, lo, m, (enum lum_mode)mode);
+            fx_lux b = lum_part(&c.pt, &c.l, m, hi, (enum lum_mode)mode);
+            ld tol = mode == LUM_EXACT ? 2e-9L * (ld)w + 3 : 1e-2L * (ld)w + 3;
+            assert_true(fabsl((ld)(a + b - w)) <= tol);
+        }
+        done++;
+    }
+}
+
 /* P on the lamp's line: 0 beyond the ends, saturated on the tube */
 static void test_illum_on_lamp_line(void **st_)
 {
@@ -466,6 +520,8 @@ int main(void)
         cmocka_unit_test(test_illum_perpendicular_case),
         cmocka_unit_test(test_illum_infinite_tube_limit),
         cmocka_unit_test(test_illum_far_points),
+        cmocka_unit_test(test_illum_lamp_lengths),
+        cmocka_unit_test(test_illum_parts_add_up),
         cmocka_unit_test(test_illum_on_lamp_line),
         cmocka_unit_test(test_illum_never_negative),
     };
