@@ -142,6 +142,18 @@ static void shade_face_set(struct fw *fw, const struct vw_view *v, int f, int64_
         lamps[l].cls = (int32_t)cls_face(fw, l, (unsigned)f, &lamps[l].s0, &lamps[l].s1);
 }
 
+/* eye + d t in Q16.16 (d from vw_ray, t Q20.44), within +-2^30 of Q8.24 of
+ * the eye (64 m) */
+static int32_t shade_at(int32_t eye, int64_t d, int64_t tau)
+{
+    int64_t rel = vw_mul_shr(d, tau, 50); /* Q8.24 */
+    if (rel > ((int64_t)1 << 30))
+        rel = (int64_t)1 << 30;
+    if (rel < -((int64_t)1 << 30))
+        rel = -((int64_t)1 << 30);
+    return eye + (int32_t)fx_shr_round(rel, 8);
+}
+
 void shade_pass2(struct fw *fw)
 {
     struct scn_scene *sc = scn_get(fw);
@@ -195,15 +207,17 @@ void shade_pass2(struct fw *fw)
             /* the point on the face */
             int64_t k = 2 * i - 511;
             int64_t den = -(sf.base + k * sf.nrs);
-            if (den < 1)
-                den = 1;
-            int64_t tau = vw_div_shl(sf.hq, den, 44);
+            /* a ray grazing the face (pass 1 gave it the pixel by rounding):
+             * keep t bounded so every number below stays in range */
+            if (den < (sf.hq >> 17) + 1)
+                den = (sf.hq >> 17) + 1;
+            int64_t tau = vw_div_shl(sf.hq, den, 44); /* t, Q20.44 */
             int64_t d[3];
             vw_ray(v, i, j, d);
             struct fx_vec p;
-            p.x = v->eye.x + (int32_t)fx_shr_round(vw_mul_shr(d[0], tau, 50), 8);
-            p.y = v->eye.y + (int32_t)fx_shr_round(vw_mul_shr(d[1], tau, 50), 8);
-            p.z = v->eye.z + (int32_t)fx_shr_round(vw_mul_shr(d[2], tau, 50), 8);
+            p.x = shade_at(v->eye.x, d[0], tau);
+            p.y = shade_at(v->eye.y, d[1], tau);
+            p.z = shade_at(v->eye.z, d[2], tau);
             fx_lux e[3] = {ambient, ambient, ambient};
             int pen = 0, could = 0, hidden = 0;
             for (unsigned l = 0; l < nl; l++) {
