@@ -213,8 +213,15 @@ static void lex_number(struct lex *lx)
         }
         lx->point = lex_sat_add(lx->point, eneg ? -e : e);
     }
-    if (!lex_delim(lx->ch))
-        lex_bad_char(lx, lx->tline, lx->tcol, "malformed number: unexpected ");
+    if (!lex_delim(lx->ch)) {
+        if (!lex_letter(lx->ch) && lx->ch != '_')
+            lex_bad_char(lx, lx->tline, lx->tcol, "malformed number: unexpected ");
+        lex_error_begin(lx, lx->tline, lx->tcol);
+        io_puts(IO_CONSOLE, "malformed number: unexpected ");
+        lex_put_char(lx->ch);
+        io_puts(IO_CONSOLE, " (a name starts with a letter)");
+        lex_error_end();
+    }
 }
 
 static void lex_word(struct lex *lx)

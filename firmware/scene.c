@@ -164,6 +164,18 @@ static void rd_begin_poly(struct scn_rd *rd, uint32_t line, uint32_t col)
     con("': ");
 }
 
+/* "too many WHAT (at most MAX)" at the current token. */
+static void rd_limit(struct scn_rd *rd, const char *what, uint32_t max)
+{
+    rd_begin_tok(rd);
+    con("too many ");
+    con(what);
+    con(" (at most ");
+    conu(max);
+    con(")");
+    lex_error_end();
+}
+
 static void rd_range(struct scn_rd *rd, const char *what, const char *range)
 {
     rd_begin_prev(rd);
@@ -481,7 +493,9 @@ static void rd_finish_poly(struct scn_rd *rd)
                 conu(vn[i] + 1u);
                 con(" is ");
                 con_mm(off);
-                con(" mm off its plane; the tolerance is 1.5 mm)");
+                con(" mm off its plane; the tolerance is ");
+                con_mm(SCN_TOL_Q30);
+                con(" mm)");
                 lex_error_end();
             }
         }
@@ -571,7 +585,9 @@ static void rd_finish_poly(struct scn_rd *rd)
                 con_mm(off);
                 con(" mm in front of face ");
                 conu(k + 1);
-                con(" (the tolerance is 1.5 mm)");
+                con(" (the tolerance is ");
+                con_mm(SCN_TOL_Q30);
+                con(" mm)");
                 lex_error_end();
             }
         }
@@ -612,7 +628,7 @@ static void rd_finish_poly(struct scn_rd *rd)
 static struct scn_object *rd_new_object(struct scn_rd *rd, const char *what, char *name)
 {
     if (rd->nobjects == SCN_MAX_OBJECTS)
-        lex_error(&rd->lx, "too many objects (at most 16384)");
+        rd_limit(rd, "objects", SCN_MAX_OBJECTS);
     rd_order(rd, ST_OBJECT);
     lex_next(&rd->lx);
     rd_name(rd, what, name);
@@ -627,7 +643,7 @@ static struct scn_object *rd_new_object(struct scn_rd *rd, const char *what, cha
 static void rd_too_many_faces(struct scn_rd *rd, uint32_t more)
 {
     if ((uint32_t)rd->nfaces + more > SCN_MAX_FACES)
-        lex_error(&rd->lx, "too many faces in the scene (at most 65534)");
+        rd_limit(rd, "faces in the scene", SCN_MAX_FACES);
 }
 
 static void rd_box(struct scn_rd *rd)
@@ -698,7 +714,7 @@ static void rd_vertex(struct scn_rd *rd)
     if (rd->poly_faces)
         lex_error(lx, "'v' after the faces: a polyhedron lists all its vertices before its faces");
     if (o->nverts == SCN_MAX_OBJ_VERTS)
-        lex_error(lx, "too many vertices in one polyhedron (at most 1024)");
+        rd_limit(rd, "vertices in one polyhedron", SCN_MAX_OBJ_VERTS);
     lex_next(lx);
     int16_t c[3];
     for (int a = 0; a < 3; a++)
@@ -718,7 +734,7 @@ static void rd_face(struct scn_rd *rd)
     struct scn_object *o = (struct scn_object *)rd_w(rd, rd->poly);
     uint32_t line = lx->tline, col = lx->tcol;
     if (o->nfaces == SCN_MAX_OBJ_FACES)
-        lex_error(lx, "too many faces in one polyhedron (at most 2048)");
+        rd_limit(rd, "faces in one polyhedron", SCN_MAX_OBJ_FACES);
     rd_too_many_faces(rd, 1);
     if (!rd->poly_faces) {
         rd_pad(rd);
@@ -733,7 +749,7 @@ static void rd_face(struct scn_rd *rd)
     unsigned n = 0, nv = o->nverts;
     while (!lex_at_eol(lx)) {
         if (n == SCN_MAX_FACE_VERTS)
-            lex_error(lx, "too many vertices on one face (at most 64)");
+            rd_limit(rd, "vertices on one face", SCN_MAX_FACE_VERTS);
         int64_t v = rd_num(rd, 0, 0, "a vertex number");
         if (lx->inexact)
             lex_error_prev(lx, "a vertex number is a whole number");
@@ -775,7 +791,7 @@ static void rd_lamp(struct scn_rd *rd)
     struct lex *lx = &rd->lx;
     uint32_t line = lx->tline, col = lx->tcol;
     if (rd->nlamps == SCN_MAX_LAMPS)
-        lex_error(lx, "too many lamps (at most 64)");
+        rd_limit(rd, "lamps", SCN_MAX_LAMPS);
     rd_order(rd, ST_LAMP);
     lex_next(lx);
     char name[SCN_LABEL_MAX];

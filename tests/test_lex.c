@@ -178,12 +178,12 @@ static void test_lex_malformed_numbers(void **state)
     expect_error("x 1e", "t.scn:1:3: malformed number: no digits in the exponent\n");
     expect_error("1e+ 3", "t.scn:1:1: malformed number: no digits in the exponent\n");
     expect_error("--1", "t.scn:1:1: malformed number: unexpected '-'\n");
-    expect_error("1x", "t.scn:1:1: malformed number: unexpected 'x'\n");
+    expect_error("1x", "t.scn:1:1: malformed number: unexpected 'x' (a name starts with a letter)\n");
     expect_error(" .", "t.scn:1:2: malformed number: no digits\n");
     expect_error("-", "t.scn:1:1: malformed number: no digits\n");
     expect_error("+\n", "t.scn:1:1: malformed number: no digits\n");
     expect_error("1.5e3.2", "t.scn:1:1: malformed number: unexpected '.'\n");
-    expect_error("0x10", "t.scn:1:1: malformed number: unexpected 'x'\n");
+    expect_error("0x10", "t.scn:1:1: malformed number: unexpected 'x' (a name starts with a letter)\n");
     expect_error("\n\n  1,5", "t.scn:3:3: malformed number: unexpected ','\n");
 }
 

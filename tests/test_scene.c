@@ -379,7 +379,8 @@ static void test_scene_err_names(void **state)
     expect_err_at(HDR "lamp 7 from 0 0 3 to 1 0 3 intensity 100\nend\n", 2, 6,
                   "expected a lamp name (1 to 31 letters, digits, '_' or '-', starting with a letter), "
                   "found a number");
-    expect_err_at(HDR "box 2nd min 0 0 0 max 1 1 1 color 1 1 1\nend\n", 2, 5, "malformed number");
+    expect_err_at(HDR "box 2nd min 0 0 0 max 1 1 1 color 1 1 1\nend\n", 2, 5,
+                  "malformed number: unexpected 'n' (a name starts with a letter)");
     expect_err_at(HDR "box a.b min 0 0 0 max 1 1 1 color 1 1 1\nend\n", 2, 6,
                   "a name has only letters, digits, '_' and '-': unexpected '.'");
     expect_err_at(HDR "box abcdefghijabcdefghijabcdefghijXY min 0 0 0 max 1 1 1 color 1 1 1\nend\n", 2,
@@ -986,6 +987,63 @@ static void test_scene_generated_defects_rejected(void **state)
     assert_true(done > 50);
 }
 
+/* Random damage to generated scenes: never a crash, a hang or a partial
+ * success -- either a good scene or exit 2 with one "t.scn:L:C: " line. */
+static void test_scene_mutated_scenes_fail_cleanly(void **state)
+{
+    (void)state;
+    srand(5040);
+    static char text[1 << 18];
+    static struct gen_scene g;
+    static const char alphabet[] = "0123456789.-+eE #\n\tvfxyz_abc";
+    int good = 0, bad = 0;
+    for (int it = 0; it < 1500; it++) {
+        gen_scene(&g);
+        if (g.no > 4)
+            g.no = 4;
+        char *end = gen_text(&g, text);
+        size_t len = (size_t)(end - text);
+        int n = 1 + rand() % 3;
+        for (int m = 0; m < n; m++) {
+            size_t at = (size_t)rand() % len;
+            switch (rand() % 4) {
+            case 0:
+                text[at] = alphabet[rand() % (int)(sizeof alphabet - 1)];
+                break;
+            case 1:
+                memmove(text + at, text + at + 1, len - at);
+                len--;
+                break;
+            case 2:
+                text[at] = (char)(rand() % 256);
+                if (!text[at])
+                    text[at] = 1;
+                break;
+            default:
+                len = at;
+                text[len] = 0;
+                break;
+            }
+        }
+        int rc = parse(text);
+        const char *c = hwd_console();
+        const char *nl = strchr(c, '\n');
+        if (rc == -1) {
+            good++;
+            assert_int_equal(core_check(&FW.core), 0);
+            assert_true(!c[0] || (strstr(c, ": note: ") && nl && !nl[1]));
+        } else {
+            bad++;
+            if (rc != HW_HALT_SCENE || strncmp(c, "t.scn:", 6) != 0 || !nl || nl[1]) {
+                fprintf(stderr, "rc %d, console: %s\n--- scene:\n%s\n", rc, c, text);
+                fail();
+            }
+        }
+    }
+    printf("    mutated scenes: %d still good, %d rejected\n", good, bad);
+    assert_true(bad > 1000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1010,6 +1068,7 @@ int main(void)
         cmocka_unit_test(test_scene_err_planar_degenerate_convex_flat),
         cmocka_unit_test(test_scene_round_trip_generated),
         cmocka_unit_test(test_scene_generated_defects_rejected),
+        cmocka_unit_test(test_scene_mutated_scenes_fail_cleanly),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
