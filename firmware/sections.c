@@ -1,0 +1,79 @@
+/*
+ * sections.c -- shadow sections on a scan line (PAPER.md 3.5.2).  See
+ * sections.h.
+ *
+ * Invariant: a pixel outside an entry's penumbra section is not shadowed by
+ * that entry's object (the penumbra loop is a superset of the face's
+ * shadow, the band covers any rounding of the pixel's point, and SEC_MARGIN
+ * covers the loop's rounding); a pixel inside its umbra section sees none
+ * of the lamp (the umbra section is taken where the whole band is inside,
+ * narrowed by SEC_MARGIN).
+ */
+#include "sections.h"
+#include "fw.h"
+#include "loops.h"
+
+core_ix sec_line(struct fw *fw, core_ix loops, int j)
+{
+    const uint16_t *lb = (const uint16_t *)core_ptr(&fw->core, loops);
+    const struct loop_block *b = (const struct loop_block *)lb;
+    unsigned np = b->npairs, nl = b->nlamps, nf = b->nfaces;
+    core_ix sb = core_alloc(&fw->core, CORE_LINE, 4u * np + b->maxlist + 2u, "shadow sections");
+    int16_t *s = (int16_t *)core_ptr(&fw->core, sb);
+    int yc = LOOP_SUB * j + LOOP_SUB / 2, y0 = yc - SEC_BAND, y1 = yc + SEC_BAND;
+    for (unsigned k = 0; k < np; k++) {
+        s[4 * k] = 1;
+        s[4 * k + 1] = 0;
+        s[4 * k + 2] = 1;
+        s[4 * k + 3] = 0;
+    }
+    for (unsigned t = 0; t < nl * nf; t++) {
+        uint16_t off = lb[sizeof(struct loop_block) / 2 + t];
+        if (!off)
+            continue;
+        unsigned n = lb[off];
+        const struct loop_entry *e = (const struct loop_entry *)(lb + off + 2);
+        for (unsigned k = 0; k < n; k++, e++) {
+            if (e->flags & LOOP_3D)
+                continue;
+            const struct loop_head *h = (const struct loop_head *)(lb + e->data);
+            if (h->ymax < y0 || h->ymin > y1)
+                continue;
+            const int16_t *pts = (const int16_t *)(h + 1);
+            int ccw = (e->flags & LOOP_CCW) != 0;
+            int32_t x0, x1;
+            int16_t *d = s + 4 * e->pair;
+            if (loop_section(pts, h->np, ccw, y0, y1, 1, &x0, &x1) != 0)
+                continue;
+            x0 -= SEC_MARGIN;
+            x1 += SEC_MARGIN;
+            d[0] = (int16_t)(x0 < -32767 ? -32767 : x0);
+            d[1] = (int16_t)(x1 > 32767 ? 32767 : x1);
+            if ((e->flags & LOOP_NO_UMBRA) || h->nu < 3)
+                continue;
+            if (loop_section(pts + 2 * h->np, h->nu, ccw, y0, y1, 0, &x0, &x1) != 0)
+                continue;
+            x0 += SEC_MARGIN;
+            x1 -= SEC_MARGIN;
+            if (x0 > x1)
+                continue;
+            d[2] = (int16_t)x0;
+            d[3] = (int16_t)x1;
+        }
+    }
+    return sb;
+}
+
+int sec_pixel(struct fw *fw, core_ix sb, unsigned pair, int i, int *umbra)
+{
+    const int16_t *d = (const int16_t *)core_ptr(&fw->core, sb) + 4 * pair;
+    int x = LOOP_SUB * i + LOOP_SUB / 2;
+    *umbra = d[2] <= x && x <= d[3];
+    return d[0] <= x && x <= d[1];
+}
+
+uint16_t *sec_scratch(struct fw *fw, core_ix sb, core_ix loops)
+{
+    const struct loop_block *b = (const struct loop_block *)core_ptr(&fw->core, loops);
+    return (uint16_t *)core_ptr(&fw->core, sb) + 4u * b->npairs;
+}
