@@ -413,6 +413,10 @@ static const int64_t fx_exp2_c[16] = {
 
 int64_t fx_exp2(int64_t y, int f)
 {
+    if (y > ((int64_t)70 << 56))
+        return INT64_MAX;
+    if (y < -((int64_t)127 << 56))
+        return 0;
     /* y = n + r, n = round(y), r in [-1/2, 1/2] */
     int64_t n = (y + ((int64_t)1 << 55)) >> 56;
     int64_t r = (y - n * ((int64_t)1 << 56)) * 16; /* Q60 */

@@ -262,6 +262,10 @@ static void test_fixed_log2_exp2_bound(void **st)
     assert_true(fx_log2(1, 0) == 0);
     assert_true(fx_log2(8, 0) == (int64_t)3 << 56);
     assert_true(fx_log2(1, 30) == -((int64_t)30 << 56));
+    assert_true(fx_exp2(INT64_MAX, 0) == INT64_MAX);
+    assert_true(fx_exp2(INT64_MIN, 62) == 0);
+    assert_true(fx_exp2(0, 30) == FX_UNIT_ONE);
+    assert_true(fx_exp2(-((int64_t)1 << 56), 62) == (int64_t)1 << 61);
     const long double Q56 = 72057594037927936.0L;
     for (int i = 0; i < 200000; i++) {
         uint64_t x = (uint64_t)rnd_mag(64);
