@@ -340,6 +340,32 @@ static void test_hsr_grid_of_256_boxes(void **state)
     assert_int_equal(check_scene("grid256", 13), 0);
 }
 
+static double urand(double a, double b)
+{
+    return a + (b - a) * (rand() / (double)RAND_MAX);
+}
+
+static void test_hsr_random_scenes(void **state)
+{
+    (void)state;
+    srand(31);
+    for (int t = 0; t < 24; t++) {
+        scene_reset();
+        cam(urand(-4, 4), urand(-4, 4), urand(0.1, 4), urand(-1, 1), urand(-1, 1), urand(0, 1),
+            urand(20, 140));
+        if (t % 6 == 0)
+            S.look[0] = S.eye[0], S.look[1] = S.eye[1], S.look[2] = S.eye[2] - 1;
+        box(-5, -5, -0.1, 5, 5, 0);
+        for (int b = 0; b < 7; b++) {
+            double x = urand(-2, 2), y = urand(-2, 2), z = urand(0, 1.5);
+            box(x, y, z, x + urand(0.05, 1.5), y + urand(0.05, 1.5), z + urand(0.05, 1.5));
+        }
+        char name[32];
+        snprintf(name, sizeof name, "random %d", t);
+        assert_int_equal(check_scene(name, 3), 0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -350,6 +376,7 @@ int main(void)
         cmocka_unit_test(test_hsr_face_partly_behind_eye),
         cmocka_unit_test(test_hsr_vertical_view),
         cmocka_unit_test(test_hsr_grid_of_256_boxes),
+        cmocka_unit_test(test_hsr_random_scenes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
