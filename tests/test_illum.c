@@ -475,6 +475,43 @@ static void test_illum_parts_add_up(void **st_)
     }
 }
 
+/* any coordinates within the scene limits, any unit normal, any part:
+ * no overflow (the sanitizers watch), 0 <= E <= LUM_SAT */
+static void test_illum_extreme_inputs_stay_in_range(void **st_)
+{
+    (void)st_;
+    const int32_t lim = FX_COORD_MAX_M * FX_LEN_ONE;
+    for (int i = 0; i < 20000; i++) {
+        int32_t v[9];
+        for (int k = 0; k < 9; k++) {
+            v[k] = (int32_t)(rnd() % (uint64_t)(2 * lim + 1)) - lim;
+            if (rnd() % 8 == 0)
+                v[k] = (rnd() & 1) ? lim : -lim;
+            if (rnd() % 8 == 0)
+                v[k] = (int32_t)(rnd() % 5) - 2;
+        }
+        struct fx_vec q1 = {v[0], v[1], v[2]}, q2 = {v[3], v[4], v[5]}, p = {v[6], v[7], v[8]};
+        if (i % 5 == 0)
+            p = q1; /* on the lamp's end */
+        ld n3[3];
+        rand_unit(n3);
+        struct fx_vec n = {(int32_t)(n3[0] * 1073741823.0L), (int32_t)(n3[1] * 1073741823.0L),
+                           (int32_t)(n3[2] * 1073741823.0L)};
+        struct lum_lamp l;
+        struct lum_point pt;
+        lum_lamp_init(&l, &q1, &q2, (int32_t)(rnd() % (32768u << 16)));
+        lum_point_init(&pt, &l, &p, &n);
+        int32_t a = l.len ? (int32_t)(rnd() % (uint64_t)l.len) : 0;
+        int32_t b = a + (l.len > a ? (int32_t)(rnd() % (uint64_t)(l.len - a + 1)) : 0);
+        for (int mode = 0; mode < 2; mode++) {
+            fx_lux e = lum_part(&pt, &l, a, b, (enum lum_mode)mode);
+            assert_true(e >= 0 && e <= LUM_SAT);
+            e = lum_part(&pt, &l, 0, l.len, (enum lum_mode)mode);
+            assert_true(e >= 0 && e <= LUM_SAT);
+        }
+    }
+}
+
 /* P on the lamp's line: 0 beyond the ends, saturated on the tube */
 static void test_illum_on_lamp_line(void **st_)
 {
@@ -522,6 +559,7 @@ int main(void)
         cmocka_unit_test(test_illum_far_points),
         cmocka_unit_test(test_illum_lamp_lengths),
         cmocka_unit_test(test_illum_parts_add_up),
+        cmocka_unit_test(test_illum_extreme_inputs_stay_in_range),
         cmocka_unit_test(test_illum_on_lamp_line),
         cmocka_unit_test(test_illum_never_negative),
     };
