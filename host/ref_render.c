@@ -15,9 +15,18 @@
  *   (c) the ray through c enters another object at the same distance
  *       (within 1e-9 relative): coplanar faces of two solids overlap there
  *       and which one is "nearest" is a tie.
- * Shadows add nothing: for linear lamps the hidden parts of the lamp vary
- * continuously with the receiving point, so illuminance is continuous on a
- * face; the picture is discontinuous only where the visible face changes.
+ *   (d) a shadow discontinuity passes within delta of c (with shadows
+ *       on): the hidden part of a lamp moves continuously with the
+ *       receiving point except across a "critical plane" -- the plane
+ *       through the lamp's line and an edge of another object coplanar
+ *       with that line (an edge parallel to the lamp, or pointing at its
+ *       line), when the plane supports the object (the object on one side)
+ *       and, for a point on the plane, the object touches a part of the
+ *       lamp's lit range of positive length.  Crossing it, that part goes
+ *       from visible to hidden at once (a zero-width penumbra).  Tested as:
+ *       the signed distance to the plane changes sign between the points
+ *       where the rays through c and c +- (delta,0), c +- (0,delta) meet
+ *       the visible face's plane.
  *
  * Pixel states (as the firmware counts them): penumbra if some lamp is
  * partly hidden; umbra if every lamp that could light the point (lit range
@@ -179,9 +188,109 @@ static void mark_edge(const struct ref_scene *s, const struct ref_camera *cam, c
     }
 }
 
+/* (d): critical planes n.X = d through a lamp's line and a coplanar edge
+ * of object obj that support obj. */
+struct crit {
+    ref_vec n;
+    double d;
+    int obj, lamp;
+};
+
+static struct crit *critical_planes(const struct ref_scene *s, int *count)
+{
+    int n = 0, cap = 0;
+    struct crit *c = NULL;
+    for (int l = 0; l < s->nlamps; l++) {
+        const struct ref_lamp *lp = &s->lamps[l];
+        ref_vec L = ref_norm(ref_sub(lp->q2, lp->q1));
+        for (int o = 0; o < s->nobjects; o++) {
+            const struct ref_object *ob = &s->objects[o];
+            for (int k = 0; k < ob->nfaces; k++) {
+                const struct ref_face *f = &ob->faces[k];
+                for (int a = 0; a < f->nverts; a++) {
+                    int ia = f->v[a], ib = f->v[(a + 1) % f->nverts];
+                    if (ia > ib)
+                        continue; /* each edge once */
+                    ref_vec va = ob->verts[ia], vb = ob->verts[ib];
+                    ref_vec m = ref_cross(L, ref_sub(va, lp->q1));
+                    ref_vec mb = ref_cross(L, ref_sub(vb, lp->q1));
+                    if (ref_len(mb) > ref_len(m))
+                        m = mb;
+                    if (!(ref_len(m) > 1e-9))
+                        continue; /* the edge lies on the lamp's line */
+                    m = ref_norm(m);
+                    double d = ref_dot(m, lp->q1);
+                    double elen = ref_len(ref_sub(vb, va));
+                    if (fabs(ref_dot(m, va) - d) > 1e-7 * elen + 1e-12 || fabs(ref_dot(m, vb) - d) > 1e-7 * elen + 1e-12)
+                        continue; /* skew to the lamp: its shadow edge is a penumbra */
+                    int pos = 0, neg = 0;
+                    for (int v = 0; v < ob->nverts; v++) {
+                        double sd = ref_dot(m, ob->verts[v]) - d;
+                        pos |= sd > 1e-9;
+                        neg |= sd < -1e-9;
+                    }
+                    if (pos && neg)
+                        continue; /* the plane cuts the object: nothing jumps */
+                    if (n == cap) {
+                        cap = cap ? 2 * cap : 64;
+                        c = realloc(c, sizeof *c * (size_t)cap);
+                        if (!c)
+                            abort();
+                    }
+                    c[n].n = m;
+                    c[n].d = d;
+                    c[n].obj = o;
+                    c[n].lamp = l;
+                    n++;
+                }
+            }
+        }
+    }
+    *count = n;
+    return c;
+}
+
+static int near_critical(const struct ref_scene *s, const struct ref_camera *cam, const struct crit *c, int nc,
+                         int obj, const struct ref_face *f, ref_vec p, double i, double j, double dl)
+{
+    static const double off[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    ref_vec x[4];
+    for (int k = 0; k < 4; k++) {
+        ref_vec d = ref_camera_dir(cam, i + 0.5 + off[k][0] * dl, j + 0.5 + off[k][1] * dl);
+        double den = ref_dot(f->n, d);
+        if (!(den < 0))
+            return 1; /* grazing: the face is edge-on, (a) has it anyway */
+        x[k] = ref_madd(cam->eye, (f->d - ref_dot(f->n, cam->eye)) / den, d);
+    }
+    for (int q = 0; q < nc; q++) {
+        if (c[q].obj == obj)
+            continue; /* a convex object does not shadow its own front faces */
+        double s0 = ref_dot(c[q].n, p) - c[q].d;
+        int cross = s0 == 0;
+        for (int k = 0; k < 4 && !cross; k++) {
+            double sk = ref_dot(c[q].n, x[k]) - c[q].d;
+            cross = (sk <= 0 && s0 >= 0) || (sk >= 0 && s0 <= 0);
+        }
+        if (!cross)
+            continue;
+        /* on the plane, does the object touch a part of the lit range? */
+        const struct ref_lamp *lp = &s->lamps[c[q].lamp];
+        ref_vec pp = ref_madd(p, -s0, c[q].n);
+        double ta, tb, lo, hi;
+        if (ref_lit_range(pp, f->n, lp->q1, lp->q2, &ta, &tb) &&
+            ref_occlusion(&s->objects[c[q].obj], pp, lp->q1, lp->q2, ta, tb, -1e-9, &lo, &hi) && hi - lo > 1e-9)
+            return 1;
+    }
+    return 0;
+}
+
 void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsigned char *edge, double edge_px,
                 struct ref_stats *st)
 {
+    struct crit *crit = NULL;
+    int ncrit = 0;
+    if (edge && shadows)
+        crit = critical_planes(s, &ncrit);
     struct ref_camera cam;
     ref_camera_init(s, &cam);
     memset(st, 0, sizeof *st);
@@ -219,6 +328,10 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
                 hm.face[ix] = face;
                 if (face >= 0 && depth_tie(s, cam.eye, d, t, obj))
                     edge[ix] = 255;
+                if (face >= 0 && !edge[ix] && ncrit > 0 &&
+                    near_critical(s, &cam, crit, ncrit, obj, &s->objects[obj].faces[face - s->objects[obj].first_face],
+                                  ref_madd(cam.eye, t, d), i, j, edge_px))
+                    edge[ix] = 255;
                 static const double off[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
                 for (int k = 0; k < 4; k++) {
                     ref_vec d2 = ref_camera_dir(&cam, i + 0.5 + off[k][0] * edge_px, j + 0.5 + off[k][1] * edge_px);
@@ -246,5 +359,6 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
             }
         }
         free(hm.face);
+        free(crit);
     }
 }

@@ -837,6 +837,75 @@ static void test_ref_edge_mask_marks_coplanar_ties(void **state)
     ref_scene_free(&s);
 }
 
+static void test_ref_edge_mask_marks_zero_width_penumbra(void **state)
+{
+    (void)state;
+    /* a block whose top edge y = 1, z = 1 is parallel to the lamp: behind
+     * it the floor goes from umbra to lit at once across y = 2 (the plane
+     * through the lamp's line and that edge) */
+    const char *text = "senko 1\ncamera eye 0.3 -1 4 look 0 2.2 0 fov 50\nexposure 20\n"
+                       "lamp t from -1 0 2 to 1 0 2 intensity 100\n"
+                       "box floor min -4 -2 -0.1 max 4 5 0 color 0.8 0.8 0.8\n"
+                       "box block min -3 0.5 0 max 3 1 1 color 0.5 0.5 0.5\n";
+    struct ref_scene s;
+    char err[512];
+    assert_int_equal(ref_scene_parse("pen.scn", text, strlen(text), &s, err, sizeof err), 0);
+    enum ref_state st;
+    double e0 = ref_lamp_lux(&s, &s.lamps[0], ref_v(0.2, 2 - 1e-7, 0), ref_v(0, 0, 1), 0, 1, &st);
+    assert_int_equal(st, REF_UMBRA);
+    assert_true(e0 == 0);
+    double e1 = ref_lamp_lux(&s, &s.lamps[0], ref_v(0.2, 2 + 1e-7, 0), ref_v(0, 0, 1), 0, 1, &st);
+    assert_int_equal(st, REF_LIT);
+    assert_true(e1 > 5);
+    unsigned char *rgb = malloc(3 * REF_W * REF_H), *edge = malloc(REF_W * REF_H);
+    assert_non_null(rgb);
+    assert_non_null(edge);
+    struct ref_stats rs;
+    ref_render(&s, 1, rgb, edge, 0.5, &rs);
+    struct ref_camera cam;
+    ref_camera_init(&s, &cam);
+    int columns = 0;
+    for (int i = 0; i < REF_W; i++) {
+        double yprev = -1;
+        for (int j = REF_H - 1; j >= 0; j--) {
+            ref_vec d = ref_camera_dir(&cam, i + 0.5, j + 0.5);
+            double t;
+            int o, f;
+            if (!ref_ray_scene(&s, cam.eye, d, &t, &o, &f) || o != 0)
+                continue;
+            double y = cam.eye.y + t * d.y, x = cam.eye.x + t * d.x;
+            if (yprev >= 0 && yprev < 2 && y >= 2 && fabs(x) < 0.5) {
+                /* pixels j (beyond) and j+1 (before) straddle the jump */
+                assert_true(edge[j * REF_W + i] || edge[(j + 1) * REF_W + i]);
+                assert_true(abs((int)rgb[3 * (j * REF_W + i)] - (int)rgb[3 * ((j + 1) * REF_W + i)]) > 8);
+                columns++;
+            }
+            yprev = y;
+        }
+    }
+    assert_true(columns > 20);
+    /* without shadows there is nothing to mark there: the floor is open */
+    ref_render(&s, 0, rgb, edge, 0.5, &rs);
+    int near = 0;
+    for (int j = 0; j < REF_H; j++)
+        for (int i = 0; i < REF_W; i++) {
+            ref_vec d = ref_camera_dir(&cam, i + 0.5, j + 0.5);
+            double t;
+            int o, f;
+            if (!ref_ray_scene(&s, cam.eye, d, &t, &o, &f) || o != 0)
+                continue;
+            double y = cam.eye.y + t * d.y, x = cam.eye.x + t * d.x;
+            if (fabs(y - 2) < 0.05 && fabs(x) < 0.5) {
+                near++;
+                assert_int_equal(edge[j * REF_W + i], 0);
+            }
+        }
+    assert_true(near > 100);
+    free(rgb);
+    free(edge);
+    ref_scene_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -853,6 +922,7 @@ int main(void)
         cmocka_unit_test(test_ref_scene_errors_name_line_and_column),
         cmocka_unit_test(test_ref_render_floor_pixel_matches_formula),
         cmocka_unit_test(test_ref_edge_mask_marks_coplanar_ties),
+        cmocka_unit_test(test_ref_edge_mask_marks_zero_width_penumbra),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
