@@ -14,7 +14,7 @@
  *       background, any such edge counts), or
  *   (c) the ray through c enters another object at the same distance
  *       (within 1e-9 relative): coplanar faces of two solids overlap there
- *       and which one is "nearest" is a tie.
+ *       and which one is "nearest" is a tie, or
  *   (d) a shadow discontinuity passes within delta of c (with shadows
  *       on): the hidden part of a lamp moves continuously with the
  *       receiving point except across a "critical plane" -- the plane
