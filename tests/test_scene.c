@@ -684,6 +684,76 @@ static void gen_tetra(struct gen_obj *o)
     }
 }
 
+/* The convex hull of random points on a sphere, by brute force: triangle
+ * (i, j, k) is a face when every other point is strictly behind it.
+ * Returns 0 when the points are degenerate (a hull face not a triangle). */
+static int gen_hull_try(struct gen_obj *o)
+{
+    int n = rnd(5, 14), r = rnd(200, 3000);
+    int c[3] = {rnd(-20000, 20000), rnd(-20000, 20000), rnd(-20000, 20000)};
+    for (int i = 0; i < n; i++) {
+        double z = rnd(-1000, 1000) / 1000.0, t = rnd(0, 3599) * M_PI / 1800;
+        double q = sqrt(1 - z * z);
+        o->v[i][0] = c[0] + (int)lround(r * q * cos(t));
+        o->v[i][1] = c[1] + (int)lround(r * q * sin(t));
+        o->v[i][2] = c[2] + (int)lround(r * z);
+    }
+    o->nv = n;
+    o->nf = 0;
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++)
+            for (int k = j + 1; k < n; k++) {
+                long long a[3], b[3], nn[3];
+                for (int x = 0; x < 3; x++) {
+                    a[x] = o->v[i][x] - o->v[j][x];
+                    b[x] = o->v[k][x] - o->v[j][x];
+                }
+                nn[0] = a[1] * b[2] - a[2] * b[1];
+                nn[1] = a[2] * b[0] - a[0] * b[2];
+                nn[2] = a[0] * b[1] - a[1] * b[0];
+                int pos = 0, neg = 0, zero = 0;
+                for (int m = 0; m < n; m++) {
+                    if (m == i || m == j || m == k)
+                        continue;
+                    long long d = 0;
+                    for (int x = 0; x < 3; x++)
+                        d += nn[x] * (o->v[m][x] - o->v[j][x]);
+                    pos += d > 0, neg += d < 0, zero += d == 0;
+                }
+                if (zero)
+                    return 0;
+                if (pos && neg)
+                    continue;
+                if (o->nf == GEN_MAXF)
+                    return 0;
+                o->fn[o->nf] = 3;
+                /* (P1 - P2) x (P3 - P2) outward: the others behind */
+                o->f[o->nf][0] = neg ? i : k;
+                o->f[o->nf][1] = j;
+                o->f[o->nf][2] = neg ? k : i;
+                o->nf++;
+            }
+    if (o->nf != 2 * n - 4)
+        return 0;
+    /* skip slivers: every face's area well above the mm grid */
+    for (int f = 0; f < o->nf; f++) {
+        const int *p1 = o->v[o->f[f][0]], *p2 = o->v[o->f[f][1]], *p3 = o->v[o->f[f][2]];
+        double a[3], b[3];
+        for (int x = 0; x < 3; x++)
+            a[x] = p1[x] - p2[x], b[x] = p3[x] - p2[x];
+        double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
+        if (sqrt(cx * cx + cy * cy + cz * cz) < 2000)
+            return 0;
+    }
+    return 1;
+}
+
+static void gen_hull(struct gen_obj *o)
+{
+    while (!gen_hull_try(o))
+        ;
+}
+
 static void gen_scene(struct gen_scene *g)
 {
     memset(g, 0, sizeof *g);
@@ -710,7 +780,7 @@ static void gen_scene(struct gen_scene *g)
         struct gen_obj *o = &g->o[i];
         for (int c = 0; c < 3; c++)
             o->rgb[c] = rnd(0, 1000);
-        int kind = rand() % 3;
+        int kind = rand() % 4;
         if (kind == 0) {
             o->box = 1;
             int lo[3], hi[3];
@@ -724,8 +794,10 @@ static void gen_scene(struct gen_scene *g)
                     o->v[b][a] = b >> a & 1 ? hi[a] : lo[a];
         } else if (kind == 1) {
             gen_polygon_prism_or_pyramid(o);
-        } else {
+        } else if (kind == 2) {
             gen_tetra(o);
+        } else {
+            gen_hull(o);
         }
     }
 }
@@ -747,6 +819,8 @@ static char *put_dec(char *p, long long k, int places)
         return p + sprintf(p, "%s.%0*lld", sign, places, a % div);
     return p + sprintf(p, "%s%lld.%0*lld", sign, a / div, places, a % div);
 }
+
+static int gen_submm; /* write vertices with a sub-millimetre digit 1-4 */
 
 static char *gen_text(const struct gen_scene *g, char *p)
 {
@@ -799,7 +873,11 @@ static char *gen_text(const struct gen_scene *g, char *p)
         for (int v = 0; v < o->nv; v++) {
             p += sprintf(p, "  v");
             for (int a = 0; a < 3; a++)
-                *p++ = ' ', p = put_dec(p, o->v[v][a], 3);
+                if (gen_submm)
+                    p += sprintf(p, " %s%d.%03d%d", o->v[v][a] < 0 ? "-" : "", abs(o->v[v][a]) / 1000,
+                                 abs(o->v[v][a]) % 1000, rnd(1, 4));
+                else
+                    *p++ = ' ', p = put_dec(p, o->v[v][a], 3);
             *p++ = '\n';
         }
         for (int k = 0; k < o->nf; k++) {
@@ -848,8 +926,19 @@ static void test_scene_round_trip_generated(void **state)
     static struct gen_scene g;
     for (int it = 0; it < 300; it++) {
         gen_scene(&g);
+        gen_submm = it % 10 == 9;
+        int any_poly = 0;
+        for (int i = 0; i < g.no; i++)
+            any_poly |= !g.o[i].box;
         gen_text(&g, text);
-        parse_ok(text);
+        gen_submm = 0;
+        int rc = parse(text);
+        const char *con = hwd_console();
+        if (rc != -1 || (it % 10 == 9 && any_poly ? !strstr(con, ": note: object coordinates rounded") : con[0] != 0)) {
+            fprintf(stderr, "scene:\n%s\nrc %d, console: %s\n", text, rc, con);
+            fail();
+        }
+        assert_int_equal(core_check(&FW.core), 0);
         struct scn_scene *sc = scn_get(&FW);
         assert_int_equal(!!(sc->flags & SCN_F_CAMERA), g.camera);
         if (g.camera) {
@@ -1004,7 +1093,7 @@ static void test_scene_mutated_scenes_fail_cleanly(void **state)
         char *end = gen_text(&g, text);
         size_t len = (size_t)(end - text);
         int n = 1 + rand() % 3;
-        for (int m = 0; m < n; m++) {
+        for (int m = 0; m < n && len > 0; m++) {
             size_t at = (size_t)rand() % len;
             switch (rand() % 4) {
             case 0:
