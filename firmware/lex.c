@@ -38,9 +38,15 @@ static int lex_digit(uint16_t c)
     return c >= '0' && c <= '9';
 }
 
+/* Blanks between tokens: space, tab, CR, form feed, vertical tab. */
+static int lex_blank(uint16_t c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
+
 static int lex_delim(uint16_t c)
 {
-    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '#' || c == HW_RDR_EOF;
+    return lex_blank(c) || c == '\n' || c == '#' || c == HW_RDR_EOF;
 }
 
 void lex_open(struct lex *lx, unsigned unit)
@@ -245,7 +251,7 @@ void lex_next(struct lex *lx)
     lx->pline = lx->tline;
     lx->pcol = lx->tcol;
     for (;;) {
-        while (lx->ch == ' ' || lx->ch == '\t' || lx->ch == '\r')
+        while (lex_blank(lx->ch))
             lex_getc(lx);
         if (lx->ch != '#')
             break;

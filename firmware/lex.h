@@ -2,7 +2,7 @@
  * lex.h -- the tokenizer over the paper-tape reader (hw.h HW_RDR_*), for the
  * scene reader (unit 0) and the lux meter's probe list (unit 1).
  *
- * The input is lines of tokens separated by blanks (space, tab, CR);
+ * The input is lines of tokens separated by blanks (space, tab, CR, FF, VT);
  * '#' starts a comment to the end of the line.  Tokens:
  *   LEX_WORD    a letter, then letters, digits, '_' or '-' (at most
  *               LEX_NAME_MAX characters): keywords and names alike;

@@ -94,8 +94,8 @@ static void rd_room(struct scn_rd *rd, uint32_t words)
     uint32_t more = words - gap;
     if (more < SCN_GROW_CHUNK)
         more = SCN_GROW_CHUNK;
-    if (more > rd->fw->core.words - rd->fw->core.top && words - gap <= rd->fw->core.words - rd->fw->core.top)
-        more = words - gap; /* the last words of core: take just what is needed */
+    if (more > core_free_words(&rd->fw->core))
+        more = words - gap; /* near the end of core: ask for just what is needed */
     core_grow(&rd->fw->core, rd->blk, more, "scene");
     uint16_t *m = rd_w(rd, 0);
     for (uint32_t i = rd->cap; i-- > rd->names;)
