@@ -8,9 +8,9 @@
  *  - the row range [y0, y1] of a listed face holds every row whose scan
  *    plane meets the face in front of the near plane (one row of margin
  *    for rounding); per-line work decides exactly;
- *  - on a line, depth[i] is the largest 1/z (Q?.50 per metre: 2^50 / z)
- *    over the faces drawn so far at pixel i, 0 for none, and face[i] is
- *    that face's number + 1 (lower number on equal depth).
+ *  - on a line, depth[i] is the largest key of 1/z (2^50 / z, z metres
+ *    along f; hsr_key) over the faces drawn so far at pixel i, 0 for none,
+ *    and face[i] is that face's number + 1 (lower number on equal key).
  * Camera coordinates are Q26.38 (view.h); the cut points of a face's edges
  * with the scan plane are interpolated with a Q0.40 parameter (position
  * error < 2^-40 of the edge plus 1 unit).
@@ -136,9 +136,23 @@ static int hsr_rows(struct fw *fw, const struct vw_view *v, unsigned f, int *y0,
     return 0;
 }
 
+/* The depth key of 1/z: a monotone (non-decreasing) 32-bit code of the
+ * positive value v < 2^63, 6 bits of exponent and 26 of mantissa, so
+ * relative resolution 2^-26 (1.5e-8: 75 nm at 5 m).  0 for v <= 0. */
+static inline uint32_t hsr_key(int64_t v)
+{
+    if (v <= 0)
+        return 0;
+    int b = 63 - __builtin_clzll((uint64_t)v); /* v in [2^b, 2^(b+1)) */
+    if (b < 26)
+        return (uint32_t)v;
+    uint32_t e = (uint32_t)(b - 25);            /* 1 .. 37 */
+    return e << 26 | (uint32_t)((uint64_t)v >> (b - 26) & ((1u << 26) - 1));
+}
+
 /* Draw face f into row j's lines (m = 511 - 2j). */
 static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t m,
-                     uint16_t *fline, int64_t *depth)
+                     uint16_t *fline, uint32_t *depth)
 {
     struct scn_face *fc = scn_face(fw, f);
     struct scn_object *o = scn_object(fw, fc->object);
@@ -215,8 +229,9 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
     }
     uint16_t fn = (uint16_t)(f + 1);
     for (int64_t i = i0; i <= i1; i++, zv += step) {
-        if (zv > depth[i] || (zv == depth[i] && fn < fline[i])) {
-            depth[i] = zv;
+        uint32_t key = hsr_key(zv);
+        if (key > depth[i] || (key == depth[i] && fn < fline[i])) {
+            depth[i] = key;
             fline[i] = fn;
         }
     }
@@ -258,9 +273,9 @@ void hsr_pass1(struct fw *fw)
             rows[b] = t;
         }
     core_ix lix = core_alloc(&fw->core, CORE_LINE, HW_DSP_WIDTH, "pass 1 face line");
-    core_ix dix = core_alloc(&fw->core, CORE_LINE, 4 * HW_DSP_WIDTH + 2, "pass 1 depth line");
+    core_ix dix = core_alloc(&fw->core, CORE_LINE, 2 * HW_DSP_WIDTH, "pass 1 depth line");
     uint16_t *fline = (uint16_t *)core_ptr(&fw->core, lix);
-    int64_t *depth = (int64_t *)vw_align64(core_ptr(&fw->core, dix));
+    uint32_t *depth = (uint32_t *)core_ptr(&fw->core, dix);
     dsp_erase();
     for (int j = 0; j < HW_DSP_HEIGHT; j++) {
         for (int i = 0; i < HW_DSP_WIDTH; i++) {

@@ -12,12 +12,15 @@
  * whose rays cross it form its span.  Depth is the inverse distance along
  * f, 1/z, linear along the row for a plane: it is computed exactly at the
  * span's ends and stepped per pixel (error < 2^-40 relative), and compared
- * as exact integers.  Ties go to the lower face number.
+ * as exact integers, kept per pixel as a monotone 32-bit key (relative
+ * resolution 2^-26).  Ties (equal keys: coplanar faces, or depths within
+ * 1.5e-8 of each other) go to the lower face number; only front faces
+ * are drawn, so a coplanar back face never competes.
  *
  * Core: one CORE_FRAME block of 3 words per front face in view (face
  * number, first and last row), two CORE_LINE blocks for the pass (the
- * 512-word face line and a 512-entry 64-bit depth line), released at its
- * end.
+ * 512-word face line and the 1024-word depth line of 32-bit keys),
+ * released at its end.
  */
 #ifndef SENKO_HSR_H
 #define SENKO_HSR_H
