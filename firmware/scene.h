@@ -2,12 +2,12 @@
  * scene.h -- the scene as it lives in core, and the reader that puts it
  * there.  Everything here is made of 16- and 32-bit fields; records refer to
  * each other by word index (core_ix), never by native pointer.  Every record
- * starts on an even word.
+ * with 32-bit fields starts on an even word (the 3-word face records need not).
  *
  * Layout: one block of lifetime CORE_SCENE, written front to back as the
  * tape is read (the tape cannot be rewound), then the tables:
  *   struct scn_scene          the header (its index is fw->scene)
- *   lamps         nlamps x struct scn_lamp, contiguous (scn->lamps: the first)
+ *   lamps         nlamps x struct scn_lamp, contiguous (lamps indexes the first)
  *   per object:   struct scn_object, then its vertices (nverts x struct
  *                 scn_vtx, whole millimetres in int16; padded to even); a
  *                 polyhedron's faces follow, each as its plane (struct
@@ -21,8 +21,9 @@
  *                 to the object, clockwise seen from outside).
  * A box is 57 words (object 14, vertices 24, 6 face records 18, table 1):
  * its planes are derived from its corners (exact: axis-aligned), so a
- * 256-box grid holds in about 14.7 kW.  A polyhedron face costs 3 + 10 +
- * its vertex count words (rounded up to even).
+ * 256-box grid holds in about 14.7 kW.  A polyhedron face costs 3 (its
+ * record) + 9 (plane, count) + its vertex count words, the last two rounded
+ * up to even.
  *
  * Object vertices are held to the millimetre in one 16-bit word per
  * coordinate (+-32.767 m), as the 1982 machine would have: the reader rounds
