@@ -203,6 +203,12 @@ static void mach_io_run(void *p)
         io->st = mach_port_out(m, io->port, io->val);
         break;
     case MACH_DMA:
+        if (io->dir != HW_DMA_OUT && io->dir != HW_DMA_IN) {
+            mach_fault(m, MACH_FAULT_DMA, "machine fault: DMA direction %d (0 out, 1 in)",
+                       io->dir);
+            io->st = MST_FAULT;
+            break;
+        }
         if ((uint32_t)io->ix + io->count > m->cfg.core_words) {
             mach_fault(m, MACH_FAULT_DMA,
                        "machine fault: DMA of %u words at core word %u runs past the end "

@@ -238,6 +238,12 @@ static void e_dma(void)
     hw_halt(0);
 }
 
+static void e_dma_direction(void)
+{
+    hw_dma(HW_LPT_DATA, 2, (uint16_t)hw_stack_words(), 1);
+    hw_halt(0);
+}
+
 static void e_dma_beyond(void)
 {
     hw_dma(HW_LPT_DATA, HW_DMA_OUT, (uint16_t)(hw_core_words() - 2), 3);
@@ -523,11 +529,13 @@ static void test_machine_dma_moves_words_in_order(void **state)
 
 static void test_machine_dma_beyond_core_is_a_fault(void **state)
 {
-    (void)state;
     assert_int_equal(run(e_dma_beyond), MACH_EXIT_FAULT);
     assert_int_equal(M->fault, MACH_FAULT_DMA);
     assert_non_null(strstr(mach_fault_msg(M), "past the end of core"));
     assert_int_equal(lpt_len, 0);
+    teardown(state);
+    assert_int_equal(run(e_dma_direction), MACH_EXIT_FAULT);
+    assert_non_null(strstr(mach_fault_msg(M), "DMA direction 2"));
 }
 
 static uint64_t svc_at[8];
