@@ -35,7 +35,11 @@ int shade_level(uint32_t rho, fx_lux e, int32_t exposure, const int64_t *tab)
         return 255;
     if (!tab)                          /* gamma 1: floor(255 x / X + 1/2) */
         return (int)((510 * x + full) / (2 * full));
-    int lo = 0, hi = 255;              /* count of tab[n] <= x, increasing tab */
+    /* the count of tab[n] <= x (tab increasing), searched within x's bucket */
+    const uint8_t *start = (const uint8_t *)(tab + 255);
+    int sh = (int)tab[SHADE_TAB_LEN - 1];
+    int b = (int)(x >> sh);
+    int lo = start[b], hi = b < 255 ? start[b + 1] : 255;
     while (lo < hi) {
         int mid = (lo + hi) / 2;
         if (tab[mid] <= x)
@@ -101,6 +105,20 @@ void shade_thresholds(int32_t gamma, int32_t exposure, int64_t *tab)
         int64_t th = vw_mul_shr(t, full, 62);
         tab[n - 1] = th; /* x >= th, up to the 1e-15 rounding of t */
     }
+    /* buckets of x: 256 of 2^sh each cover [0, full); start[b] = count of
+     * thresholds <= b 2^sh */
+    int sh = 0;
+    while ((full >> sh) >= 256)
+        sh++;
+    uint8_t *start = (uint8_t *)(tab + 255);
+    int c = 0;
+    for (int b = 0; b < 256; b++) {
+        int64_t xb = (int64_t)b << sh;
+        while (c < 255 && tab[c] <= xb)
+            c++;
+        start[b] = (uint8_t)c;
+    }
+    tab[SHADE_TAB_LEN - 1] = sh;
 }
 
 /* ---- pass 2 ---------------------------------------------------------------- */
@@ -114,6 +132,8 @@ struct shade_face {     /* the current face on the current row */
     int f;
     struct fx_vec n;
     int64_t hq;         /* eye's height over the plane, Q34.30 metres */
+    int64_t hqn;        /* hq << hqa, in [2^62, 2^63) */
+    int hqa, sd, tsh;   /* t = (hqn / (den >> sd)) << tsh (>> -tsh) */
     int64_t base, nrs;  /* n . D = base + k nrs, units of 2^-30 */
     const uint16_t *rgb;
 };
@@ -137,9 +157,38 @@ static void shade_face_set(struct fw *fw, const struct vw_view *v, int f, int64_
     int64_t nus = fx_shr_round(fx_dot(&pl.n, &v->us), 30);
     sf->nrs = fx_shr_round(fx_dot(&pl.n, &v->rs), 30);
     sf->base = 512 * nfc + m * nus;
+    sf->hqa = __builtin_clzll((uint64_t)sf->hq) - 1;
+    sf->hqn = sf->hq << sf->hqa;
+    sf->sd = -1; /* divisor scale: set at the first pixel */
     sf->rgb = o->rgb;
     for (unsigned l = 0; l < nl; l++)
         lamps[l].cls = (int32_t)cls_face(fw, l, (unsigned)f, &lamps[l].s0, &lamps[l].s1);
+}
+
+/* t = hq 2^44 / den (Q20.44) in one native division: hq normalised to
+ * [2^62, 2^63), den scaled to about 2^31 (chosen at the face's first pixel
+ * on the row, again when den grows past 2^33 of the scale).  Relative
+ * error < 2^-29 (den's scaling 2^-31, the quotient's >= 31 bits). */
+static int64_t shade_t(struct shade_face *sf, int64_t den)
+{
+    int64_t dn = 0;
+    if (sf->sd >= 0) {
+        dn = sf->sd ? (den + ((int64_t)1 << (sf->sd - 1))) >> sf->sd : den;
+        if (dn >= ((int64_t)1 << 33))
+            sf->sd = -1;
+    }
+    if (sf->sd < 0) {
+        int bits = 64 - __builtin_clzll((uint64_t)den);
+        sf->sd = bits > 31 ? bits - 31 : 0;
+        sf->tsh = 44 - sf->hqa - sf->sd;
+        dn = sf->sd ? (den + ((int64_t)1 << (sf->sd - 1))) >> sf->sd : den;
+    }
+    if (dn < 1)
+        dn = 1;
+    uint64_t q = (uint64_t)sf->hqn / (uint64_t)dn;
+    if (sf->tsh >= 0)
+        return (int64_t)(q << sf->tsh);
+    return (int64_t)((q + ((uint64_t)1 << (-sf->tsh - 1))) >> -sf->tsh);
 }
 
 /* eye + d t in Q16.16 (d from vw_ray, t Q20.44), within +-2^30 of Q8.24 of
@@ -171,7 +220,8 @@ void shade_pass2(struct fw *fw)
     }
     const int64_t *tab = 0;
     if (sc->gamma != FX_LEN_ONE) {
-        core_ix tix = core_alloc(&fw->core, CORE_FRAME, 4 * 255 + 2, "pass 2 level thresholds");
+        core_ix tix = core_alloc(&fw->core, CORE_FRAME, 4 * SHADE_TAB_LEN + 2,
+                                 "pass 2 level thresholds");
         int64_t *t = (int64_t *)vw_align64(core_ptr(&fw->core, tix));
         shade_thresholds(sc->gamma, sc->exposure, t);
         tab = t;
@@ -211,7 +261,7 @@ void shade_pass2(struct fw *fw)
              * keep t bounded so every number below stays in range */
             if (den < (sf.hq >> 17) + 1)
                 den = (sf.hq >> 17) + 1;
-            int64_t tau = vw_div_shl(sf.hq, den, 44); /* t, Q20.44 */
+            int64_t tau = shade_t(&sf, den); /* t, Q20.44 */
             int64_t d[3];
             vw_ray(v, i, j, d);
             struct fx_vec p;

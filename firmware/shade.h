@@ -35,13 +35,15 @@ void shade_pass2(struct fw *fw);
 
 /* The colour level (0..255) of reflectance rho (Q4.12, 0..4096) under
  * illuminance e (lux Q40.24, >= 0), per the SPEC formula, with the
- * thresholds tab (255 entries from shade_thresholds, or NULL for gamma 1)
- * and exposure (lux Q16.16).  For tests and pass 2. */
+ * thresholds tab (SHADE_TAB_LEN entries from shade_thresholds, or NULL for
+ * gamma 1) and exposure (lux Q16.16).  For tests and pass 2. */
+#define SHADE_TAB_LEN (255 + 32 + 1)
 int shade_level(uint32_t rho, fx_lux e, int32_t exposure, const int64_t *tab);
 
-/* Fill tab[0..254] for gamma (Q16.16) and exposure (lux Q16.16): tab[n-1]
- * is the least value of rho * e (Q12 x Q24 = Q36 lux) that shows as level
- * n or more. */
+/* Fill tab for gamma (Q16.16) and exposure (lux Q16.16): tab[n-1] is the
+ * least value of rho * e (Q12 x Q24 = Q36 lux) that shows as level n or
+ * more, n = 1..255; then a 256-byte bucket index and its shift (so a level
+ * costs a few comparisons, not a search of all 255). */
 void shade_thresholds(int32_t gamma, int32_t exposure, int64_t *tab);
 
 #endif

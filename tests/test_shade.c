@@ -235,7 +235,7 @@ static void test_shade_level_formula(void **state)
 {
     (void)state;
     srand(21);
-    static int64_t tab[255];
+    static int64_t tab[SHADE_TAB_LEN];
     for (int t = 0; t < 40; t++) {
         double g = t == 0 ? 1 : urand(0.1, 10);
         int32_t gq = (int32_t)llround(g * 65536);
