@@ -6,7 +6,11 @@
  *    t = h / (-n . D): h = n . (eye - P0) (Q8.24 x Q2.30, exact), n . D
  *    from n . fc, n . rs, n . us rounded to Q2.30 (so n . D is off by < 800
  *    units of 2^-30 in 2^39: relative 2e-9 for a ray not grazing the face),
- *    t to 2^-44; P is then rounded to Q16.16 (7.6 um);
+ *    t (Q20.44) to a relative 2^-29 (shade_t: one native division), so P
+ *    is off by < 2e-9 of its distance before its rounding to Q16.16
+ *    (7.6 um);
+ *  - per row, face data (plane, eye height, n . D) and the per-lamp lit
+ *    ranges are computed once per run of pixels of one face;
  *  - lamp parts given to lum_part lie within [0, len] of the illum.h lamp;
  *  - levels are computed by shade_level only.
  */
