@@ -234,8 +234,12 @@ void shade_pass2(struct fw *fw)
     uint16_t bg1 = sc->background[2];
     fx_lux ambient = (fx_lux)sc->ambient * 256; /* Q16.16 -> Q40.24 */
     for (int j = 0; j < HW_DSP_HEIGHT; j++) {
-        core_ix fix = core_alloc(&fw->core, CORE_LINE, HW_DSP_WIDTH, "pass 2 face line");
-        core_ix cix = core_alloc(&fw->core, CORE_LINE, 2 * HW_DSP_WIDTH, "pass 2 colour line");
+        /* one line of 1024 words: the faces are read into its upper half,
+         * pixel i's colour goes to words 2i, 2i+1 -- which only ever
+         * overwrites faces of pixels already done (512 + i' <= 2i + 1
+         * means i' <= i) */
+        core_ix cix = core_alloc(&fw->core, CORE_LINE, 2 * HW_DSP_WIDTH, "pass 2 line");
+        core_ix fix = (core_ix)(cix + HW_DSP_WIDTH);
         core_ix lix = core_alloc(&fw->core, CORE_LINE,
                                  (uint32_t)(sizeof(struct shade_lamp) / 2) * (nl ? nl : 1),
                                  "pass 2 lamp ranges");
@@ -249,7 +253,7 @@ void shade_pass2(struct fw *fw)
         struct shade_face sf;
         sf.f = -1;
         for (int i = 0; i < HW_DSP_WIDTH; i++) {
-            unsigned fn = fline[i];
+            unsigned fn = fline[i]; /* read before cline[2i], cline[2i+1] */
             if (fn == 0 || fn > sc->nfaces) {
                 cline[2 * i] = bg0;
                 cline[2 * i + 1] = bg1;

@@ -19,7 +19,8 @@
  * it (class a or b, at least one) is hidden, else "lit".
  *
  * Core: a CORE_FRAME block (the lamps in illum.h form, the thresholds) and
- * CORE_LINE blocks per row (face line, colour line, per-lamp ranges of the
+ * CORE_LINE blocks per row (one 1024-word line, faces read into its upper
+ * half and colours written over them in place; per-lamp ranges of the
  * current face).
  */
 #ifndef SENKO_SHADE_H
