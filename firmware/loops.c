@@ -55,25 +55,59 @@ static int loop_project(struct fw *fw, const struct vw_view *v, const struct scn
     return 0;
 }
 
-/* Points of one loop part: vertices k = from .. from + cnt (mod n) of the
- * silhouette at offset off in the record, projected from q. */
-static int loop_part(struct fw *fw, const struct vw_view *v, const struct scn_plane *pl,
-                     const struct vol_rec *r, const struct scn_object *ob, const struct fx_vec *q,
-                     unsigned off, unsigned n, unsigned from, unsigned cnt, int16_t *pts,
-                     unsigned *np, int *behind)
+/* Project all n vertices of the silhouette at offset off in the record from
+ * q, into pts (x, y pairs). */
+static int loop_sil(struct fw *fw, const struct vw_view *v, const struct scn_plane *pl,
+                    const struct vol_rec *r, const struct scn_object *ob, const struct fx_vec *q,
+                    unsigned off, unsigned n, int16_t *pts, int *behind)
 {
-    for (unsigned k = 0; k <= cnt; k++) {
+    for (unsigned k = 0; k < n; k++) {
         struct fx_vec x;
-        if (*np >= LOOP_MAXPTS / 2)
-            return -1;
-        scn_vertex_m(fw, ob, vol_vertex(r, off + (from + k) % n), &x);
+        scn_vertex_m(fw, ob, vol_vertex(r, off + k), &x);
         if (loop_fplane(pl, &x) < -16)
             *behind = 1;
-        if (loop_project(fw, v, pl, q, &x, pts + 2 * *np) != 0)
+        if (loop_project(fw, v, pl, q, &x, pts + 2 * k) != 0)
             return -1;
-        (*np)++;
     }
     return 0;
+}
+
+/* z of (b - a) x (c - a) */
+static int64_t loop_turn(const int16_t *a, const int16_t *b, const int16_t *c)
+{
+    return (int64_t)(b[0] - a[0]) * (c[1] - a[1]) - (int64_t)(b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/* Convex hull of n points (gift wrapping, n small) into out; returns its
+ * size (0 when degenerate). */
+static unsigned loop_hull(const int16_t *p, unsigned n, int16_t *out)
+{
+    unsigned start = 0, m = 0;
+    for (unsigned k = 1; k < n; k++)
+        if (p[2 * k] < p[2 * start] || (p[2 * k] == p[2 * start] && p[2 * k + 1] < p[2 * start + 1]))
+            start = k;
+    unsigned cur = start;
+    do {
+        if (m >= n)
+            return 0;
+        out[2 * m] = p[2 * cur];
+        out[2 * m + 1] = p[2 * cur + 1];
+        m++;
+        unsigned nxt = cur == 0 ? 1 : 0;
+        for (unsigned k = 0; k < n; k++) {
+            if (k == cur)
+                continue;
+            int64_t t = loop_turn(p + 2 * cur, p + 2 * nxt, p + 2 * k);
+            int64_t dk = (int64_t)(p[2 * k] - p[2 * cur]) * (p[2 * k] - p[2 * cur]) +
+                         (int64_t)(p[2 * k + 1] - p[2 * cur + 1]) * (p[2 * k + 1] - p[2 * cur + 1]);
+            int64_t dn = (int64_t)(p[2 * nxt] - p[2 * cur]) * (p[2 * nxt] - p[2 * cur]) +
+                         (int64_t)(p[2 * nxt + 1] - p[2 * cur + 1]) * (p[2 * nxt + 1] - p[2 * cur + 1]);
+            if (t < 0 || (t == 0 && dk > dn))
+                nxt = k;
+        }
+        cur = nxt;
+    } while (cur != start);
+    return m >= 3 ? m : 0;
 }
 
 static int64_t loop_area2(const int16_t *p, unsigned n)
@@ -183,51 +217,64 @@ static int loop_face_needed(struct fw *fw, const struct vw_view *v, unsigned l, 
     return cls_face(fw, l, f, &s0, &s1) != CLS_C && s1 > s0;
 }
 
-/* Loops of entry (l, f, o) appended at the block's end; returns the flags. */
+/* Loops of entry (l, f, o) appended at the block's end; returns the flags.
+ * The penumbra loop is stored as the convex hull of C1' and C2' (for a face
+ * beyond V it is the paper's loop C1'[P_L..P_R] + C2'[P_R..P_L]; the hull
+ * stays a superset of the face's shadow also when V reaches behind the
+ * face's plane, where the paper's loop does not).  The umbra loop is the
+ * paper's virtual umbra loop. */
 static uint16_t loop_make(struct fw *fw, const struct vw_view *v, unsigned l, core_ix vblk,
                           unsigned f, unsigned o, core_ix blk, uint32_t *top)
 {
     const struct vol_rec *r = vol_get(fw, vblk, o);
     if (r->vcase != VOL_A && r->vcase != VOL_B)
         return LOOP_3D;
-    if (core_free_words(&fw->core) < LOOP_RESERVE + 2 * (uint32_t)(r->n1 + r->n2) + 8)
+    unsigned n1 = r->n1, n2 = r->n2;
+    if (4 * (n1 + n2) + 8 > LOOP_MAXPTS)
+        return LOOP_3D;
+    if (core_free_words(&fw->core) < LOOP_RESERVE + 4 * (uint32_t)(n1 + n2) + 8)
         return LOOP_3D;
     struct scn_plane pl;
     scn_plane(fw, f, &pl);
     struct scn_object *ob = scn_object(fw, o);
     struct scn_lamp *la = scn_lamp(fw, l);
     const struct fx_vec *q1 = r->swap ? &la->q2 : &la->q1, *q2 = r->swap ? &la->q1 : &la->q2;
-    int16_t pts[LOOP_MAXPTS];
-    unsigned np = 0, nu = 0, n1 = r->n1, n2 = r->n2;
-    int behind = 0, bad = 0;
-    if (r->vcase == VOL_A) {
-        unsigned il1 = r->il1, ir1 = r->ir1, il2 = r->il2, ir2 = r->ir2;
-        bad |= loop_part(fw, v, &pl, r, ob, q1, 0, n1, il1, (ir1 + n1 - il1) % n1, pts, &np,
-                         &behind);
-        bad |= !bad && loop_part(fw, v, &pl, r, ob, q2, n1, n2, ir2, (il2 + n2 - ir2) % n2, pts,
-                                 &np, &behind);
-        unsigned m = np;
-        bad |= !bad && loop_part(fw, v, &pl, r, ob, q1, 0, n1, ir1, (il1 + n1 - ir1) % n1, pts,
-                                 &m, &behind);
-        bad |= !bad && loop_part(fw, v, &pl, r, ob, q2, n1, n2, il2, (ir2 + n2 - il2) % n2, pts,
-                                 &m, &behind);
-        nu = m - np;
-    } else {
-        bad |= loop_part(fw, v, &pl, r, ob, q1, 0, n1, 0, n1 - 1, pts, &np, &behind);
-        unsigned m = np;
-        bad |= !bad && loop_part(fw, v, &pl, r, ob, q2, n1, n2, 0, n2 - 1, pts, &m, &behind);
-        nu = m - np;
-    }
-    if (bad)
+    int16_t all[LOOP_MAXPTS / 2], pts[LOOP_MAXPTS / 2];
+    int behind = 0;
+    if (loop_sil(fw, v, &pl, r, ob, q1, 0, n1, all, &behind) != 0 ||
+        loop_sil(fw, v, &pl, r, ob, q2, n1, n2, all + 2 * n1, &behind) != 0)
         return LOOP_3D;
-    int64_t area = loop_area2(pts, np);
-    if (area == 0)
+    unsigned np = loop_hull(all, n1 + n2, pts), nu = 0;
+    if (np == 0)
         return LOOP_3D;
     uint16_t flags = 0;
-    if (area < 0)
+    if (loop_area2(pts, np) < 0)
         flags |= LOOP_CCW; /* y down: a clockwise loop has positive area */
-    if (behind)
+    if (loop_area2(all, n1) < 0)
+        flags |= LOOP_UCCW;
+    if (behind) {
         flags |= LOOP_NO_UMBRA;
+    } else if (r->vcase == VOL_A) {
+        /* C1'[P_R..P_L] + C2'[P_L..P_R] */
+        unsigned il1 = r->il1, ir1 = r->ir1, il2 = r->il2, ir2 = r->ir2;
+        int16_t *u = pts + 2 * np;
+        for (unsigned k = 0; k <= (il1 + n1 - ir1) % n1; k++, nu++) {
+            u[2 * nu] = all[2 * ((ir1 + k) % n1)];
+            u[2 * nu + 1] = all[2 * ((ir1 + k) % n1) + 1];
+        }
+        for (unsigned k = 0; k <= (ir2 + n2 - il2) % n2; k++, nu++) {
+            u[2 * nu] = all[2 * (n1 + (il2 + k) % n2)];
+            u[2 * nu + 1] = all[2 * (n1 + (il2 + k) % n2) + 1];
+        }
+    } else {
+        int16_t *u = pts + 2 * np;
+        for (unsigned k = 0; k < 2 * n2; k++)
+            u[k] = all[2 * n1 + k];
+        nu = n2;
+        flags &= (uint16_t)~LOOP_UCCW;
+        if (loop_area2(u, nu) < 0)
+            flags |= LOOP_UCCW;
+    }
     uint32_t w = (uint32_t)(sizeof(struct loop_head) / 2) + 2 * (np + nu);
     w = (w + 1) & ~1u;
     core_grow(&fw->core, blk, w, "shadow loops");

@@ -9,9 +9,11 @@
  * a plane of its penumbra polyhedron).  A surviving V is an entry of the
  * face's list.  Its loops are the polyhedra's vertices projected onto the
  * face's plane from the matching lamp end (app. 3-4) and then onto the
- * picture: case A penumbra loop C1'[P_L..P_R] + C2'[P_R..P_L], virtual
- * umbra loop C1'[P_R..P_L] + C2'[P_L..P_R] (possibly twisted); case B C1'
- * and C2'.  When a lamp end is not farther from the plane than a vertex to
+ * picture: case A penumbra loop C1'[P_L..P_R] + C2'[P_R..P_L] -- stored as
+ * the convex hull of C1' and C2', which is that loop when the face lies
+ * beyond V and stays a superset of the shadow when V reaches behind the
+ * face's plane --, virtual umbra loop C1'[P_R..P_L] + C2'[P_L..P_R]
+ * (possibly twisted); case B C1' and C2'.  When a lamp end is not farther from the plane than a vertex to
  * project (or a point falls behind the eye or off the int16 range), the
  * entry keeps only the object's number: LOOP_3D, tested in 3D at scan time
  * (3.5.2).  When V reaches behind the face's plane the umbra loop is not
@@ -35,7 +37,8 @@ struct fw;
 
 #define LOOP_3D 0x0001      /* no loops: 3D test at scan time */
 #define LOOP_NO_UMBRA 0x0002 /* penumbra loop only */
-#define LOOP_CCW 0x0004     /* the loops run counterclockwise on screen */
+#define LOOP_CCW 0x0004     /* the penumbra loop runs counterclockwise on screen */
+#define LOOP_UCCW 0x0008    /* the umbra loop does (as C1' does) */
 
 struct loop_entry {
     uint16_t obj;       /* the occluder */

@@ -148,8 +148,25 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
                 return 0;
         }
     }
-    if (fmax <= PEN_EPS)
-        return 0; /* P on V or inside it: V does not shadow P */
+    if (fmax <= PEN_EPS) {
+        /* P on V's surface (contact: a floor point at the foot of a box):
+         * the cone from P over V is V's tangent cone at P, the half-spaces
+         * of the faces whose planes pass through P */
+        for (k = 0; k < nf; k++) {
+            scn_plane(fw, o->first_face + k, &fp);
+            if (pen_fplane(&fp, p) < -PEN_EPS)
+                continue;
+            int64_t g1 = -pen_fplane(&fp, &pl->q1), g2 = -pen_fplane(&fp, &pl->q2);
+            if (g1 <= PEN_EPS_IN && g2 <= PEN_EPS_IN)
+                return 0;
+            pen_clip(g1, g2, pl->len, &lo, &hi);
+            if (lo >= hi)
+                return 0;
+        }
+        *h0 = lo;
+        *h1 = hi;
+        return 1;
+    }
 
     /* centroid of V: strictly inside, it orients the silhouette planes */
     int64_t cx = 0, cy = 0, cz = 0;

@@ -28,10 +28,10 @@ struct pen_lamp {
     int32_t len;
 };
 
-/* Tolerance: P within PEN_EPS (Q16.16, 0.24 mm) of V or inside it is not
- * shadowed by V (the receiver's own object, contact with it); a silhouette
- * edge whose line passes within PEN_EPS of P gives no plane (its neighbours
- * bound the volume). */
+/* Tolerance: P within PEN_EPS (Q16.16, 0.24 mm) of V is taken as on its
+ * surface (contact: a floor point at the foot of a box); V then hides what
+ * lies inside its tangent cone at P.  A silhouette edge whose line passes
+ * within PEN_EPS of P gives no plane (its neighbours bound the volume). */
 #define PEN_EPS 16
 
 /* Most objects one call of pen_visible takes; the crossings of more are

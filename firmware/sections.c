@@ -51,6 +51,7 @@ core_ix sec_line(struct fw *fw, core_ix loops, int j)
             d[1] = (int16_t)(x1 > 32767 ? 32767 : x1);
             if ((e->flags & LOOP_NO_UMBRA) || h->nu < 3)
                 continue;
+            ccw = (e->flags & LOOP_UCCW) != 0;
             if (loop_section(pts + 2 * h->np, h->nu, ccw, y0, y1, 0, &x0, &x1) != 0)
                 continue;
             x0 += SEC_MARGIN;

@@ -145,6 +145,10 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
         return shd_whole(c, s0, s1, parts, nparts);
     unsigned own = scn_face(fw, f)->object;
     struct shd_ctl *st = fw->shadow ? shd_get(fw) : 0;
+#ifdef SHD_BRUTE_FORCE /* diagnostic build: the exact test alone */
+    if (st)
+        return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
+#endif
     if (!st || st->loops == CORE_NIL || st->line == CORE_NIL)
         return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
     unsigned n;
@@ -195,4 +199,16 @@ enum shd_state shd_visible_point(struct fw *fw, unsigned l, const struct fx_vec 
     if (c == CLS_C || s1 <= s0 || (fw->switches & HW_SW_NO_SHADOWS))
         return shd_whole(c, s0, s1, parts, nparts);
     return shd_exact(fw, l, 0xFFFFu, p, s0, s1, parts, nparts);
+}
+
+core_ix shd_polyhedra(struct fw *fw, unsigned l)
+{
+    if (fw->shadow == CORE_NIL || l >= shd_get(fw)->nlamps)
+        return CORE_NIL;
+    return shd_vol(fw)[l];
+}
+
+core_ix shd_loops(struct fw *fw)
+{
+    return fw->shadow == CORE_NIL ? CORE_NIL : shd_get(fw)->loops;
 }

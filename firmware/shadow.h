@@ -47,4 +47,10 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
 enum shd_state shd_visible_point(struct fw *fw, unsigned l, const struct fx_vec *p,
                                  const struct fx_vec *n, struct shd_part *parts, int *nparts);
 
+/* Diagnostics and tests: lamp l's polyhedra block (volume.h) and the loop
+ * block (loops.h), CORE_NIL when not built. */
+#include "core.h"
+core_ix shd_polyhedra(struct fw *fw, unsigned l);
+core_ix shd_loops(struct fw *fw);
+
 #endif
