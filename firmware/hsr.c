@@ -196,8 +196,11 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
         return;
     if (!hsr_clip(a, b, HSR_SIDE * a->z + 512 * a->x, HSR_SIDE * b->z + 512 * b->x))
         return;
-    if (a->z < v->near_zf || b->z < v->near_zf) /* rounding at the near cut */
-        return;
+    /* the near cut's rounding may leave a point a unit short of it */
+    if (a->z < v->near_zf)
+        a->z = v->near_zf;
+    if (b->z < v->near_zf)
+        b->z = v->near_zf;
     int64_t k1 = vw_div_shl(512 * a->x, a->z, 30), k2 = vw_div_shl(512 * b->x, b->z, 30);
     int64_t iz1 = vw_div_shl(v->sn, a->z, 58), iz2 = vw_div_shl(v->sn, b->z, 58);
     if (k1 > k2) {

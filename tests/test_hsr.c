@@ -299,6 +299,13 @@ static void test_hsr_eye_close_to_face(void **state)
     box(1.0, -1.0, 0, 1.3, -0.3, 1.1);
     box(-2, -3, -0.1, 3, 0, 0);
     assert_int_equal(check_scene("close", 1), 0);
+    /* 0.1 mm from the wall's plane, looking along it: the wall passes
+     * through the near cut (2^-12 m) inside the view */
+    scene_reset();
+    cam(0.3, -0.0001, 0.8, 2.0, 0.3, 0.9, 90);
+    box(-2, 0, 0, 3, 0.2, 2.5);
+    box(1.0, -1.0, 0, 1.3, -0.3, 1.1);
+    assert_int_equal(check_scene("near cut", 1), 0);
     /* and head-on, 2 mm away */
     scene_reset();
     cam(0.5, -0.002, 0.5, 0.5, 1, 0.5, 90);
