@@ -232,8 +232,6 @@ static uint16_t loop_make(struct fw *fw, const struct vw_view *v, unsigned l, co
     unsigned n1 = r->n1, n2 = r->n2;
     if (4 * (n1 + n2) + 8 > LOOP_MAXPTS)
         return LOOP_3D;
-    if (core_free_words(&fw->core) < LOOP_RESERVE + 4 * (uint32_t)(n1 + n2) + 8)
-        return LOOP_3D;
     struct scn_plane pl;
     scn_plane(fw, f, &pl);
     struct scn_object *ob = scn_object(fw, o);
@@ -306,6 +304,12 @@ core_ix loop_build(struct fw *fw, const core_ix *vol_blk, uint32_t *words)
     unsigned nl = sc->nlamps, nf = sc->nfaces, no = sc->nobjects;
     uint32_t top = (uint32_t)(sizeof(struct loop_block) / 2) + nl * nf;
     top = (top + 1) & ~1u;
+    /* what passes 1 and 2 will still need: their lines and row list */
+    uint32_t reserve = LOOP_RESERVE + 3 * (uint32_t)nf;
+    if (core_free_words(&fw->core) < reserve + top + 2) {
+        *words = 0;
+        return CORE_NIL; /* no room: the exact test at every pixel */
+    }
     core_ix blk = core_alloc(&fw->core, CORE_FRAME, top, "shadow loops");
     struct loop_block *b = (struct loop_block *)core_ptr(&fw->core, blk);
     b->nlamps = (uint16_t)nl;
@@ -320,6 +324,11 @@ core_ix loop_build(struct fw *fw, const core_ix *vol_blk, uint32_t *words)
             for (unsigned o = 0; o < no; o++)
                 cnt += (unsigned)loop_candidate(fw, l, vol_blk[l], f, o);
             uint32_t lw = (2 + 4 * cnt + 1) & ~1u;
+            /* room for the list and, per line, its sections (4 words an
+             * entry); else no list: the exact test for this face */
+            if (core_free_words(&fw->core) < reserve + lw + 4 * ((uint32_t)npairs + cnt) +
+                                                 maxlist + cnt)
+                continue;
             core_grow(&fw->core, blk, lw, "shadow loops");
             uint16_t *base = (uint16_t *)core_ptr(&fw->core, blk);
             uint32_t lst = top;
@@ -333,7 +342,10 @@ core_ix loop_build(struct fw *fw, const core_ix *vol_blk, uint32_t *words)
                 if (!loop_candidate(fw, l, vol_blk[l], f, o))
                     continue;
                 uint32_t data = top;
-                uint16_t flags = loop_make(fw, v, l, vol_blk[l], f, o, blk, &top);
+                uint16_t flags = LOOP_3D;
+                if (core_free_words(&fw->core) >= reserve + 4 * ((uint32_t)npairs + 1 + cnt) +
+                                                      maxlist + cnt + 4 * LOOP_MAXPTS)
+                    flags = loop_make(fw, v, l, vol_blk[l], f, o, blk, &top);
                 base = (uint16_t *)core_ptr(&fw->core, blk);
                 struct loop_entry *e = (struct loop_entry *)(base + lst + 2) + k;
                 e->obj = (uint16_t)o;

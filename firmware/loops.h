@@ -21,8 +21,10 @@
  *
  * Loop coordinates are int16 in 1/8 pixel (LOOP_SUB), pixel (i, j)'s centre
  * at (8i + 4, 8j + 4).  Lifetime CORE_FRAME, one block.  When core runs
- * short (less than LOOP_RESERVE words would stay free) entries are stored
- * as LOOP_3D: the lists always fit, only speed is lost.
+ * short (less than LOOP_RESERVE + 3 words a face, for passes 1 and 2, plus
+ * the per-line sections would stay free) entries are stored as LOOP_3D,
+ * then faces get no list (the exact test against every object), then no
+ * block is built at all: only speed is lost, never the picture.
  */
 #ifndef SENKO_LOOPS_H
 #define SENKO_LOOPS_H
@@ -33,7 +35,7 @@
 struct fw;
 
 #define LOOP_SUB 8          /* loop coordinates: 1/8 pixel */
-#define LOOP_RESERVE 12000  /* words left free for passes 1 and 2 */
+#define LOOP_RESERVE 4096   /* words left free for passes 1 and 2 (+3 a face) */
 
 #define LOOP_3D 0x0001      /* no loops: 3D test at scan time */
 #define LOOP_NO_UMBRA 0x0002 /* penumbra loop only */

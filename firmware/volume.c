@@ -23,6 +23,9 @@
 
 #define VOL_SHIFT 8
 #define VOL_NIL 0xFFFFu
+/* words left free after the polyhedra for passes 1 and 2 (+3 a face);
+ * objects past that get no record (VOL_THROUGH from ROM) */
+#define VOL_RESERVE 4096
 
 struct vol_v64 {
     int64_t x, y, z;
@@ -279,6 +282,13 @@ core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
         int wide = nv > 256;
         /* room: header, both silhouettes (<= nv each), scratch next[] */
         uint32_t need = (uint32_t)(sizeof(struct vol_rec) / 2) + 3 * nv + 2;
+        /* short of core: a bare VOL_THROUGH record (always a candidate) */
+        int room = core_free_words(&fw->core) >= need + VOL_RESERVE + 3u * sc->nfaces;
+        if (!room) {
+            /* no record at all: offset 0 reads as vol_through (ROM) */
+            ((uint16_t *)core_ptr(&fw->core, blk))[o] = 0;
+            continue;
+        }
         core_grow(&fw->core, blk, need, "shadow polyhedra");
         uint16_t *base = (uint16_t *)core_ptr(&fw->core, blk);
         base[o] = (uint16_t)top;
@@ -395,9 +405,15 @@ core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
     return blk;
 }
 
+/* The record of an object that got none (core was short): always a
+ * candidate, never umbra. */
+static const struct vol_rec vol_through = {VOL_THROUGH, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xFFFF};
+
 const struct vol_rec *vol_get(struct fw *fw, core_ix blk, unsigned o)
 {
     const uint16_t *base = (const uint16_t *)core_ptr(&fw->core, blk);
+    if (base[o] == 0)
+        return &vol_through;
     return (const struct vol_rec *)(base + base[o]);
 }
 
