@@ -1010,9 +1010,23 @@ core_ix scn_read(struct fw *fw)
             rd_face(rd);
             continue;
         }
+        int in_poly = rd->poly != 0;
         rd_finish_poly(rd);
-        if (lex_is(lx, "end"))
-            break;
+        if (lex_is(lx, "end")) {
+            /* SPEC's listing can be read two ways: 'end' closes the scene,
+             * or it closes the polyhedron above it.  Take both: an 'end'
+             * right after a polyhedron's faces that is followed by more
+             * statements closed that polyhedron; otherwise it is the
+             * scene's end. */
+            if (!in_poly)
+                break;
+            lex_next(lx);
+            rd_eol(rd, "end");
+            lex_skip_eols(lx);
+            if (lex_at_eof(lx))
+                goto done;
+            continue;
+        }
         rd_statement(rd, (struct scn_scene *)rd_w(rd, 0));
     }
     rd_order(rd, ST_END);
@@ -1025,6 +1039,10 @@ core_ix scn_read(struct fw *fw)
         con(" after 'end': nothing may follow the scene's 'end'");
         lex_error_end();
     }
+    goto tables;
+done:
+    rd_order(rd, ST_END);
+tables:
     rd_tables(rd);
     core_shrink(&fw->core, rd->blk, rd->used);
     if (rd->rounded) {

@@ -341,6 +341,23 @@ static void test_scene_err_end(void **state)
     parse_ok(HDR "end\n\n# trailing comments are fine\n\n");
 }
 
+/* SPEC's listing puts 'end' under the polyhedron's v/f lines: a scene may
+ * close each polyhedron with its own 'end' as well as the scene. */
+static void test_scene_end_closing_a_polyhedron(void **state)
+{
+    (void)state;
+    parse_ok(HDR LAMP TETRA "end\n" BOX "end\n");
+    assert_int_equal(scn_get(&FW)->nobjects, 2);
+    parse_ok(HDR LAMP BOX TETRA "end\n" "box c min 2 0 0 max 3 1 1 color 1 1 1\n" "end\n");
+    assert_int_equal(scn_get(&FW)->nobjects, 3);
+    parse_ok(HDR LAMP TETRA "end\n\nend\n"); /* the polyhedron's, then the scene's */
+    parse_ok(HDR LAMP TETRA "end\n");          /* one 'end' closing both */
+    assert_int_equal(scn_get(&FW)->nfaces, 4);
+    expect_err_at(HDR LAMP BOX "end\n" BOX "end\n", 5, 1,
+                  "'box' after 'end': nothing may follow the scene's 'end'");
+    expect_err_at(HDR LAMP TETRA "end\n" "  v 0 0 2\n", 13, 3, "'v' outside a polyhedron");
+}
+
 static void test_scene_err_order(void **state)
 {
     (void)state;
@@ -1146,6 +1163,7 @@ int main(void)
         cmocka_unit_test(test_scene_core_exhaustion_halts_3),
         cmocka_unit_test(test_scene_err_header),
         cmocka_unit_test(test_scene_err_end),
+        cmocka_unit_test(test_scene_end_closing_a_polyhedron),
         cmocka_unit_test(test_scene_err_order),
         cmocka_unit_test(test_scene_err_names),
         cmocka_unit_test(test_scene_err_numbers),
