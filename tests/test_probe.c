@@ -1,0 +1,172 @@
+/* test-objs: fw/probe fw/shadow fw/volume fw/loops fw/sections fw/penumbra fw/classify fw/view fw/scene fw/lex fw/illum fw/core fw/io fw/fixed tests/hw_double */
+/*
+ * test_probe.c -- the lux meter (probe.c): probe text in, one E a line out
+ * (7 significant digits), against the closed form of PAPER.md 3.5.1 over
+ * the visible parts computed exactly in double; comments, blank lines,
+ * normals that are not unit, and errors with FILE:LINE:COL.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "classify.h"
+#include "fw.h"
+#include "hw.h"
+#include "hw_double.h"
+#include "probe.h"
+#include "scene.h"
+#include "shadow.h"
+#include "view.h"
+
+static struct fw F;
+
+static void t_run(void *arg)
+{
+    (void)arg;
+    memset(&F, 0, sizeof F);
+    core_init(&F.core, hw_core(), hw_core_words(), hw_stack_words());
+    F.switches = hw_in(HW_PNL_SWITCHES);
+    F.scene = scn_read(&F);
+    vw_setup(&F);
+    cls_prepare(&F);
+    shd_prepare(&F);
+    prb_run(&F);
+}
+
+static int t_probe(const char *scene, const char *probes)
+{
+    hwd_reset(49152, 4096);
+    hwd_set_switches(HW_SW_PROBE);
+    hwd_set_tape_text(0, "room.scn", scene);
+    hwd_set_tape_text(1, "points.txt", probes);
+    return hwd_run(t_run, NULL);
+}
+
+/* the closed form (PAPER.md 3.5.1) of the lamp part x1..x2 along the axis
+ * from the foot F of P; h = N.(F - P), g = N.L, rho = |P - F| */
+static double d_closed(double I, double rho, double h, double g, double x1, double x2)
+{
+    double a = 0, xs[2] = {x1, x2};
+    for (int k = 0; k < 2; k++) {
+        double x = xs[k];
+        double v = (h / (2 * rho * rho)) * (rho * x / (x * x + rho * rho) + atan(x / rho)) -
+                   g * rho / (2 * (x * x + rho * rho));
+        a += k ? v : -v;
+    }
+    return I * a;
+}
+
+/* a length as the firmware holds it (Q16.16) */
+static double q(double v)
+{
+    return llround(v * 65536) / 65536.0;
+}
+
+static const char *t_room =
+    "senko 1\n"
+    "camera eye 3 -4 2 look 0 0 0.5\n"
+    "lamp tube from -0.6 0 2 to 0.6 0 2 intensity 250\n"
+    "box floor min -3 -3 -0.05 max 3 3 0 color 0.7 0.7 0.7\n"
+    "box block min 0.8 -0.2 0.4 max 1.2 0.2 0.8 color 0.5 0.5 0.5\n"
+    "end\n";
+
+static void test_probe_unshadowed_point_matches_closed_form(void **state)
+{
+    (void)state;
+    assert_int_equal(t_probe(t_room, "0 0 0 0 0 1\n# a comment\n\n  0.3 -0.5 0  0 0 7\n"), -1);
+    const char *out = hwd_printer();
+    double e1, e2;
+    assert_int_equal(sscanf(out, "%lf\n%lf\n", &e1, &e2), 2);
+    /* directly under the middle: h = rho = 2, g = 0 */
+    double x1 = d_closed(250, 2, 2, 0, q(-0.6), q(0.6));
+    assert_true(fabs(e1 - x1) / x1 < 2e-6);
+    /* (0.3, -0.5, 0), normal up (given as 0 0 7): F = (0.3, 0, 2) */
+    double rho = sqrt(q(0.5) * q(0.5) + 4), h = 2;
+    double x2 = d_closed(250, rho, h, 0, q(-0.6) - q(0.3), q(0.6) - q(0.3));
+    assert_true(fabs(e2 - x2) / x2 < 2e-6);
+    /* exactly 7 significant digits, one value a line */
+    char buf[64];
+    snprintf(buf, sizeof buf, "%.7g", e1);
+    assert_non_null(strstr(out, buf));
+    int lines = 0;
+    for (const char *c = out; *c; c++)
+        lines += *c == '\n';
+    assert_int_equal(lines, 2);
+}
+
+static void test_probe_shadow_and_penumbra(void **state)
+{
+    (void)state;
+    /* on the block's top (normal up): unshadowed by the block itself; on
+     * the floor beyond it at (2, 0, 0): the segment to the lamp point
+     * (qx, 0, 2) crosses the block's top z = 0.8 at x = 2 + 0.4 (qx - 2),
+     * inside the block (x <= 1.2) exactly for qx <= 0: penumbra, the lamp
+     * visible for qx in [0, 0.6]; just under the block: umbra */
+    assert_int_equal(t_probe(t_room, "1 0 0.8 0 0 1\n2 0 0 0 0 1\n1.0 0 0.39 0 0 1\n"), -1);
+    double top, pen, umb;
+    assert_int_equal(sscanf(hwd_printer(), "%lf\n%lf\n%lf\n", &top, &pen, &umb), 3);
+    double rho = q(2) - q(0.8), x = d_closed(250, rho, rho, 0, q(-0.6) - 1, q(0.6) - 1);
+    assert_true(fabs(top - x) / x < 2e-6);
+    double vis = d_closed(250, 2, 2, 0, 0 - 2, q(0.6) - 2);
+    assert_true(fabs(pen - vis) / vis < 1e-5);
+    double whole = d_closed(250, 2, 2, 0, q(-0.6) - 2, q(0.6) - 2);
+    assert_true(pen < 0.9 * whole);
+    assert_true(umb == 0);
+    assert_non_null(strstr(hwd_printer(), "\n0\n"));
+}
+
+static void test_probe_two_lamps_add(void **state)
+{
+    (void)state;
+    static const char *two =
+        "senko 1\ncamera eye 3 -4 2 look 0 0 0.5\n"
+        "lamp a from -0.6 0 2 to 0.6 0 2 intensity 250\n"
+        "lamp b from 0 -0.6 2 to 0 0.6 2 intensity 250 color 0.2 0.4 1\n"
+        "box floor min -3 -3 -0.05 max 3 3 0 color 0.7 0.7 0.7\nend\n";
+    assert_int_equal(t_probe(two, "0 0 0 0 0 1\n"), -1);
+    double e;
+    assert_int_equal(sscanf(hwd_printer(), "%lf", &e), 1);
+    double x = 2 * d_closed(250, 2, 2, 0, q(-0.6), q(0.6)); /* colours do not count */
+    assert_true(fabs(e - x) / x < 2e-6);
+}
+
+static void test_probe_errors_name_file_line_column(void **state)
+{
+    (void)state;
+    assert_int_equal(t_probe(t_room, "0 0 0 0 0 1\n1 2 3 4 5\n"), HW_HALT_SCENE);
+    assert_non_null(strstr(hwd_console(), "points.txt:2:"));
+    assert_int_equal(t_probe(t_room, "0 0 0 0 0 0\n"), HW_HALT_SCENE);
+    assert_non_null(strstr(hwd_console(), "points.txt:1:7: the normal is zero"));
+    assert_int_equal(t_probe(t_room, "0 0 0 0 0 1 9\n"), HW_HALT_SCENE);
+    assert_non_null(strstr(hwd_console(), "points.txt:1:13:"));
+    assert_int_equal(t_probe(t_room, "0 x 0 0 0 1\n"), HW_HALT_SCENE);
+    assert_non_null(strstr(hwd_console(), "points.txt:1:3:"));
+    assert_int_equal(t_probe(t_room, "40 0 0 0 0 1\n"), HW_HALT_SCENE);
+    assert_non_null(strstr(hwd_console(), "out of range"));
+}
+
+static void test_probe_empty_list_prints_nothing(void **state)
+{
+    (void)state;
+    assert_int_equal(t_probe(t_room, "# nothing\n\n"), -1);
+    assert_string_equal(hwd_printer(), "");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_probe_unshadowed_point_matches_closed_form),
+        cmocka_unit_test(test_probe_shadow_and_penumbra),
+        cmocka_unit_test(test_probe_two_lamps_add),
+        cmocka_unit_test(test_probe_errors_name_file_line_column),
+        cmocka_unit_test(test_probe_empty_list_prints_nothing),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
