@@ -128,20 +128,45 @@ const char *mach_fault_msg(const struct machine *m)
 
 /* --- port accesses (always on the device stack) ------------------------------ */
 
+/* The next event count at which mach_tick has work: the service, or the
+ * event limit (the access after the last one allowed). */
+static void mach_tick_arm(struct machine *m)
+{
+    uint64_t lim = m->cfg.max_events ? m->cfg.max_events + 1 : UINT64_MAX;
+    m->tick_next = m->svc.next < lim ? m->svc.next : lim;
+}
+
 void mach_set_service(struct machine *m, void (*fn)(void *ctx), void *ctx, uint64_t every)
 {
     m->svc.fn = fn;
     m->svc.ctx = ctx;
     m->svc.every = every ? every : 1;
     m->svc.next = fn ? m->clk.events + m->svc.every : UINT64_MAX;
+    mach_tick_arm(m);
 }
 
-static inline void mach_tick(struct machine *m)
+static int mach_tick_slow(struct machine *m)
 {
-    if (++m->clk.events >= m->svc.next) {
+    if (m->cfg.max_events && m->clk.events > m->cfg.max_events) {
+        mach_fault(m, MACH_FAULT_EVENTS,
+                   "machine fault: event limit reached: the firmware made more than %llu "
+                   "port accesses (--max-events)", (unsigned long long)m->cfg.max_events);
+        return MST_FAULT;
+    }
+    if (m->svc.fn && m->clk.events >= m->svc.next) {
         m->svc.next = m->clk.events + m->svc.every;
         m->svc.fn(m->svc.ctx);
     }
+    mach_tick_arm(m);
+    return MST_OK;
+}
+
+/* One machine event: counted before the access it is. */
+static inline int mach_tick(struct machine *m)
+{
+    if (++m->clk.events >= m->tick_next)
+        return mach_tick_slow(m);
+    return MST_OK;
 }
 
 static int mach_port_in(struct machine *m, uint16_t port, uint16_t *val)
@@ -149,8 +174,9 @@ static int mach_port_in(struct machine *m, uint16_t port, uint16_t *val)
     unsigned d = m->devport[port >> 3];
     const struct mach_dev *dev;
     int st;
-    mach_tick(m);
     *val = 0;
+    if (mach_tick(m) != MST_OK)
+        return MST_FAULT;
     if (!d) {
         mach_fault(m, MACH_FAULT_PORT, "machine fault: no device at port 0x%04X (read)", port);
         return MST_FAULT;
@@ -168,7 +194,8 @@ static int mach_port_out(struct machine *m, uint16_t port, uint16_t val)
     unsigned d = m->devport[port >> 3];
     const struct mach_dev *dev;
     int st;
-    mach_tick(m);
+    if (mach_tick(m) != MST_OK)
+        return MST_FAULT;
     if (!d) {
         mach_fault(m, MACH_FAULT_PORT,
                    "machine fault: no device at port 0x%04X (write 0x%04X)", port, val);
@@ -548,6 +575,7 @@ int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, siz
         goto nomem;
     m->cfg = *cfg;
     m->svc.next = UINT64_MAX;
+    mach_tick_arm(m);
     m->guard_len = (MACH_GUARD_BYTES + page - 1) / page * page;
     m->core_len = ((size_t)cfg->core_words * 2 + page - 1) / page * page;
     m->map_len = m->guard_len + m->core_len + page;

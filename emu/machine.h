@@ -63,6 +63,7 @@ struct mach_cfg {
     size_t tape_len[MACH_TAPES];
     FILE *console;                /* console teleprinter (NULL: stderr) */
     FILE *printer;                /* line printer (NULL: stdout) */
+    uint64_t max_events;          /* > 0: a fault after this many events */
 };
 
 /* Results of mach_create / mach_run, usable directly as exit codes. */
@@ -80,7 +81,8 @@ enum mach_fault {
     MACH_FAULT_DMA,         /* DMA beyond the end of core */
     MACH_FAULT_RETURN,      /* the entry function returned */
     MACH_FAULT_BUG,         /* halt HW_HALT_BUG */
-    MACH_FAULT_HALT         /* halt with a code hw.h does not define */
+    MACH_FAULT_HALT,        /* halt with a code hw.h does not define */
+    MACH_FAULT_EVENTS       /* more events than cfg.max_events */
 };
 
 /* --- devices -------------------------------------------------------------- */
@@ -205,6 +207,7 @@ struct machine {
         void *ctx;
         uint64_t every, next;
     } svc;
+    uint64_t tick_next;       /* events count at which the service or limit is due */
 
     /* the run */
     int ran, running, fw_entered, halt_code, exit_code;

@@ -28,7 +28,7 @@
 struct emu_opts {
     const char *scene, *out, *stats, *probe;
     int paper, no_shadows, regs;
-    unsigned long core_words, stack_words;
+    unsigned long core_words, stack_words, max_events;
     struct serial_cfg ser;
 };
 
@@ -49,6 +49,7 @@ static void emu_usage(FILE *f)
 "                       unix:PATH, tty:PATH[@BAUD]\n"
 "  --baud N             emulated line speed (default: unthrottled)\n"
 "  --line-noise ber=R[,drop=R][,seed=N]   emulated line noise\n"
+"  --max-events N       stop the machine (fault, exit 3) after N port accesses\n"
 "  --regs               print every device register at halt (stderr)\n"
 "  --help, --version\n"
 "\n"
@@ -127,7 +128,7 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
                 !strcmp(name, "--shading") || !strcmp(name, "--core-words") ||
                 !strcmp(name, "--stack-words") || !strcmp(name, "--link") ||
                 !strcmp(name, "--baud") || !strcmp(name, "--line-noise") ||
-                !strcmp(name, "--output");
+                !strcmp(name, "--output") || !strcmp(name, "--max-events");
         if (takes) {
             if (eq)
                 val = eq + 1;
@@ -160,6 +161,9 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
                 return 1;
         } else if (!strcmp(name, "--stack-words")) {
             if (emu_number(name, val, MACH_STACK_MIN, MACH_STACK_MAX, &o->stack_words))
+                return 1;
+        } else if (!strcmp(name, "--max-events")) {
+            if (emu_number(name, val, 1, (unsigned long)-1, &o->max_events))
                 return 1;
         } else if (!strcmp(name, "--link")) {
             o->ser.spec = val;
@@ -343,6 +347,7 @@ int main(int argc, char **argv)
     cfg.entry = fw_main;
     cfg.core_words = (uint32_t)o.core_words;
     cfg.stack_words = (uint32_t)o.stack_words;
+    cfg.max_events = o.max_events;
     cfg.switches = (uint16_t)((o.paper ? HW_SW_SHADING_PAPER : 0) |
                               (o.probe ? HW_SW_PROBE : 0) |
                               (o.no_shadows ? HW_SW_NO_SHADOWS : 0));

@@ -60,6 +60,7 @@ usage "--stack-words not a number" "$S" --stack-words 1e3
 usage "--baud not a number" "$S" --baud fast
 usage "--baud 0" "$S" --baud 0
 usage "--stats without a value" "$S" --stats
+usage "--max-events 0" "$S" --max-events 0
 usage "--help=x" --help=x
 [ -e "$T/x.jpg" ] && bad "a usage error wrote a file" || ok
 
@@ -81,6 +82,10 @@ grep -q "core exhausted" "$T/err" && ok || bad "core 4400: no 'core exhausted' m
 expect 3 "stack too small" "$S" --stack-words 256 -o "$T/small.png"
 grep -q "stack overflow" "$T/err" && ok || bad "stack 256: no 'stack overflow' message"
 [ -e "$T/small.png" ] && bad "stack 256: a picture was written" || ok
+
+expect 3 "event limit" "$S" --max-events 1000 -o "$T/small.png"
+grep -q "event limit reached" "$T/err" && ok || bad "--max-events: no 'event limit' message"
+[ -e "$T/small.png" ] && bad "--max-events: a picture was written" || ok
 
 # --- a good run -------------------------------------------------------------------------
 expect 0 "render fig7a" "$S" -o "$T/a.png" --stats "$T/a.json"

@@ -15,6 +15,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "hw.h"
@@ -355,6 +358,35 @@ static void test_machine_access_beyond_core_is_a_fault(void **state)
     (void)state;
 }
 
+static volatile uintptr_t wild = 64;
+static void e_wild_pointer(void)
+{
+    volatile uint16_t *p = (volatile uint16_t *)wild;
+    seen[0] = *p;
+    hw_halt(0);
+}
+
+/* A SIGSEGV that is not the guard's is not swallowed as a machine fault:
+ * the previous handler (here the default: death by SIGSEGV) still gets it. */
+static void test_machine_other_crashes_are_not_faults(void **state)
+{
+    (void)state;
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        struct rlimit no_core = {0, 0};
+        setrlimit(RLIMIT_CORE, &no_core);
+        signal(SIGSEGV, SIG_DFL); /* not cmocka's or ASan's: plain death */
+        int rc = run(e_wild_pointer);
+        _exit(rc == MACH_EXIT_FAULT ? 100 : 101); /* never reached */
+    }
+    int st;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    assert_true(WIFSIGNALED(st));
+    assert_int_equal(WTERMSIG(st), SIGSEGV);
+}
+
 static void test_machine_halt_codes_map_to_exit_codes(void **state)
 {
     struct { void (*e)(void); int rc; enum mach_fault f; } t[] = {
@@ -563,6 +595,27 @@ static void test_machine_service_runs_every_n_events(void **state)
     assert_int_equal(mach_finish(M), 0); /* no serial line linked: nothing to serve */
 }
 
+static void test_machine_event_limit_is_a_fault(void **state)
+{
+    (void)state;
+    struct mach_cfg c = cfg_for(e_clock); /* 10 events */
+    c.max_events = 10;
+    assert_int_equal(run_cfg(&c), 0);
+    teardown(state);
+    c = cfg_for(e_clock);
+    c.max_events = 9;
+    assert_int_equal(make(&c), 0);
+    svc_n = 0;
+    mach_set_service(M, svc, &svc_n, 4); /* the limit and the service together */
+    assert_int_equal(mach_run(M), MACH_EXIT_FAULT);
+    assert_int_equal(M->fault, MACH_FAULT_EVENTS);
+    assert_non_null(strstr(mach_fault_msg(M), "more than 9 port accesses (--max-events)"));
+    assert_int_equal(M->clk.events, 10);
+    assert_int_equal(svc_n, 2);
+    fflush(con_f);
+    assert_string_equal(con_buf, "x"); /* event 9 was done */
+}
+
 static void test_machine_register_tables_examine_and_deposit(void **state)
 {
     (void)state;
@@ -604,6 +657,7 @@ int main(void)
         cmocka_unit_test_teardown(test_machine_stack_painted_and_peak_measured, teardown),
         cmocka_unit_test_teardown(test_machine_stack_overflow_is_a_fault, teardown),
         cmocka_unit_test_teardown(test_machine_access_beyond_core_is_a_fault, teardown),
+        cmocka_unit_test_teardown(test_machine_other_crashes_are_not_faults, teardown),
         cmocka_unit_test_teardown(test_machine_halt_codes_map_to_exit_codes, teardown),
         cmocka_unit_test_teardown(test_machine_runs_once, teardown),
         cmocka_unit_test_teardown(test_machine_unknown_port_is_a_fault, teardown),
@@ -615,6 +669,7 @@ int main(void)
         cmocka_unit_test_teardown(test_machine_dma_moves_words_in_order, teardown),
         cmocka_unit_test_teardown(test_machine_dma_beyond_core_is_a_fault, teardown),
         cmocka_unit_test_teardown(test_machine_service_runs_every_n_events, teardown),
+        cmocka_unit_test_teardown(test_machine_event_limit_is_a_fault, teardown),
         cmocka_unit_test_teardown(test_machine_register_tables_examine_and_deposit, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
