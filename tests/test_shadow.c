@@ -277,6 +277,11 @@ static const char *const t_hard[] = {
     "box p1 min -0.5 -0.5 0.6 max -0.3 -0.3 1.2 color 0.7 0.7 0.7\nbox p2 min -0.1 -0.4 0.7 max 0.1 -0.2 1.0 color 0.7 0.7 0.7\n"
     "box p3 min 0.3 -0.1 0.5 max 0.5 0.1 1.3 color 0.7 0.7 0.7\nbox p4 min -0.2 0.2 0.9 max 0.2 0.4 1.1 color 0.7 0.7 0.7\n"
     "box p5 min 0.1 0.4 0.2 max 0.3 0.6 0.9 color 0.7 0.7 0.7\nbox p6 min -0.6 0.3 0.3 max -0.4 0.5 0.6 color 0.7 0.7 0.7\nend\n",
+    /* a class-b face (the lamp crosses its plane) also in penumbra */
+    "senko 1\ncamera eye -2.5 -3 1.5 look 0 0.6 0.7\nlamp a from -1 0 1 to 1 0 1 intensity 200\n"
+    "box floor min -3 -1 -0.05 max 3 3 0 color 0.7 0.7 0.7\n"
+    "box post min 0 0.5 0 max 0.3 0.8 1.5 color 0.7 0.7 0.7\n"
+    "box blocker min -0.45 0.2 0.75 max -0.3 0.3 1.05 color 0.7 0.7 0.7\nend\n",
 };
 
 static void test_shadow_hard_cases_agree_with_exact(void **state)
