@@ -2,7 +2,7 @@
  * dev_reader.c -- the paper-tape reader, two units: unit 0 holds the scene
  * file, unit 1 the probe list.  Each tape is read whole into memory when the
  * machine is created (so a missing file is reported before the run, and the
- * run does no file I/O).  Each unit keeps its own position: selecting a unit
+ * run does no file I/O); a tape longer than RDR_TAPE_MAX is refused.  Each unit keeps its own position: selecting a unit
  * (HW_RDR_UNIT) rewinds only its label.  HW_RDR_DATA gives the next byte or
  * HW_RDR_EOF, for ever, at the end or when no tape is mounted;
  * HW_RDR_NAME gives the label (the file name as given) then 0.
@@ -21,6 +21,10 @@ static const struct mach_reg rdr_regs[] = {
     MREG_END};
 
 static const char *const rdr_what[MACH_TAPES] = {"scene file", "probe file"};
+
+/* A tape longer than this is refused (/dev/zero is not a scene): 16 MiB is
+ * a hundred and seventy times the whole of core. */
+#define RDR_TAPE_MAX (16u << 20)
 
 static int rdr_load(struct machine *m, unsigned k)
 {
@@ -63,6 +67,13 @@ static int rdr_load(struct machine *m, unsigned k)
         len += n;
         if (n == 0)
             break;
+        if (len > RDR_TAPE_MAX) {
+            free(buf);
+            fclose(f);
+            mach_fault(m, MACH_FAULT_DEVICE, "cannot read %s %s: longer than %u MiB",
+                       rdr_what[k], path, RDR_TAPE_MAX >> 20);
+            return MST_FAULT;
+        }
     }
     if (ferror(f)) {
         int e = errno;

@@ -71,6 +71,8 @@ grep -q "none.scn" "$T/err" && ok || bad "missing scene: message does not name t
 expect 2 "missing probe file" "$S" --probe "$T/none.txt"
 grep -q "none.txt" "$T/err" && ok || bad "missing probe file: message does not name it"
 expect 2 "a directory as scene" "$T"
+expect 2 "an endless scene" /dev/zero
+grep -q "longer than" "$T/err" && ok || bad "/dev/zero: no 'longer than' message"
 
 # --- the machine's limits --------------------------------------------------------------
 expect 3 "core smaller than the stack" "$S" --core-words 2000 -o "$T/small.png"
