@@ -13,6 +13,7 @@
  * fault, 4 link failure.
  */
 #include <errno.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,10 +59,14 @@ static void emu_usage(FILE *f)
             MACH_CORE_DEFAULT, MACH_CORE_MAX, MACH_STACK_DEFAULT);
 }
 
-static int emu_bad(const char *fmt, const char *a, const char *b)
+static int emu_bad(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int emu_bad(const char *fmt, ...)
 {
+    va_list ap;
     fprintf(stderr, "senko-emu: ");
-    fprintf(stderr, fmt, a, b);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
     fprintf(stderr, "\nTry 'senko-emu --help'.\n");
     return 1;
 }
@@ -72,17 +77,14 @@ static int emu_number(const char *opt, const char *s, unsigned long lo, unsigned
 {
     char *end;
     unsigned long n;
-    char range[64];
     if (s[0] < '0' || s[0] > '9')
         return emu_bad("%s %s: not a number", opt, s);
     errno = 0;
     n = strtoul(s, &end, 10);
     if (errno || *end)
         return emu_bad("%s %s: not a number", opt, s);
-    if (n < lo || n > hi) {
-        snprintf(range, sizeof range, "%s: must be %lu to %lu", s, lo, hi);
-        return emu_bad("%s %s", opt, range);
-    }
+    if (n < lo || n > hi)
+        return emu_bad("%s %s: must be %lu to %lu", opt, s, lo, hi);
     *v = n;
     return 0;
 }
@@ -108,14 +110,14 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
                 o->scene = argv[i + 1];
                 break;
             }
-            return emu_bad("%s%s: expected one scene after it", a, "");
+            return emu_bad("%s: expected one scene after it", a);
         }
         /* --name=value or --name value */
         eq = strncmp(a, "--", 2) == 0 ? strchr(a, '=') : NULL;
         snprintf(name, sizeof name, "%.*s", eq ? (int)(eq - a) : (int)strlen(a), a);
         if (eq && (!strcmp(name, "--help") || !strcmp(name, "--version") ||
                    !strcmp(name, "--no-shadows") || !strcmp(name, "--regs")))
-            return emu_bad("%s: takes no value%s", name, "");
+            return emu_bad("%s: takes no value", name);
         if (!strcmp(name, "--help") || !strcmp(name, "-h")) {
             emu_usage(stdout);
             exit(0);
@@ -135,15 +137,15 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
             else if (i + 1 < argc)
                 val = argv[++i];
             else
-                return emu_bad("%s: needs a value%s", name, "");
+                return emu_bad("%s: needs a value", name);
             if (!*val)
-                return emu_bad("%s: needs a value%s", name, "");
+                return emu_bad("%s: needs a value", name);
         } else if (eq) {
-            return emu_bad("%s: takes no value%s", name, "");
+            return emu_bad("%s: takes no value", name);
         }
         if (!strcmp(name, "-o") || !strcmp(name, "--output")) {
             if (img_kind_of(val) == IMG_NONE)
-                return emu_bad("-o %s: the file name must end in .png or .ppm%s", val, "");
+                return emu_bad("-o %s: the file name must end in .png or .ppm", val);
             o->out = val;
         } else if (!strcmp(name, "--stats")) {
             o->stats = val;
@@ -155,7 +157,7 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
             else if (!strcmp(val, "paper"))
                 o->paper = 1;
             else
-                return emu_bad("--shading %s: must be exact or paper%s", val, "");
+                return emu_bad("--shading %s: must be exact or paper", val);
         } else if (!strcmp(name, "--core-words")) {
             if (emu_number(name, val, MACH_CORE_MIN, MACH_CORE_MAX, &o->core_words))
                 return 1;
@@ -183,16 +185,16 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
         } else if (!strcmp(name, "--regs")) {
             o->regs = 1;
         } else {
-            return emu_bad("unknown option %s%s", a, "");
+            return emu_bad("unknown option %s", a);
         }
     }
     if (!o->scene)
-        return emu_bad("no scene file given%s%s", "", "");
+        return emu_bad("no scene file given");
     if (o->ser.spec && strcmp(o->ser.spec, "stdio") == 0 && o->stats &&
         strcmp(o->stats, "-") == 0)
-        return emu_bad("--stats -: standard output is the link (--link stdio)%s%s", "", "");
+        return emu_bad("--stats -: standard output is the link (--link stdio)");
     if (o->stats && o->out && strcmp(o->stats, o->out) == 0)
-        return emu_bad("--stats and -o name the same file %s%s", o->out, "");
+        return emu_bad("--stats and -o name the same file %s", o->out);
     return 0;
 }
 
