@@ -81,9 +81,18 @@ grep -q "core exhausted" "$T/err" && ok || bad "core 2000: no 'core exhausted' m
 expect 3 "core too small for the scene" "$S" --core-words 4400 --stack-words 4096 -o "$T/small.png"
 grep -q "core exhausted" "$T/err" && ok || bad "core 4400: no 'core exhausted' message"
 [ -e "$T/small.png" ] && bad "core 4400: a picture was written" || ok
-expect 3 "stack too small" "$S" --stack-words 256 -o "$T/small.png"
+expect 3 "stack too small" "$S" --stack-words 256 -o "$T/small.png" --stats "$T/small.json"
 grep -q "stack overflow" "$T/err" && ok || bad "stack 256: no 'stack overflow' message"
 [ -e "$T/small.png" ] && bad "stack 256: a picture was written" || ok
+# the measurements of a failed run are still written, and say why it failed
+if python3 - "$T/small.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["exit_code"] == 3, s["exit_code"]
+assert "stack overflow" in s["fault"], s["fault"]
+assert s["stack_words_peak"] == s["stack_words_limit"] == 256
+PY
+then ok; else bad "stack 256: --stats of the failed run"; fi
 
 expect 3 "event limit" "$S" --max-events 1000 -o "$T/small.png"
 grep -q "event limit reached" "$T/err" && ok || bad "--max-events: no 'event limit' message"
