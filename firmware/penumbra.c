@@ -23,10 +23,13 @@
 #include "scene.h"
 
 #define PEN_CROSS_SHIFT 8
-/* A lamp lying within PEN_EPS_IN (Q16.16, 30 um) of a bounding plane of the
- * shadow volume only grazes V (a lamp in the plane of a face with P in it
- * too): not hidden, as in the exact computation with open polyhedra. */
-#define PEN_EPS_IN 2
+/* A lamp lying in a bounding plane of the shadow volume (within PEN_EPS_IN
+ * units of Q16.16 of it at both ends: a lamp in the plane of a face with P
+ * in it too) only grazes V: not hidden, as in the exact computation with
+ * open polyhedra.  0: exactly in the plane.  (A tolerance here would move
+ * hard shadow edges, e.g. of edges parallel to the lamp, by the tolerance
+ * times the lamp-to-receiver magnification.) */
+#define PEN_EPS_IN 0
 
 void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx_vec *q2)
 {
