@@ -51,13 +51,17 @@ static const char host_usage[] =
 "  -- COMMAND ...   start the machine yourself, with the link on its stdin and\n"
 "                   stdout (its stderr passes through), e.g.\n"
 "                     senko-host -o out.png -- build/senko-emu s.scn --link stdio\n"
-"  -o FILE          write each verified frame to FILE (.png or .ppm); a %d in\n"
-"                   FILE (or %04d...) writes every frame to its own file,\n"
-"                   numbered by the machine's frame number; without, the file\n"
-"                   holds the last one.  A file appears only whole, and only\n"
-"                   for a frame whose checksum matched.\n"
+"  -o FILE          write the picture to FILE (.png or .ppm).  A file appears\n"
+"                   only whole, only for a frame whose CRC-32 matched the\n"
+"                   machine's, and (without --frames) only once the machine\n"
+"                   declares it final.  With --frames, a %d in FILE (or %04d)\n"
+"                   writes every verified frame to its own file, numbered by\n"
+"                   the machine's frame number; without %d the file holds the\n"
+"                   last one.\n"
 "  --frames N       stop after N verified frames.  Without it, stop after the\n"
-"                   first verified frame the machine declares final (it halted).\n"
+"                   first verified frame the machine declares final (it halted\n"
+"                   with code 0); a machine that halts with an error code, or\n"
+"                   without drawing a frame, is a failure (exit 4, no picture).\n"
 "  --window         a live SDL2 window, scan lines drawn as they arrive; it\n"
 "                   stays up after the last frame until closed (q, Esc)\n"
 "  --hold SECONDS   with --window: close it that long after the last frame\n"
@@ -91,6 +95,7 @@ struct host {
     uint64_t t0;
     uint32_t frames_done;
     int verified;          /* the current frame's FRAME_END matched */
+    uint32_t verified_frame;   /* ...its number */
     int frame_open;        /* a frame began and has not verified */
     int done, failed, quit;
     char why[512];
@@ -184,6 +189,12 @@ static void host_begin(struct host *h, uint32_t frame)
             h->sinks[i]->frame_begin(h->sinks[i], frame);
 }
 
+static void host_write(struct host *h, uint32_t frame, const uint8_t *fb)
+{
+    if (h->png && h->png->frame_end(h->png, frame, fb) < 0)
+        host_fail(h, "could not write frame %u", (unsigned)frame);
+}
+
 static void host_event(void *ctx, const struct proto_event *ev)
 {
     struct host *h = ctx;
@@ -193,6 +204,8 @@ static void host_event(void *ctx, const struct proto_event *ev)
         host_note(h, "attached: the machine is on frame %u (state %d); receiving the whole frame memory",
                   (unsigned)ev->frame, ev->state);
         host_begin(h, ev->frame);
+        /* no frame begun yet: nothing to wait for until FRAME_BEGIN */
+        h->frame_open = ev->state != PROTO_STATE_IDLE;
         break;
     case PROTO_EV_FRAME_BEGIN:
         host_begin(h, ev->frame);
@@ -208,9 +221,16 @@ static void host_event(void *ctx, const struct proto_event *ev)
                       (unsigned)ev->frame, (unsigned)ev->crc);
             break;
         }
+        if (ev->frame == 0) {
+            /* the machine never began a frame (e.g. its scene was rejected):
+             * an empty frame memory is not a picture */
+            host_note(h, "the machine ended frame 0 (no frame was drawn)");
+            break;
+        }
         h->verified = 1;
         h->frame_open = 0;
         h->frames_done++;
+        h->verified_frame = ev->frame;
         if (h->frames_done == 1) {
             struct proto_stats st;
             host_stats(h, &st);
@@ -219,18 +239,29 @@ static void host_event(void *ctx, const struct proto_event *ev)
         }
         host_note(h, "frame %u verified (crc %08x)", (unsigned)ev->frame, (unsigned)ev->crc);
         for (int i = 0; i < h->nsinks; i++)
-            if (h->sinks[i]->frame_end && h->sinks[i]->frame_end(h->sinks[i], ev->frame, fb) < 0)
-                host_fail(h, "could not write frame %u", (unsigned)ev->frame);
-        if (h->frames_wanted && h->frames_done >= (uint32_t)h->frames_wanted)
-            h->done = 1;
+            if (h->sinks[i] != h->png && h->sinks[i]->frame_end)
+                h->sinks[i]->frame_end(h->sinks[i], ev->frame, fb);
+        /* With --frames, every verified frame is a result; without, only the
+         * one the machine declares final (HALT, code 0) is written. */
+        if (h->frames_wanted) {
+            host_write(h, ev->frame, fb);
+            if (h->frames_done >= (uint32_t)h->frames_wanted)
+                h->done = 1;
+        }
         break;
     case PROTO_EV_HALT:
-        if (h->verified) {
-            if (!h->frames_wanted)
+        host_note(h, "the machine halted (code %d)", ev->code);
+        if (ev->code != 0 && !h->done) {
+            host_fail(h, "the machine halted with code %d (its run failed; see its messages)",
+                      ev->code);
+        } else if (h->verified) {
+            if (!h->frames_wanted) {
+                host_write(h, h->verified_frame, fb);
                 h->done = 1;
-            else if (h->frames_done < (uint32_t)h->frames_wanted)
+            } else if (h->frames_done < (uint32_t)h->frames_wanted) {
                 host_fail(h, "the machine halted after %u verified frame%s; --frames %d asked for more",
                           (unsigned)h->frames_done, h->frames_done == 1 ? "" : "s", h->frames_wanted);
+            }
         } else if (!h->frame_open) {
             host_fail(h, "the machine halted (code %d) without a complete frame", ev->code);
         }
@@ -307,6 +338,8 @@ static void host_end_session(struct host *h, int bye)
         h->acc.timeouts += st.timeouts;
         h->acc.line_raw += st.line_raw;
         h->acc.line_code += st.line_code;
+        proto_rx_free(h->rx);          /* its counts now live in h->acc */
+        h->rx = NULL;
     }
 }
 
@@ -328,8 +361,6 @@ static void host_lost(struct host *h, long rc)
     fprintf(stderr, "\rsenko-host: link lost mid-frame (%s); re-attaching to %s\033[K\n",
             msg && msg[0] ? msg : "closed by the machine", h->link);
     host_end_session(h, 0);
-    proto_rx_free(h->rx);
-    h->rx = NULL;
     xp_close(h->x);
     h->x = NULL;
     if (host_attach(h, HOST_REATTACH_MS) < 0) {
@@ -576,7 +607,6 @@ int main(int argc, char **argv)
                 child > 0 ? " (the machine then exited with a non-zero status)" : "");
     }
     host_write_stats(h);
-    proto_rx_free(h->rx);
     for (int i = 0; i < h->nsinks; i++)
         h->sinks[i]->close(h->sinks[i]);
     if (!ok) {
