@@ -19,9 +19,12 @@ fail=0
 PIDS=""
 
 cleanup() {
-    for p in $PIDS; do kill "$p" 2>/dev/null; done
+    for p in $PIDS; do kill -9 "$p" 2>/dev/null; done
     rm -rf "$T"
 }
+# A machine left without a host gives up by itself after this many seconds
+# (dev_serial.c), so nothing outlives the script for long even if it is killed.
+export SENKO_LINK_TIMEOUT=30
 trap cleanup EXIT INT TERM
 
 ok() { pass=$((pass + 1)); echo "ok   $*"; }
@@ -178,8 +181,10 @@ timeout 60 "$HOST" -o "$T/stdio.ppm" -- "$EMU" "$S" --link stdio 2>"$T/stdio.err
 rc=$?
 if [ "$rc" = 0 ]; then ok "stdio: exit 0"; else ko "stdio: exit $rc"; show "$T/stdio.err"; fi
 same "stdio" "$T/stdio.ppm"
-timeout 60 "$HOST" -o "$T/stdio.png" -- "$EMU" "$S" --link stdio 2>"$T/stdio-png.err" \
-    && same "stdio, PNG decoded" "$T/stdio.png" || { ko "stdio PNG: exit $?"; show "$T/stdio-png.err"; }
+timeout 60 "$HOST" -o "$T/stdio.png" -- "$EMU" "$S" --link stdio 2>"$T/stdio-png.err"
+rc=$?
+if [ "$rc" = 0 ]; then same "stdio, PNG decoded" "$T/stdio.png"
+else ko "stdio PNG: exit $rc"; show "$T/stdio-png.err"; fi
 timeout 60 "$HOST" --frames 1 -o "$T/f%03d.ppm" -- "$EMU" "$S" --link stdio 2>"$T/frames.err"
 rc=$?
 if [ "$rc" = 0 ] && [ -s "$T/f001.ppm" ]; then same "--frames 1 with %03d" "$T/f001.ppm"
@@ -203,7 +208,7 @@ serve() {
     name=$1
     spec=$2
     shift 2
-    timeout 90 "$EMU" "$S" --link "$spec" "$@" 2>"$T/$name.emu.err" &
+    "$EMU" "$S" --link "$spec" "$@" >/dev/null 2>"$T/$name.emu.err" &
     epid=$!
     PIDS="$PIDS $epid"
 }
@@ -226,7 +231,7 @@ if waitfile "$T/pty.emu.err" '/dev/pts/[0-9]+' 15; then
 else
     ko "pty: the machine printed no /dev/pts path"
     show "$T/pty.emu.err"
-    kill "$epid" 2>/dev/null
+    kill -9 "$epid" 2>/dev/null
 fi
 
 port=$(freeport)
@@ -247,11 +252,11 @@ sleep 3
 attach "tcp, attached after the frame" "tcp:127.0.0.1:$port"
 
 # ---- the host killed mid-frame; another attaches and gets the full frame ---------
-# 57600 baud: the frame takes several seconds on the wire, so the kill lands mid-frame.
+# 115200 baud: the frame takes seconds on the wire, so the kill lands mid-frame.
 for kind in tcp unix; do
     if [ "$kind" = tcp ]; then spec="tcp:127.0.0.1:$(freeport)"; else spec="unix:$T/re.sock"; fi
-    serve "re$kind" "$spec" --baud 57600
-    timeout 60 "$HOST" --link "$spec" -o "$T/re$kind-first.ppm" 2>"$T/re$kind-first.err" &
+    serve "re$kind" "$spec" --baud 115200
+    "$HOST" --link "$spec" -o "$T/re$kind-first.ppm" >/dev/null 2>"$T/re$kind-first.err" &
     hpid=$!
     PIDS="$PIDS $hpid"
     sleep 1.5
@@ -263,7 +268,7 @@ for kind in tcp unix; do
         attach "$kind reattach: a second host" "$spec"
     else
         ko "$kind reattach: the first host finished within 1.5 s (frame too fast to test)"
-        kill "$epid" 2>/dev/null
+        kill -9 "$epid" 2>/dev/null
     fi
 done
 

@@ -16,6 +16,7 @@ XPID=""
 HPID=""
 T=$(mktemp -d /tmp/e2e_window.XXXXXX)
 
+export SENKO_LINK_TIMEOUT=30
 cleanup() {
     [ -n "$HPID" ] && kill "$HPID" 2>/dev/null
     [ -n "$XPID" ] && kill "$XPID" 2>/dev/null
@@ -43,7 +44,7 @@ for p in "$EMU" "$HOST"; do
 done
 
 # ---- an X server of our own ----------------------------------------------------
-Xvfb -displayfd 3 -screen 0 800x700x24 -nolisten tcp 3>"$T/display" 2>"$T/xvfb.err" &
+Xvfb -displayfd 3 -screen 0 800x700x24 -nolisten tcp 3>"$T/display" >/dev/null 2>"$T/xvfb.err" &
 XPID=$!
 n=0
 while [ ! -s "$T/display" ] && [ "$n" -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
@@ -121,8 +122,8 @@ if ! timeout 60 "$EMU" "$T/small.scn" -o "$T/ref.ppm" 2>"$T/ref.err"; then
 fi
 
 # ---- the finished frame in the window ----------------------------------------------
-timeout 60 "$HOST" --window --hold 8 -o "$T/win.ppm" -- "$EMU" "$T/small.scn" --link stdio \
-    2>"$T/host.err" &
+"$HOST" --window --hold 8 -o "$T/win.ppm" -- "$EMU" "$T/small.scn" --link stdio \
+    >/dev/null 2>"$T/host.err" &
 HPID=$!
 n=0
 while [ ! -s "$T/win.ppm" ] && kill -0 "$HPID" 2>/dev/null && [ "$n" -lt 300 ]; do
@@ -150,8 +151,8 @@ HPID=""
 # ---- scan lines as they arrive: a screenshot mid-frame (slow line) ------------------------
 if [ -s "$T/pos" ]; then
     rm -f "$T/slow.ppm"
-    timeout 90 "$HOST" --window --hold 0 -o "$T/slow.ppm" -- "$EMU" "$T/small.scn" --link stdio \
-        --baud 38400 2>"$T/slow.err" &
+    "$HOST" --window --hold 0 -o "$T/slow.ppm" -- "$EMU" "$T/small.scn" --link stdio \
+        --baud 38400 >/dev/null 2>"$T/slow.err" &
     HPID=$!
     # wait until the window shows something, then take the shot
     shot=no
