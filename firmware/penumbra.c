@@ -84,23 +84,46 @@ static int64_t pen_fplane(const struct scn_plane *pl, const struct fx_vec *x)
     return fx_shr_round(d, FX_UNIT_FRAC) - pl->d;
 }
 
-/* (a x b) >> PEN_CROSS_SHIFT, rounded, in int64 (components of a, b below
- * 2^23: the products stay below 2^47). */
 struct pen_v64 {
     int64_t x, y, z;
 };
-static void pen_cross(const struct fx_vec *a, const struct fx_vec *b, struct pen_v64 *m)
-{
-    m->x = fx_shr_round((int64_t)a->y * b->z - (int64_t)a->z * b->y, PEN_CROSS_SHIFT);
-    m->y = fx_shr_round((int64_t)a->z * b->x - (int64_t)a->x * b->z, PEN_CROSS_SHIFT);
-    m->z = fx_shr_round((int64_t)a->x * b->y - (int64_t)a->y * b->x, PEN_CROSS_SHIFT);
-}
+
 /* m . d, m below 2^40, d below 2^23: below 2^64.6 in the worst corner, but
  * m = (a-P) x (b-P) >> 8 with all differences below 2^22 is below 2^37, so
  * the sum stays below 2^61. */
 static int64_t pen_dot(const struct pen_v64 *m, const struct fx_vec *d)
 {
     return m->x * d->x + m->y * d->y + m->z * d->z;
+}
+
+/* Vertex v of object o minus p, in Q22 metres from the exact millimetres
+ * (scn_vertex_m rounds to Q16, 7.7 um, which the lamp/occluder distance
+ * ratio magnifies along the lamp; here the rounding is 0.12 um). */
+static void pen_rel_fine(struct fw *fw, const struct scn_object *o, unsigned v,
+                         const struct fx_vec *p, int64_t d[3])
+{
+    const struct scn_vtx *x = scn_vertex(fw, o, v);
+    const int16_t *mm = &x->x;
+    const int32_t *pp = &p->x;
+    for (int k = 0; k < 3; k++) {
+        int64_t n = (int64_t)mm[k] * ((int64_t)1 << 22); /* mm 2^22 / 1000, rounded */
+        int64_t q = n >= 0 ? (n + 500) / 1000 : -((-n + 500) / 1000);
+        d[k] = q - (int64_t)pp[k] * 64;
+    }
+}
+
+/* ((a - p) x (b - p)) >> (PEN_CROSS_SHIFT + 12) from the Q22 differences
+ * (below 2^28: the products stay below 2^57): the same units as pen_cross
+ * on Q16 differences, with the vertices exact. */
+static void pen_cross_fine(struct fw *fw, const struct scn_object *o, unsigned va, unsigned vb,
+                           const struct fx_vec *p, struct pen_v64 *m)
+{
+    int64_t a[3], b[3];
+    pen_rel_fine(fw, o, va, p, a);
+    pen_rel_fine(fw, o, vb, p, b);
+    m->x = fx_shr_round(a[1] * b[2] - a[2] * b[1], PEN_CROSS_SHIFT + 12);
+    m->y = fx_shr_round(a[2] * b[0] - a[0] * b[2], PEN_CROSS_SHIFT + 12);
+    m->z = fx_shr_round(a[0] * b[1] - a[1] * b[0], PEN_CROSS_SHIFT + 12);
 }
 
 static int64_t pen_absmax3(int64_t a, int64_t b, int64_t c)
@@ -222,14 +245,12 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
             }
             if (!sil)
                 continue;
-            struct fx_vec pa, pb, ab;
+            struct fx_vec ab;
             struct pen_v64 m;
             scn_vertex_m(fw, o, va, &a);
             scn_vertex_m(fw, o, vb, &b);
-            fx_sub(&a, p, &pa);
-            fx_sub(&b, p, &pb);
             fx_sub(&b, &a, &ab);
-            pen_cross(&pa, &pb, &m);
+            pen_cross_fine(fw, o, va, vb, p, &m);
             /* |m| = |ab| * dist(P, line ab): skip edges seen end-on */
             if (pen_absmax3(m.x, m.y, m.z) * ((int64_t)1 << PEN_CROSS_SHIFT) <
                 pen_absmax3(ab.x, ab.y, ab.z) * PEN_EPS)
