@@ -9,22 +9,22 @@
  *    silhouette edges seen from P) cut by the faces of V front to P.  Each
  *    bounding plane is one linear constraint along the lamp, so the hidden
  *    part is one interval and every end of it is an app. 4 crossing.
- *  - A silhouette plane's inner side is decided by the centroid of V (inside
- *    V, so strictly inside the cone), never by the face classes: a face whose
- *    plane nearly holds P (contact with a floor, a lamp in a face's plane)
- *    then yields the same plane whichever class rounding gives it.
- *  - Lengths are Q16.16 (coordinate differences < 2^22); silhouette-plane
- *    normals are cross products shifted right by PEN_CROSS_SHIFT, so their
- *    dot products with differences stay below 2^61.
- *  - No core is used: everything is on the stack, bounded by PEN_MAX_CROSS.
+ *  - V is the intersection of its face planes, each through the centroid of
+ *    its exact millimetre vertices (as senko-ref has it); a silhouette plane
+ *    is the member of the pencil of its two faces that passes through P, so
+ *    no vertex rounding and no orientation guess enters: the sign comes
+ *    from the face classes themselves.
+ *  - Plane values are int64 in a fine unit (Q28 normal times 2^-16 mm),
+ *    below 2^62; products are taken after scaling both factors to 31 bits.
+ *  - No core is used: everything is on the stack, bounded by PEN_MAX_CROSS
+ *    and PEN_FCACHE.
  */
 #include "penumbra.h"
 #include "fw.h"
 #include "scene.h"
 
-#define PEN_CROSS_SHIFT 8
 /* A lamp lying in a bounding plane of the shadow volume (within PEN_EPS_IN
- * units of Q16.16 of it at both ends: a lamp in the plane of a face with P
+ * plane units of it at both ends: a lamp in the plane of a face with P
  * in it too) only grazes V: not hidden, as in the exact computation with
  * open polyhedra.  0: exactly in the plane.  (A tolerance here would move
  * hard shadow edges, e.g. of edges parallel to the lamp, by the tolerance
@@ -77,63 +77,6 @@ static void pen_clip(int64_t g1, int64_t g2, int32_t len, int32_t *lo, int32_t *
     }
 }
 
-/* F_S(X) of a face plane, Q16.16 in int64 (> 0: X in front). */
-static int64_t pen_fplane(const struct scn_plane *pl, const struct fx_vec *x)
-{
-    int64_t d = (int64_t)pl->n.x * x->x + (int64_t)pl->n.y * x->y + (int64_t)pl->n.z * x->z;
-    return fx_shr_round(d, FX_UNIT_FRAC) - pl->d;
-}
-
-struct pen_v64 {
-    int64_t x, y, z;
-};
-
-/* m . d, m below 2^40, d below 2^23: below 2^64.6 in the worst corner, but
- * m = (a-P) x (b-P) >> 8 with all differences below 2^22 is below 2^37, so
- * the sum stays below 2^61. */
-static int64_t pen_dot(const struct pen_v64 *m, const struct fx_vec *d)
-{
-    return m->x * d->x + m->y * d->y + m->z * d->z;
-}
-
-/* Vertex v of object o minus p, in Q22 metres from the exact millimetres
- * (scn_vertex_m rounds to Q16, 7.7 um, which the lamp/occluder distance
- * ratio magnifies along the lamp; here the rounding is 0.12 um). */
-static void pen_rel_fine(struct fw *fw, const struct scn_object *o, unsigned v,
-                         const struct fx_vec *p, int64_t d[3])
-{
-    const struct scn_vtx *x = scn_vertex(fw, o, v);
-    const int16_t *mm = &x->x;
-    const int32_t *pp = &p->x;
-    for (int k = 0; k < 3; k++) {
-        int64_t n = (int64_t)mm[k] * ((int64_t)1 << 22); /* mm 2^22 / 1000, rounded */
-        int64_t q = n >= 0 ? (n + 500) / 1000 : -((-n + 500) / 1000);
-        d[k] = q - (int64_t)pp[k] * 64;
-    }
-}
-
-/* ((a - p) x (b - p)) >> (PEN_CROSS_SHIFT + 12) from the Q22 differences
- * (below 2^28: the products stay below 2^57): the same units as pen_cross
- * on Q16 differences, with the vertices exact. */
-static void pen_cross_fine(struct fw *fw, const struct scn_object *o, unsigned va, unsigned vb,
-                           const struct fx_vec *p, struct pen_v64 *m)
-{
-    int64_t a[3], b[3];
-    pen_rel_fine(fw, o, va, p, a);
-    pen_rel_fine(fw, o, vb, p, b);
-    m->x = fx_shr_round(a[1] * b[2] - a[2] * b[1], PEN_CROSS_SHIFT + 12);
-    m->y = fx_shr_round(a[2] * b[0] - a[0] * b[2], PEN_CROSS_SHIFT + 12);
-    m->z = fx_shr_round(a[0] * b[1] - a[1] * b[0], PEN_CROSS_SHIFT + 12);
-}
-
-static int64_t pen_absmax3(int64_t a, int64_t b, int64_t c)
-{
-    a = a < 0 ? -a : a;
-    b = b < 0 ? -b : b;
-    c = c < 0 ? -c : c;
-    return a > b ? (a > c ? a : c) : (b > c ? b : c);
-}
-
 /* Whether face `face` (global) holds the directed edge a -> b. */
 static int pen_face_has_edge(struct fw *fw, unsigned face, uint16_t a, uint16_t b)
 {
@@ -146,46 +89,111 @@ static int pen_face_has_edge(struct fw *fw, unsigned face, uint16_t a, uint16_t 
     return 0;
 }
 
+/* F_S of face f at P, Q1, Q2, in the fine unit: the outward normal (Q28)
+ * times X - C, X in units of 2^-16 mm (Q16.16 metres times 1000, exact) and
+ * C the face's centroid from its exact millimetre vertices -- the plane of
+ * senko-ref (centroid, area normal), without the 7.6 um rounding of a
+ * Q16.16 plane offset.  |X - C| < 2^32 units, so |F| < 2^61.6. */
+struct pen_fval {
+    int64_t p, q1, q2;
+};
+
+static void pen_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
+                          const struct fx_vec *p, const struct pen_lamp *pl, struct pen_fval *out)
+{
+    struct scn_plane fp;
+    scn_plane(fw, f, &fp);
+    int64_t n[3] = {fx_shr_round(fp.n.x, 2), fx_shr_round(fp.n.y, 2), fx_shr_round(fp.n.z, 2)};
+    struct scn_face *fc = scn_face(fw, f);
+    const uint16_t *fv = scn_face_verts(fc);
+    int64_t c[3] = {0, 0, 0};
+    for (unsigned k = 0; k < fc->nverts; k++) {
+        const struct scn_vtx *v = scn_vertex(fw, o, fv[k]);
+        c[0] += v->x;
+        c[1] += v->y;
+        c[2] += v->z;
+    }
+    for (int k = 0; k < 3; k++) {
+        int64_t t = c[k] * 65536, m = fc->nverts;
+        c[k] = t >= 0 ? (t + m / 2) / m : -((-t + m / 2) / m);
+    }
+    const struct fx_vec *xs[3] = {p, &pl->q1, &pl->q2};
+    int64_t r[3];
+    for (int i = 0; i < 3; i++) {
+        const int32_t *x = &xs[i]->x;
+        r[i] = n[0] * ((int64_t)x[0] * 1000 - c[0]) + n[1] * ((int64_t)x[1] * 1000 - c[1]) +
+               n[2] * ((int64_t)x[2] * 1000 - c[2]);
+    }
+    out->p = r[0];
+    out->q1 = r[1];
+    out->q2 = r[2];
+}
+
+/* One Q16.16 unit in the fine unit of pen_face_vals. */
+#define PEN_FINE_Q16 ((int64_t)1000 << 28)
+#define PEN_FCACHE 16 /* faces whose values pen_hidden keeps on the stack */
+
+static void pen_fget(struct fw *fw, const struct scn_object *o, unsigned k,
+                     const struct fx_vec *p, const struct pen_lamp *pl,
+                     const struct pen_fval *cache, struct pen_fval *out)
+{
+    if (k < PEN_FCACHE)
+        *out = cache[k];
+    else
+        pen_face_vals(fw, o, o->first_face + k, p, pl, out);
+}
+
+static int64_t pen_abs(int64_t v)
+{
+    return v < 0 ? -v : v;
+}
+
+/* Shift that brings |v| below 2^bits. */
+static int pen_fit(int64_t v, int bits)
+{
+    int s = 0;
+    while ((v >> s) >= ((int64_t)1 << bits))
+        s++;
+    return s;
+}
+
 int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
                int32_t lo, int32_t hi, int32_t *h0, int32_t *h1)
 {
     struct scn_object *o = scn_object(fw, obj);
     unsigned nf = o->nfaces, k;
-    uint64_t front = 0; /* face classes seen from P, for objects of <= 64 faces */
+    struct pen_fval cache[PEN_FCACHE], fk, fj;
     int64_t fmax = INT64_MIN;
-    struct scn_plane fp;
+    const int64_t eps = PEN_EPS * PEN_FINE_Q16;
 
     if (lo >= hi)
         return 0;
     for (k = 0; k < nf; k++) {
-        scn_plane(fw, o->first_face + k, &fp);
-        int64_t f = pen_fplane(&fp, p);
-        if (f > fmax)
-            fmax = f;
-        if (f > 0) {
-            if (k < 64)
-                front |= (uint64_t)1 << k;
+        pen_face_vals(fw, o, o->first_face + k, p, pl, &fk);
+        if (k < PEN_FCACHE)
+            cache[k] = fk;
+        if (fk.p > fmax)
+            fmax = fk.p;
+        if (fk.p > 0) {
             /* the cap: Q beyond the faces of V front to P (F_S(Q) <= 0) */
-            int64_t g1 = -pen_fplane(&fp, &pl->q1), g2 = -pen_fplane(&fp, &pl->q2);
-            if (g1 <= PEN_EPS_IN && g2 <= PEN_EPS_IN)
+            if (-fk.q1 <= PEN_EPS_IN && -fk.q2 <= PEN_EPS_IN)
                 return 0; /* the lamp runs along the face: grazing */
-            pen_clip(g1, g2, pl->len, &lo, &hi);
+            pen_clip(-fk.q1, -fk.q2, pl->len, &lo, &hi);
             if (lo >= hi)
                 return 0;
         }
     }
-    if (fmax <= PEN_EPS) {
+    if (fmax <= eps) {
         /* P on V's surface (contact: a floor point at the foot of a box):
          * the cone from P over V is V's tangent cone at P, the half-spaces
          * of the faces whose planes pass through P */
         for (k = 0; k < nf; k++) {
-            scn_plane(fw, o->first_face + k, &fp);
-            if (pen_fplane(&fp, p) < -PEN_EPS)
+            pen_fget(fw, o, k, p, pl, cache, &fk);
+            if (fk.p < -eps)
                 continue;
-            int64_t g1 = -pen_fplane(&fp, &pl->q1), g2 = -pen_fplane(&fp, &pl->q2);
-            if (g1 <= PEN_EPS_IN && g2 <= PEN_EPS_IN)
+            if (-fk.q1 <= PEN_EPS_IN && -fk.q2 <= PEN_EPS_IN)
                 return 0;
-            pen_clip(g1, g2, pl->len, &lo, &hi);
+            pen_clip(-fk.q1, -fk.q2, pl->len, &lo, &hi);
             if (lo >= hi)
                 return 0;
         }
@@ -194,78 +202,39 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
         return 1;
     }
 
-    /* centroid of V: strictly inside, it orients the silhouette planes */
-    int64_t cx = 0, cy = 0, cz = 0;
-    struct fx_vec c, a, b;
-    for (unsigned v = 0; v < o->nverts; v++) {
-        scn_vertex_m(fw, o, v, &a);
-        cx += a.x;
-        cy += a.y;
-        cz += a.z;
-    }
-    c.x = (int32_t)(cx / o->nverts);
-    c.y = (int32_t)(cy / o->nverts);
-    c.z = (int32_t)(cz / o->nverts);
-    struct fx_vec pc, pq1, pq2;
-    fx_sub(&c, p, &pc);
-    fx_sub(&pl->q1, p, &pq1);
-    fx_sub(&pl->q2, p, &pq2);
-
-    /* the silhouette seen from P: edges a -> b of front faces whose other
-     * face is a back face; each gives the plane S_t = [P, a, b] */
+    /* the silhouette seen from P: edges a -> b of front faces k whose other
+     * face j is a back face.  S_t = [P, a, b] is the plane of the pencil of
+     * k and j through P: G(X) = F_k(P) F_j(X) - F_j(P) F_k(X), which is <= 0
+     * on V's side (F_k(P) > 0 >= F_j(P)); the lamp is clipped to G <= 0
+     * (app. 3-4: the crossing is at G(Q1) / (G(Q1) - G(Q2))). */
     for (k = 0; k < nf; k++) {
-        unsigned fk = o->first_face + k;
-        int isfront;
-        if (k < 64) {
-            isfront = (int)((front >> k) & 1);
-        } else {
-            scn_plane(fw, fk, &fp);
-            isfront = pen_fplane(&fp, p) > 0;
-        }
-        if (!isfront)
+        pen_fget(fw, o, k, p, pl, cache, &fk);
+        if (fk.p <= 0)
             continue;
-        struct scn_face *fc = scn_face(fw, fk);
+        struct scn_face *fc = scn_face(fw, o->first_face + k);
         const uint16_t *fv = scn_face_verts(fc);
         unsigned n = fc->nverts;
         for (unsigned e = 0; e < n; e++) {
             uint16_t va = fv[e], vb = fv[e + 1 == n ? 0 : e + 1];
-            int sil = 0;
-            for (unsigned j = 0; j < nf && !sil; j++) {
-                if (j == k)
-                    continue;
-                int jfront;
-                if (j < 64) {
-                    jfront = (int)((front >> j) & 1);
-                } else {
-                    scn_plane(fw, o->first_face + j, &fp);
-                    jfront = pen_fplane(&fp, p) > 0;
-                }
-                if (!jfront && pen_face_has_edge(fw, o->first_face + j, vb, va))
-                    sil = 1;
-            }
-            if (!sil)
+            unsigned j;
+            for (j = 0; j < nf; j++)
+                if (j != k && pen_face_has_edge(fw, o->first_face + j, vb, va))
+                    break;
+            if (j == nf)
                 continue;
-            struct fx_vec ab;
-            struct pen_v64 m;
-            scn_vertex_m(fw, o, va, &a);
-            scn_vertex_m(fw, o, vb, &b);
-            fx_sub(&b, &a, &ab);
-            pen_cross_fine(fw, o, va, vb, p, &m);
-            /* |m| = |ab| * dist(P, line ab): skip edges seen end-on */
-            if (pen_absmax3(m.x, m.y, m.z) * ((int64_t)1 << PEN_CROSS_SHIFT) <
-                pen_absmax3(ab.x, ab.y, ab.z) * PEN_EPS)
-                continue;
-            int64_t side = pen_dot(&m, &pc);
-            int64_t g1 = pen_dot(&m, &pq1), g2 = pen_dot(&m, &pq2);
-            if (side < 0) {
-                g1 = -g1;
-                g2 = -g2;
-            }
-            /* interior only: a lamp lying in the plane (both ends within
-             * PEN_EPS_IN of it) grazes V and is not hidden */
-            int64_t graze = pen_absmax3(m.x, m.y, m.z) * PEN_EPS_IN;
-            if (g1 <= graze && g2 <= graze)
-                return 0;
+            pen_fget(fw, o, j, p, pl, cache, &fj);
+            if (fj.p > 0)
+                continue; /* both front: not on the silhouette */
+            if (fk.p < eps && -fj.p < eps)
+                continue; /* P on the edge's line: seen end-on */
+            int sp = pen_fit(pen_abs(fk.p) | pen_abs(fj.p), 30);
+            int sq = pen_fit(pen_abs(fk.q1) | pen_abs(fk.q2) | pen_abs(fj.q1) | pen_abs(fj.q2), 31);
+            int64_t kp = fx_shr_round(fk.p, sp), jp = fx_shr_round(fj.p, sp);
+            int64_t g1 = jp * fx_shr_round(fk.q1, sq) - kp * fx_shr_round(fj.q1, sq);
+            int64_t g2 = jp * fx_shr_round(fk.q2, sq) - kp * fx_shr_round(fj.q2, sq);
+            /* g = -G: >= 0 on V's side */
+            if (g1 <= PEN_EPS_IN && g2 <= PEN_EPS_IN)
+                return 0; /* the lamp lies in the plane: grazing */
             pen_clip(g1, g2, pl->len, &lo, &hi);
             if (lo >= hi)
                 return 0;
