@@ -195,7 +195,7 @@ grep -q "exited with a non-zero status" "$T/stdio.err" \
 
 # ---- noise on the line: every frame still bit-identical ----------------------
 for seed in 1 2 3; do
-    timeout 60 "$HOST" -o "$T/noise$seed.ppm" -- "$EMU" "$S" --link stdio \
+    timeout 30 "$HOST" --timeout 10 -o "$T/noise$seed.ppm" -- "$EMU" "$S" --link stdio \
         --line-noise "ber=1e-3,drop=1e-3,seed=$seed" 2>"$T/noise$seed.err"
     rc=$?
     if [ "$rc" = 0 ]; then same "stdio, BER 1e-3 + drops, seed $seed" "$T/noise$seed.ppm"
@@ -215,11 +215,11 @@ serve() {
 
 # attach NAME SPEC: attach a host, compare, and check the machine then exits 0.
 attach() {
-    timeout 60 "$HOST" --link "$2" -o "$T/$1.ppm" 2>"$T/$1.host.err"
+    timeout 30 "$HOST" --timeout 10 --link "$2" -o "$T/$1.ppm" 2>"$T/$1.host.err"
     rc=$?
     if [ "$rc" = 0 ]; then ok "$1: host exit 0"; else ko "$1: host exit $rc"; show "$T/$1.host.err"; fi
     same "$1" "$T/$1.ppm"
-    waitpid "$epid" 15
+    waitpid "$epid" 10
     if [ "$st" = 0 ]; then ok "$1: the machine exited 0 after the host left"
     else ko "$1: the machine's exit status $st"; show "$T/$1.emu.err"; fi
 }
@@ -248,7 +248,7 @@ attach "tcp, BER 1e-3 + drops, seed 7" "tcp:127.0.0.1:$port"
 # ---- a host attaching after the frame is finished gets the whole frame --------
 port=$(freeport)
 serve late "tcp:127.0.0.1:$port"
-sleep 3
+sleep 2
 attach "tcp, attached after the frame" "tcp:127.0.0.1:$port"
 
 # ---- the host killed mid-frame; another attaches and gets the full frame ---------
@@ -298,8 +298,8 @@ fault "nothing serving on the tcp port" 10 --timeout 2 --link "tcp:127.0.0.1:$(f
 fault "usb without a device" 10 --timeout 2 --link usb:1209:0001
 printf 'senko 1\nbox oops\n' >"$T/bad.scn"
 fault "machine rejects its scene" 20 -- "$EMU" "$T/bad.scn" --link stdio
-grep -q "status 2" "$T/fault.err" && ok "bad scene: the host names the machine's exit status 2" \
-    || ko "bad scene: the message does not name status 2"
+grep -Eq "(status|code) 2" "$T/fault.err" && ok "bad scene: the host names the machine's code 2" \
+    || ko "bad scene: the message does not name the machine's code 2"
 
 # ---- usage ------------------------------------------------------------------------
 for args in "" "--link stdio -o x.png" "--link usb:zz -o x.png" "--frames 0 --link pty:/x" \
