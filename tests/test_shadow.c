@@ -113,6 +113,28 @@ static int t_on_face(unsigned f, const struct fx_vec *p)
     return 1;
 }
 
+/* entries of all lists: with loops, 3D fallback, umbra usable */
+static void t_count_entries(long *loops, long *td, long *umb)
+{
+    struct scn_scene *sc = scn_get(&F);
+    *loops = *td = *umb = 0;
+    if (shd_loops(&F) == CORE_NIL)
+        return;
+    for (unsigned l = 0; l < sc->nlamps; l++)
+        for (unsigned f = 0; f < sc->nfaces; f++) {
+            unsigned n;
+            const struct loop_entry *e = loop_list(&F, shd_loops(&F), l, f, &n);
+            for (unsigned k = 0; e && k < n; k++) {
+                if (e[k].flags & LOOP_3D)
+                    (*td)++;
+                else
+                    (*loops)++;
+                if (!(e[k].flags & (LOOP_3D | LOOP_NO_UMBRA)))
+                    (*umb)++;
+            }
+        }
+}
+
 struct t_stats {
     long points, pen, umb, checked_pairs;
 };
@@ -297,8 +319,13 @@ static void test_shadow_hard_cases_agree_with_exact(void **state)
         struct t_stats st = {0, 0, 0, 0};
         srand(100 + k);
         t_check_scene(name, 300, &st);
-        fprintf(stderr, "%s: %ld points (%ld penumbra, %ld umbra) agree\n", name, st.points,
-                st.pen, st.umb);
+        long nl, n3, nu;
+        t_count_entries(&nl, &n3, &nu);
+        fprintf(stderr, "%s: %ld points (%ld penumbra, %ld umbra) agree; entries %ld with loops "
+                        "(%ld with umbra loops), %ld 3D\n",
+                name, st.points, st.pen, st.umb, nl, nu, n3);
+        if (k == 2)
+            assert_true(n3 > 0); /* the lamp end nearer the floor than "mid" */
         assert_true(st.points > 100);
     }
 }
