@@ -226,6 +226,61 @@ static void test_volume_spans_separate_only_unshadowing_pairs(void **state)
     assert_false(vol_spans_overlap(r1, r2));
 }
 
+/* eq. 7 on random pairs: spans that do not overlap never belong to a pair
+ * where one object hides part of the lamp from a point of the other */
+static void test_volume_spans_are_conservative(void **state)
+{
+    (void)state;
+    srand(31337);
+    int separated = 0;
+    for (int sc = 0; sc < 30; sc++) {
+        t_reset();
+        for (int k = 0; k < 5; k++) {
+            int cx = rand() % 3000 - 1500, cy = rand() % 3000 - 1500, cz = rand() % 1500;
+            t_box(cx, cy, cz, cx + 50 + rand() % 500, cy + 50 + rand() % 500,
+                  cz + 20 + rand() % 400);
+        }
+        double a = (rand() % 2000 - 1000) / 1e3, b = (rand() % 2000 - 1000) / 1e3;
+        t_lamp(a, b, 1.9 + (rand() % 500) / 1e3, a + (rand() % 2000 - 1000) / 1e3,
+               b + (rand() % 2000 - 1000) / 1e3, 1.9 + (rand() % 500) / 1e3);
+        uint32_t words;
+        core_ix blk = t_build(0, &words);
+        struct pen_lamp pl;
+        pen_lamp_init(&pl, &T_lamp[0].q1, &T_lamp[0].q2);
+        for (unsigned i = 0; i < T_sc.nobjects; i++)
+            for (unsigned j = 0; j < T_sc.nobjects; j++) {
+                const struct vol_rec *ri = vol_get(&T_fw, blk, i), *rj = vol_get(&T_fw, blk, j);
+                if (i == j || ri->vcase != VOL_A || rj->vcase != VOL_A ||
+                    vol_spans_overlap(ri, rj))
+                    continue;
+                separated++;
+                /* points on i's surface: random vertex mixes of each face */
+                struct scn_object *o = &T_obj[i];
+                for (unsigned f = 0; f < o->nfaces; f++) {
+                    struct scn_face *fc = T_face[o->first_face + f];
+                    uint16_t *iv = scn_face_verts(fc);
+                    for (int s = 0; s < 20; s++) {
+                        double w[4], sum = 0, x[3] = {0, 0, 0};
+                        for (int q = 0; q < 4; q++)
+                            sum += (w[q] = rand() % 100 + 1);
+                        for (int q = 0; q < 4; q++) {
+                            struct fx_vec v;
+                            scn_vertex_m(&T_fw, o, iv[q], &v);
+                            x[0] += v.x * w[q] / sum;
+                            x[1] += v.y * w[q] / sum;
+                            x[2] += v.z * w[q] / sum;
+                        }
+                        struct fx_vec p = {(int32_t)x[0], (int32_t)x[1], (int32_t)x[2]};
+                        int32_t h0, h1;
+                        assert_false(pen_hidden(&T_fw, j, &pl, &p, 0, pl.len, &h0, &h1));
+                    }
+                }
+            }
+    }
+    fprintf(stderr, "eq. 7: %d separated pairs checked\n", separated);
+    assert_true(separated > 20);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -235,6 +290,7 @@ int main(void)
         cmocka_unit_test(test_volume_hard_lamps),
         cmocka_unit_test(test_volume_random_objects_against_exact),
         cmocka_unit_test(test_volume_spans_separate_only_unshadowing_pairs),
+        cmocka_unit_test(test_volume_spans_are_conservative),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
