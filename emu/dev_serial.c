@@ -55,6 +55,7 @@ struct ser {
     int halted, halt_code, stop;
     /* the link thread's */
     int done, rc, attached, host_final, announced;
+    uint64_t gone_at;            /* when the last host went (no busy re-accept) */
     uint64_t t_idle;             /* since when no host has been talking to us */
     uint64_t timeout_ms;
     uint64_t rng_down, rng_up;
@@ -276,6 +277,7 @@ static void ser_host_gone(struct ser *s, uint64_t now, const char *why)
     }
     xp_drop(s->x);
     proto_tx_reset(s->tx, now);
+    s->gone_at = now;
     s->host_final = 0;
     s->npend = s->nin = 0;
     s->t_idle = now;
@@ -312,7 +314,17 @@ static void ser_step(struct ser *s)
     ser_credit(s, now);
 
     /* attach */
+    if (!xp_connected(s->x) && s->attached) {
+        ser_host_gone(s, now, "went away");
+        if (s->done)
+            return;
+    }
     if (!xp_connected(s->x)) {
+        if (now - s->gone_at < 20) {
+            struct timespec ts = { 0, SER_STEP_MS * 1000000L };
+            nanosleep(&ts, NULL);
+            return;
+        }
         int a = xp_accept(s->x, s->x->listening ? SER_STEP_MS : 0);
         if (a < 0 && !s->x->listening) {
             ser_host_gone(s, now, "went away");

@@ -210,22 +210,28 @@ struct xport *xp_attach(const char *spec, int timeout_ms, char *err, size_t errl
     return NULL;
 }
 
+/* Kinds without fds (usb) are attached until they fail. */
+static int fd_based(const struct xport *x)
+{
+    return !x->ops->name || strcmp(x->ops->name, "usb") != 0;
+}
+
 int xp_accept(struct xport *x, int timeout_ms)
 {
     if (!x->ops->accept)
-        return x->fd >= 0 || x->ops->read != xpi_fd_read ? 1 : XP_ERR;
+        return x->fd >= 0 || !fd_based(x) ? 1 : XP_ERR;
     return x->ops->accept(x, timeout_ms);
 }
 
 int xp_connected(const struct xport *x)
 {
-    if (x->ops->read != xpi_fd_read)
-        return 1; /* usb: always, until it fails */
+    if (!fd_based(x))
+        return 1;
     if (x->fd < 0)
         return 0;
     if (x->ops->accept == xpi_pty_accept) {
         short rev;
-        if (xpi_poll1(x->fd, POLLIN, 0, &rev) > 0 && (rev & POLLHUP) && !(rev & POLLIN))
+        if (xpi_poll1(x->fd, POLLIN, 0, &rev) > 0 && (rev & POLLHUP))
             return 0;
     }
     return 1;
@@ -255,7 +261,7 @@ void xp_close(struct xport *x)
 
 int xp_fd(const struct xport *x)
 {
-    return x->ops->read == xpi_fd_read ? x->fd : -1;
+    return fd_based(x) ? x->fd : -1;
 }
 
 const char *xp_path(const struct xport *x)

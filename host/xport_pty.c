@@ -20,7 +20,7 @@ static int pty_live(struct xport *x)
 {
     short rev;
     int r = xpi_poll1(x->lfd, POLLIN, 0, &rev);
-    return !(r > 0 && (rev & POLLHUP) && !(rev & POLLIN));
+    return !(r > 0 && (rev & POLLHUP)); /* HUP: no slave (pending bytes are lost) */
 }
 
 int xpi_pty_accept(struct xport *x, int timeout_ms)

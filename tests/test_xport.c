@@ -220,6 +220,7 @@ static void test_xport_pty_raw_bytes_eof_and_reattach(void **state)
     struct xport *m = xp_serve("pty", err, sizeof err);
     assert_non_null(m);
     assert_non_null(strstr(xp_path(m), "/dev/pts/"));
+    assert_int_equal(xp_connected(m), 0);
     assert_int_equal(xp_accept(m, 50), 0); /* no slave open yet */
     snprintf(spec, sizeof spec, "pty:%s", xp_path(m));
     for (int round = 0; round < 2; round++) {
@@ -232,7 +233,9 @@ static void test_xport_pty_raw_bytes_eof_and_reattach(void **state)
         xp_close(h);
         expect_eof(m);
         xp_drop(m);
+        assert_int_equal(xp_connected(m), 0);
         assert_int_equal(xp_accept(m, 50), 0);
+        assert_int_equal(xp_connected(m), 0);
     }
     xp_close(m);
     /* tty: over a pty slave, with a baud rate; and bad specs */
