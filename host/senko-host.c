@@ -74,7 +74,7 @@ static const char host_usage[] =
 "  -h, --help       this text\n"
 "\n"
 "The progress line (stderr, only on a terminal) shows the frame, rows received,\n"
-"bytes/s, retransmits, bad packets and an ETA.  If a tcp/unix/pty/usb link drops\n"
+"bytes/s, retransmits (asked for by NAK), bad packets and an ETA.  If a tcp/unix/pty/usb link drops\n"
 "mid-frame, senko-host re-attaches and receives the whole frame again.\n"
 "\n"
 "Exit codes: 0 done, 1 usage, 4 link failure (garbage on the line, the machine\n"
@@ -176,7 +176,9 @@ static void host_counts(void *ctx, struct prog_counts *c)
     struct proto_stats st;
     host_stats(ctx, &st);
     c->bytes_in = st.bytes_in;
-    c->retransmits = st.retransmits;
+    /* the receiver cannot count the machine's resends; each NAK it sent
+     * asked for one (or more) */
+    c->retransmits = st.retransmits ? st.retransmits : st.naks;
     c->bad = st.pkts_bad;
 }
 
