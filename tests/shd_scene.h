@@ -24,7 +24,7 @@
 /* --- a small scene on host arrays ----------------------------------------- */
 
 #define T_MAXO 300
-#define T_MAXV 32
+#define T_MAXV 320
 #define T_MAXF 2400
 static struct scn_scene T_sc;
 static struct scn_object T_obj[T_MAXO];
@@ -213,6 +213,45 @@ static unsigned t_prism(int cx, int cy, int r, int z0, int z1)
     return t_poly(12, (const int(*)[3])v, 8, fn, fv);
 }
 
+/* A convex "barrel": nr (3..5) rings of n vertices around a vertical axis
+ * at (cx, cy), heights z0 + k dz, each ring the base n-gon (radius r, its
+ * coordinates multiples of 8 mm) scaled by a k/8 from a concave profile:
+ * every ring pair is a frustum of one pyramid, so the side faces are
+ * exactly planar in whole millimetres. */
+static unsigned t_barrel(int cx, int cy, int r, int z0, int dz, int nr, int n)
+{
+    static int v[T_MAXV][3];
+    static int fn[2 + T_MAXV], fv[8 * T_MAXV];
+    static const int prof[6][5] = {{0}, {0}, {0}, {4, 8, 4}, {4, 7, 7, 4}, {4, 7, 8, 7, 4}};
+    int nv = 0, nf = 0, at = 0;
+    for (int k = 0; k < nr; k++) {
+        for (int i = 0; i < n; i++) {
+            double a = 2 * 3.14159265358979 * i / n;
+            int bx = 8 * (int)lround(r * cos(a) / 8), by = 8 * (int)lround(r * sin(a) / 8);
+            v[nv][0] = cx + bx * prof[nr][k] / 8;
+            v[nv][1] = cy + by * prof[nr][k] / 8;
+            v[nv][2] = z0 + k * dz;
+            nv++;
+        }
+    }
+    fn[nf++] = n;
+    for (int i = 0; i < n; i++)
+        fv[at++] = i;
+    fn[nf++] = n;
+    for (int i = 0; i < n; i++)
+        fv[at++] = (nr - 1) * n + i;
+    for (int k = 0; k + 1 < nr; k++)
+        for (int i = 0; i < n; i++) {
+            int j = (i + 1) % n;
+            fn[nf++] = 4;
+            fv[at++] = k * n + i;
+            fv[at++] = k * n + j;
+            fv[at++] = (k + 1) * n + j;
+            fv[at++] = (k + 1) * n + i;
+        }
+    return t_poly(nv, (const int(*)[3])v, nf, fn, fv);
+}
+
 /* --- the exact computation, in double --------------------------------------- */
 
 struct d_iv {
@@ -242,7 +281,14 @@ static int d_hidden(unsigned o, const double p[3], const double q1[3], const dou
         double ln = sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
         for (int k = 0; k < 3; k++)
             nn[k] /= ln;
-        double p1[3] = {P1->x / 1e3, P1->y / 1e3, P1->z / 1e3};
+        /* the plane through the face's centroid (as senko-ref and the
+         * firmware have it: rounding to mm leaves faces a little off plane) */
+        double p1[3] = {0, 0, 0};
+        for (unsigned q = 0; q < fc->nverts; q++) {
+            p1[0] += T_vtx[o][iv[q]].x / 1e3 / fc->nverts;
+            p1[1] += T_vtx[o][iv[q]].y / 1e3 / fc->nverts;
+            p1[2] += T_vtx[o][iv[q]].z / 1e3 / fc->nverts;
+        }
 #define DF(X) (nn[0] * ((X)[0] - p1[0]) + nn[1] * ((X)[1] - p1[1]) + nn[2] * ((X)[2] - p1[2]) + 1e-9)
         double fp = DF(p), f1 = DF(q1) - fp, f2 = DF(q2) - fp;
         int m = 0;

@@ -223,6 +223,33 @@ static void test_penumbra_random_against_exact(void **state)
             cases, pen, worst);
 }
 
+/* objects of many faces and vertices (the face-value cache overflows) */
+static void test_penumbra_many_faced_objects(void **state)
+{
+    (void)state;
+    srand(606);
+    double worst = 0;
+    for (int sc = 0; sc < 6; sc++) {
+        t_reset();
+        t_barrel(rand() % 1000 - 500, rand() % 1000 - 500, 200 + rand() % 300, 400 + rand() % 300,
+                 100 + rand() % 100, 4, 16);
+        t_barrel(rand() % 1000 - 500, rand() % 1000 - 500, 100 + rand() % 200, 300 + rand() % 300,
+                 80, 3, 24);
+        for (int t = 0; t < 40; t++) {
+            double ax = (rand() % 2000 - 1000) / 1e3, ay = (rand() % 2000 - 1000) / 1e3;
+            double d = t_check((rand() % 3000 - 1500) / 1e3, (rand() % 3000 - 1500) / 1e3, 0, ax,
+                               ay, 2.0, ax + (rand() % 2000 - 1000) / 1e3,
+                               ay + (rand() % 2000 - 1000) / 1e3, 2.2, 999, NULL);
+            if (d > worst)
+                worst = d;
+            if (d >= TOL)
+                fprintf(stderr, "scene %d case %d: %.6f\n", sc, t, d);
+            assert_true(d < TOL);
+        }
+    }
+    fprintf(stderr, "many faces: worst disagreement %.3g m of lamp\n", worst);
+}
+
 /* the far corners of the coordinate range: differences near 2^22 units */
 static void test_penumbra_far_coordinates(void **state)
 {
@@ -281,6 +308,7 @@ int main(void)
         cmocka_unit_test(test_penumbra_contact_shadow),
         cmocka_unit_test(test_penumbra_random_against_exact),
         cmocka_unit_test(test_penumbra_far_coordinates),
+        cmocka_unit_test(test_penumbra_many_faced_objects),
         cmocka_unit_test(test_penumbra_many_overlapping_penumbrae),
         cmocka_unit_test(test_penumbra_too_many_parts_degrade_gracefully),
     };

@@ -281,6 +281,26 @@ static void test_volume_spans_are_conservative(void **state)
     assert_true(separated > 20);
 }
 
+/* more than 256 vertices: vertex numbers stored as words */
+static void test_volume_wide_object(void **state)
+{
+    (void)state;
+    t_reset();
+    t_barrel(0, 0, 3000, 300, 150, 5, 60); /* 300 vertices, 242 faces */
+    t_lamp(-1, 0.3, 2.2, 1, 0.6, 2.3);
+    uint32_t words;
+    core_ix blk = t_build(0, &words);
+    const struct vol_rec *r = vol_get(&T_fw, blk, 0);
+    assert_int_equal(r->wide, 1);
+    assert_int_equal(r->vcase, VOL_A);
+    assert_true(r->n1 >= 60 && r->n2 >= 60);
+    int pen = 0, umb = 0;
+    t_exact_umbra = 0;
+    t_vol_against_exact(0, blk, 400, 5, 4.5, &pen, &umb);
+    fprintf(stderr, "wide: %u + %u silhouette vertices, %u words; %d penumbra, %d umbra points\n",
+            r->n1, r->n2, words, pen, umb);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -291,6 +311,7 @@ int main(void)
         cmocka_unit_test(test_volume_random_objects_against_exact),
         cmocka_unit_test(test_volume_spans_separate_only_unshadowing_pairs),
         cmocka_unit_test(test_volume_spans_are_conservative),
+        cmocka_unit_test(test_volume_wide_object),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
