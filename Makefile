@@ -105,6 +105,14 @@ fuzz: deps
 	@$(MAKE) --no-print-directory $(BUILD)/fuzz
 	@sh tools/fuzz.sh $(BUILD)
 
+# libFuzzer target for the host's link decoder (tests/fuzz_proto.c)
+FUZZ_SRC := tests/fuzz_proto.c host/proto_crc.c host/proto_frame.c host/proto_msg.c \
+	host/proto_line.c host/proto_rx.c host/proto_tx.c
+$(BUILD)/fuzz: $(FUZZ_SRC) host/proto.h
+	@mkdir -p $(@D)
+	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -Ihost -fsanitize=fuzzer,address,undefined \
+		-fno-sanitize-recover=undefined -o $@ $(FUZZ_SRC) -lpthread
+
 clean:
 	rm -rf $(BUILD) out
 

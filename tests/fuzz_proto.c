@@ -1,0 +1,126 @@
+/*
+ * fuzz_proto.c -- libFuzzer target for the host's decoder (make fuzz).
+ * The first input byte picks what is attacked:
+ *   0..63   the raw byte stream into a proto_rx (deframer, FCS, parser,
+ *           reorder buffer, mirror) -- mostly garbage, as from a bad line;
+ *   64..127 the rest is a list of packets [len][bytes...], each framed with
+ *           a correct FCS after a valid WELCOME, so that the fuzzer reaches
+ *           the message parser, the ARQ and the line decoder;
+ *   128..191 proto_line_decode on the rest (n from the next byte);
+ *   192..255 the same packets into a machine's proto_tx (HELLO, ACK, NAK...).
+ * Invariants checked: no crash, no sanitizer report, the mirror is only
+ * written inside its 786432 bytes, the decoder never reports success for a
+ * code that does not re-encode to the same pixels' count.
+ */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "proto.h"
+
+static void fz_out(void *ctx, const uint8_t *b, size_t n)
+{
+    (void)ctx; (void)b; (void)n;
+}
+
+static void fz_ev(void *ctx, const struct proto_event *e)
+{
+    (void)ctx;
+    if (e->type == PROTO_EV_LINE && (e->y < 0 || e->y >= PROTO_H || e->x0 < 0 || e->n < 1 ||
+                                     e->x0 + e->n > PROTO_W))
+        abort();
+}
+
+static void fz_line(void *ctx, int y, uint8_t *rgb)
+{
+    (void)ctx;
+    memset(rgb, y & 0xFF, PROTO_LINE_BYTES);
+}
+
+static uint8_t wire[PROTO_WIRE_MAX(PROTO_PKT_MAX)];
+
+static void feed_packet(struct proto_rx *rx, struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t t)
+{
+    size_t w = proto_frame_encode(p, n, wire, sizeof wire);
+    if (!w)
+        return;
+    if (rx)
+        proto_rx_feed(rx, wire, w, t);
+    if (tx)
+        proto_tx_feed(tx, wire, w, t);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n);
+int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
+{
+    if (n < 1)
+        return 0;
+    int mode = d[0] >> 6;
+    d++;
+    n--;
+    if (mode == 2) {
+        static uint8_t rgb[PROTO_LINE_BYTES];
+        if (n < 1)
+            return 0;
+        int px = d[0] * 2 + 1;
+        if (proto_line_decode(d + 1, n - 1, rgb, px) == 0) {
+            static uint8_t code[4 * PROTO_LINE_BYTES], back[PROTO_LINE_BYTES];
+            size_t len = proto_line_encode(rgb, px, code, sizeof code);
+            if (!len || proto_line_decode(code, len, back, px) != 0 || memcmp(back, rgb, (size_t)px * 3))
+                abort();
+        }
+        return 0;
+    }
+    struct proto_rx_cfg rc = { fz_out, fz_ev, NULL, 0x51, 0, 0, 0 };
+    struct proto_tx_cfg tc = { fz_line, NULL, 0, 0, 0, 0, 0 };
+    struct proto_rx *rx = mode == 3 ? NULL : proto_rx_new(&rc);
+    struct proto_tx *tx = mode == 3 ? proto_tx_new(&tc) : NULL;
+    uint64_t t = 1000;
+    if (rx)
+        proto_rx_start(rx, t);
+    if (mode == 0) {
+        for (size_t i = 0; i < n; i += 7) {
+            size_t k = n - i < 7 ? n - i : 7;
+            proto_rx_feed(rx, d + i, k, t);
+            t += d[i] & 15;
+            proto_rx_tick(rx, t);
+        }
+    } else {
+        if (rx) { /* a valid WELCOME first, so the session is live */
+            struct proto_msg w;
+            uint8_t p[64];
+            memset(&w, 0, sizeof w);
+            w.type = PROTO_WELCOME;
+            w.u.welcome.version = PROTO_VERSION;
+            w.u.welcome.caps = PROTO_CAP_DELTA;
+            w.u.welcome.nonce = 0x51;
+            w.u.welcome.width = PROTO_W;
+            w.u.welcome.height = PROTO_H;
+            size_t pl = proto_msg_build(&w, p, sizeof p);
+            feed_packet(rx, NULL, p, pl, t);
+        } else {
+            proto_tx_frame_begin(tx, 1);
+            proto_tx_touch_all(tx);
+        }
+        size_t i = 0;
+        while (i < n) {
+            size_t len = d[i++];
+            if (len > n - i)
+                len = n - i;
+            if (len)
+                feed_packet(rx, tx, d + i, len, t);
+            i += len;
+            t += 3;
+            if (rx)
+                proto_rx_tick(rx, t);
+            if (tx) {
+                uint8_t out[512];
+                while (proto_tx_poll(tx, t, out, sizeof out) > 0)
+                    ;
+            }
+        }
+    }
+    proto_rx_free(rx);
+    proto_tx_free(tx);
+    return 0;
+}
