@@ -67,29 +67,36 @@ def same_file(a, b):
         return fa.read() == fb.read()
 
 
-def min_core(scene, ref_png, peak):
-    """Smallest core (words) that renders the identical picture."""
-    lo, hi = 1024, LIMIT  # hi renders; search (lo, hi]
-    if peak:
-        lo = max(1024, min(peak - 1, LIMIT) - 2048)
-    why = ""
+def min_core(scene, ref_png, st):
+    """Smallest core (words) that renders the identical picture, with the
+    stack reservation cut to the smallest that works (the default 4096 words
+    is a safe margin, not a need).  Returns (core, stack, what decided it)."""
     out = os.path.join(TMP, "min.png")
-    # make sure lo fails (or is the floor)
-    while lo > 1024:
-        rc, _, err = run_emu(scene, lo, out)
+    stack = max(64, (st.get("stack_words_peak") or 1024))
+    while stack < 8192:
+        rc, _, _ = run_emu(scene, LIMIT, out, ["--stack-words", str(stack)])
+        if rc == 0 and same_file(out, ref_png):
+            break
+        stack += 16
+    need = stack + (st.get("heap_words_peak") or 0)
+    lo, hi = max(stack + 2, need - 1024), LIMIT  # hi renders; search (lo, hi]
+    why = ""
+    while lo > stack + 2:
+        rc, _, _ = run_emu(scene, lo, out, ["--stack-words", str(stack)])
         if rc != 0:
             break
-        lo = max(1024, lo - 4096)
+        lo = max(stack + 2, lo - 4096)
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        rc, _, err = run_emu(scene, mid, out)
+        rc, _, err = run_emu(scene, mid, out, ["--stack-words", str(stack)])
         if rc == 0 and same_file(out, ref_png):
             hi = mid
         else:
             lo = mid
             m = re.search(r"core exhausted: (.*?) needs", err)
-            why = m.group(1) if m else ("stack" if "stack" in err else err.strip().splitlines()[-1:] and err.strip().splitlines()[-1] or "picture differs")
-    return hi, why
+            lines = err.strip().splitlines()
+            why = m.group(1) if m else (lines[-1] if lines else "picture differs")
+    return hi, stack, why
 
 
 def scenes():
@@ -131,13 +138,13 @@ def bench_memory():
             rows.append({"scene": sc, "error": err.strip()[-200:]})
             log("  %-24s FAILED at 48 kW: %s" % (os.path.basename(sc), err.strip()[-120:]))
             continue
-        mn, why = min_core(sc, png, st.get("core_words_peak"))
+        mn, stack, why = min_core(sc, png, st)
         row = {"scene": os.path.basename(sc), "core_words_peak": st.get("core_words_peak"),
                "stack_words_peak": st.get("stack_words_peak"), "breakdown": breakdown(st),
-               "min_core_words": mn, "decided_by": why}
+               "min_core_words": mn, "min_stack_words": stack, "decided_by": why}
         rows.append(row)
-        log("  %-16s peak %6d words (stack %5d)  smallest core %6d words, decided by: %s" % (
-            row["scene"], row["core_words_peak"] or -1, row["stack_words_peak"] or -1, mn, why))
+        log("  %-16s peak %6d words (stack %5d)  smallest core %6d words with a %d-word stack, decided by: %s" % (
+            row["scene"], row["core_words_peak"] or -1, row["stack_words_peak"] or -1, mn, stack, why))
     return rows
 
 
