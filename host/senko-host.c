@@ -609,11 +609,12 @@ int main(int argc, char **argv)
                 child > 0 ? " (the machine then exited with a non-zero status)" : "");
     }
     host_write_stats(h);
+    int none_written = h->png && sink_png_written(h->png) == 0;
     for (int i = 0; i < h->nsinks; i++)
         h->sinks[i]->close(h->sinks[i]);
     if (!ok) {
         fprintf(stderr, "senko-host: %s%s\n", h->why[0] ? h->why : "link failure",
-                h->png && sink_png_written(h->png) == 0 ? "; no picture written" : "");
+                none_written ? "; no picture written" : "");
         return HOST_EXIT_LINK;
     }
     return HOST_EXIT_OK;
