@@ -133,11 +133,9 @@ if rows:
     log("\n| line noise (%s, late attach, unthrottled) | wire bytes | retransmits | bad packets | time | goodput (pixel bytes/s) | wire overhead vs clean |" % name)
     log("|---|---:|---:|---:|---:|---:|---:|")
     res["noise"] = []
-    for ber, drop in (("0", "0"), ("1e-4", "1e-4"), ("1e-3", "1e-3")):
-        for seed in (1, 2):
+    for ber, drop, seeds in (("0", "0", (1,)), ("1e-4", "1e-4", (1, 2)), ("1e-3", "1e-3", (1,))):
+        for seed in seeds:
             extra = [] if ber == "0" else ["--line-noise", "ber=%s,drop=%s,seed=%d" % (ber, drop, seed)]
-            if ber == "0" and seed == 2:
-                continue
             try:
                 m = late(sc, r["render_s"], extra, timeout=300)
             except (RuntimeError, subprocess.TimeoutExpired) as ex:
