@@ -12,7 +12,7 @@ Per scene, both shading modes:
            by its documented approximation (LIMITS below).
   probes   lux-meter readings at points on the floor (1 mm above it, normal
            up: many in penumbra near the solids) and at random points and
-           normals in the room; |E_fw - E_ref| <= tol * E_ref + 1e-4 lux
+           normals in the room, on the lux meter's 2^-16 m grid; |E_fw - E_ref| <= tol * E_ref + 1e-4 lux
            with tol 0.1% (exact) and 1% (paper).
 Prints a line per check and, last, "e2e_accuracy: N passed, M failed".
 """
@@ -84,10 +84,15 @@ def probes(path, seed):
     for _ in range(40):
         nx, ny, nz = rnd.gauss(0, 1), rnd.gauss(0, 1), rnd.gauss(0, 1)
         pts.append((rnd.uniform(x0, x1), rnd.uniform(y0, y1), rnd.uniform(0.05, 2.0), nx, ny, nz))
+    # The lux meter holds positions to 2^-16 m (15 um, docs/machine.md);
+    # the points are written on that grid (exactly, as finite decimals) so
+    # both renderers measure at the same place.  Deep in a penumbra the
+    # reading changes by ~1% per 10 um: the grid matters there.
+    q = lambda v: round(v * 65536) / 65536
     f = os.path.join(TMP, "probe.txt")
     with open(f, "w") as fh:
         for p in pts:
-            fh.write("%.6f %.6f %.6f %.6f %.6f %.6f\n" % p)
+            fh.write("%.16f %.16f %.16f %.6f %.6f %.6f\n" % (q(p[0]), q(p[1]), q(p[2]), p[3], p[4], p[5]))
     return f
 
 
