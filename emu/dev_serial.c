@@ -55,6 +55,7 @@ struct ser {
     int halted, halt_code, stop;
     /* the link thread's */
     int done, rc, attached, host_final, announced;
+    int told;                    /* the machine's halt passed to the protocol */
     uint64_t gone_at;            /* when the last host went (no busy re-accept) */
     uint64_t t_idle;             /* since when no host has been talking to us */
     uint64_t timeout_ms;
@@ -247,11 +248,9 @@ static int ser_collect(struct ser *s)
             s->frames_sent++;
         }
     }
-    if (halted == 1) {
+    if (halted && !s->told) {
         proto_tx_halt(s->tx, code);
-        pthread_mutex_lock(&s->mu);
-        s->halted = 2; /* told */
-        pthread_mutex_unlock(&s->mu);
+        s->told = 1;
     }
     return stop;
 }
@@ -259,7 +258,7 @@ static int ser_collect(struct ser *s)
 /* The host went away (EOF, goodbye, silence). */
 static void ser_host_gone(struct ser *s, uint64_t now, const char *why)
 {
-    int halted = s->halted != 0;
+    int halted = s->told;
     if (s->attached)
         fprintf(stderr, "senko-emu: link: host %s%s\n", why,
                 s->host_final ? " holding the final frame" : "");
@@ -367,7 +366,7 @@ static void ser_step(struct ser *s)
         ser_fail(s, "link: %s", proto_tx_error(s->tx));
         return;
     case PROTO_TX_BYE:
-        if (proto_tx_final_bye(s->tx) && s->halted)
+        if (proto_tx_final_bye(s->tx) && s->told)
             s->host_final = 1;
         ser_host_gone(s, now, "said goodbye");
         return;
@@ -380,7 +379,7 @@ static void ser_step(struct ser *s)
             fprintf(stderr, "senko-emu: link: host attached\n");
         }
         s->t_idle = now;
-        if (s->halted && proto_tx_synced(s->tx))
+        if (s->told && proto_tx_synced(s->tx))
             s->host_final = 1;
         break;
     default:

@@ -633,6 +633,11 @@ size_t proto_tx_poll(struct proto_tx *tx, uint64_t now, uint8_t *out, size_t cap
         struct tx_slot *sl = &tx->slots[s % TX_SLOTS];
         if (sl->acked || now - sl->sent_ms < late)
             continue;
+        if (sl->pkt[0] == PROTO_LINE) { /* most likely lost: smaller packets */
+            tx->mtu = tx->mtu * 7 / 8;
+            if (tx->mtu < TX_MTU_MIN)
+                tx->mtu = TX_MTU_MIN;
+        }
         if (sl->tries < 255)
             sl->tries++;
         sl->sent_ms = now;
