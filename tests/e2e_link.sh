@@ -234,6 +234,16 @@ else
     kill -9 "$epid" 2>/dev/null
 fi
 
+# tty:PATH@BAUD is for real serial ports; a pty slave is a tty too (termios raw 8N1)
+serve ttyv pty
+if waitfile "$T/ttyv.emu.err" '/dev/pts/[0-9]+' 15; then
+    ptspath=$(grep -Eo '/dev/pts/[0-9]+' "$T/ttyv.emu.err" | head -1)
+    attach "tty:PATH@BAUD (a pty's slave)" "tty:$ptspath@115200"
+else
+    ko "tty: the machine printed no /dev/pts path"
+    kill -9 "$epid" 2>/dev/null
+fi
+
 port=$(freeport)
 serve tcp "tcp:127.0.0.1:$port"
 attach tcp "tcp:127.0.0.1:$port"
@@ -252,14 +262,14 @@ sleep 2
 attach "tcp, attached after the frame" "tcp:127.0.0.1:$port"
 
 # ---- the host killed mid-frame; another attaches and gets the full frame ---------
-# 115200 baud: the frame takes seconds on the wire, so the kill lands mid-frame.
+# 230400 baud: the frame takes ~3 s on the wire, so the kill at 1 s lands mid-frame.
 for kind in tcp unix; do
     if [ "$kind" = tcp ]; then spec="tcp:127.0.0.1:$(freeport)"; else spec="unix:$T/re.sock"; fi
-    serve "re$kind" "$spec" --baud 115200
+    serve "re$kind" "$spec" --baud 230400
     "$HOST" --link "$spec" -o "$T/re$kind-first.ppm" >/dev/null 2>"$T/re$kind-first.err" &
     hpid=$!
     PIDS="$PIDS $hpid"
-    sleep 1.5
+    sleep 1
     if kill -0 "$hpid" 2>/dev/null; then
         kill -9 "$hpid"
         wait "$hpid" 2>/dev/null
@@ -267,7 +277,7 @@ for kind in tcp unix; do
             || ok "$kind reattach: the host killed mid-frame left no picture"
         attach "$kind reattach: a second host" "$spec"
     else
-        ko "$kind reattach: the first host finished within 1.5 s (frame too fast to test)"
+        ko "$kind reattach: the first host finished within 1 s (frame too fast to test)"
         kill -9 "$epid" 2>/dev/null
     fi
 done
