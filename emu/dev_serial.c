@@ -491,6 +491,10 @@ int serial_open(struct machine *m, const struct serial_cfg *cfg)
     memset(&tc, 0, sizeof tc);
     tc.read_line = ser_read_line;
     tc.ctx = s;
+    if (cfg->baud > 0) { /* a packet should take at most ~1/4 s of line time */
+        long mtu = cfg->baud / 40;
+        tc.mtu = (int)(mtu < 64 ? 64 : mtu > 1024 ? 1024 : mtu);
+    }
     s->tx = proto_tx_new(&tc);
     s->x = s->tx ? xp_serve(s->spec, err, sizeof err) : NULL;
     if (!s->x) {
