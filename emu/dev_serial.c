@@ -13,7 +13,8 @@
  *    the link thread; the machine's thread touches it only in serial_open,
  *    serial_finish (which joins the thread) and serial_close.
  *  - Every wait is bounded: the link thread polls in steps of <= 10 ms;
- *    serial_finish waits for a host at most SENKO_LINK_TIMEOUT seconds
+ *    serial_finish waits for a host at most --link-timeout (or
+ *    SENKO_LINK_TIMEOUT) seconds
  *    (default 60; 0 = for ever) with no host attached and talking.
  *  - Pure garbage from the host is a link failure (exit 4) within the
  *    protocol's garbage limits (16 KB or 5 s without one valid packet); if
@@ -444,7 +445,7 @@ static void *ser_thread(void *arg)
             char t[32];
             snprintf(t, sizeof t, "%" PRIu64, s->timeout_ms / 1000);
             ser_fail(s, "link: no host attached within %s s after the run "
-                        "(SENKO_LINK_TIMEOUT=seconds, 0 = wait for ever)", t);
+                        "(--link-timeout SECONDS, 0 = wait for ever)", t);
             break;
         }
         if (halted && s->m->exit_code != 0 && !s->attached && now - s->t_idle >= 2000) {
@@ -485,6 +486,8 @@ int serial_open(struct machine *m, const struct serial_cfg *cfg)
         }
         s->timeout_ms = (uint64_t)v * 1000;
     }
+    if (cfg->timeout_s >= 0)
+        s->timeout_ms = (uint64_t)cfg->timeout_s * 1000;
     pthread_mutex_init(&s->mu, NULL);
     memcpy(s->fb, dsp_frame(m), PROTO_FRAME_BYTES);
     struct proto_tx_cfg tc;

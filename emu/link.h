@@ -16,6 +16,9 @@ struct serial_cfg {
     int noise;             /* --line-noise given */
     double ber, drop;      /* bit-error rate, byte-drop rate */
     unsigned long seed;    /* noise seed */
+    long timeout_s;        /* --link-timeout: seconds to wait for a host
+                              after the run; -1 = not given (default 60 or
+                              SENKO_LINK_TIMEOUT), 0 = wait for ever */
 };
 
 /* Parse the argument of --line-noise ("ber=R[,drop=R][,seed=N]") into cfg.

@@ -28,7 +28,7 @@
 
 struct emu_opts {
     const char *scene, *out, *stats, *probe;
-    int paper, no_shadows, regs;
+    int paper, no_shadows, per_pixel, regs;
     unsigned long core_words, stack_words, max_events;
     struct serial_cfg ser;
 };
@@ -50,6 +50,8 @@ static void emu_usage(FILE *f)
 "                       unix:PATH, tty:PATH[@BAUD]\n"
 "  --baud N             emulated line speed (default: unthrottled)\n"
 "  --line-noise ber=R[,drop=R][,seed=N]   emulated line noise\n"
+"  --link-timeout S     after the run, wait at most S seconds for a host\n"
+"                       to attach (default 60; 0 = for ever)\n"
 "  --max-events N       stop the machine (fault, exit 3) after N port accesses\n"
 "  --regs               print every device register at halt (stderr)\n"
 "  --help, --version\n"
@@ -93,6 +95,7 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
 {
     int i;
     memset(o, 0, sizeof *o);
+    o->ser.timeout_s = -1;
     o->core_words = MACH_CORE_DEFAULT;
     o->stack_words = MACH_STACK_DEFAULT;
     for (i = 1; i < argc; i++) {
@@ -116,7 +119,8 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
         eq = strncmp(a, "--", 2) == 0 ? strchr(a, '=') : NULL;
         snprintf(name, sizeof name, "%.*s", eq ? (int)(eq - a) : (int)strlen(a), a);
         if (eq && (!strcmp(name, "--help") || !strcmp(name, "--version") ||
-                   !strcmp(name, "--no-shadows") || !strcmp(name, "--regs")))
+                   !strcmp(name, "--no-shadows") || !strcmp(name, "--per-pixel") ||
+                   !strcmp(name, "--regs")))
             return emu_bad("%s: takes no value", name);
         if (!strcmp(name, "--help") || !strcmp(name, "-h")) {
             emu_usage(stdout);
@@ -130,6 +134,7 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
                 !strcmp(name, "--shading") || !strcmp(name, "--core-words") ||
                 !strcmp(name, "--stack-words") || !strcmp(name, "--link") ||
                 !strcmp(name, "--baud") || !strcmp(name, "--line-noise") ||
+                !strcmp(name, "--link-timeout") ||
                 !strcmp(name, "--output") || !strcmp(name, "--max-events");
         if (takes) {
             if (eq)
@@ -174,6 +179,11 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
             if (emu_number(name, val, 1, 100000000ul, &b))
                 return 1;
             o->ser.baud = (long)b;
+        } else if (!strcmp(name, "--link-timeout")) {
+            unsigned long t;
+            if (emu_number(name, val, 0, 86400ul, &t))
+                return 1;
+            o->ser.timeout_s = (long)t;
         } else if (!strcmp(name, "--line-noise")) {
             if (serial_parse_noise(val, &o->ser) != 0) {
                 fprintf(stderr, "Try 'senko-emu --help'.\n");
@@ -182,6 +192,8 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
             o->ser.noise = 1;
         } else if (!strcmp(name, "--no-shadows")) {
             o->no_shadows = 1; /* hidden diagnostic: unshadowed illuminance */
+        } else if (!strcmp(name, "--per-pixel")) {
+            o->per_pixel = 1; /* hidden diagnostic: no pass-2 span interpolation */
         } else if (!strcmp(name, "--regs")) {
             o->regs = 1;
         } else {
@@ -352,7 +364,8 @@ int main(int argc, char **argv)
     cfg.max_events = o.max_events;
     cfg.switches = (uint16_t)((o.paper ? HW_SW_SHADING_PAPER : 0) |
                               (o.probe ? HW_SW_PROBE : 0) |
-                              (o.no_shadows ? HW_SW_NO_SHADOWS : 0));
+                              (o.no_shadows ? HW_SW_NO_SHADOWS : 0) |
+                              (o.per_pixel ? HW_SW_PER_PIXEL : 0));
     cfg.tape[0] = o.scene;
     cfg.tape[1] = o.probe;
     /* --link stdio: standard output is the line, so the printer goes to

@@ -152,5 +152,14 @@ expect 2 "bad scene" "$T/bad.scn" -o "$T/bad.png"
 [ -e "$T/bad.png" ] && bad "bad scene: a picture was written" || ok
 [ -s "$T/err" ] && ok || bad "bad scene: no message"
 
+# --- the link's wait for a host is bounded ------------------------------------------------------
+usage "--link-timeout not a number" "$S" --link unix:"$T/l.sock" --link-timeout soon
+usage "--link-timeout negative" "$S" --link unix:"$T/l.sock" --link-timeout -1
+t0=$(date +%s)
+expect 4 "--link-timeout 1 with no host" "$S" --link unix:"$T/l.sock" --link-timeout 1
+t1=$(date +%s)
+[ $((t1 - t0)) -le 10 ] && ok || bad "--link-timeout 1: took $((t1 - t0)) s"
+grep -q "no host attached within 1 s" "$T/err" && ok || bad "--link-timeout: message ($(head -c 200 "$T/err"))"
+
 echo "e2e_cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]
