@@ -282,6 +282,28 @@ for kind in tcp unix; do
     fi
 done
 
+# ---- the host (stdio) killed mid-frame: the machine it started exits by itself ---------
+if command -v pgrep >/dev/null 2>&1; then
+    "$HOST" -o "$T/orphan.ppm" -- "$EMU" "$S" --link stdio --baud 230400 >/dev/null 2>"$T/orphan.err" &
+    hpid=$!
+    PIDS="$PIDS $hpid"
+    sleep 1
+    mpid=$(pgrep -P "$hpid" | head -1)
+    kill -9 "$hpid" 2>/dev/null
+    wait "$hpid" 2>/dev/null
+    if [ -z "$mpid" ]; then
+        ko "stdio host killed: no machine child found"
+    else
+        PIDS="$PIDS $mpid"
+        n=0
+        while kill -0 "$mpid" 2>/dev/null && [ "$n" -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
+        if kill -0 "$mpid" 2>/dev/null; then ko "stdio host killed mid-frame: the machine still runs after 10 s"
+        else ok "stdio host killed mid-frame: the machine exited by itself in $((n / 10)).$((n % 10)) s"; fi
+    fi
+else
+    echo "skip: pgrep not installed; the orphaned-machine case did not run"
+fi
+
 # ---- faults -------------------------------------------------------------------------
 # fault NAME LIMIT_S HOST-ARGS...: exit 4 within LIMIT_S, no picture, one clear line.
 fault() {

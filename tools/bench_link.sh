@@ -130,7 +130,7 @@ if rows:
         log("\nmeasured at 115200: failed: %s" % ex)
 
     # goodput under noise
-    log("\n| line noise (%s, late attach, unthrottled) | wire bytes | retransmits | bad packets | time | goodput (pixel bytes/s) | wire overhead vs clean |" % name)
+    log("\n| line noise (%s, late attach, unthrottled) | wire bytes | NAKs sent | bad packets | time | goodput (pixel bytes/s) | wire overhead vs clean |" % name)
     log("|---|---:|---:|---:|---:|---:|---:|")
     res["noise"] = []
     for ber, drop, seeds in (("0", "0", (1,)), ("1e-4", "1e-4", (1, 2)), ("1e-3", "1e-3", (1,))):
@@ -142,13 +142,13 @@ if rows:
                 log("| ber=%s drop=%s seed=%d | failed: %s |" % (ber, drop, seed, ex)); continue
             t = max(m["first_frame_ms"], 1) / 1000.0
             g = {"ber": float(ber), "drop": float(drop), "seed": seed,
-                 "wire_bytes": m["first_frame_bytes_in"], "retransmits": m["retransmits"],
+                 "wire_bytes": m["first_frame_bytes_in"], "naks": m["naks"],
                  "bad_packets": m["pkts_bad"], "s": round(t, 3),
                  "goodput_Bps": round(FRAME / t),
                  "overhead": round(m["first_frame_bytes_in"] / max(r["frame_wire_bytes"], 1), 3)}
             res["noise"].append(g)
             log("| ber=%s drop=%s seed=%d | %d | %d | %d | %.3f s | %.2f MB/s | %.3fx |" % (
-                ber, drop, seed, g["wire_bytes"], g["retransmits"], g["bad_packets"], t,
+                ber, drop, seed, g["wire_bytes"], g["naks"], g["bad_packets"], t,
                 g["goodput_Bps"] / 1e6, g["overhead"]))
 
 os.makedirs(os.path.dirname(os.path.abspath(OUT)), exist_ok=True)
