@@ -145,6 +145,10 @@ def bench_memory():
         rows.append(row)
         log("  %-16s peak %6d words (stack %5d)  smallest core %6d words with a %d-word stack, decided by: %s" % (
             row["scene"], row["core_words_peak"] or -1, row["stack_words_peak"] or -1, mn, stack, why))
+        b = row["breakdown"]
+        log("  %-16s   at the peak: scene %s, lamp %s (shadow polyhedra %s), frame %s (loops %s), scan line %s" % (
+            "", b.get("core_scene_words"), b.get("core_lamp_words"), b.get("core_poly_words"),
+            b.get("core_frame_words"), b.get("core_loops_words"), b.get("core_line_words")))
     return rows
 
 
@@ -249,37 +253,92 @@ def png_write(path, w, h, px):
         f.write(data)
 
 
+# A 3x5 pixel font for the plot's labels (digits, a few letters).
+FONT = {
+    "0": "111101101101111", "1": "010110010010111", "2": "111001111100111",
+    "3": "111001111001111", "4": "101101111001001", "5": "111100111001111",
+    "6": "111100111101111", "7": "111001001010010", "8": "111101111101111",
+    "9": "111101111001111", "k": "100101110101101", "m": "000111111101101",
+    "s": "000111100011110", "N": "101111111111101", "W": "101101111111101",
+    "w": "000101101111111", "o": "000111101101111", "r": "000111100100100",
+    "d": "001001111101111", "e": "000111111100111", "c": "000111100100111",
+    "t": "010111010010011", "i": "010000010010010", "f": "011010111010010",
+    "a": "000011101101111", "l": "010010010010011", "b": "100100111101111",
+    "x": "000101010101101", "p": "000111101111100", "h": "100100111101101",
+    "n": "000110101101101", "u": "000101101101111", "g": "000111101111001",
+    "y": "000101111001111", "(": "001010010010001", ")": "100010010010100",
+    " ": "000000000000000", ".": "000000000000010", "=": "000111000111000",
+    ",": "000000000010100", "/": "001001010100100", "-": "000000111000000",
+    "M": "101111111101101", "T": "111010010010010", "A": "010101111101101",
+    "C": "111100100100111", "E": "111100111100111", "I": "111010010010111",
+    "L": "100100100100111", "O": "111101101101111", "R": "110101110101101",
+    "S": "111100111001111", "B": "110101110101110", "D": "110101101101110",
+    "P": "111101111100100", "G": "111100101101111", "U": "101101101101111",
+}
+
+
 def plot(rows, path):
-    """Two log-log panels: frame time (ms) and core peak (words) against N."""
-    pts = [r for r in rows if r.get("fits") and r.get("render_ms")]
+    """Two log-log panels with labelled axes: frame time (ms) and core peak
+    (words, with the 48 kW limit dotted) against the number of boxes N."""
+    import math
+    pts = [r for r in rows if r.get("fits") and r.get("render_ms") and r.get("core_words_peak")]
     if len(pts) < 2:
         return
-    import math
-    W, H, M = 640, 300, 40
+    W, H = 720, 320
     px = bytearray([255] * W * H * 3)
+
     def put(x, y, c):
         if 0 <= x < W and 0 <= y < H:
             px[(y * W + x) * 3:(y * W + x) * 3 + 3] = bytes(c)
-    def line(x0, y0, x1, y1, c):
+
+    def line(x0, y0, x1, y1, c, dots=False):
         n = max(abs(x1 - x0), abs(y1 - y0), 1)
         for k in range(n + 1):
-            put(round(x0 + (x1 - x0) * k / n), round(y0 + (y1 - y0) * k / n), c)
-    for panel, key, col in ((0, "render_ms", (200, 40, 40)), (1, "core_words_peak", (40, 80, 200))):
-        x0 = panel * W // 2 + M
-        x1 = (panel + 1) * W // 2 - 10
-        y0, y1 = H - M, 20
+            if not dots or k % 4 < 2:
+                put(round(x0 + (x1 - x0) * k / n), round(y0 + (y1 - y0) * k / n), c)
+
+    def text(x, y, s, c=(0, 0, 0), sc=2, right=False):
+        if right:
+            x -= len(s) * 4 * sc
+        for ch in s:
+            g = FONT.get(ch, FONT[" "])
+            for k, bit in enumerate(g):
+                if bit == "1":
+                    for dx in range(sc):
+                        for dy in range(sc):
+                            put(x + (k % 3) * sc + dx, y + (k // 3) * sc + dy, c)
+            x += 4 * sc
+
+    def label(v):
+        return ("%dk" % round(v / 1000)) if v >= 10000 else ("%g" % float("%.2g" % v))
+
+    panels = ((0, "render_ms", (200, 40, 40), "frame time ms"),
+              (1, "core_words_peak", (40, 80, 200), "core peak words"))
+    for panel, key, col, title in panels:
+        x0, x1 = panel * W // 2 + 70, (panel + 1) * W // 2 - 20
+        y0, y1 = H - 50, 30
         line(x0, y0, x1, y0, (0, 0, 0))
         line(x0, y0, x0, y1, (0, 0, 0))
         xs = [math.log(r["n"]) for r in pts]
-        ys = [math.log(max(r[key], 1e-3)) for r in pts]
-        if key == "core_words_peak":
-            ys.append(math.log(LIMIT))
-        xa, xb = min(xs), max(xs) or 1
-        ya, yb = min(ys), max(ys)
-        def sx(v):
-            return round(x0 + (v - xa) / ((xb - xa) or 1) * (x1 - x0 - 10))
-        def sy(v):
-            return round(y0 - (v - ya) / ((yb - ya) or 1) * (y0 - y1))
+        vals = [max(r[key], 1e-3) for r in pts] + ([LIMIT] if key == "core_words_peak" else [])
+        ya, yb = math.log(min(vals)), math.log(max(vals))
+        xa, xb = min(xs), max(xs)
+        sx = lambda v: round(x0 + (v - xa) / ((xb - xa) or 1) * (x1 - x0))
+        sy = lambda v: round(y0 - (v - ya) / ((yb - ya) or 1) * (y0 - y1))
+        text((x0 + x1) // 2 - len(title) * 4, 8, title, col)
+        text((x0 + x1) // 2 - 36, H - 18, "boxes N", (0, 0, 0))
+        for r in pts:  # x ticks at each N
+            x = sx(math.log(r["n"]))
+            line(x, y0, x, y0 + 4, (0, 0, 0))
+            text(x - len(str(r["n"])) * 4 + 2, y0 + 8, str(r["n"]), (0, 0, 0))
+        used = []
+        for v in [10 ** e for e in range(-2, 7) if min(vals) < 10 ** e < max(vals)] + [min(vals), max(vals)]:
+            y = sy(math.log(v))
+            if any(abs(y - u) < 14 for u in used):
+                continue
+            used.append(y)
+            line(x0 - 4, y, x0, y, (0, 0, 0))
+            text(x0 - 6, y - 5, label(v), (0, 0, 0), right=True)
         prev = None
         for r in pts:
             p = (sx(math.log(r["n"])), sy(math.log(max(r[key], 1e-3))))
@@ -291,8 +350,8 @@ def plot(rows, path):
             prev = p
         if key == "core_words_peak":
             yl = sy(math.log(LIMIT))
-            for x in range(x0, x1, 4):
-                put(x, yl, (120, 120, 120))
+            line(x0, yl, x1, yl, (120, 120, 120), dots=True)
+            text(x0 + 8, yl + 6, "48 kW limit", (120, 120, 120))
     png_write(path, W, H, px)
 
 
