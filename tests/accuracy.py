@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """accuracy.py BUILD [--seeds N] [--json FILE] -- the firmware against the
-double-precision reference, on every shipped scene and on generated ones.
+double-precision reference, on every shipped scene, on one scene per hard
+case of the shadow method (tools/mkscenes.py hard) and on random ones.
 
 Per scene, both shading modes:
   picture  build/senko-emu -o vs build/senko-ref -o; senko-cmp with the
@@ -153,6 +154,10 @@ def main():
     for f in sorted(os.listdir("scenes")):
         if f.endswith(".scn"):
             one(os.path.join("scenes", f), f[:-4])
+    hard = os.path.join(TMP, "hard")
+    subprocess.run([sys.executable, "tools/mkscenes.py", "hard", hard], check=True)
+    for f in sorted(os.listdir(hard)):
+        one(os.path.join(hard, f), f[:-4])
     for seed in range(1, SEEDS + 1):
         sc = os.path.join(TMP, "random%d.scn" % seed)
         subprocess.run([sys.executable, "tools/mkscenes.py", "random", str(seed), sc], check=True)

@@ -290,7 +290,83 @@ def random_scene(seed, path):
     s.write(path)
 
 
+def hard_cases(out):
+    """One scene per hard case of the shadow method (tests/accuracy.py
+    compares each with senko-ref)."""
+    os.makedirs(out, exist_ok=True)
+
+    def base(title, eye=(1.8, -3.2, 2.3), look=(0.0, 1.0, 0.4)):
+        s = Scene(title)
+        s.camera(eye, look, 50)
+        s.add("exposure 200")
+        s.add("gamma 2.2")
+        s.add("ambient 3")
+        return s
+
+    def room(s):
+        s.box("floor", (-2.5, -1.5, -0.05), (2.5, 3.0, 0.0), FLOOR)
+        s.box("wall", (-2.5, 3.0, 0.0), (2.5, 3.08, 2.6), WALL)
+
+    cases = {}
+    s = base("Hard case: the lamp's line runs through an object (case B).")
+    s.lamp("tube", (-1.2, 1.0, 0.5), (0.2, 1.0, 0.5), 253)
+    room(s)
+    s.box("pierced", (-0.2, 0.8, 0.3), (0.5, 1.2, 0.7), (0.8, 0.5, 0.3))
+    s.box("cube", (0.9, 1.4, 0.0), (1.3, 1.8, 0.4), (0.3, 0.5, 0.8))
+    cases["lamp_through_object"] = s
+    s = base("Hard case: the lamp parallel to edges (several critical vertices) and coplanar with a face.")
+    s.lamp("tube", (-0.6, 0.6, 0.8), (0.6, 0.6, 0.8), 253)
+    room(s)
+    s.box("coplanar_top", (-0.4, 1.0, 0.0), (0.3, 1.5, 0.8), (0.4, 0.7, 0.4))
+    s.box("parallel", (0.6, 0.1, 0.0), (1.2, 0.4, 0.45), (0.8, 0.4, 0.4))
+    cases["lamp_parallel_coplanar"] = s
+    s = base("Hard case: a lamp end 2 mm from an object, and a lamp end closer to the floor than the occluder's top.")
+    s.lamp("tube", (-0.9, 0.9, 0.25), (0.198, 0.9, 0.25), 253)
+    room(s)
+    s.box("touched", (0.2, 0.7, 0.0), (0.7, 1.1, 0.9), (0.7, 0.7, 0.3))
+    s.prism("post", -0.4, 1.6, 0.0, 1.2, 0.08, 6, (0.5, 0.3, 0.6))
+    cases["lamp_touching_low"] = s
+    s = base("Hard case: an object between the lamp and the wall, objects resting on the floor (contact shadows).",
+             eye=(0.3, -2.5, 1.6), look=(0.0, 2.5, 0.9))
+    s.lamp("tube", (-0.5, 1.2, 1.8), (0.5, 1.2, 1.8), 253)
+    room(s)
+    s.box("screen", (-0.5, 2.2, 0.6), (0.5, 2.3, 1.6), (0.9, 0.9, 0.9))
+    s.box("rest1", (-1.2, 1.5, 0.0), (-0.8, 1.9, 0.3), (0.8, 0.3, 0.3))
+    s.pyramid("rest2", 0.8, 1.4, 1.2, 1.8, 0.0, 0.4, (0.3, 0.7, 0.3))
+    cases["between_lamp_and_wall"] = s
+    s = base("Hard case: many overlapping penumbrae from a cluster of objects.")
+    s.lamp("tube", (-0.6, 0.5, 1.6), (0.6, 1.3, 1.6), 253)
+    room(s)
+    k = 0
+    for i in range(4):
+        for j in range(3):
+            x, y = -0.7 + 0.32 * i, 0.4 + 0.35 * j
+            s.box("c%d" % k, (x, y, 0.0), (x + 0.16, y + 0.12, 0.15 + 0.1 * ((i + j) % 3)),
+                  (0.3 + 0.15 * i, 0.4 + 0.2 * j, 0.6))
+            k += 1
+    s.prism("hub", 0.0, 0.9, 0.5, 0.9, 0.1, 5, (0.8, 0.8, 0.3))
+    cases["many_penumbrae"] = s
+    s = base("Hard case: two lamps of different colours crossing each other's shadows.")
+    s.lamp("warm", (-1.0, 0.2, 1.5), (-1.0, 1.4, 1.5), 253, (1.0, 0.75, 0.5))
+    s.lamp("cool", (0.4, 1.6, 1.4), (1.4, 1.6, 1.4), 253, (0.5, 0.75, 1.0))
+    room(s)
+    s.box("block", (-0.3, 0.6, 0.0), (0.2, 1.1, 0.5), (0.8, 0.8, 0.8))
+    s.prism("column", 0.6, 0.6, 0.0, 0.8, 0.1, 8, (0.7, 0.7, 0.7))
+    cases["two_lamps_crossing"] = s
+    s = base("Hard case: faces lit by a clipped lamp (class b) that are also in penumbra.")
+    s.lamp("tube", (-0.2, 0.2, 0.6), (-0.2, 1.4, 0.6), 253)
+    room(s)
+    s.box("cut", (-0.7, 0.8, 0.0), (0.3, 1.0, 1.0), (0.7, 0.5, 0.4))   # the lamp crosses its faces' planes
+    s.box("caster", (-0.1, 0.3, 0.35), (0.1, 0.5, 0.45), (0.3, 0.4, 0.8))
+    cases["class_b_in_penumbra"] = s
+    for name, sc in cases.items():
+        sc.write(os.path.join(out, "hard_%s.scn" % name))
+
+
 def main():
+    if len(sys.argv) >= 2 and sys.argv[1] == "hard":
+        hard_cases(sys.argv[2])
+        return
     if len(sys.argv) >= 2 and sys.argv[1] == "grid":
         grid(int(sys.argv[2]), sys.argv[3])
         return
