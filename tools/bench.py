@@ -355,6 +355,59 @@ def plot(rows, path):
     png_write(path, W, H, px)
 
 
+def markdown(report):
+    """Tables for docs/benchmarks.md (BUILD/bench.md)."""
+    L = []
+    m = report["machine"]
+    L.append("Measured %s on %s (%d cores, %s) by `make bench`.\n" % (report["date"], m["cpu"], m["nproc"], m["uname"]))
+    L.append("### Memory against the 48 kW limit (16-bit words, stack included)\n")
+    L.append("| scene | peak at 48 kW | stack | scene | lamp (polyhedra) | frame (loops) | scan line | smallest core | with stack | decided by |")
+    L.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    for r in report["memory"]:
+        if "error" in r:
+            L.append("| %s | fails: %s |" % (r["scene"], r["error"][-80:]))
+            continue
+        b = r["breakdown"]
+        L.append("| %s | %s | %s | %s | %s (%s) | %s (%s) | %s | %s | %s | %s |" % (
+            r["scene"], r["core_words_peak"], r["stack_words_peak"], b.get("core_scene_words"),
+            b.get("core_lamp_words"), b.get("core_poly_words"), b.get("core_frame_words"),
+            b.get("core_loops_words"), b.get("core_line_words"), r["min_core_words"],
+            r["min_stack_words"], r["decided_by"]))
+    L.append("\n### Scaling: a grid of N boxes under two lamps\n")
+    L.append("| N | core peak | frame ms | pass 1 ms | pass 2 ms |")
+    L.append("|---:|---:|---:|---:|---:|")
+    for r in report["scaling"]:
+        if r.get("fits"):
+            L.append("| %d | %s | %.1f | %.1f | %.1f |" % (r["n"], r["core_words_peak"], r["render_ms"] or 0,
+                                                      r.get("pass1_ms") or 0, r.get("pass2_ms") or 0))
+        else:
+            L.append("| %d | does not fit | | | |" % r["n"])
+    L.append("\nLargest grid that fits in 48 kW: N = %s.\n" % report.get("largest_grid_in_48kw"))
+    L.append("### Speed (median of %d runs; senko-ref median of 3; single-threaded both)\n" % RUNS)
+    L.append("| scene | frame ms | pass 1 ms | pass 2 ms | senko-ref ms | senko-ref / senko |")
+    L.append("|---|---:|---:|---:|---:|---:|")
+    for r in report["speed"]:
+        L.append("| %s | %.1f | %.1f | %.1f | %s | %s |" % (
+            r["scene"], r["render_ms"], r["pass1_ms"], r["pass2_ms"],
+            "%.1f" % r["ref_ms"] if r["ref_ms"] else "-",
+            "%.1fx" % r["speedup_vs_ref"] if r["speedup_vs_ref"] else "-"))
+    acc = os.path.join(BUILD, "accuracy.json")
+    if os.path.exists(acc):
+        L.append("\n### Accuracy against senko-ref (from the last `make test`, %s)\n" % acc)
+        L.append("| scene | mode | pixels within 1 level | > 8 off outside the edge mask | worst level outside | probe worst relative error |")
+        L.append("|---|---|---:|---:|---:|---:|")
+        for r in json.load(open(acc)):
+            L.append("| %s | %s | %.3f%% | %d | %d | %.1e |" % (r["scene"], r["mode"], 100 * r["within1"],
+                     r["off8_outside_mask"], r["worst_level"], r["probe_worst_rel"]))
+    t = report["targets"]
+    L.append("\n### Targets\n")
+    L.append("| target | measured |")
+    L.append("|---|---|")
+    for k, v in t.items():
+        L.append("| %s | %s |" % (k, ("%.2f" % v) if isinstance(v, float) else v))
+    return "\n".join(L) + "\n"
+
+
 def main():
     if not os.path.exists(EMU):
         sys.exit("bench: %s is missing; run make first" % EMU)
@@ -390,7 +443,9 @@ def main():
     with open(os.path.join(BUILD, "bench.json"), "w") as f:
         json.dump(report, f, indent=1)
     plot(report["scaling"], "docs/bench-scaling.png")
-    log("\nwrote %s/bench.json and docs/bench-scaling.png in %.0f s" % (BUILD, time.time() - T0))
+    with open(os.path.join(BUILD, "bench.md"), "w") as f:
+        f.write(markdown(report))
+    log("\nwrote %s/bench.json, %s/bench.md and docs/bench-scaling.png in %.0f s" % (BUILD, BUILD, time.time() - T0))
 
 
 if __name__ == "__main__":
