@@ -233,12 +233,16 @@ def bench_link():
         log("  (no link yet)")
         return None
     out = os.path.join(TMP, "link.json")
-    p = subprocess.run(["sh", sh, BUILD, out], text=True)
+    p = subprocess.run(["sh", sh, BUILD, out], text=True, stdout=subprocess.PIPE)
+    log(p.stdout.rstrip())
     if p.returncode != 0 or not os.path.exists(out):
         log("  link benchmark failed (exit %d)" % p.returncode)
         return None
     with open(out) as f:
-        return json.load(f)
+        js = json.load(f)
+    js["report_markdown"] = "\n".join(l for l in p.stdout.splitlines()
+                                      if l.startswith("|") or l.startswith("measured") or not l.strip())
+    return js
 
 
 # ---------------------------------------------------------------- plot
@@ -399,6 +403,9 @@ def markdown(report):
         for r in json.load(open(acc)):
             L.append("| %s | %s | %.3f%% | %d | %d | %.1e |" % (r["scene"], r["mode"], 100 * r["within1"],
                      r["off8_outside_mask"], r["worst_level"], r["probe_worst_rel"]))
+    if report.get("link") and report["link"].get("report_markdown"):
+        L.append("\n### Link (tools/bench_link.sh, 127.0.0.1)\n")
+        L.append(report["link"]["report_markdown"].strip())
     t = report["targets"]
     L.append("\n### Targets\n")
     L.append("| target | measured |")
