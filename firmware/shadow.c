@@ -14,9 +14,10 @@
  *  - SHD_DARK iff the lit range is empty; SHD_UMBRA iff it is not but no
  *    part is visible; SHD_LIT iff the one part is the whole lit range.
  *
- * Core: the state block and the polyhedra are CORE_LAMP, the loops
- * CORE_FRAME, the sections CORE_LINE (taken by shd_line after the caller's
- * own line blocks; the caller releases CORE_LINE after the line).
+ * Core: the state block and the polyhedra are CORE_LAMP, the loops and the
+ * plane cache of the 3D fallback (shd_planes) CORE_FRAME, the sections
+ * CORE_LINE (taken by shd_line after the caller's own line blocks; the
+ * caller releases CORE_LINE after the line).
  */
 #include "shadow.h"
 #include "classify.h"
@@ -37,6 +38,29 @@ struct shd_ctl {
     core_ix line;      /* this line's sections (CORE_LINE), or CORE_NIL */
     int16_t j;         /* the line they are for */
     uint32_t poly_words, loop_words;
+    core_ix planes;    /* CORE_FRAME plane cache (shd_planes), or CORE_NIL */
+    core_ix runs;      /* this line's run state (CORE_LINE), or CORE_NIL */
+    uint16_t run_words; /* words a lamp in it */
+    uint16_t pad;
+};
+
+/* Per lamp, in a CORE_LINE block after the sections (when core allows):
+ * the face of the current run of pixels on this line and what holds for
+ * every pixel of that face on this line -- its lit range, and which of its
+ * list's entries have a section on the line (the others can neither put a
+ * pixel of the line in penumbra nor in umbra), with the union of those
+ * sections.  A pixel outside the union, with no 3D entry active, is lit at
+ * the cost of a comparison: the paper's point of per-line sections. */
+struct shd_run {
+    int16_t f;          /* the face, -1: none yet */
+    uint16_t n;         /* active entries (idx[]) */
+    uint16_t n3d;       /* of which LOOP_3D */
+    uint16_t nolist;    /* 1: the face has no list (the exact test) */
+    int16_t x0, x1;     /* union of the active sections, 1/8 px (x0 > x1: none) */
+    int16_t cls;        /* cls_face of (l, f) */
+    uint16_t pad;
+    int32_t s0, s1;     /* its lit range */
+    uint16_t idx[];     /* positions in the list, ascending (maxlist) */
 };
 
 static struct shd_ctl *shd_get(struct fw *fw)
@@ -63,6 +87,72 @@ static enum shd_state shd_whole(int cls, int32_t s0, int32_t s1, struct shd_part
     return SHD_LIT;
 }
 
+/* The plane cache of the 3D fallback (3.5.2): for every (lamp, object) of a
+ * LOOP_3D entry, the object's bounding planes precomputed (volume.h,
+ * vol_cache_*), so that the per-pixel vol_inside costs a few
+ * multiplications a plane instead of rebuilding every plane from
+ * millimetre vertices.  Block: nlamps x nobjects word offsets of the
+ * records (0: none, the direct vol_inside), then the records, 8-byte
+ * aligned.  Built while core stays above what passes 1 and 2 and the
+ * per-line sections need; objects past that keep the direct test (same
+ * answers, only slower). */
+static void shd_planes(struct fw *fw)
+{
+    struct shd_ctl *st = shd_get(fw);
+    struct scn_scene *sc = scn_get(fw);
+    unsigned nl = sc->nlamps, no = sc->nobjects, nf = sc->nfaces;
+    const struct loop_block *lb = (const struct loop_block *)core_ptr(&fw->core, st->loops);
+    uint32_t reserve = LOOP_RESERVE + 3u * nf + 4u * lb->npairs + lb->maxlist + 8u;
+    uint32_t top = (nl * no + 4u) & ~1u;
+    st->planes = CORE_NIL;
+    if (core_free_words(&fw->core) < reserve + top + 64u)
+        return;
+    core_ix blk = core_alloc(&fw->core, CORE_FRAME, top, "shadow plane cache");
+    uint16_t *tab = (uint16_t *)core_ptr(&fw->core, blk);
+    for (unsigned k = 0; k < nl * no; k++)
+        tab[k] = 0;
+    st = shd_get(fw);
+    st->planes = blk;
+    for (unsigned l = 0; l < nl; l++) {
+        core_ix vb = shd_vol(fw)[l];
+        for (unsigned f = 0; f < nf; f++) {
+            unsigned n;
+            const struct loop_entry *e = loop_list(fw, st->loops, l, f, &n);
+            for (unsigned k = 0; e && k < n; k++) {
+                unsigned o = e[k].obj;
+                tab = (uint16_t *)core_ptr(&fw->core, blk);
+                if (!(e[k].flags & LOOP_3D) || tab[l * no + o])
+                    continue;
+                unsigned slots = vol_cache_slots(fw, l, vb, o);
+                /* 8-byte alignment of the record */
+                uint32_t at = top;
+                if (((uintptr_t)(tab + at)) & 7)
+                    at += (uint32_t)((8 - (((uintptr_t)(tab + at)) & 7)) / 2);
+                uint32_t w = at - top + 4u * slots;
+                if (slots == 0 || at + 4u * slots > 0xFFFFu ||
+                    core_free_words(&fw->core) < reserve + w)
+                    continue;
+                core_grow(&fw->core, blk, w, "shadow plane cache");
+                tab = (uint16_t *)core_ptr(&fw->core, blk);
+                vol_cache_fill(fw, l, vb, o, (int64_t *)(void *)(tab + at));
+                tab[l * no + o] = (uint16_t)at;
+                top = at + 4u * slots;
+            }
+        }
+    }
+}
+
+/* Object o's plane record for lamp l, or 0. */
+static const int64_t *shd_plane_rec(struct fw *fw, const struct shd_ctl *st, unsigned l,
+                                    unsigned o)
+{
+    if (st->planes == CORE_NIL)
+        return 0;
+    const uint16_t *tab = (const uint16_t *)core_ptr(&fw->core, st->planes);
+    uint16_t at = tab[l * scn_get(fw)->nobjects + o];
+    return at ? (const int64_t *)(const void *)(tab + at) : 0;
+}
+
 void shd_prepare(struct fw *fw)
 {
     struct scn_scene *sc = scn_get(fw);
@@ -74,6 +164,9 @@ void shd_prepare(struct fw *fw)
     st->loops = CORE_NIL;
     st->line = CORE_NIL;
     st->j = -1;
+    st->planes = CORE_NIL;
+    st->runs = CORE_NIL;
+    st->run_words = 0;
     uint32_t poly = (w + 1) & ~1u;
     if (fw->switches & HW_SW_NO_SHADOWS) {
         io_measure(HW_MK_CORE_POLY, 0);
@@ -93,6 +186,8 @@ void shd_prepare(struct fw *fw)
         core_ix lb = loop_build(fw, shd_vol(fw), &lw);
         st = shd_get(fw);
         st->loops = lb;
+        if (lb != CORE_NIL)
+            shd_planes(fw);
     }
     st->loop_words = lw;
     io_measure(HW_MK_CORE_POLY, poly);
@@ -111,6 +206,71 @@ void shd_line(struct fw *fw, int j)
     core_ix sb = sec_line(fw, st->loops, j);
     st = shd_get(fw);
     st->line = sb;
+    st->runs = CORE_NIL;
+    /* the run state, if core allows (else every pixel walks its list) */
+    const struct loop_block *lb = (const struct loop_block *)core_ptr(&fw->core, st->loops);
+    uint32_t rw = ((uint32_t)(sizeof(struct shd_run) / 2) + lb->maxlist + 1u) & ~1u;
+    uint32_t w = rw * st->nlamps;
+    if (w == 0 || rw > 0xFFFFu || core_free_words(&fw->core) < w + 64u)
+        return;
+    core_ix rb = core_alloc(&fw->core, CORE_LINE, w, "shadow runs");
+    st = shd_get(fw);
+    st->runs = rb;
+    st->run_words = (uint16_t)rw;
+    uint16_t *r = (uint16_t *)core_ptr(&fw->core, rb);
+    for (unsigned l = 0; l < st->nlamps; l++)
+        ((struct shd_run *)(void *)(r + l * rw))->f = -1;
+}
+
+/* Lamp l's run state, or 0. */
+static struct shd_run *shd_run_of(struct fw *fw, const struct shd_ctl *st, unsigned l)
+{
+    if (!st || st->runs == CORE_NIL)
+        return 0;
+    return (struct shd_run *)(void *)((uint16_t *)core_ptr(&fw->core, st->runs) +
+                                      l * st->run_words);
+}
+
+/* Start a run of face f (class c, lit range s0..s1, not empty). */
+static void shd_run_fill(struct fw *fw, const struct shd_ctl *st, struct shd_run *run,
+                         unsigned l, unsigned f, enum cls_class c, int32_t s0, int32_t s1)
+{
+    unsigned n;
+    const struct loop_entry *e = loop_list(fw, st->loops, l, f, &n);
+    const int16_t *sd = (const int16_t *)core_ptr(&fw->core, st->line);
+    int x0 = INT16_MAX, x1 = INT16_MIN;
+    run->f = (int16_t)f;
+    run->cls = (int16_t)c;
+    run->s0 = s0;
+    run->s1 = s1;
+    run->nolist = e == 0;
+    run->n = 0;
+    run->n3d = 0;
+    for (unsigned k = 0; e && k < n; k++) {
+        if (e[k].flags & LOOP_3D) {
+            run->idx[run->n++] = (uint16_t)k;
+            run->n3d++;
+            continue;
+        }
+        /* sections.h: p0, p1, u0, u1; the umbra one is set only with the
+         * penumbra one */
+        const int16_t *d = sd + 4 * e[k].pair;
+        if (d[0] > d[1])
+            continue;
+        run->idx[run->n++] = (uint16_t)k;
+        if (d[0] < x0)
+            x0 = d[0];
+        if (d[1] > x1)
+            x1 = d[1];
+        if (d[2] <= d[3]) {
+            if (d[2] < x0)
+                x0 = d[2];
+            if (d[3] > x1)
+                x1 = d[3];
+        }
+    }
+    run->x0 = (int16_t)x0;
+    run->x1 = (int16_t)x1;
 }
 
 static void shd_lamp(struct fw *fw, unsigned l, struct pen_lamp *pl)
@@ -136,15 +296,47 @@ static enum shd_state shd_exact(struct fw *fw, unsigned l, unsigned skip, const 
     return pen_visible_all(fw, &pl, p, s0, s1, skip, parts, nparts);
 }
 
+/* Whether entry e puts the pixel (column i, point p) in penumbra (return)
+ * and in umbra (*umbra), lamp l, polyhedra vb. */
+static int shd_entry(struct fw *fw, const struct shd_ctl *st, unsigned l, core_ix vb,
+                     const struct loop_entry *e, int i, const struct fx_vec *p, int *umbra)
+{
+    int pen;
+    *umbra = 0;
+    if (e->flags & LOOP_3D) {
+        const int64_t *rec = shd_plane_rec(fw, st, l, e->obj);
+        if (rec) {
+            pen = vol_cache_inside(rec, p, 0, 64);
+            *umbra = pen && vol_cache_inside(rec, p, 1, -64);
+        } else {
+            pen = vol_inside(fw, l, vb, e->obj, p, 0, 64);
+            *umbra = pen && vol_inside(fw, l, vb, e->obj, p, 1, -64);
+        }
+    } else {
+        pen = sec_pixel(fw, st->line, e->pair, i, umbra);
+        if (e->flags & LOOP_NO_UMBRA)
+            *umbra = 0;
+    }
+    return pen;
+}
+
 enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,
                            struct shd_part *parts, int *nparts)
 {
     int32_t s0, s1;
-    enum cls_class c = cls_face(fw, l, f, &s0, &s1);
+    struct shd_ctl *st = fw->shadow ? shd_get(fw) : 0;
+    struct shd_run *run = shd_run_of(fw, st, l);
+    enum cls_class c;
+    if (run && run->f == (int)f) {
+        c = (enum cls_class)run->cls;
+        s0 = run->s0;
+        s1 = run->s1;
+    } else {
+        c = cls_face(fw, l, f, &s0, &s1);
+    }
     if (c == CLS_C || s1 <= s0 || (fw->switches & HW_SW_NO_SHADOWS))
         return shd_whole(c, s0, s1, parts, nparts);
     unsigned own = scn_face(fw, f)->object;
-    struct shd_ctl *st = fw->shadow ? shd_get(fw) : 0;
 #ifdef SHD_BRUTE_FORCE /* diagnostic build: the exact test alone */
     if (st)
         return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
@@ -152,29 +344,36 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     if (!st || st->loops == CORE_NIL || st->line == CORE_NIL)
         return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
     unsigned n;
-    const struct loop_entry *e = loop_list(fw, st->loops, l, f, &n);
-    if (!e)
-        return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
-    /* 3.5.2: the candidates at this pixel, umbra as soon as one says so */
+    const struct loop_entry *e;
+    if (run) {
+        if (run->f != (int)f)
+            shd_run_fill(fw, st, run, l, f, c, s0, s1);
+        if (run->nolist)
+            return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
+        int x = LOOP_SUB * i + LOOP_SUB / 2;
+        if (run->n3d == 0 && (x < run->x0 || x > run->x1))
+            return shd_whole(c, s0, s1, parts, nparts); /* no section here */
+        e = loop_list(fw, st->loops, l, f, &n);
+        n = run->n;
+    } else {
+        e = loop_list(fw, st->loops, l, f, &n);
+        if (!e)
+            return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
+    }
+    /* 3.5.2: the candidates at this pixel, umbra as soon as one says so
+     * (in list order: the run's idx[] is ascending) */
     uint16_t *cand = sec_scratch(fw, st->line, st->loops);
     core_ix vb = shd_vol(fw)[l];
     unsigned nc = 0;
-    for (unsigned k = 0; k < n; k++, e++) {
-        int umbra = 0, pen;
-        if (e->flags & LOOP_3D) {
-            pen = vol_inside(fw, l, vb, e->obj, p, 0, 64);
-            umbra = pen && vol_inside(fw, l, vb, e->obj, p, 1, -64);
-        } else {
-            pen = sec_pixel(fw, st->line, e->pair, i, &umbra);
-            if (e->flags & LOOP_NO_UMBRA)
-                umbra = 0;
-        }
+    for (unsigned k = 0; k < n; k++) {
+        const struct loop_entry *ek = run ? e + run->idx[k] : e + k;
+        int umbra, pen = shd_entry(fw, st, l, vb, ek, i, p, &umbra);
         if (umbra) {
             *nparts = 0;
             return SHD_UMBRA;
         }
         if (pen)
-            cand[nc++] = e->obj;
+            cand[nc++] = ek->obj;
     }
     if (nc == 0)
         return shd_whole(c, s0, s1, parts, nparts);

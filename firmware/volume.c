@@ -419,19 +419,22 @@ const struct vol_rec *vol_get(struct fw *fw, core_ix blk, unsigned o)
 
 /* --- tests on the polyhedra -------------------------------------------------- */
 
-/* Every bounding plane of the penumbra (umbra = 0) or umbra polyhedron, as
- * value g at x (>= 0 inside) and scale |m|_inf (g / scale ~ distance in
- * Q16.16, up to sqrt 3; 0 for a degenerate plane, -1 for a face of V, whose
- * g is the distance itself).  Calls back fn(ctx, g, scale) until it returns
- * nonzero; returns that value or 0. */
-typedef int (*vol_plane_fn)(void *ctx, int64_t g, int64_t scale);
+/* The bounding planes of the penumbra (umbra = 0) or umbra polyhedron are
+ * enumerated once, by vol_enum, for both users: the direct test at a point
+ * (vol_inside_slow) and the per-frame plane cache (vol_cache_fill).  A side plane
+ * is given as apex q, points a, b and the centroid c (vol_side); a face of V
+ * by its number.  Each emitter returns nonzero to stop. */
+struct vol_emit {
+    int (*side)(struct vol_emit *em, const struct fx_vec *q, const struct fx_vec *a,
+                const struct fx_vec *b, const struct fx_vec *c);
+    int (*face)(struct vol_emit *em, unsigned f);
+};
 
-static int vol_planes(struct fw *fw, unsigned l, const struct vol_rec *r, unsigned o,
-                      const struct fx_vec *x, int umbra, vol_plane_fn fn, void *ctx)
+static int vol_enum(struct fw *fw, unsigned l, const struct vol_rec *r, unsigned o, int umbra,
+                    struct vol_emit *em)
 {
     struct scn_object *ob = scn_object(fw, o);
     struct fx_vec q1, q2, c, a, b;
-    int64_t g, sc;
     int rv;
     vol_ends(fw, l, r, &q1, &q2);
     vol_centroid(fw, ob, &c);
@@ -460,8 +463,7 @@ static int vol_planes(struct fw *fw, unsigned l, const struct vol_rec *r, unsign
             unsigned i0 = (from + k) % n, i1 = (from + k + 1) % n;
             scn_vertex_m(fw, ob, vol_vertex(r, off + i0), &a);
             scn_vertex_m(fw, ob, vol_vertex(r, off + i1), &b);
-            sc = vol_side(q, &a, &b, &c, x, &g);
-            if ((rv = fn(ctx, g, sc)) != 0)
+            if ((rv = em->side(em, q, &a, &b, &c)) != 0)
                 return rv;
         }
     }
@@ -469,8 +471,7 @@ static int vol_planes(struct fw *fw, unsigned l, const struct vol_rec *r, unsign
         /* [Q2, Q1, P_L] and [Q1, Q2, P_R] */
         for (int k = 0; k < 2; k++) {
             scn_vertex_m(fw, ob, vol_vertex(r, k ? r->ir1 : r->il1), &a);
-            sc = vol_side(&q1, &q2, &a, &c, x, &g);
-            if ((rv = fn(ctx, g, sc)) != 0)
+            if ((rv = em->side(em, &q1, &q2, &a, &c)) != 0)
                 return rv;
         }
     }
@@ -488,13 +489,19 @@ static int vol_planes(struct fw *fw, unsigned l, const struct vol_rec *r, unsign
             use = f1 >= 0 && f2 >= 0 && (f1 > 0 || f2 > 0);
         if (!use)
             continue;
-        if ((rv = fn(ctx, -vol_face_at(fw, f, x), -1)) != 0)
+        if ((rv = em->face(em, f)) != 0)
             return rv;
     }
     return 0;
 }
 
-struct vol_in_ctx {
+/* The direct test at x: every bounding plane as value g at x (>= 0 inside)
+ * and scale |m|_inf (g / scale ~ distance in Q16.16, up to sqrt 3; 0 for a
+ * degenerate plane, -1 for a face of V, whose g is the distance itself). */
+struct vol_at {
+    struct vol_emit em; /* first */
+    struct fw *fw;
+    const struct fx_vec *x;
     int64_t tol; /* Q16.16 */
     int umbra;
 };
@@ -502,14 +509,34 @@ struct vol_in_ctx {
 /* outside by more than tol: stop.  A degenerate plane (scale 0) bounds
  * nothing for the penumbra test (bigger is safe) and everything for the
  * umbra test (smaller is safe). */
-static int vol_in_fn(void *ctx, int64_t g, int64_t scale)
+static int vol_at_side(struct vol_emit *em, const struct fx_vec *q, const struct fx_vec *a,
+                       const struct fx_vec *b, const struct fx_vec *c)
 {
-    struct vol_in_ctx *c = (struct vol_in_ctx *)ctx;
+    struct vol_at *t = (struct vol_at *)em;
+    int64_t g, scale = vol_side(q, a, b, c, t->x, &g);
     if (scale == 0)
-        return c->umbra;
-    if (scale < 0)
-        return g < -c->tol; /* a face plane: g is a distance already */
-    return g < -c->tol * scale;
+        return t->umbra;
+    return g < -t->tol * scale;
+}
+
+static int vol_at_face(struct vol_emit *em, unsigned f)
+{
+    struct vol_at *t = (struct vol_at *)em;
+    /* a face plane: -F is the distance already */
+    return -vol_face_at(t->fw, f, t->x) < -t->tol;
+}
+
+static int vol_inside_slow(struct fw *fw, unsigned l, const struct vol_rec *r, unsigned o,
+                           const struct fx_vec *p, int umbra, int32_t tol)
+{
+    struct vol_at t;
+    t.em.side = vol_at_side;
+    t.em.face = vol_at_face;
+    t.fw = fw;
+    t.x = p;
+    t.tol = tol;
+    t.umbra = umbra;
+    return vol_enum(fw, l, r, o, umbra, &t.em) == 0;
 }
 
 int vol_inside(struct fw *fw, unsigned l, core_ix blk, unsigned o, const struct fx_vec *p,
@@ -520,10 +547,181 @@ int vol_inside(struct fw *fw, unsigned l, core_ix blk, unsigned o, const struct 
         return 0;
     if (r->vcase == VOL_THROUGH)
         return !umbra;
-    struct vol_in_ctx c;
-    c.tol = tol;
-    c.umbra = umbra;
-    return vol_planes(fw, l, r, o, p, umbra, vol_in_fn, &c) == 0;
+    return vol_inside_slow(fw, l, r, o, p, umbra, tol);
+}
+
+/* --- the plane cache ----------------------------------------------------------
+ *
+ * A record (int64 slots): [0] counts (penumbra side planes, penumbra faces,
+ * umbra side planes, umbra faces: 16 bits each), [1] flags, then the
+ * penumbra's planes, then the umbra's.  A side plane is 4 slots: M (3) and C
+ * with M = s m and C = s m.q (s the centroid's sign of vol_side), so that
+ * M.x - C, taken modulo 2^64, is exactly vol_side's signed m.(x - q) (which
+ * fits in int64); then its scale |m|_inf.  A face plane is 2 slots: n and d
+ * of its scn_plane as int32. */
+#define VOL_C_SIDE 5
+#define VOL_C_FACE 2
+#define VOL_C_DEGEN 1 /* the umbra has a degenerate plane: never inside */
+
+struct vol_fill {
+    struct vol_emit em; /* first */
+    struct fw *fw;
+    int64_t *out;       /* 0: count only */
+    unsigned nside, nface, slots;
+    int umbra, degen;
+};
+
+static int vol_fill_side(struct vol_emit *em, const struct fx_vec *q, const struct fx_vec *a,
+                         const struct fx_vec *b, const struct fx_vec *c)
+{
+    struct vol_fill *t = (struct vol_fill *)em;
+    struct fx_vec qa, qb, qc;
+    struct vol_v64 m;
+    fx_sub(a, q, &qa);
+    fx_sub(b, q, &qb);
+    fx_sub(c, q, &qc);
+    vol_cross(&qa, &qb, &m);
+    int64_t scale = vol_absmax(&m);
+    if (scale == 0) {
+        /* bounds nothing for the penumbra, everything for the umbra */
+        if (t->umbra)
+            t->degen = 1;
+        return 0;
+    }
+    if (t->out) {
+        int neg = vol_dot(&m, &qc) < 0;
+        uint64_t mx = (uint64_t)m.x, my = (uint64_t)m.y, mz = (uint64_t)m.z;
+        if (neg) {
+            mx = 0 - mx;
+            my = 0 - my;
+            mz = 0 - mz;
+        }
+        uint64_t cq = mx * (uint64_t)(int64_t)q->x + my * (uint64_t)(int64_t)q->y +
+                      mz * (uint64_t)(int64_t)q->z;
+        int64_t *d = t->out + t->slots;
+        d[0] = (int64_t)mx;
+        d[1] = (int64_t)my;
+        d[2] = (int64_t)mz;
+        d[3] = (int64_t)cq;
+        d[4] = scale;
+    }
+    t->slots += VOL_C_SIDE;
+    t->nside++;
+    return 0;
+}
+
+/* Side planes first, then faces: two passes of vol_enum per polyhedron. */
+static int vol_fill_face(struct vol_emit *em, unsigned f)
+{
+    struct vol_fill *t = (struct vol_fill *)em;
+    if (t->out) {
+        struct scn_plane pl;
+        scn_plane(t->fw, f, &pl);
+        int32_t *d = (int32_t *)(t->out + t->slots);
+        d[0] = pl.n.x;
+        d[1] = pl.n.y;
+        d[2] = pl.n.z;
+        d[3] = pl.d;
+    }
+    t->slots += VOL_C_FACE;
+    t->nface++;
+    return 0;
+}
+
+static int vol_fill_none(struct vol_emit *em, const struct fx_vec *q, const struct fx_vec *a,
+                         const struct fx_vec *b, const struct fx_vec *c)
+{
+    (void)em;
+    (void)q;
+    (void)a;
+    (void)b;
+    (void)c;
+    return 0;
+}
+
+static int vol_fill_noface(struct vol_emit *em, unsigned f)
+{
+    (void)em;
+    (void)f;
+    return 0;
+}
+
+/* Fills (out != 0) or sizes the record; returns its size in int64 slots,
+ * 0 when o needs none (VOL_NONE, VOL_THROUGH: vol_inside answers at once). */
+static unsigned vol_cache_do(struct fw *fw, unsigned l, core_ix blk, unsigned o, int64_t *out)
+{
+    const struct vol_rec *r = vol_get(fw, blk, o);
+    if (r->vcase != VOL_A && r->vcase != VOL_B)
+        return 0;
+    struct vol_fill t;
+    unsigned cnt[4];
+    int degen = 0;
+    t.fw = fw;
+    t.out = out;
+    t.slots = 2;
+    for (int umbra = 0; umbra < 2; umbra++) {
+        t.umbra = umbra;
+        t.degen = 0;
+        t.nside = t.nface = 0;
+        t.em.side = vol_fill_side;
+        t.em.face = vol_fill_noface;
+        vol_enum(fw, l, r, o, umbra, &t.em);
+        t.em.side = vol_fill_none;
+        t.em.face = vol_fill_face;
+        vol_enum(fw, l, r, o, umbra, &t.em);
+        cnt[2 * umbra] = t.nside;
+        cnt[2 * umbra + 1] = t.nface;
+        if (umbra && t.degen)
+            degen = 1;
+    }
+    if (out) {
+        out[0] = (int64_t)((uint64_t)cnt[0] | (uint64_t)cnt[1] << 16 | (uint64_t)cnt[2] << 32 |
+                           (uint64_t)cnt[3] << 48);
+        out[1] = degen ? VOL_C_DEGEN : 0;
+    }
+    return t.slots;
+}
+
+unsigned vol_cache_slots(struct fw *fw, unsigned l, core_ix blk, unsigned o)
+{
+    return vol_cache_do(fw, l, blk, o, 0);
+}
+
+void vol_cache_fill(struct fw *fw, unsigned l, core_ix blk, unsigned o, int64_t *rec)
+{
+    vol_cache_do(fw, l, blk, o, rec);
+}
+
+int vol_cache_inside(const int64_t *rec, const struct fx_vec *p, int umbra, int32_t tol)
+{
+    uint64_t cnt = (uint64_t)rec[0];
+    unsigned ps = (unsigned)(cnt & 0xFFFF), pf = (unsigned)(cnt >> 16 & 0xFFFF);
+    unsigned ns = ps, nf = pf;
+    const int64_t *d = rec + 2;
+    if (umbra) {
+        if (rec[1] & VOL_C_DEGEN)
+            return 0;
+        d += VOL_C_SIDE * ps + VOL_C_FACE * pf;
+        ns = (unsigned)(cnt >> 32 & 0xFFFF);
+        nf = (unsigned)(cnt >> 48 & 0xFFFF);
+    }
+    uint64_t x = (uint64_t)(int64_t)p->x, y = (uint64_t)(int64_t)p->y,
+             z = (uint64_t)(int64_t)p->z;
+    int64_t t = tol;
+    for (unsigned k = 0; k < ns; k++, d += VOL_C_SIDE) {
+        int64_t g = (int64_t)((uint64_t)d[0] * x + (uint64_t)d[1] * y + (uint64_t)d[2] * z -
+                              (uint64_t)d[3]);
+        if (g < -t * d[4])
+            return 0;
+    }
+    for (unsigned k = 0; k < nf; k++, d += VOL_C_FACE) {
+        const int32_t *n = (const int32_t *)d;
+        int64_t v = (int64_t)n[0] * p->x + (int64_t)n[1] * p->y + (int64_t)n[2] * p->z;
+        int64_t fv = fx_shr_round(v, FX_UNIT_FRAC) - n[3];
+        if (-fv < -t)
+            return 0;
+    }
+    return 1;
 }
 
 int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsigned f)

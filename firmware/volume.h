@@ -71,6 +71,17 @@ unsigned vol_vertex(const struct vol_rec *r, unsigned k);
 int vol_inside(struct fw *fw, unsigned l, core_ix blk, unsigned o, const struct fx_vec *p,
                int umbra, int32_t tol);
 
+/* The plane cache (per frame, for the 3D fallback of 3.5.2): object o's
+ * bounding planes for lamp l precomputed as a record of int64 slots, so that
+ * vol_cache_inside(rec, p, umbra, tol) == vol_inside(fw, l, blk, o, p,
+ * umbra, tol) exactly, at a few multiplications a plane.  vol_cache_slots:
+ * the record's size (0: o needs none -- VOL_NONE or VOL_THROUGH, which
+ * vol_inside answers at once); vol_cache_fill writes it to rec (8-byte
+ * aligned). */
+unsigned vol_cache_slots(struct fw *fw, unsigned l, core_ix blk, unsigned o);
+void vol_cache_fill(struct fw *fw, unsigned l, core_ix blk, unsigned o, int64_t *rec);
+int vol_cache_inside(const int64_t *rec, const struct fx_vec *p, int umbra, int32_t tol);
+
 /* Whether face f (global) may meet object o's penumbra polyhedron (a
  * conservative separating-plane test: 0 means certainly not). */
 int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsigned f);

@@ -4,7 +4,8 @@
  * cases A and B, critical vertices, storage, and the polyhedra against the
  * exact computation: every point the object hides part of the lamp from is
  * inside its penumbra polyhedron; every point inside its umbra polyhedron
- * sees none of the lamp.  Eq. 7 spans never separate an object from one
+ * sees none of the lamp; the plane cache (vol_cache_*) answers exactly as
+ * vol_inside.  Eq. 7 spans never separate an object from one
  * that shadows it.
  */
 #include <stdarg.h>
@@ -58,6 +59,14 @@ static int t_exact_umbra;
 static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed, double span,
                                 int *pen_seen, int *umb_seen)
 {
+    /* the plane cache of every object: the same answers as vol_inside */
+    int64_t *rec[T_MAXO];
+    for (unsigned o = 0; o < T_sc.nobjects; o++) {
+        unsigned slots = vol_cache_slots(&T_fw, l, blk, o);
+        rec[o] = slots ? malloc(8 * (size_t)slots) : NULL;
+        if (rec[o])
+            vol_cache_fill(&T_fw, l, blk, o, rec[o]);
+    }
     srand(seed);
     for (int t = 0; t < npts; t++) {
         double P[3] = {(rand() % 20001 - 10000) / 10000.0 * span,
@@ -75,6 +84,13 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
             int ex = t_exact_state(o, l, P);
             int inpen = vol_inside(&T_fw, l, blk, o, &p, 0, 64);
             int inumb = vol_inside(&T_fw, l, blk, o, &p, 1, -64);
+            if (rec[o]) {
+                static const int32_t tols[3] = {64, 0, -64};
+                for (int k = 0; k < 3; k++)
+                    for (int u = 0; u < 2; u++)
+                        assert_int_equal(vol_cache_inside(rec[o], &p, u, tols[k]),
+                                         vol_inside(&T_fw, l, blk, o, &p, u, tols[k]));
+            }
             if (ex > 0 && !inpen)
                 fprintf(stderr, "P %.4f %.4f %.4f obj %u: exact %d, not in penumbra poly (case %d)\n",
                         P[0], P[1], P[2], o, ex, vol_get(&T_fw, blk, o)->vcase);
@@ -88,6 +104,8 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
             t_exact_umbra += ex == 2;
         }
     }
+    for (unsigned o = 0; o < T_sc.nobjects; o++)
+        free(rec[o]);
 }
 
 static void test_volume_case_a_critical_vertices(void **state)
