@@ -98,6 +98,8 @@ void hw_halt(int code) __attribute__((noreturn));
 #define HW_SW_SHADING_PAPER 0x0001 /* --shading paper (else exact) */
 #define HW_SW_PROBE 0x0002         /* lux-meter mode: read unit 1, print E */
 #define HW_SW_NO_SHADOWS 0x0004    /* diagnostic: unshadowed illuminance */
+#define HW_SW_PER_PIXEL 0x0008     /* diagnostic: pass 2 evaluates every lit
+                                      pixel exactly (no span interpolation) */
 
 enum hw_phase {
     HW_PH_BOOT = 0,     /* set by the machine at reset */

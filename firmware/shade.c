@@ -8,11 +8,49 @@
  *    units of 2^-30 in 2^39: relative 2e-9 for a ray not grazing the face),
  *    t (Q20.44) to a relative 2^-29 (shade_t: one native division), so P
  *    is off by < 2e-9 of its distance before its rounding to Q16.16
- *    (7.6 um);
+ *    (7.6 um); P is a pure function of (face, i, j) (shade_point);
  *  - per row, face data (plane, eye height, n . D) and the per-lamp lit
  *    ranges are computed once per run of pixels of one face;
  *  - lamp parts given to lum_part lie within [0, len] of the illum.h lamp;
- *  - levels are computed by shade_level only.
+ *  - levels are computed by shade_level only;
+ *  - shd_visible is asked for every lamp at every face pixel, so the pixel
+ *    counts are the per-pixel ones whatever the interpolation does.
+ *
+ * Span interpolation (unless HW_SW_PER_PIXEL).  A pixel is "smooth" when
+ * its ray does not graze the face and every lamp with a lit range is
+ * SHD_LIT with its whole range as the one visible part: then its E_c
+ * (ambient + sum of lamps) is the closed form of a point moving smoothly
+ * with i on one plane, the same function for a whole run of smooth pixels
+ * of one face on one row.  Such pixels are deferred; a run (at most
+ * SHADE_RUN pixels) is shaded when it ends:
+ *  1. knots: the run's ends and points every <= SHADE_S (16) pixels
+ *     (at least 4 knots), evaluated exactly (the per-pixel arithmetic);
+ *  2. per interval between knots, the cubic through the 4 nearest knots
+ *     (Newton form, integer, 2^-16 of a Q40.24 unit; its rounding is < 1
+ *     unit of 2^-24 lux) is checked at the interval's midpoint against the
+ *     exact value there; it passes when every channel is within
+ *        tol_c = gamma min(E_c, exposure) / (255 * 64)
+ *     which is at most 1/64 of an output level: dv/dE = v/(gamma E) (v <=
+ *     255, rho <= 1) for gamma >= 1 and <= 255 rho/(gamma X) otherwise, so
+ *     |dE| <= tol_c moves v by <= 1/64 to first order -- in the linear lux
+ *     domain, and relative to E, so near black, where gamma makes the
+ *     levels steep, the tolerance shrinks with E;
+ *  3. if it fails, the interval is halved (the midpoint becomes a knot) down
+ *     to SHADE_MINI pixels, then evaluated pixel by pixel;
+ *  4. an interpolated pixel is written only when every value within
+ *     +-SHADE_MARGIN/4 tol_c of it gives the same level in every channel
+ *     (so an exact value within that distance would give the same
+ *     picture); otherwise it is evaluated exactly.
+ * The error of a verified cubic elsewhere in its interval is of the order
+ * of its midpoint error (the cubic's error term is largest near the middle
+ * of the central interval; 7% more on an end interval), and the per-pixel
+ * values themselves carry the jitter of P's Q16.16 rounding (relative
+ * ~1e-5), so step 4 makes the span picture equal the per-pixel one except
+ * where the exact value lies within ~1/64 of a level of a rounding
+ * boundary *and* the interpolant is on its other side: on the shipped
+ * scenes the frames are byte-identical (tests/e2e_span.sh, test_shade).
+ * Penumbra and umbra pixels, and every pixel under HW_SW_PER_PIXEL, are
+ * evaluated exactly from their visible parts.
  */
 #include "shade.h"
 #include "classify.h"
@@ -137,7 +175,7 @@ struct shade_face {     /* the current face on the current row */
     struct fx_vec n;
     int64_t hq;         /* eye's height over the plane, Q34.30 metres */
     int64_t hqn;        /* hq << hqa, in [2^62, 2^63) */
-    int hqa, sd, tsh;   /* t = (hqn / (den >> sd)) << tsh (>> -tsh) */
+    int hqa;            /* t = (hqn / (den >> sd)) << (44 - hqa - sd) */
     int64_t base, nrs;  /* n . D = base + k nrs, units of 2^-30 */
     const uint16_t *rgb;
 };
@@ -163,36 +201,28 @@ static void shade_face_set(struct fw *fw, const struct vw_view *v, int f, int64_
     sf->base = 512 * nfc + m * nus;
     sf->hqa = __builtin_clzll((uint64_t)sf->hq) - 1;
     sf->hqn = sf->hq << sf->hqa;
-    sf->sd = -1; /* divisor scale: set at the first pixel */
     sf->rgb = o->rgb;
     for (unsigned l = 0; l < nl; l++)
         lamps[l].cls = (int32_t)cls_face(fw, l, (unsigned)f, &lamps[l].s0, &lamps[l].s1);
 }
 
 /* t = hq 2^44 / den (Q20.44) in one native division: hq normalised to
- * [2^62, 2^63), den scaled to about 2^31 (chosen at the face's first pixel
- * on the row, again when den grows past 2^33 of the scale).  Relative
- * error < 2^-29 (den's scaling 2^-31, the quotient's >= 31 bits). */
-static int64_t shade_t(struct shade_face *sf, int64_t den)
+ * [2^62, 2^63), den scaled to its top 31 bits (per pixel, so that t is a
+ * pure function of the face and the pixel: span evaluation may recompute
+ * it in any order).  Relative error < 2^-29 (den's scaling 2^-31, the
+ * quotient's >= 31 bits). */
+static int64_t shade_t(const struct shade_face *sf, int64_t den)
 {
-    int64_t dn = 0;
-    if (sf->sd >= 0) {
-        dn = sf->sd ? (den + ((int64_t)1 << (sf->sd - 1))) >> sf->sd : den;
-        if (dn >= ((int64_t)1 << 33))
-            sf->sd = -1;
-    }
-    if (sf->sd < 0) {
-        int bits = 64 - __builtin_clzll((uint64_t)den);
-        sf->sd = bits > 31 ? bits - 31 : 0;
-        sf->tsh = 44 - sf->hqa - sf->sd;
-        dn = sf->sd ? (den + ((int64_t)1 << (sf->sd - 1))) >> sf->sd : den;
-    }
+    int bits = 64 - __builtin_clzll((uint64_t)den);
+    int sd = bits > 31 ? bits - 31 : 0;
+    int tsh = 44 - sf->hqa - sd;
+    int64_t dn = sd ? (den + ((int64_t)1 << (sd - 1))) >> sd : den;
     if (dn < 1)
         dn = 1;
     uint64_t q = (uint64_t)sf->hqn / (uint64_t)dn;
-    if (sf->tsh >= 0)
-        return (int64_t)(q << sf->tsh);
-    return (int64_t)((q + ((uint64_t)1 << (-sf->tsh - 1))) >> -sf->tsh);
+    if (tsh >= 0)
+        return (int64_t)(q << tsh);
+    return (int64_t)((q + ((uint64_t)1 << (-tsh - 1))) >> -tsh);
 }
 
 /* eye + d t in Q16.16 (d from vw_ray, t Q20.44), within +-2^30 of Q8.24 of
@@ -207,13 +237,330 @@ static int32_t shade_at(int32_t eye, int64_t d, int64_t tau)
     return eye + (int32_t)fx_shr_round(rel, 8);
 }
 
+/* The point of pixel (i, j) on the current face; returns 1 when the ray
+ * grazes the face (t bounded: not a smooth function of i there). */
+static int shade_point(const struct shade_face *sf, const struct vw_view *v, int i, int j,
+                       struct fx_vec *p)
+{
+    int64_t k = 2 * i - 511;
+    int64_t den = -(sf->base + k * sf->nrs);
+    int graze = 0;
+    /* a ray grazing the face (pass 1 gave it the pixel by rounding):
+     * keep t bounded so every number below stays in range */
+    if (den < (sf->hq >> 17) + 1) {
+        den = (sf->hq >> 17) + 1;
+        graze = 1;
+    }
+    int64_t tau = shade_t(sf, den); /* t, Q20.44 */
+    int64_t d[3];
+    vw_ray(v, i, j, d);
+    p->x = shade_at(v->eye.x, d[0], tau);
+    p->y = shade_at(v->eye.y, d[1], tau);
+    p->z = shade_at(v->eye.z, d[2], tau);
+    return graze;
+}
+
+/* everything pass 2 needs per frame and row, in one place */
+struct shade_ctx {
+    struct fw *fw;
+    const struct vw_view *v;
+    const struct lum_lamp *ll;
+    struct shade_lamp *lamps;
+    const int64_t *tab;
+    uint16_t *cline;
+    fx_lux ambient;
+    fx_lux tolx;         /* min(exposure, E) cap of the tolerance, Q40.24 */
+    int64_t tolg;        /* gamma, Q16.16 */
+    int32_t exposure;
+    unsigned nl;
+    enum lum_mode mode;
+    int j;
+};
+
+/* Lamp l's illuminance at p over the visible parts (clipped to the lamp) */
+static fx_lux shade_lamp_lux(const struct shade_ctx *cx, unsigned l, const struct fx_vec *p,
+                             const struct fx_vec *n, const struct shd_part *parts, int np)
+{
+    const struct lum_lamp *lp = &cx->ll[l];
+    struct lum_point pt;
+    lum_point_init(&pt, lp, p, n);
+    fx_lux el = 0;
+    for (int q = 0; q < np && q < SHD_MAX_PARTS; q++) {
+        int32_t s0 = parts[q].s0 < 0 ? 0 : parts[q].s0;
+        int32_t s1 = parts[q].s1 > lp->len ? lp->len : parts[q].s1;
+        if (s1 > s0)
+            el += lum_part(&pt, lp, s0, s1, cx->mode);
+    }
+    if (el > ((fx_lux)1 << 46))
+        el = (fx_lux)1 << 46; /* 4e6 lux: saturates every level */
+    return el;
+}
+
+static void shade_add(const struct shade_ctx *cx, unsigned l, fx_lux el, fx_lux e[3])
+{
+    const uint16_t *lc = scn_lamp(cx->fw, l)->rgb;
+    for (int c = 0; c < 3; c++)
+        e[c] += (el * lc[c]) >> 12;
+}
+
+static int shade_lamp_on(const struct shade_lamp *la)
+{
+    return la->cls != CLS_C && la->s1 > la->s0;
+}
+
+/* E of a fully lit pixel: every lamp's whole lit range (what shd_visible
+ * gives for SHD_LIT) -- the same arithmetic as the per-pixel path */
+static void shade_lit_lux(const struct shade_ctx *cx, const struct shade_face *sf, int i,
+                          fx_lux e[3])
+{
+    struct fx_vec p;
+    shade_point(sf, cx->v, i, cx->j, &p);
+    e[0] = e[1] = e[2] = cx->ambient;
+    for (unsigned l = 0; l < cx->nl; l++) {
+        if (!shade_lamp_on(&cx->lamps[l]))
+            continue;
+        struct shd_part part;
+        part.s0 = cx->lamps[l].s0;
+        part.s1 = cx->lamps[l].s1;
+        shade_add(cx, l, shade_lamp_lux(cx, l, &p, &sf->n, &part, 1), e);
+    }
+}
+
+static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, int i,
+                      const fx_lux e[3])
+{
+    int lv[3];
+    for (int c = 0; c < 3; c++)
+        lv[c] = shade_level(sf->rgb[c], e[c], cx->exposure, cx->tab);
+    cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
+    cx->cline[2 * i + 1] = (uint16_t)lv[2];
+}
+
+/* ---- span interpolation (see the top of the file) ---- */
+
+/* Newton form through nk <= SHADE_NK knots at a[] (pixel indices) with
+ * values y[] (Q40.24): c[0] = y[0], c[k>0] the divided differences of y -
+ * y[0] in units of 2^-SHADE_NF.  Returns 0 when a value or coefficient is
+ * out of the range where evaluation provably cannot overflow. */
+#define SHADE_NF 16
+#define SHADE_NK 4
+static int shade_newton(const int *a, const fx_lux *y, int nk, int64_t *c)
+{
+    c[0] = y[0];
+    int64_t v[SHADE_NK];
+    v[0] = 0;
+    for (int k = 1; k < nk; k++) {
+        int64_t dy = y[k] - y[0];
+        if (dy >= ((int64_t)1 << 36) || dy <= -((int64_t)1 << 36))
+            return 0;
+        v[k] = dy * ((int64_t)1 << SHADE_NF); /* < 2^52 */
+    }
+    for (int lev = 1; lev < nk; lev++)
+        for (int k = nk - 1; k >= lev; k--)
+            v[k] = (v[k] - v[k - 1]) / (a[k] - a[k - lev]);
+    for (int k = 1; k < nk; k++) {
+        if (v[k] >= ((int64_t)1 << 44) || v[k] <= -((int64_t)1 << 44))
+            return 0;
+        c[k] = v[k];
+    }
+    return 1;
+}
+
+/* the interpolant at pixel x, within the knots' span (|x - a_k| <= 3
+ * SHADE_S + 3, so |sum| < 2^44 (1 + 51 + 51^2 + 51^3) < 2^62) */
+static fx_lux shade_newton_at(const int *a, const int64_t *c, int nk, int x)
+{
+    int64_t r = 0;
+    for (int k = nk - 1; k >= 1; k--)
+        r = (r + c[k]) * (x - a[k - 1]);
+    return c[0] + fx_shr_round(r, SHADE_NF);
+}
+
+/* The tolerance for channel values near want (Q40.24): 1/SHADE_TOL_LV of
+ * a level or less (see the top of the file) */
+#define SHADE_TOL_LV 64
+#define SHADE_MARGIN 4
+static void shade_tol(const struct shade_ctx *cx, const fx_lux *want, int64_t *tol)
+{
+    for (int c = 0; c < 3; c++) {
+        fx_lux w = want[c] < 0 ? 0 : want[c];
+        fx_lux cap = w < cx->tolx ? w : cx->tolx;
+        /* cap < 2^39 (exposure < 32768 lux), gamma <= 10: < 2^51 */
+        tol[c] = ((cap >> 8) * cx->tolg) / (255 * SHADE_TOL_LV) >> 8;
+    }
+}
+
+static int shade_close(const fx_lux *got, const fx_lux *want, const int64_t *tol)
+{
+    for (int c = 0; c < 3; c++) {
+        int64_t d = got[c] - want[c];
+        if (d > tol[c] || d < -tol[c])
+            return 0;
+    }
+    return 1;
+}
+
+/* Levels of an interpolated pixel when every value within +-2 tol of e
+ * gives the same level in every channel (so the exact value, within tol of
+ * the interpolant, does too); else 0 */
+static int shade_put_safe(const struct shade_ctx *cx, const struct shade_face *sf, int i,
+                          const fx_lux *e, const int64_t *tol)
+{
+    int lv[3];
+    for (int c = 0; c < 3; c++) {
+        int64_t mg = tol[c] * SHADE_MARGIN / 4;
+        lv[c] = shade_level(sf->rgb[c], e[c] - mg, cx->exposure, cx->tab);
+        if (shade_level(sf->rgb[c], e[c] + mg, cx->exposure, cx->tab) != lv[c])
+            return 0;
+    }
+    cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
+    cx->cline[2 * i + 1] = (uint16_t)lv[2];
+    return 1;
+}
+
+/* The points of a run evaluated exactly so far, near the current interval,
+ * in increasing pixel order */
+#define SHADE_KNOWN 24
+struct shade_known {
+    int n;
+    int x[SHADE_KNOWN];
+    fx_lux y[SHADE_KNOWN][3];
+};
+
+static void shade_known_add(struct shade_known *kn, int x, const fx_lux *y)
+{
+    int k = kn->n++;
+    while (k > 0 && kn->x[k - 1] > x) {
+        kn->x[k] = kn->x[k - 1];
+        for (int c = 0; c < 3; c++)
+            kn->y[k][c] = kn->y[k - 1][c];
+        k--;
+    }
+    kn->x[k] = x;
+    for (int c = 0; c < 3; c++)
+        kn->y[k][c] = y[c];
+}
+
+/* Interval (x0, x1) of a run, x0 and x1 known: verify the cubic through the
+ * four known points around it at the midpoint; interpolate, or halve the
+ * interval and try again, or (at SHADE_MINI pixels) evaluate every pixel. */
+#define SHADE_MINI 4
+static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
+                       struct shade_known *kn, int x0, int x1)
+{
+    int todo[2 * 8], nt = 0; /* intervals left, depth-first */
+    todo[nt++] = x0;
+    todo[nt++] = x1;
+    while (nt > 0) {
+        int b1 = todo[--nt], a1 = todo[--nt];
+        if (b1 - a1 < 2)
+            continue;
+        int xm = (a1 + b1) / 2;
+        fx_lux em[3], im[3];
+        int64_t tol[3];
+        shade_lit_lux(cx, sf, xm, em);
+        shade_put(cx, sf, xm, em);
+        shade_tol(cx, em, tol);
+        /* the (up to) four known points around the interval, a1 second */
+        int ia = 0;
+        while (kn->x[ia] != a1)
+            ia++;
+        int nk = kn->n < SHADE_NK ? kn->n : SHADE_NK;
+        int b = ia - 1;
+        if (b > kn->n - nk)
+            b = kn->n - nk;
+        if (b < 0)
+            b = 0;
+        int64_t c[3][SHADE_NK];
+        int ok = 1;
+        for (int ch = 0; ch < 3 && ok; ch++) {
+            fx_lux y[SHADE_NK];
+            for (int q = 0; q < SHADE_NK; q++)
+                y[q] = q < nk ? kn->y[b + q][ch] : 0;
+            ok = shade_newton(&kn->x[b], y, nk, c[ch]);
+        }
+        if (ok) {
+            for (int ch = 0; ch < 3; ch++)
+                im[ch] = shade_newton_at(&kn->x[b], c[ch], nk, xm);
+            ok = shade_close(im, em, tol);
+        }
+        if (ok) {
+            for (int x = a1 + 1; x < b1; x++) {
+                fx_lux e[3];
+                if (x == xm)
+                    continue;
+                for (int ch = 0; ch < 3; ch++)
+                    e[ch] = shade_newton_at(&kn->x[b], c[ch], nk, x);
+                if (shade_put_safe(cx, sf, x, e, tol))
+                    continue;
+                shade_lit_lux(cx, sf, x, e);
+                shade_put(cx, sf, x, e);
+            }
+        } else if (b1 - a1 > SHADE_MINI && kn->n < SHADE_KNOWN && nt + 4 <= 16) {
+            shade_known_add(kn, xm, em);
+            todo[nt++] = xm;
+            todo[nt++] = b1;
+            todo[nt++] = a1;
+            todo[nt++] = xm;
+        } else {
+            for (int x = a1 + 1; x < b1; x++) {
+                fx_lux e[3];
+                if (x == xm)
+                    continue;
+                shade_lit_lux(cx, sf, x, e);
+                shade_put(cx, sf, x, e);
+            }
+        }
+    }
+}
+
+/* Shade the pending run [r0, r0 + n) of fully lit pixels of face sf. */
+#define SHADE_S 16       /* knot stride, pixels */
+#define SHADE_MINK 3     /* fewest intervals of a run (4 knots: a cubic) */
+#define SHADE_RUN 128    /* longest run flushed at once */
+#define SHADE_MAXK (SHADE_RUN / SHADE_S + 4)
+static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf, int r0, int n)
+{
+    if (n <= 0)
+        return;
+    int m = (n - 1 + SHADE_S - 1) / SHADE_S; /* intervals */
+    if (m < SHADE_MINK)
+        m = n - 1 < SHADE_MINK ? n - 1 : SHADE_MINK;
+    int kx[SHADE_MAXK];
+    fx_lux ky[SHADE_MAXK][3];
+    for (int k = 0; k <= m; k++) {
+        kx[k] = m ? r0 + (int)((int64_t)k * (n - 1) / m) : r0;
+        shade_lit_lux(cx, sf, kx[k], ky[k]);
+        shade_put(cx, sf, kx[k], ky[k]);
+    }
+    int nk = m + 1 < SHADE_NK ? m + 1 : SHADE_NK;
+    struct shade_known kn;
+    for (int k = 0; k < m; k++) {
+        if (kx[k + 1] - kx[k] < 2)
+            continue;
+        int b = k - 1;
+        if (b > m + 1 - nk)
+            b = m + 1 - nk;
+        if (b < 0)
+            b = 0;
+        kn.n = 0;
+        for (int q = 0; q < nk; q++)
+            shade_known_add(&kn, kx[b + q], ky[b + q]);
+        shade_span(cx, sf, &kn, kx[k], kx[k + 1]);
+    }
+}
+
 void shade_pass2(struct fw *fw)
 {
     struct scn_scene *sc = scn_get(fw);
-    const struct vw_view *v = vw_get(fw);
+    struct shade_ctx cx;
+    cx.fw = fw;
+    cx.v = vw_get(fw);
     unsigned nl = sc->nlamps;
-    enum lum_mode mode = (fw->switches & HW_SW_SHADING_PAPER) ? LUM_PAPER : LUM_EXACT;
+    cx.nl = nl;
+    cx.mode = (fw->switches & HW_SW_SHADING_PAPER) ? LUM_PAPER : LUM_EXACT;
     int noshadows = (fw->switches & HW_SW_NO_SHADOWS) != 0;
+    int perpix = (fw->switches & HW_SW_PER_PIXEL) != 0;
     /* per frame: lamps in illum.h form, thresholds */
     uint32_t lw = (uint32_t)(sizeof(struct lum_lamp) / 2);
     core_ix llix = core_alloc(&fw->core, CORE_FRAME, lw * (nl ? nl : 1), "pass 2 lamps");
@@ -222,6 +569,7 @@ void shade_pass2(struct fw *fw)
         const struct scn_lamp *la = scn_lamp(fw, l);
         lum_lamp_init(&ll[l], &la->q1, &la->q2, la->intensity);
     }
+    cx.ll = ll;
     const int64_t *tab = 0;
     if (sc->gamma != FX_LEN_ONE) {
         core_ix tix = core_alloc(&fw->core, CORE_FRAME, 4 * SHADE_TAB_LEN + 2,
@@ -230,14 +578,20 @@ void shade_pass2(struct fw *fw)
         shade_thresholds(sc->gamma, sc->exposure, t);
         tab = t;
     }
+    cx.tab = tab;
+    cx.exposure = sc->exposure;
+    cx.tolx = (fx_lux)sc->exposure * 256;
+    cx.tolg = sc->gamma;
     uint16_t bg0 = (uint16_t)(sc->background[0] << 8 | sc->background[1]);
     uint16_t bg1 = sc->background[2];
     fx_lux ambient = (fx_lux)sc->ambient * 256; /* Q16.16 -> Q40.24 */
+    cx.ambient = ambient;
     for (int j = 0; j < HW_DSP_HEIGHT; j++) {
         /* one line of 1024 words: the faces are read into its upper half,
          * pixel i's colour goes to words 2i, 2i+1 -- which only ever
-         * overwrites faces of pixels already done (512 + i' <= 2i + 1
-         * means i' <= i) */
+         * overwrites faces of pixels already read (512 + i' <= 2i + 1
+         * means i' <= i); a deferred run of pixels before i is written
+         * before or at pixel i, so the same holds */
         core_ix cix = core_alloc(&fw->core, CORE_LINE, 2 * HW_DSP_WIDTH, "pass 2 line");
         core_ix fix = (core_ix)(cix + HW_DSP_WIDTH);
         core_ix lix = core_alloc(&fw->core, CORE_LINE,
@@ -249,37 +603,39 @@ void shade_pass2(struct fw *fw)
         dsp_read_faces(j, fix);
         if (!noshadows)
             shd_line(fw, j);
+        /* shd_line may allocate: pointers into core are taken after it */
+        fline = (uint16_t *)core_ptr(&fw->core, fix);
+        cline = (uint16_t *)core_ptr(&fw->core, cix);
+        lamps = (struct shade_lamp *)core_ptr(&fw->core, lix);
+        cx.cline = cline;
+        cx.lamps = lamps;
+        cx.j = j;
         int64_t m = 511 - 2 * j;
         struct shade_face sf;
         sf.f = -1;
+        int r0 = 0, rn = 0; /* the pending run of fully lit pixels */
         for (int i = 0; i < HW_DSP_WIDTH; i++) {
             unsigned fn = fline[i]; /* read before cline[2i], cline[2i+1] */
             if (fn == 0 || fn > sc->nfaces) {
+                shade_flush(&cx, &sf, r0, rn);
+                rn = 0;
                 cline[2 * i] = bg0;
                 cline[2 * i + 1] = bg1;
                 continue;
             }
             int f = (int)fn - 1;
-            if (f != sf.f)
-                shade_face_set(fw, v, f, m, &sf, lamps, nl);
+            if (f != sf.f) {
+                shade_flush(&cx, &sf, r0, rn);
+                rn = 0;
+                shade_face_set(fw, cx.v, f, m, &sf, lamps, nl);
+            }
             /* the point on the face */
-            int64_t k = 2 * i - 511;
-            int64_t den = -(sf.base + k * sf.nrs);
-            /* a ray grazing the face (pass 1 gave it the pixel by rounding):
-             * keep t bounded so every number below stays in range */
-            if (den < (sf.hq >> 17) + 1)
-                den = (sf.hq >> 17) + 1;
-            int64_t tau = shade_t(&sf, den); /* t, Q20.44 */
-            int64_t d[3];
-            vw_ray(v, i, j, d);
             struct fx_vec p;
-            p.x = shade_at(v->eye.x, d[0], tau);
-            p.y = shade_at(v->eye.y, d[1], tau);
-            p.z = shade_at(v->eye.z, d[2], tau);
+            int smooth = !shade_point(&sf, cx.v, i, j, &p) && !perpix;
             fx_lux e[3] = {ambient, ambient, ambient};
             int pen = 0, could = 0, hidden = 0;
             for (unsigned l = 0; l < nl; l++) {
-                if (lamps[l].cls == CLS_C || lamps[l].s1 <= lamps[l].s0)
+                if (!shade_lamp_on(&lamps[l]))
                     continue;
                 struct shd_part parts[SHD_MAX_PARTS];
                 int np;
@@ -292,29 +648,32 @@ void shade_pass2(struct fw *fw)
                 } else {
                     st = shd_visible(fw, l, (unsigned)f, i, &p, parts, &np);
                 }
-                if (st == SHD_DARK)
-                    continue;
-                could++;
+                if (st != SHD_DARK)
+                    could++;
                 if (st == SHD_PENUMBRA)
                     pen = 1;
                 if (st == SHD_UMBRA)
                     hidden++;
-                if (np <= 0)
-                    continue;
-                struct lum_point pt;
-                lum_point_init(&pt, &ll[l], &p, &sf.n);
-                fx_lux el = 0;
-                for (int q = 0; q < np && q < SHD_MAX_PARTS; q++) {
-                    int32_t s0 = parts[q].s0 < 0 ? 0 : parts[q].s0;
-                    int32_t s1 = parts[q].s1 > ll[l].len ? ll[l].len : parts[q].s1;
-                    if (s1 > s0)
-                        el += lum_part(&pt, &ll[l], s0, s1, mode);
+                int whole = st == SHD_LIT && np == 1 && parts[0].s0 == lamps[l].s0 &&
+                            parts[0].s1 == lamps[l].s1;
+                if (smooth && whole)
+                    continue; /* deferred: the run's interpolation */
+                if (smooth) {
+                    /* not smooth after all: the lamps before l were lit
+                     * wholly; their share now */
+                    smooth = 0;
+                    for (unsigned l2 = 0; l2 < l; l2++) {
+                        if (!shade_lamp_on(&lamps[l2]))
+                            continue;
+                        struct shd_part part;
+                        part.s0 = lamps[l2].s0;
+                        part.s1 = lamps[l2].s1;
+                        shade_add(&cx, l2, shade_lamp_lux(&cx, l2, &p, &sf.n, &part, 1), e);
+                    }
                 }
-                if (el > ((fx_lux)1 << 46))
-                    el = (fx_lux)1 << 46; /* 4e6 lux: saturates every level */
-                const uint16_t *lc = scn_lamp(fw, l)->rgb;
-                for (int c = 0; c < 3; c++)
-                    e[c] += (el * lc[c]) >> 12;
+                if (st == SHD_DARK || np <= 0)
+                    continue;
+                shade_add(&cx, l, shade_lamp_lux(&cx, l, &p, &sf.n, parts, np), e);
             }
             if (pen)
                 fw->pixels_penumbra++;
@@ -322,12 +681,20 @@ void shade_pass2(struct fw *fw)
                 fw->pixels_umbra++;
             else
                 fw->pixels_lit++;
-            int lv[3];
-            for (int c = 0; c < 3; c++)
-                lv[c] = shade_level(sf.rgb[c], e[c], sc->exposure, tab);
-            cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
-            cline[2 * i + 1] = (uint16_t)lv[2];
+            if (smooth) {
+                if (rn == 0)
+                    r0 = i;
+                if (++rn == SHADE_RUN) {
+                    shade_flush(&cx, &sf, r0, rn);
+                    rn = 0;
+                }
+                continue;
+            }
+            shade_flush(&cx, &sf, r0, rn);
+            rn = 0;
+            shade_put(&cx, &sf, i, e);
         }
+        shade_flush(&cx, &sf, r0, rn);
         dsp_write_rgb(j, cix);
         core_release(&fw->core, CORE_LINE);
     }

@@ -5,7 +5,8 @@
  * point on the face along the pixel-centre ray, the lamp clipped to the
  * front of the face, PAPER.md's closed form, lamp colours, ambient,
  * exposure, gamma, background), and the level function against the
- * formula on its own.
+ * formula on its own; the span interpolation of fully lit pixels against
+ * the per-pixel evaluation (HW_SW_PER_PIXEL): byte-identical frames.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -272,6 +273,53 @@ static void test_shade_level_formula(void **state)
     assert_int_equal(shade_level(0, (fx_lux)300 << 24, xq, NULL), 0);
 }
 
+
+/* The frame and pixel counts of S rendered with the given switches */
+static uint8_t FRAME_A[512 * 512 * 3];
+static uint32_t render_frame(uint16_t sw, uint8_t *out)
+{
+    hwd_reset(49152, 2048);
+    hwd_set_switches(sw);
+    assert_int_equal(hwd_run(run_pass1, NULL), -1);
+    assert_int_equal(hwd_run(run_pass2, NULL), -1);
+    memcpy(out, hwd_frame(), sizeof FRAME_A);
+    return FW.pixels_lit;
+}
+
+static void span_vs_per_pixel(const char *name, uint16_t sw)
+{
+    static uint8_t pp[512 * 512 * 3];
+    uint32_t la = render_frame(sw, FRAME_A);
+    uint32_t lb = render_frame((uint16_t)(sw | HW_SW_PER_PIXEL), pp);
+    assert_int_equal(la, lb);
+    long diff = 0;
+    for (int k = 0; k < 512 * 512 * 3; k++)
+        diff += FRAME_A[k] != pp[k];
+    fprintf(stderr, "%s: %ld channels differ between span and per-pixel\n", name, diff);
+    assert_int_equal(diff, 0);
+}
+
+static void test_shade_span_equals_per_pixel(void **state)
+{
+    (void)state;
+    room();
+    span_vs_per_pixel("room", HW_SW_NO_SHADOWS);
+    span_vs_per_pixel("room paper", HW_SW_NO_SHADOWS | HW_SW_SHADING_PAPER);
+    S.gamma = 2.2;
+    S.ambient = 7.5;
+    S.exposure = 180;
+    S.nlamps = 2;
+    S.lamp[0].rgb[0] = 1.0, S.lamp[0].rgb[1] = 0.9, S.lamp[0].rgb[2] = 0.6;
+    S.lamp[1] = (struct rf_lamp){{2.5, -0.5, 1.2}, {2.6, 1.5, 2.2}, 120, {0.4, 0.6, 1.2}};
+    span_vs_per_pixel("gamma, two lamps", HW_SW_NO_SHADOWS);
+    /* a lamp end pointing at a wall: E dips sharply around the lamp's axis
+     * (interpolation must refine or fall back there) */
+    room();
+    S.gamma = 0.6;
+    S.lamp[0] = (struct rf_lamp){{-0.6, 1.0, 1.5}, {0.6, 1.0, 1.5}, 250, {0, 0, 0}};
+    span_vs_per_pixel("lamp axis on a wall, gamma 0.6", HW_SW_NO_SHADOWS);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -279,6 +327,7 @@ int main(void)
         cmocka_unit_test(test_shade_unshadowed_matches_closed_form),
         cmocka_unit_test(test_shade_gamma_colours_ambient),
         cmocka_unit_test(test_shade_lamp_parallel_to_faces),
+        cmocka_unit_test(test_shade_span_equals_per_pixel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
