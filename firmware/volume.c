@@ -212,6 +212,32 @@ static int64_t vol_turn(const struct fx_vec *q1, const struct fx_vec *u, const s
     return vol_dot(&m, u);
 }
 
+/* A vertex of V tied in angle around the lamp axis with vertex t (so with
+ * the same plane [Q1, Q2, .] and V on the same side of it), on both
+ * silhouettes and not on the lamp's line; t itself when there is none. */
+static unsigned vol_tied(struct fw *fw, const struct scn_object *o, const struct fx_vec *q1,
+                         const struct fx_vec *q2, const struct fx_vec *u, unsigned t,
+                         const uint16_t *s1, int n1, const uint16_t *s2, int n2)
+{
+    struct fx_vec a, b, d12, dp;
+    struct vol_v64 m;
+    scn_vertex_m(fw, o, t, &a);
+    fx_sub(q1, q2, &d12);
+    for (unsigned v = 0; v < o->nverts; v++) {
+        if (vol_find(s1, n1, v) < 0 || vol_find(s2, n2, v) < 0)
+            continue;
+        scn_vertex_m(fw, o, v, &b);
+        if (vol_turn(q1, u, &a, &b) != 0)
+            continue;
+        fx_sub(&b, q2, &dp);
+        vol_cross(&d12, &dp, &m);
+        if (vol_absmax(&m) == 0)
+            continue;
+        return v;
+    }
+    return t;
+}
+
 /* Binary angle (65536 = 2 pi) of vertex x around the lamp axis, from the
  * vertical (eq. 7, Fig. 3). */
 static uint16_t vol_gamma(const struct fx_vec *q1, const struct fx_vec *ev, const struct fx_vec *eh,
@@ -362,6 +388,19 @@ core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
                 }
                 int p1 = vol_find(s1, n1, il), p2 = vol_find(s1, n1, ir);
                 int p3 = vol_find(s2, n2, il), p4 = vol_find(s2, n2, ir);
+                /* ties (a face of V in a plane through the lamp: several
+                 * vertices extreme in angle): the paper picks any; take one
+                 * that lies on both silhouettes */
+                if (p1 < 0 || p3 < 0) {
+                    il = vol_tied(fw, ob, &q1, &q2, &u, il, s1, n1, s2, n2);
+                    p1 = vol_find(s1, n1, il);
+                    p3 = vol_find(s2, n2, il);
+                }
+                if (p2 < 0 || p4 < 0) {
+                    ir = vol_tied(fw, ob, &q1, &q2, &u, ir, s1, n1, s2, n2);
+                    p2 = vol_find(s1, n1, ir);
+                    p4 = vol_find(s2, n2, ir);
+                }
                 if (p1 >= 0 && p2 >= 0 && p3 >= 0 && p4 >= 0) {
                     r->vcase = VOL_A;
                     r->il1 = (uint16_t)p1;

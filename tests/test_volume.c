@@ -319,6 +319,32 @@ static void test_volume_wide_object(void **state)
             r->n1, r->n2, words, pen, umb);
 }
 
+/* A lamp in the plane of a side face, above the object (a shelf under a
+ * tube in the plane of its end): the vertices of that face tie as critical
+ * vertices; one on both silhouettes is taken, so the object is case A (it
+ * was VOL_THROUGH: a candidate at every pixel), and the polyhedra hold. */
+static void test_volume_lamp_in_face_plane_ties(void **state)
+{
+    (void)state;
+    static const double lamps[][6] = {
+        {1.0, 0.3, 2.7, 2.2, 0.3, 2.7}, /* y = 0.3: the box's face y max */
+        {2.2, 0.3, 2.7, 1.0, 0.3, 2.7}, /* the other way */
+        {1.0, -0.3, 2.0, 2.2, -0.3, 2.0}, /* y = -0.3: face y min */
+    };
+    for (unsigned k = 0; k < sizeof lamps / sizeof lamps[0]; k++) {
+        t_reset();
+        t_box(-300, -300, 500, 300, 300, 1000);
+        t_box(500, 500, 0, 900, 800, 300);
+        t_lamp(lamps[k][0], lamps[k][1], lamps[k][2], lamps[k][3], lamps[k][4], lamps[k][5]);
+        uint32_t words;
+        core_ix blk = t_build(0, &words);
+        assert_int_equal(vol_get(&T_fw, blk, 0)->vcase, VOL_A);
+        int pen = 0, umb = 0;
+        t_vol_against_exact(0, blk, 1500, 300 + k, 2.5, &pen, &umb);
+        assert_true(pen > 0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -330,6 +356,7 @@ int main(void)
         cmocka_unit_test(test_volume_spans_separate_only_unshadowing_pairs),
         cmocka_unit_test(test_volume_spans_are_conservative),
         cmocka_unit_test(test_volume_wide_object),
+        cmocka_unit_test(test_volume_lamp_in_face_plane_ties),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
