@@ -14,6 +14,9 @@
  *  - dirty_row is the one row with changes not yet announced; it is
  *    announced as soon as the address leaves it (auto-increment into the
  *    next row, a write of Y), at erase, at a phase change and at halt.
+ *  - dsp_dma_run (the machine's DMA fast path) makes exactly the accesses
+ *    dsp_in/dsp_out would make word by word: same counters, same steps,
+ *    same notifications, each word one machine event counted before it.
  */
 #include <string.h>
 
@@ -303,6 +306,60 @@ static int dsp_out(struct machine *m, uint16_t port, uint16_t val)
     default:
         return MST_NXP;
     }
+}
+
+/* --- the DMA fast path ---------------------------------------------------------
+ * Called by machine.c's DMA on the DATA port instead of one port dispatch a
+ * word: up to n words in RG16 (either direction) or RGB2, each counted as a
+ * machine event (m->clk.events) just before its access, as mach_tick does.
+ * It stops before the event on which the machine has work (m->tick_next:
+ * the serial service, the event limit), which machine.c then makes through
+ * the ordinary port path, and does nothing for the other formats.  Returns
+ * the words done.  (Declared here and in machine.c: the one caller.) */
+uint32_t dsp_dma_run(struct machine *m, int out, uint16_t *w, uint32_t n);
+uint32_t dsp_dma_run(struct machine *m, int out, uint16_t *w, uint32_t n)
+{
+    struct dsp_state *d = &m->dsp;
+    unsigned fmt = DSP_FMT(d);
+    uint32_t i;
+    if (fmt != HW_DSP_FMT_RG16 && fmt != HW_DSP_FMT_RGB2)
+        return 0;
+    for (i = 0; i < n; i++) {
+        const uint8_t *p;
+        uint16_t v;
+        if (m->clk.events + 1 >= m->tick_next)
+            break;
+        m->clk.events++;
+        if (out) {
+            v = w[i];
+            if (fmt == HW_DSP_FMT_RG16) {
+                dsp_put(m, (uint8_t)(v >> 8), (uint8_t)v, 0, d->mask & (HW_DSP_R | HW_DSP_G));
+            } else if (!d->half) {
+                d->latch_rg = v;
+                d->half = 1;
+            } else {
+                d->half = 0;
+                d->latch_b = v & 0xFF;
+                dsp_put(m, (uint8_t)(d->latch_rg >> 8), (uint8_t)d->latch_rg, (uint8_t)v,
+                        d->mask);
+            }
+        } else if (fmt == HW_DSP_FMT_RG16) {
+            p = dsp_get(d);
+            w[i] = (uint16_t)(p[0] << 8 | p[1]);
+            dsp_step(m);
+        } else if (!d->half) {
+            p = dsp_get(d);
+            d->latch_rg = (uint16_t)(p[0] << 8 | p[1]);
+            d->latch_b = p[2];
+            d->half = 1;
+            w[i] = d->latch_rg;
+        } else {
+            d->half = 0;
+            w[i] = d->latch_b;
+            dsp_step(m);
+        }
+    }
+    return i;
 }
 
 static int dsp_halt_dev(struct machine *m)

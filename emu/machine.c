@@ -217,11 +217,15 @@ struct mach_io {
     int dir, st;
 };
 
+/* dev_display.c's DMA fast path (its only caller is here) */
+uint32_t dsp_dma_run(struct machine *m, int out, uint16_t *w, uint32_t n);
+
 static void mach_io_run(void *p)
 {
     struct mach_io *io = p;
     struct machine *m = io->m;
     uint32_t i;
+    int fast;
     switch (io->op) {
     case MACH_IN:
         io->st = mach_port_in(m, io->port, &io->val);
@@ -244,12 +248,25 @@ static void mach_io_run(void *p)
             break;
         }
         io->st = MST_OK;
-        for (i = 0; i < io->count && io->st == MST_OK; i++) {
+        /* the display's data port moves whole runs itself (dsp_dma_run:
+         * the same accesses, counters, events and notifications as word by
+         * word); whatever it leaves goes word by word */
+        fast = io->port == HW_DSP_DATA && m->devport[io->port >> 3] &&
+               mach_devices[m->devport[io->port >> 3] - 1] == &dev_display;
+        for (i = 0; i < io->count && io->st == MST_OK;) {
             uint16_t *w = &m->core[io->ix + i];
+            if (fast) {
+                uint32_t k = dsp_dma_run(m, io->dir == HW_DMA_OUT, w, io->count - i);
+                i += k;
+                if (i >= io->count)
+                    break;
+                w = &m->core[io->ix + i];
+            }
             if (io->dir == HW_DMA_OUT)
                 io->st = mach_port_out(m, io->port, *w);
             else
                 io->st = mach_port_in(m, io->port, w);
+            i++;
         }
         break;
     }

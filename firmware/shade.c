@@ -420,7 +420,7 @@ static int shade_put_safe(const struct shade_ctx *cx, const struct shade_face *s
 
 /* The points of a run evaluated exactly so far, near the current interval,
  * in increasing pixel order */
-#define SHADE_KNOWN 24
+#define SHADE_KNOWN 12
 struct shade_known {
     int n;
     int x[SHADE_KNOWN];
@@ -518,7 +518,7 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
 #define SHADE_S 16       /* knot stride, pixels */
 #define SHADE_MINK 3     /* fewest intervals of a run (4 knots: a cubic) */
 #define SHADE_RUN 128    /* longest run flushed at once */
-#define SHADE_MAXK (SHADE_RUN / SHADE_S + 4)
+#define SHADE_MAXK (SHADE_RUN / SHADE_S + 2)
 static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf, int r0, int n)
 {
     if (n <= 0)
