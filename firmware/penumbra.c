@@ -396,15 +396,22 @@ enum shd_state pen_visible(struct fw *fw, const struct pen_lamp *pl, const struc
     return pen_finish(c, nc, lo, hi, parts, nparts);
 }
 
-enum shd_state pen_visible_all(struct fw *fw, const struct pen_lamp *pl, const struct fx_vec *p,
-                               int32_t lo, int32_t hi, unsigned skip, struct shd_part *parts,
-                               int *nparts)
+enum shd_state pen_visible_some(struct fw *fw, const struct pen_lamp *pl, const struct fx_vec *p,
+                                int32_t lo, int32_t hi, unsigned skip, pen_keep_fn keep,
+                                void *ctx, struct shd_part *parts, int *nparts)
 {
     struct pen_cross c[PEN_MAX_CROSS];
     int nc = 0;
     unsigned no = scn_get(fw)->nobjects;
     for (unsigned k = 0; k < no; k++)
-        if (k != skip && pen_box_may_hide(fw, k, pl, p))
+        if (k != skip && (!keep || keep(ctx, k)) && pen_box_may_hide(fw, k, pl, p))
             nc = pen_add(fw, k, pl, p, lo, hi, c, nc);
     return pen_finish(c, nc, lo, hi, parts, nparts);
+}
+
+enum shd_state pen_visible_all(struct fw *fw, const struct pen_lamp *pl, const struct fx_vec *p,
+                               int32_t lo, int32_t hi, unsigned skip, struct shd_part *parts,
+                               int *nparts)
+{
+    return pen_visible_some(fw, pl, p, lo, hi, skip, 0, 0, parts, nparts);
 }

@@ -61,6 +61,15 @@ enum shd_state pen_visible_all(struct fw *fw, const struct pen_lamp *pl, const s
                                int32_t lo, int32_t hi, unsigned skip, struct shd_part *parts,
                                int *nparts);
 
+/* The same, leaving out also the objects for which keep(ctx, obj) is 0
+ * (the caller knows they hide nothing from p: eq. 7); keep = 0 keeps all.
+ * Objects are visited in the same order, so the answer is that of
+ * pen_visible_all whenever the left-out objects hide nothing. */
+typedef int (*pen_keep_fn)(void *ctx, unsigned obj);
+enum shd_state pen_visible_some(struct fw *fw, const struct pen_lamp *pl, const struct fx_vec *p,
+                                int32_t lo, int32_t hi, unsigned skip, pen_keep_fn keep,
+                                void *ctx, struct shd_part *parts, int *nparts);
+
 /* Whether object obj's bounding box meets the bounding box of the triangle
  * p-q1-q2 (else it cannot hide any of the lamp from p). */
 int pen_box_may_hide(struct fw *fw, unsigned obj, const struct pen_lamp *pl,

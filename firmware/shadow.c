@@ -31,7 +31,8 @@
 #include "sections.h"
 #include "volume.h"
 
-/* The state block (fw->shadow), then nlamps polyhedra block indices. */
+/* The state block (fw->shadow), then nlamps polyhedra block indices, then
+ * nlamps eq. 7 frames. */
 struct shd_ctl {
     uint16_t nlamps;
     core_ix loops;     /* CORE_FRAME loop block, or CORE_NIL */
@@ -71,6 +72,18 @@ static struct shd_ctl *shd_get(struct fw *fw)
 static core_ix *shd_vol(struct fw *fw)
 {
     return (core_ix *)(shd_get(fw) + 1);
+}
+
+/* After the nlamps block indices: each lamp's eq. 7 frame (volume.h). */
+static uint32_t shd_frames_at(unsigned nl)
+{
+    return ((uint32_t)(sizeof(struct shd_ctl) / 2) + nl + 1u) & ~1u;
+}
+
+static struct vol_frame *shd_frame(struct fw *fw, unsigned l)
+{
+    return (struct vol_frame *)(void *)((uint16_t *)shd_get(fw) +
+                                        shd_frames_at(shd_get(fw)->nlamps)) + l;
 }
 
 /* The whole lit range as one part (or none). */
@@ -157,7 +170,7 @@ void shd_prepare(struct fw *fw)
 {
     struct scn_scene *sc = scn_get(fw);
     unsigned nl = sc->nlamps;
-    uint32_t w = (uint32_t)(sizeof(struct shd_ctl) / 2) + nl;
+    uint32_t w = shd_frames_at(nl) + (uint32_t)(sizeof(struct vol_frame) / 2) * nl;
     fw->shadow = core_alloc(&fw->core, CORE_LAMP, (w + 1) & ~1u, "shadow state");
     struct shd_ctl *st = shd_get(fw);
     st->nlamps = (uint16_t)nl;
@@ -177,6 +190,7 @@ void shd_prepare(struct fw *fw)
         uint32_t vw;
         core_ix b = vol_build(fw, l, &vw);
         shd_vol(fw)[l] = b;
+        vol_frame_of_lamp(fw, l, shd_frame(fw, l));
         poly += vw;
     }
     st = shd_get(fw);
@@ -296,15 +310,39 @@ static enum shd_state shd_exact(struct fw *fw, unsigned l, unsigned skip, const 
     return pen_visible_all(fw, &pl, p, s0, s1, skip, parts, nparts);
 }
 
+/* p's angle around lamp l's axis (eq. 7), found when first needed. */
+struct shd_gam {
+    struct fw *fw;
+    core_ix vb;
+    int state;  /* 0 not yet, 1 g valid, -1 p too near the axis */
+    uint16_t g;
+};
+
+static int shd_gam_get(struct shd_gam *ga, unsigned l, const struct fx_vec *p)
+{
+    if (ga->state == 0)
+        ga->state = vol_point_gamma(ga->fw, l, shd_frame(ga->fw, l), p, &ga->g) ? 1 : -1;
+    return ga->state > 0;
+}
+
+static int shd_keep(void *ctx, unsigned obj)
+{
+    struct shd_gam *ga = (struct shd_gam *)ctx;
+    return vol_span_holds(ga->fw, ga->vb, obj, ga->g);
+}
+
 /* Whether entry e puts the pixel (column i, point p) in penumbra (return)
  * and in umbra (*umbra), lamp l, polyhedra vb. */
 static int shd_entry(struct fw *fw, const struct shd_ctl *st, unsigned l, core_ix vb,
-                     const struct loop_entry *e, int i, const struct fx_vec *p, int *umbra)
+                     const struct loop_entry *e, int i, const struct fx_vec *p, int *umbra,
+                     struct shd_gam *ga)
 {
     int pen;
     *umbra = 0;
     if (e->flags & LOOP_3D) {
         const int64_t *rec = shd_plane_rec(fw, st, l, e->obj);
+        if (!rec && shd_gam_get(ga, l, p) && !vol_span_holds(fw, vb, e->obj, ga->g))
+            return 0; /* eq. 7: o hides nothing from p, so p is in neither */
         if (rec) {
             pen = vol_cache_inside(rec, p, 0, 64);
             *umbra = pen && vol_cache_inside(rec, p, 1, -64);
@@ -318,6 +356,31 @@ static int shd_entry(struct fw *fw, const struct shd_ctl *st, unsigned l, core_i
             *umbra = 0;
     }
     return pen;
+}
+
+/* A face without a list: the exact test against every object, less those
+ * whose eq. 7 span does not hold p's angle (they hide nothing from p). */
+static enum shd_state shd_exact_spans(struct fw *fw, unsigned l, unsigned skip,
+                                      const struct fx_vec *p, int32_t s0, int32_t s1,
+                                      struct shd_part *parts, int *nparts)
+{
+    struct shd_gam ga;
+    ga.fw = fw;
+    ga.vb = shd_vol(fw)[l];
+    ga.state = 0;
+    if (ga.vb == CORE_NIL || !shd_gam_get(&ga, l, p))
+        return shd_exact(fw, l, skip, p, s0, s1, parts, nparts);
+    struct pen_lamp pl;
+    shd_lamp(fw, l, &pl);
+    if (s1 > pl.len)
+        s1 = pl.len;
+    if (s0 < 0)
+        s0 = 0;
+    if (s1 <= s0) {
+        *nparts = 0;
+        return SHD_DARK;
+    }
+    return pen_visible_some(fw, &pl, p, s0, s1, skip, shd_keep, &ga, parts, nparts);
 }
 
 enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,
@@ -349,7 +412,7 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
         if (run->f != (int)f)
             shd_run_fill(fw, st, run, l, f, c, s0, s1);
         if (run->nolist)
-            return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
+            return shd_exact_spans(fw, l, own, p, s0, s1, parts, nparts);
         int x = LOOP_SUB * i + LOOP_SUB / 2;
         if (run->n3d == 0 && (x < run->x0 || x > run->x1))
             return shd_whole(c, s0, s1, parts, nparts); /* no section here */
@@ -358,16 +421,20 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     } else {
         e = loop_list(fw, st->loops, l, f, &n);
         if (!e)
-            return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
+            return shd_exact_spans(fw, l, own, p, s0, s1, parts, nparts);
     }
     /* 3.5.2: the candidates at this pixel, umbra as soon as one says so
      * (in list order: the run's idx[] is ascending) */
     uint16_t *cand = sec_scratch(fw, st->line, st->loops);
     core_ix vb = shd_vol(fw)[l];
     unsigned nc = 0;
+    struct shd_gam ga;
+    ga.fw = fw;
+    ga.vb = vb;
+    ga.state = 0;
     for (unsigned k = 0; k < n; k++) {
         const struct loop_entry *ek = run ? e + run->idx[k] : e + k;
-        int umbra, pen = shd_entry(fw, st, l, vb, ek, i, p, &umbra);
+        int umbra, pen = shd_entry(fw, st, l, vb, ek, i, p, &umbra, &ga);
         if (umbra) {
             *nparts = 0;
             return SHD_UMBRA;

@@ -279,16 +279,11 @@ static void vol_ends(struct fw *fw, unsigned l, const struct vol_rec *r, struct 
     *q2 = r->swap ? la->q1 : la->q2;
 }
 
-core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
+void vol_frame_of_lamp(struct fw *fw, unsigned l, struct vol_frame *fr)
 {
-    struct scn_scene *sc = scn_get(fw);
-    unsigned no = sc->nobjects;
-    struct scn_lamp *la = scn_lamp(fw, l);
-    uint32_t top = (no + 1) & ~1u; /* the offset table, then the records */
-    core_ix blk = core_alloc(&fw->core, CORE_LAMP, top, "shadow polyhedra");
-
     /* the lamp axis and the reference directions of eq. 7 */
-    struct fx_vec u, ev, eh, z = {0, 0, FX_UNIT_ONE};
+    struct scn_lamp *la = scn_lamp(fw, l);
+    struct fx_vec u, ev, z = {0, 0, FX_UNIT_ONE};
     fx_sub(&la->q2, &la->q1, &u);
     struct fx_vec un;
     fx_normalize64(u.x, u.y, u.z, &un);
@@ -300,8 +295,25 @@ core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
                    (int64_t)z.z * FX_UNIT_ONE - zu * un.z, &ev);
     struct fx_vec t;
     fx_cross_shr(&un, &ev, 30, &t);
-    eh = t;
+    fr->ev = ev;
+    fr->eh = t;
 
+}
+
+core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
+{
+    struct scn_scene *sc = scn_get(fw);
+    unsigned no = sc->nobjects;
+    struct scn_lamp *la = scn_lamp(fw, l);
+    uint32_t top = (no + 1) & ~1u; /* the offset table, then the records */
+    core_ix blk = core_alloc(&fw->core, CORE_LAMP, top, "shadow polyhedra");
+
+    struct fx_vec u, ev, eh;
+    struct vol_frame fr;
+    fx_sub(&la->q2, &la->q1, &u);
+    vol_frame_of_lamp(fw, l, &fr);
+    ev = fr.ev;
+    eh = fr.eh;
     for (unsigned o = 0; o < no; o++) {
         struct scn_object *ob = scn_object(fw, o);
         unsigned nv = ob->nverts;
@@ -819,6 +831,31 @@ int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsign
         }
     }
     return 1;
+}
+
+int vol_point_gamma(struct fw *fw, unsigned l, const struct vol_frame *fr, const struct fx_vec *p,
+                    uint16_t *g)
+{
+    struct fx_vec d;
+    fx_sub(p, &scn_lamp(fw, l)->q1, &d);
+    int64_t cv = fx_dot(&d, &fr->ev), ch = fx_dot(&d, &fr->eh); /* Q46 */
+    const int64_t near = (int64_t)VOL_PT_NEAR << 30;
+    if ((cv < 0 ? -cv : cv) < near && (ch < 0 ? -ch : ch) < near)
+        return 0;
+    *g = vol_gamma(&scn_lamp(fw, l)->q1, &fr->ev, &fr->eh, p);
+    return 1;
+}
+
+int vol_span_holds(struct fw *fw, core_ix blk, unsigned o, uint16_t g)
+{
+    const struct vol_rec *r = vol_get(fw, blk, o);
+    if (r->vcase != VOL_A || r->gw == 0xFFFF)
+        return 1;
+    uint32_t w = (uint32_t)r->gw + 2u * VOL_PT_MARGIN;
+    if (w >= 0x10000u)
+        return 1;
+    uint16_t d = (uint16_t)(g - (uint16_t)(r->gl - VOL_PT_MARGIN));
+    return d <= w;
 }
 
 int vol_spans_overlap(const struct vol_rec *a, const struct vol_rec *b)

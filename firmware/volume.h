@@ -86,6 +86,27 @@ int vol_cache_inside(const int64_t *rec, const struct fx_vec *p, int umbra, int3
  * conservative separating-plane test: 0 means certainly not). */
 int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsigned f);
 
+/* Eq. 7 at a point (3.4.2, Fig. 3): light from the lamp to p travels in
+ * the half-plane through the lamp's axis and p, so an object whose span
+ * does not hold p's angle hides nothing of the lamp from p.
+ * vol_frame_of_lamp: the reference directions the spans are measured from
+ * (those of vol_build).  vol_point_gamma: p's binary angle, or 0 when p is within VOL_PT_NEAR of
+ * the axis (there the angle is not to be trusted: no test).
+ * vol_span_holds: 0 when o's span, widened by VOL_PT_MARGIN, does not hold
+ * angle g (always 1 for objects not of case A).  The margin (64/65536 of a
+ * turn, 6.1 mrad) covers the millimetre-to-Q16.16 rounding of the span's
+ * vertices (7.6 um) for vertices from 1.3 mm of the axis on, and the
+ * contact tolerance of penumbra.c (0.24 mm) at 4 cm from the axis. */
+#define VOL_PT_NEAR 3277   /* Q16.16: 5 cm, on either reference direction */
+#define VOL_PT_MARGIN 64
+struct vol_frame {
+    struct fx_vec ev, eh; /* unit vectors (Q2.30) normal to the axis: angle 0, pi/2 */
+};
+void vol_frame_of_lamp(struct fw *fw, unsigned l, struct vol_frame *fr);
+int vol_point_gamma(struct fw *fw, unsigned l, const struct vol_frame *fr, const struct fx_vec *p,
+                    uint16_t *g);
+int vol_span_holds(struct fw *fw, core_ix blk, unsigned o, uint16_t g);
+
 /* Eq. 7: 0 when the angle spans of objects a and b around lamp l's axis do
  * not overlap (then neither can shadow the other). */
 int vol_spans_overlap(const struct vol_rec *a, const struct vol_rec *b);

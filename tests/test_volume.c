@@ -5,7 +5,8 @@
  * exact computation: every point the object hides part of the lamp from is
  * inside its penumbra polyhedron; every point inside its umbra polyhedron
  * sees none of the lamp; the plane cache (vol_cache_*) answers exactly as
- * vol_inside.  Eq. 7 spans never separate an object from one
+ * vol_inside; an object left out by eq. 7 at a point (vol_span_holds)
+ * hides nothing from it.  Eq. 7 spans never separate an object from one
  * that shadows it.
  */
 #include <stdarg.h>
@@ -55,10 +56,13 @@ static int t_in_object(unsigned o, const double P[3])
 }
 
 static int t_exact_umbra;
+static int t_span_dropped;
 
 static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed, double span,
                                 int *pen_seen, int *umb_seen)
 {
+    struct vol_frame fr;
+    vol_frame_of_lamp(&T_fw, l, &fr);
     /* the plane cache of every object: the same answers as vol_inside */
     int64_t *rec[T_MAXO];
     for (unsigned o = 0; o < T_sc.nobjects; o++) {
@@ -82,6 +86,17 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
             if (t_in_object(o, P))
                 continue;
             int ex = t_exact_state(o, l, P);
+            /* eq. 7 at the point: an object left out hides nothing, to the
+             * exact firmware test (pen_hidden) and to the double clip */
+            uint16_t g;
+            if (vol_point_gamma(&T_fw, l, &fr, &p, &g) && !vol_span_holds(&T_fw, blk, o, g)) {
+                struct pen_lamp pl;
+                int32_t h0, h1;
+                pen_lamp_init(&pl, &T_lamp[l].q1, &T_lamp[l].q2);
+                assert_int_equal(pen_hidden(&T_fw, o, &pl, &p, 0, pl.len, &h0, &h1), 0);
+                assert_int_equal(ex, 0);
+                t_span_dropped++;
+            }
             int inpen = vol_inside(&T_fw, l, blk, o, &p, 0, 64);
             int inumb = vol_inside(&T_fw, l, blk, o, &p, 1, -64);
             if (rec[o]) {
@@ -219,8 +234,8 @@ static void test_volume_random_objects_against_exact(void **state)
         core_ix blk = t_build(0, &words);
         t_vol_against_exact(0, blk, 600, 900 + (unsigned)sc, 2.5, &pen, &umb);
     }
-    fprintf(stderr, "random: %d penumbra and %d umbra-polyhedron points checked (%d in umbra)\n",
-            pen, umb, t_exact_umbra);
+    fprintf(stderr, "random: %d penumbra and %d umbra-polyhedron points checked (%d in umbra), "
+            "%d left out by eq. 7 at the point\n", pen, umb, t_exact_umbra, t_span_dropped);
 }
 
 /* eq. 7: when the spans of two case-A objects do not overlap, neither
