@@ -329,7 +329,104 @@ uint32_t dsp_dma_run(struct machine *m, int out, uint16_t *w, uint32_t n)
         uint16_t v;
         if (m->clk.events + 1 >= m->tick_next)
             break;
+        if ((d->csr & HW_DSP_CSR_AUTOINC) && d->x < HW_DSP_WIDTH - 1 && d->y < HW_DSP_HEIGHT &&
+            (fmt == HW_DSP_FMT_RG16 || !d->half)) {
+            /* whole pixels inside a row (X stays below 511), within the
+             * words left and the events before the machine's next work */
+            uint32_t wpp = fmt == HW_DSP_FMT_RG16 ? 1 : 2, k = HW_DSP_WIDTH - 1 - d->x;
+            uint64_t room = (m->tick_next - m->clk.events - 1) / wpp;
+            if ((n - i) / wpp < k)
+                k = (n - i) / wpp;
+            if (room < k)
+                k = (uint32_t)room;
+            if (k > 0) {
+                uint8_t *q = d->fb + ((size_t)d->y * HW_DSP_WIDTH + d->x) * 3;
+                unsigned pl = fmt == HW_DSP_FMT_RG16 ? d->mask & (HW_DSP_R | HW_DSP_G) : d->mask;
+                for (uint32_t j = 0; j < k; j++, q += 3) {
+                    m->clk.events += wpp;
+                    if (!out) {
+                        d->reads++;
+                        d->latch_rg = (uint16_t)(q[0] << 8 | q[1]);
+                        w[i++] = d->latch_rg;
+                        if (wpp == 2) {
+                            d->latch_b = q[2];
+                            w[i++] = d->latch_b;
+                        }
+                    } else {
+                        uint16_t rg = w[i++];
+                        unsigned changed = 0;
+                        d->writes++;
+                        if (pl & HW_DSP_R) { changed |= q[0] ^ (uint8_t)(rg >> 8); q[0] = (uint8_t)(rg >> 8); }
+                        if (pl & HW_DSP_G) { changed |= q[1] ^ (uint8_t)rg; q[1] = (uint8_t)rg; }
+                        if (wpp == 2) {
+                            uint8_t b = (uint8_t)w[i++];
+                            d->latch_rg = rg;
+                            d->latch_b = b;
+                            if (pl & HW_DSP_B) { changed |= q[2] ^ b; q[2] = b; }
+                        }
+                        if (changed && d->dirty_row != d->y) {
+                            d->x = (uint16_t)(d->x + j); /* where the word-by-word path is */
+                            dsp_flush(m);
+                            d->dirty_row = d->y;
+                            d->x = (uint16_t)(d->x - j);
+                        }
+                    }
+                }
+                d->x = (uint16_t)(d->x + k);
+                i--; /* the loop's i++ */
+                continue;
+            }
+        }
         m->clk.events++;
+        if ((d->csr & HW_DSP_CSR_AUTOINC) && d->x < HW_DSP_WIDTH - 1 && d->y < HW_DSP_HEIGHT) {
+            /* inside a row: dsp_put / dsp_get and a step of X, inline */
+            uint8_t *q = d->fb + ((size_t)d->y * HW_DSP_WIDTH + d->x) * 3;
+            unsigned changed = 0, pl;
+            if (!out) {
+                if (fmt == HW_DSP_FMT_RG16) {
+                    d->reads++;
+                    w[i] = (uint16_t)(q[0] << 8 | q[1]);
+                    d->x++;
+                } else if (!d->half) {
+                    d->reads++;
+                    d->latch_rg = (uint16_t)(q[0] << 8 | q[1]);
+                    d->latch_b = q[2];
+                    d->half = 1;
+                    w[i] = d->latch_rg;
+                } else {
+                    d->half = 0;
+                    w[i] = d->latch_b;
+                    d->x++;
+                }
+                continue;
+            }
+            v = w[i];
+            if (fmt == HW_DSP_FMT_RGB2 && !d->half) {
+                d->latch_rg = v;
+                d->half = 1;
+                continue;
+            }
+            d->writes++;
+            if (fmt == HW_DSP_FMT_RG16) {
+                pl = d->mask & (HW_DSP_R | HW_DSP_G);
+                if (pl & HW_DSP_R) { changed |= q[0] ^ (uint8_t)(v >> 8); q[0] = (uint8_t)(v >> 8); }
+                if (pl & HW_DSP_G) { changed |= q[1] ^ (uint8_t)v; q[1] = (uint8_t)v; }
+            } else {
+                uint16_t rg = d->latch_rg;
+                d->half = 0;
+                d->latch_b = v & 0xFF;
+                pl = d->mask;
+                if (pl & HW_DSP_R) { changed |= q[0] ^ (uint8_t)(rg >> 8); q[0] = (uint8_t)(rg >> 8); }
+                if (pl & HW_DSP_G) { changed |= q[1] ^ (uint8_t)rg; q[1] = (uint8_t)rg; }
+                if (pl & HW_DSP_B) { changed |= q[2] ^ (uint8_t)v; q[2] = (uint8_t)v; }
+            }
+            if (changed && d->dirty_row != d->y) {
+                dsp_flush(m);
+                d->dirty_row = d->y;
+            }
+            d->x++;
+            continue;
+        }
         if (out) {
             v = w[i];
             if (fmt == HW_DSP_FMT_RG16) {

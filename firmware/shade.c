@@ -400,17 +400,33 @@ static int shade_close(const fx_lux *got, const fx_lux *want, const int64_t *tol
     return 1;
 }
 
-/* Levels of an interpolated pixel when every value within +-2 tol of e
- * gives the same level in every channel (so the exact value, within tol of
- * the interpolant, does too); else 0 */
+/* The level of every value in [elo, ehi] (elo <= ehi) if they share one,
+ * else -1: one level search and a threshold comparison */
+static int shade_level_band(uint32_t rho, fx_lux elo, fx_lux ehi, int32_t exposure,
+                            const int64_t *tab)
+{
+    int lv = shade_level(rho, elo, exposure, tab);
+    if (lv == 255 || rho == 0 || ehi <= 0)
+        return lv;                     /* levels are monotonic in e */
+    if (!tab || ehi >= ((int64_t)1 << 51))
+        return shade_level(rho, ehi, exposure, tab) == lv ? lv : -1;
+    int64_t x = (int64_t)rho * ehi;    /* as in shade_level */
+    if (x >= (int64_t)exposure * ((int64_t)1 << 20))
+        return -1;                     /* 255 there, lv < 255 */
+    return tab[lv] > x ? lv : -1;      /* tab[lv]: the least x of level lv + 1 */
+}
+
+/* Levels of an interpolated pixel when every value within the margin
+ * (SHADE_MARGIN/4 tol) of e gives the same level in every channel (so the
+ * exact value, within that distance of the interpolant, does too); else 0 */
 static int shade_put_safe(const struct shade_ctx *cx, const struct shade_face *sf, int i,
                           const fx_lux *e, const int64_t *tol)
 {
     int lv[3];
     for (int c = 0; c < 3; c++) {
         int64_t mg = tol[c] * SHADE_MARGIN / 4;
-        lv[c] = shade_level(sf->rgb[c], e[c] - mg, cx->exposure, cx->tab);
-        if (shade_level(sf->rgb[c], e[c] + mg, cx->exposure, cx->tab) != lv[c])
+        lv[c] = shade_level_band(sf->rgb[c], e[c] - mg, e[c] + mg, cx->exposure, cx->tab);
+        if (lv[c] < 0)
             return 0;
     }
     cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
