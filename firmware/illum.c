@@ -281,7 +281,18 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
         pt->w[3] = 1;
         return;
     }
-    struct lum_fl iL = fl_rsqrt(fl_make(L2, -60)), iL2 = fl_mul(iL, iL);
+    /* 1/|L|: L2 = 2^60 (1 + eps) with |eps| < 2^-27 for a Q2.30 unit
+     * vector, so 1 - eps/2 + 3 eps^2/8 is exact to |eps|^3 < 2^-81 (the
+     * table and Newton steps of fl_rsqrt otherwise) */
+    struct lum_fl iL;
+    int64_t eps = L2 - FX_Q60_ONE; /* Q60 */
+    if (eps > -((int64_t)1 << 34) && eps < ((int64_t)1 << 34)) {
+        int64_t e2 = fx_mul60(eps, eps);
+        iL = fl_make(FX_Q60_ONE - eps / 2 + (3 * e2) / 8, -60);
+    } else {
+        iL = fl_rsqrt(fl_make(L2, -60));
+    }
+    struct lum_fl iL2 = fl_mul(iL, iL);
     /* |d_i| < 2^24, |L_i| <= 2^30 + 2: every product below is exact */
     int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* Q46 */
     pt->v[0] = fl_to_fixed(fl_mul(fl_make(t0, -46), iL), 46, INT64_MAX);
