@@ -77,10 +77,9 @@ static void pen_clip(int64_t g1, int64_t g2, int32_t len, int32_t *lo, int32_t *
     }
 }
 
-/* Whether face `face` (global) holds the directed edge a -> b. */
-static int pen_face_has_edge(struct fw *fw, unsigned face, uint16_t a, uint16_t b)
+/* Whether face fc holds the directed edge a -> b. */
+static int pen_has_edge(struct scn_face *fc, uint16_t a, uint16_t b)
 {
-    struct scn_face *fc = scn_face(fw, face);
     const uint16_t *v = scn_face_verts(fc);
     unsigned n = fc->nverts;
     for (unsigned i = 0; i < n; i++)
@@ -106,14 +105,17 @@ static void pen_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
     int64_t n[3] = {fx_shr_round(fp.n.x, 2), fx_shr_round(fp.n.y, 2), fx_shr_round(fp.n.z, 2)};
     struct scn_face *fc = scn_face(fw, f);
     const uint16_t *fv = scn_face_verts(fc);
+    const struct scn_vtx *vt = scn_vertex(fw, o, 0);
     int64_t c[3] = {0, 0, 0};
     for (unsigned k = 0; k < fc->nverts; k++) {
-        const struct scn_vtx *v = scn_vertex(fw, o, fv[k]);
+        const struct scn_vtx *v = vt + fv[k];
         c[0] += v->x;
         c[1] += v->y;
         c[2] += v->z;
     }
     for (int k = 0; k < 3; k++) {
+        if (n[k] == 0)
+            continue; /* its term is 0 whatever c[k] (a box face: two of three) */
         int64_t t = c[k] * 65536, m = fc->nverts;
         c[k] = t >= 0 ? (t + m / 2) / m : -((-t + m / 2) / m);
     }
@@ -148,13 +150,12 @@ static int64_t pen_abs(int64_t v)
     return v < 0 ? -v : v;
 }
 
-/* Shift that brings |v| below 2^bits. */
+/* Shift that brings |v| (v >= 0) below 2^bits. */
 static int pen_fit(int64_t v, int bits)
 {
-    int s = 0;
-    while ((v >> s) >= ((int64_t)1 << bits))
-        s++;
-    return s;
+    /* the least s >= 0 with v >> s < 2^bits: v's bit length less bits */
+    int len = v > 0 ? 64 - __builtin_clzll((uint64_t)v) : 0;
+    return len > bits ? len - bits : 0;
 }
 
 int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
@@ -207,18 +208,22 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
      * k and j through P: G(X) = F_k(P) F_j(X) - F_j(P) F_k(X), which is <= 0
      * on V's side (F_k(P) > 0 >= F_j(P)); the lamp is clipped to G <= 0
      * (app. 3-4: the crossing is at G(Q1) / (G(Q1) - G(Q2))). */
+    struct scn_face *fp[PEN_FCACHE];
+    for (k = 0; k < nf && k < PEN_FCACHE; k++)
+        fp[k] = scn_face(fw, o->first_face + k);
     for (k = 0; k < nf; k++) {
         pen_fget(fw, o, k, p, pl, cache, &fk);
         if (fk.p <= 0)
             continue;
-        struct scn_face *fc = scn_face(fw, o->first_face + k);
+        struct scn_face *fc = k < PEN_FCACHE ? fp[k] : scn_face(fw, o->first_face + k);
         const uint16_t *fv = scn_face_verts(fc);
         unsigned n = fc->nverts;
         for (unsigned e = 0; e < n; e++) {
             uint16_t va = fv[e], vb = fv[e + 1 == n ? 0 : e + 1];
             unsigned j;
             for (j = 0; j < nf; j++)
-                if (j != k && pen_face_has_edge(fw, o->first_face + j, vb, va))
+                if (j != k && pen_has_edge(j < PEN_FCACHE ? fp[j] : scn_face(fw, o->first_face + j),
+                                           vb, va))
                     break;
             if (j == nf)
                 continue;
