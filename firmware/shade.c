@@ -368,8 +368,14 @@ static int shade_newton(const int *a, const fx_lux *y, int nk, int64_t *c)
 
 /* the interpolant at pixel x, within the knots' span (|x - a_k| <= 3
  * SHADE_S + 3, so |sum| < 2^44 (1 + 51 + 51^2 + 51^3) < 2^62) */
-static fx_lux shade_newton_at(const int *a, const int64_t *c, int nk, int x)
+static inline fx_lux shade_newton_at(const int *a, const int64_t *c, int nk, int x)
 {
+    if (nk == 4) {
+        int64_t r4 = c[3] * (x - a[2]);
+        r4 = (r4 + c[2]) * (x - a[1]);
+        r4 = (r4 + c[1]) * (x - a[0]);
+        return c[0] + fx_shr_round(r4, SHADE_NF);
+    }
     int64_t r = 0;
     for (int k = nk - 1; k >= 1; k--)
         r = (r + c[k]) * (x - a[k - 1]);
@@ -420,14 +426,28 @@ static int shade_level_band(uint32_t rho, fx_lux elo, fx_lux ehi, int32_t exposu
  * (SHADE_MARGIN/4 tol) of e gives the same level in every channel (so the
  * exact value, within that distance of the interpolant, does too); else 0 */
 static int shade_put_safe(const struct shade_ctx *cx, const struct shade_face *sf, int i,
-                          const fx_lux *e, const int64_t *tol)
+                          const fx_lux *e, const int64_t *tol, int *hint)
 {
     int lv[3];
     for (int c = 0; c < 3; c++) {
         int64_t mg = tol[c] * SHADE_MARGIN / 4;
-        lv[c] = shade_level_band(sf->rgb[c], e[c] - mg, e[c] + mg, cx->exposure, cx->tab);
+        fx_lux lo = e[c] - mg, hi = e[c] + mg;
+        int h = hint[c];
+        uint32_t rho = sf->rgb[c];
+        /* the previous pixel's level, when [lo, hi] is within its
+         * thresholds (tab[n - 1] <= x < tab[n] is level n; every value of
+         * level < 255 is below full scale) */
+        if (h >= 0 && cx->tab && rho > 0 && lo > 0 && hi < ((int64_t)1 << 51)) {
+            int64_t xlo = (int64_t)rho * lo, xhi = (int64_t)rho * hi;
+            if ((h == 0 || cx->tab[h - 1] <= xlo) && (h == 255 || xhi < cx->tab[h])) {
+                lv[c] = h;
+                continue;
+            }
+        }
+        lv[c] = shade_level_band(rho, lo, hi, cx->exposure, cx->tab);
         if (lv[c] < 0)
             return 0;
+        hint[c] = lv[c];
     }
     cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
     cx->cline[2 * i + 1] = (uint16_t)lv[2];
@@ -501,13 +521,14 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
             ok = shade_close(im, em, tol);
         }
         if (ok) {
+            int hint[3] = {-1, -1, -1};
             for (int x = a1 + 1; x < b1; x++) {
                 fx_lux e[3];
                 if (x == xm)
                     continue;
                 for (int ch = 0; ch < 3; ch++)
                     e[ch] = shade_newton_at(&kn->x[b], c[ch], nk, x);
-                if (shade_put_safe(cx, sf, x, e, tol))
+                if (shade_put_safe(cx, sf, x, e, tol, hint))
                     continue;
                 shade_lit_lux(cx, sf, x, e);
                 shade_put(cx, sf, x, e);
