@@ -314,6 +314,7 @@ static enum shd_state shd_exact(struct fw *fw, unsigned l, unsigned skip, const 
 struct shd_gam {
     struct fw *fw;
     core_ix vb;
+    const uint16_t *vbase; /* shd_exact_spans: vb's words */
     int state;  /* 0 not yet, 1 g valid, -1 p too near the axis */
     uint16_t g;
 };
@@ -328,7 +329,10 @@ static int shd_gam_get(struct shd_gam *ga, unsigned l, const struct fx_vec *p)
 static int shd_keep(void *ctx, unsigned obj)
 {
     struct shd_gam *ga = (struct shd_gam *)ctx;
-    return vol_span_holds(ga->fw, ga->vb, obj, ga->g);
+    /* vol_get on the block's offset table (0: no record, VOL_THROUGH) */
+    uint16_t off = ga->vbase[obj];
+    return !off || vol_rec_span_holds((const struct vol_rec *)(const void *)(ga->vbase + off),
+                                      ga->g);
 }
 
 /* Whether entry e puts the pixel (column i, point p) in penumbra (return)
@@ -370,6 +374,7 @@ static enum shd_state shd_exact_spans(struct fw *fw, unsigned l, unsigned skip,
     ga.state = 0;
     if (ga.vb == CORE_NIL || !shd_gam_get(&ga, l, p))
         return shd_exact(fw, l, skip, p, s0, s1, parts, nparts);
+    ga.vbase = (const uint16_t *)core_ptr(&fw->core, ga.vb);
     struct pen_lamp pl;
     shd_lamp(fw, l, &pl);
     if (s1 > pl.len)
@@ -432,6 +437,7 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     ga.fw = fw;
     ga.vb = vb;
     ga.state = 0;
+    ga.vbase = 0;
     for (unsigned k = 0; k < n; k++) {
         const struct loop_entry *ek = run ? e + run->idx[k] : e + k;
         int umbra, pen = shd_entry(fw, st, l, vb, ek, i, p, &umbra, &ga);

@@ -848,14 +848,7 @@ int vol_point_gamma(struct fw *fw, unsigned l, const struct vol_frame *fr, const
 
 int vol_span_holds(struct fw *fw, core_ix blk, unsigned o, uint16_t g)
 {
-    const struct vol_rec *r = vol_get(fw, blk, o);
-    if (r->vcase != VOL_A || r->gw == 0xFFFF)
-        return 1;
-    uint32_t w = (uint32_t)r->gw + 2u * VOL_PT_MARGIN;
-    if (w >= 0x10000u)
-        return 1;
-    uint16_t d = (uint16_t)(g - (uint16_t)(r->gl - VOL_PT_MARGIN));
-    return d <= w;
+    return vol_rec_span_holds(vol_get(fw, blk, o), g);
 }
 
 int vol_spans_overlap(const struct vol_rec *a, const struct vol_rec *b)

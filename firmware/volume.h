@@ -106,6 +106,16 @@ void vol_frame_of_lamp(struct fw *fw, unsigned l, struct vol_frame *fr);
 int vol_point_gamma(struct fw *fw, unsigned l, const struct vol_frame *fr, const struct fx_vec *p,
                     uint16_t *g);
 int vol_span_holds(struct fw *fw, core_ix blk, unsigned o, uint16_t g);
+/* The same on a record (vol_get). */
+static inline int vol_rec_span_holds(const struct vol_rec *r, uint16_t g)
+{
+    if (r->vcase != VOL_A || r->gw == 0xFFFF)
+        return 1;
+    uint32_t w = (uint32_t)r->gw + 2u * VOL_PT_MARGIN;
+    if (w >= 0x10000u)
+        return 1;
+    return (uint16_t)(g - (uint16_t)(r->gl - VOL_PT_MARGIN)) <= w;
+}
 
 /* Eq. 7: 0 when the angle spans of objects a and b around lamp l's axis do
  * not overlap (then neither can shadow the other). */
