@@ -107,15 +107,13 @@ static void pen_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
     const uint16_t *fv = scn_face_verts(fc);
     const struct scn_vtx *vt = scn_vertex(fw, o, 0);
     int64_t c[3] = {0, 0, 0};
-    for (unsigned k = 0; k < fc->nverts; k++) {
-        const struct scn_vtx *v = vt + fv[k];
-        c[0] += v->x;
-        c[1] += v->y;
-        c[2] += v->z;
-    }
     for (int k = 0; k < 3; k++) {
         if (n[k] == 0)
             continue; /* its term is 0 whatever c[k] (a box face: two of three) */
+        for (unsigned i = 0; i < fc->nverts; i++) {
+            const struct scn_vtx *v = vt + fv[i];
+            c[k] += k == 0 ? v->x : k == 1 ? v->y : v->z;
+        }
         int64_t t = c[k] * 65536, m = fc->nverts;
         c[k] = t >= 0 ? (t + m / 2) / m : -((-t + m / 2) / m);
     }
