@@ -13,8 +13,13 @@
  *    ranges are computed once per run of pixels of one face;
  *  - lamp parts given to lum_part lie within [0, len] of the illum.h lamp;
  *  - levels are computed by shade_level only;
- *  - shd_visible is asked for every lamp at every face pixel, so the pixel
- *    counts are the per-pixel ones whatever the interpolation does.
+ *  - shd_visible is asked for every lamp at every face pixel that the
+ *    per-span queries (shd_lit_sections, shd_lit_segment) do not certify
+ *    as SHD_LIT with the whole range for every lamp; certified pixels whose
+ *    ray does not graze are counted lit and deferred, as those answers
+ *    would have made them, without their point (under HW_SW_PER_PIXEL
+ *    every pixel asks), so the pixel counts are the per-pixel ones
+ *    whatever the interpolation does.
  *
  * Span interpolation (unless HW_SW_PER_PIXEL).  A pixel is "smooth" when
  * its ray does not graze the face and every lamp with a lit range is
@@ -168,6 +173,8 @@ void shade_thresholds(int32_t gamma, int32_t exposure, int64_t *tab)
 struct shade_lamp {     /* per lamp, for the current face */
     int32_t s0, s1;
     int32_t cls;
+    int32_t lit;        /* pixels up to here are SHD_LIT wholly (shd_lit_*) */
+    int32_t hold;       /* no new query before this pixel */
 };
 
 struct shade_face {     /* the current face on the current row */
@@ -202,8 +209,11 @@ static void shade_face_set(struct fw *fw, const struct vw_view *v, int f, int64_
     sf->hqa = __builtin_clzll((uint64_t)sf->hq) - 1;
     sf->hqn = sf->hq << sf->hqa;
     sf->rgb = o->rgb;
-    for (unsigned l = 0; l < nl; l++)
+    for (unsigned l = 0; l < nl; l++) {
         lamps[l].cls = (int32_t)cls_face(fw, l, (unsigned)f, &lamps[l].s0, &lamps[l].s1);
+        lamps[l].lit = -1;
+        lamps[l].hold = -1;
+    }
 }
 
 /* t = hq 2^44 / den (Q20.44) in one native division: hq normalised to
@@ -235,6 +245,19 @@ static int32_t shade_at(int32_t eye, int64_t d, int64_t tau)
     if (rel < -((int64_t)1 << 30))
         rel = -((int64_t)1 << 30);
     return eye + (int32_t)fx_shr_round(rel, 8);
+}
+
+/* Whether pixel i's ray grazes the current face (shade_point's answer,
+ * without the point).  Between two pixels of a row whose rays do not graze,
+ * none does (den is linear in i), and shade_point's points lie within 0.52
+ * units of the segment between the exact intersections of the rays with the
+ * plane that the rounded n . fc, n . rs, n . us define (den is exact for
+ * it; the rest is t's 2^-29 and P's rounding): shd_lit_segment's premise. */
+static int shade_graze(const struct shade_face *sf, int i)
+{
+    int64_t k = 2 * i - 511;
+    int64_t den = -(sf->base + k * sf->nrs);
+    return den < (sf->hq >> 17) + 1;
 }
 
 /* The point of pixel (i, j) on the current face; returns 1 when the ray
@@ -587,6 +610,43 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
     }
 }
 
+/* The last pixel of i..fend that lamp l certainly lights wholly (SHD_LIT,
+ * the whole range) on face sf, from the sections (shd_lit_sections) and,
+ * for the list's 3D entries, the segment between the points of i and of a
+ * later pixel (shd_lit_segment), halved until it is cleared; i - 1 when
+ * not even a short span is (then lamp l holds off its next query for
+ * SHADE_HOLD pixels: those pixels take the per-pixel path, as any may).
+ * pa: pixel i's point, computed once (*havep). */
+#define SHADE_SEG_MIN 8
+#define SHADE_HOLD 4
+static int shade_lit_query(const struct shade_ctx *cx, const struct shade_face *sf, unsigned l,
+                           int i, int fend, struct fx_vec *pa, int *havep)
+{
+    int n3d, resume, e = shd_lit_sections(cx->fw, l, (unsigned)sf->f, i, &n3d, &resume);
+    if (n3d < 0)
+        cx->lamps[l].hold = INT16_MAX; /* not for this face on this row */
+    else if (e < i)
+        cx->lamps[l].hold = resume;    /* inside a section: not before its end */
+    if (e < i || n3d <= 0)
+        return e;
+    int b = e < fend ? e : fend;
+    if (!*havep) {
+        shade_point(sf, cx->v, i, cx->j, pa);
+        *havep = 1;
+    }
+    for (;;) {
+        struct fx_vec pb;
+        if (!shade_point(sf, cx->v, b, cx->j, &pb) &&
+            shd_lit_segment(cx->fw, l, (unsigned)sf->f, &cx->v->eye, pa, &pb))
+            return b;
+        if (b - i < SHADE_SEG_MIN)
+            break;
+        b = i + (b - i) / 2;
+    }
+    cx->lamps[l].hold = i + SHADE_HOLD;
+    return i - 1;
+}
+
 void shade_pass2(struct fw *fw)
 {
     struct scn_scene *sc = scn_get(fw);
@@ -651,6 +711,7 @@ void shade_pass2(struct fw *fw)
         struct shade_face sf;
         sf.f = -1;
         int r0 = 0, rn = 0; /* the pending run of fully lit pixels */
+        int fend = -1;      /* the last pixel of face sf.f's run on the row */
         for (int i = 0; i < HW_DSP_WIDTH; i++) {
             unsigned fn = fline[i]; /* read before cline[2i], cline[2i+1] */
             if (fn == 0 || fn > sc->nfaces) {
@@ -665,6 +726,38 @@ void shade_pass2(struct fw *fw)
                 shade_flush(&cx, &sf, r0, rn);
                 rn = 0;
                 shade_face_set(fw, cx.v, f, m, &sf, lamps, nl);
+                /* the face's run on the row (faces ahead are still unread
+                 * by the colours: 512 + k > 2i + 1 for k > i) */
+                fend = i;
+                while (fend + 1 < HW_DSP_WIDTH && fline[fend + 1] == fn)
+                    fend++;
+            }
+            /* inside a span that every lamp certainly lights wholly
+             * (shade_lit_query): what the loop below would find (SHD_LIT
+             * with the whole range from every lamp: a lit, smooth,
+             * deferred pixel), without the point */
+            if (!perpix && !shade_graze(&sf, i)) {
+                int lit = 1, havep = 0;
+                struct fx_vec pa;
+                for (unsigned l = 0; lit && l < nl; l++) {
+                    if (!shade_lamp_on(&lamps[l]))
+                        continue;
+                    if (lamps[l].lit < i && lamps[l].hold <= i)
+                        lamps[l].lit = noshadows ? INT16_MAX
+                                                 : shade_lit_query(&cx, &sf, l, i, fend, &pa,
+                                                                   &havep);
+                    lit = lamps[l].lit >= i;
+                }
+                if (lit) {
+                    fw->pixels_lit++;
+                    if (rn == 0)
+                        r0 = i;
+                    if (++rn == SHADE_RUN) {
+                        shade_flush(&cx, &sf, r0, rn);
+                        rn = 0;
+                    }
+                    continue;
+                }
             }
             /* the point on the face */
             struct fx_vec p;

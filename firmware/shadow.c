@@ -12,7 +12,13 @@
  *    umbra is V1 ∩ V2);
  *  - parts are sorted, disjoint, within the lit range, each s0 < s1;
  *  - SHD_DARK iff the lit range is empty; SHD_UMBRA iff it is not but no
- *    part is visible; SHD_LIT iff the one part is the whole lit range.
+ *    part is visible; SHD_LIT iff the one part is the whole lit range;
+ *  - shd_lit_until / shd_lit_sections / shd_lit_segment claim a pixel only
+ *    where shd_visible would take one of its SHD_LIT exits with the whole
+ *    range: outside every active section of the face's list on the line,
+ *    and outside the penumbra polyhedron of each of its 3D entries (a
+ *    plane, both ends of the segment, with the rounding margin) or that
+ *    entry VOL_NONE (tests/test_shadow.c checks every claimed pixel).
  *
  * Core: the state block and the polyhedra are CORE_LAMP, the loops and the
  * plane cache of the 3D fallback (shd_planes) CORE_FRAME, the sections
@@ -461,6 +467,173 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
         return SHD_DARK;
     }
     return pen_visible(fw, &pl, p, s0, s1, cand, nc, own, parts, nparts);
+}
+
+/* The run state of face f on this line for lamp l, filled as shd_visible
+ * would fill it; 0 when shd_visible would not use sections for f (no loop
+ * block, no line, no run state, no lit range, no list). */
+static struct shd_run *shd_lit_run(struct fw *fw, unsigned l, unsigned f)
+{
+    struct shd_ctl *st = shd_get(fw);
+    if (l >= st->nlamps || st->loops == CORE_NIL || st->line == CORE_NIL)
+        return 0;
+    struct shd_run *run = shd_run_of(fw, st, l);
+    if (!run)
+        return 0;
+    if (run->f != (int)f) {
+        int32_t s0, s1;
+        enum cls_class c = cls_face(fw, l, f, &s0, &s1);
+        if (c == CLS_C || s1 <= s0)
+            return 0;
+        shd_run_fill(fw, st, run, l, f, c, s0, s1);
+    } else if (run->cls == CLS_C || run->s1 <= run->s0) {
+        return 0;
+    }
+    return run->nolist ? 0 : run;
+}
+
+int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *n3d, int *resume)
+{
+    *n3d = 0;
+    *resume = i + 1;
+    if (fw->shadow == CORE_NIL)
+        return i - 1;
+    if (fw->switches & HW_SW_NO_SHADOWS) {
+        int32_t s0, s1;
+        enum cls_class c = cls_face(fw, l, f, &s0, &s1);
+        return c == CLS_C || s1 <= s0 ? i - 1 : INT16_MAX;
+    }
+#ifdef SHD_BRUTE_FORCE
+    return i - 1;
+#endif
+    struct shd_run *run = shd_lit_run(fw, l, f);
+    if (!run) {
+        *n3d = -1; /* not on this line: every pixel of f needs shd_visible */
+        return i - 1;
+    }
+    *n3d = run->n3d;
+    /* shd_visible gives the whole range at column x iff no active entry's
+     * penumbra or umbra section holds x (outside the union, or no
+     * candidate and no umbra) and no 3D entry holds the point: clear of
+     * the sections up to the next section start */
+    int x = LOOP_SUB * i + LOOP_SUB / 2;
+    if (x > run->x1)
+        return INT16_MAX;
+    int next = run->x0;
+    if (x >= run->x0) {
+        struct shd_ctl *st = shd_get(fw);
+        unsigned n;
+        const struct loop_entry *e = loop_list(fw, st->loops, l, f, &n);
+        const int16_t *sd = (const int16_t *)core_ptr(&fw->core, st->line);
+        next = INT16_MAX;
+        for (unsigned k = 0; k < run->n; k++) {
+            if (e[run->idx[k]].flags & LOOP_3D)
+                continue;
+            const int16_t *d = sd + 4 * e[run->idx[k]].pair;
+            if (d[0] <= x && x <= d[1]) {
+                *resume = (d[1] - LOOP_SUB / 2) / LOOP_SUB + 1; /* past this section */
+                return i - 1;
+            }
+            if (d[0] > x && d[0] < next)
+                next = d[0];
+            if (d[2] <= d[3]) {
+                if (d[2] <= x && x <= d[3]) {
+                    *resume = (d[3] - LOOP_SUB / 2) / LOOP_SUB + 1;
+                    return i - 1;
+                }
+                if (d[2] > x && d[2] < next)
+                    next = d[2];
+            }
+        }
+    }
+    /* the last column whose centre is below next (next > x >= 4) */
+    return (next - LOOP_SUB / 2 - 1) / LOOP_SUB;
+}
+
+int shd_lit_until(struct fw *fw, unsigned l, unsigned f, int i)
+{
+    int n3d, resume, e = shd_lit_sections(fw, l, f, i, &n3d, &resume);
+    return n3d != 0 ? i - 1 : e;
+}
+
+/* Whether every point of the segment pa..pb is certainly outside (by tol,
+ * as vol_cache_inside(rec, ., 0, tol) decides) one of the penumbra
+ * polyhedron's planes, allowing each point 1 unit (2^-16 m) per coordinate
+ * of rounding (the layout: volume.c's plane cache) */
+static int shd_seg_out(const int64_t *rec, const struct fx_vec *pa, const struct fx_vec *pb,
+                       int32_t tol)
+{
+    uint64_t cnt = (uint64_t)rec[0];
+    unsigned ns = (unsigned)(cnt & 0xFFFF), nf = (unsigned)(cnt >> 16 & 0xFFFF);
+    const int64_t *d = rec + 2;
+    const struct fx_vec *pp[2] = {pa, pb};
+    int64_t t = tol;
+    for (unsigned k = 0; k < ns; k++, d += 5) {
+        int64_t lim = -t * d[4], slack = 0;
+        for (int c = 0; c < 3; c++)
+            slack += 2 * (d[c] < 0 ? -d[c] : d[c]);
+        int out = 1;
+        for (int q = 0; q < 2 && out; q++) {
+            uint64_t x = (uint64_t)(int64_t)pp[q]->x, y = (uint64_t)(int64_t)pp[q]->y,
+                     z = (uint64_t)(int64_t)pp[q]->z;
+            int64_t g = (int64_t)((uint64_t)d[0] * x + (uint64_t)d[1] * y +
+                                  (uint64_t)d[2] * z - (uint64_t)d[3]);
+            int64_t gs;
+            if (__builtin_add_overflow(g, slack, &gs) || gs >= lim)
+                out = 0;
+        }
+        if (out)
+            return 1;
+    }
+    for (unsigned k = 0; k < nf; k++, d += 2) {
+        const int32_t *n = (const int32_t *)d;
+        int out = 1;
+        for (int q = 0; q < 2 && out; q++) {
+            int64_t v = (int64_t)n[0] * pp[q]->x + (int64_t)n[1] * pp[q]->y +
+                        (int64_t)n[2] * pp[q]->z;
+            int64_t fv = fx_shr_round(v, FX_UNIT_FRAC) - n[3];
+            if (fv <= t + 6)
+                out = 0;
+        }
+        if (out)
+            return 1;
+    }
+    return 0;
+}
+
+int shd_lit_segment(struct fw *fw, unsigned l, unsigned f, const struct fx_vec *eye,
+                    const struct fx_vec *pa, const struct fx_vec *pb)
+{
+    if (fw->shadow == CORE_NIL || (fw->switches & HW_SW_NO_SHADOWS))
+        return 0;
+    struct shd_ctl *st = shd_get(fw);
+    struct shd_run *run = shd_lit_run(fw, l, f);
+    if (!run)
+        return 0;
+    /* pass 2's points are unclamped (within 2^22 units of the eye) */
+    const struct fx_vec *pp[2] = {pa, pb};
+    for (int q = 0; q < 2; q++) {
+        int32_t dv[3] = {pp[q]->x - eye->x, pp[q]->y - eye->y, pp[q]->z - eye->z};
+        for (int c = 0; c < 3; c++)
+            if (dv[c] > (1 << 21) || dv[c] < -(1 << 21))
+                return 0;
+    }
+    unsigned n;
+    const struct loop_entry *e = loop_list(fw, st->loops, l, f, &n);
+    core_ix vb = shd_vol(fw)[l];
+    for (unsigned k = 0; k < run->n; k++) {
+        const struct loop_entry *ek = e + run->idx[k];
+        if (!(ek->flags & LOOP_3D))
+            continue;
+        const int64_t *rec = shd_plane_rec(fw, st, l, ek->obj);
+        if (rec) {
+            if (!shd_seg_out(rec, pa, pb, 64))
+                return 0;
+        } else if (vb == CORE_NIL || vol_get(fw, vb, ek->obj)->vcase != VOL_NONE) {
+            return 0;
+        }
+    }
+    return 1;
 }
 
 enum shd_state shd_visible_point(struct fw *fw, unsigned l, const struct fx_vec *p,

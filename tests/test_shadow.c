@@ -266,6 +266,156 @@ static void t_scene_file(const char *path, int per_face)
             hwd_measure(HW_MK_CORE_LOOPS));
 }
 
+/* Pass 2's point of pixel (i, j) on face f's plane (its centre ray, in
+ * double, rounded to Q16.16: within 1 unit of pass 2's); 0 when the ray
+ * does not meet the plane in front of the eye. */
+static int t_pixel_point(unsigned f, int i, int j, struct fx_vec *p)
+{
+    struct vw_view *v = vw_get(&F);
+    int64_t d[3];
+    struct scn_plane fp;
+    vw_ray(v, i, j, d);
+    scn_plane(&F, f, &fp);
+    double nx = fp.n.x / 1073741824.0, ny = fp.n.y / 1073741824.0, nz = fp.n.z / 1073741824.0;
+    double ex = v->eye.x / 65536.0, ey = v->eye.y / 65536.0, ez = v->eye.z / 65536.0;
+    double den = nx * d[0] + ny * d[1] + nz * d[2];
+    if (fabs(den) < 1e-9)
+        return 0;
+    double tt = (fp.d / 65536.0 - (nx * ex + ny * ey + nz * ez)) / den;
+    if (tt <= 0)
+        return 0;
+    p->x = (int32_t)llround((ex + tt * d[0]) * 65536);
+    p->y = (int32_t)llround((ey + tt * d[1]) * 65536);
+    p->z = (int32_t)llround((ez + tt * d[2]) * 65536);
+    return 1;
+}
+
+/* Face f's pixel box (all of it when a vertex is behind the eye). */
+static void t_face_box(unsigned f, int *i0, int *i1, int *j0, int *j1)
+{
+    struct scn_face *fc = scn_face(&F, f);
+    struct scn_object *o = scn_object(&F, fc->object);
+    const uint16_t *vx = scn_face_verts(fc);
+    *i0 = *j0 = 511;
+    *i1 = *j1 = 0;
+    for (unsigned k = 0; k < fc->nverts; k++) {
+        struct fx_vec a;
+        int32_t X, Y;
+        scn_vertex_m(&F, o, vx[k], &a);
+        if (vw_project(vw_get(&F), &a, &X, &Y) != 0) {
+            *i0 = *j0 = 0;
+            *i1 = *j1 = 511;
+            return;
+        }
+        int x = (X >> 16), y = (Y >> 16);
+        if (x - 1 < *i0)
+            *i0 = x - 1;
+        if (x + 1 > *i1)
+            *i1 = x + 1;
+        if (y - 1 < *j0)
+            *j0 = y - 1;
+        if (y + 1 > *j1)
+            *j1 = y + 1;
+    }
+    *i0 = *i0 < 0 ? 0 : *i0;
+    *j0 = *j0 < 0 ? 0 : *j0;
+    *i1 = *i1 > 511 ? 511 : *i1;
+    *j1 = *j1 > 511 ? 511 : *j1;
+}
+
+/* Pixels i..e of face f, row j, lamp l (range s0..s1): every one whose
+ * point is on the face must be SHD_LIT with the whole range. */
+static long t_lit_claim(const char *name, unsigned l, unsigned f, int j, int i, int e,
+                        int32_t s0, int32_t s1, const char *who)
+{
+    long n = 0;
+    for (int k = i; k <= e && k <= 511; k++) {
+        struct fx_vec p;
+        if (!t_pixel_point(f, k, j, &p) || !t_on_face(f, &p))
+            continue;
+        struct shd_part pa[SHD_MAX_PARTS];
+        int na = 0;
+        enum shd_state sa = shd_visible(&F, l, f, k, &p, pa, &na);
+        int whole = sa == SHD_LIT && na == 1 && pa[0].s0 == s0 && pa[0].s1 == s1;
+        if (!whole)
+            fprintf(stderr, "%s: %s claims lamp %u face %u pixel %d,%d (from %d) lit: "
+                            "shd_visible %d, %d parts\n",
+                    name, who, l, f, k, j, i, sa, na);
+        assert_true(whole);
+        n++;
+    }
+    return n;
+}
+
+/* shd_lit_until (and shd_lit_sections + shd_lit_segment, pass 2's use)
+ * never claim a pixel of a face that shd_visible does not find wholly lit:
+ * every pixel of every face of the scene, every line, every lamp. */
+static void t_check_lit_until(const char *name)
+{
+    struct scn_scene *sc = scn_get(&F);
+    long claimed = 0, seg = 0, queries = 0;
+    for (int j = 0; j < 512; j++) {
+        shd_line(&F, j);
+        for (unsigned l = 0; l < sc->nlamps; l++)
+            for (unsigned f = 0; f < sc->nfaces; f++) {
+                int32_t s0, s1;
+                if (cls_face(&F, l, f, &s0, &s1) == CLS_C || s1 <= s0)
+                    continue;
+                int i0, i1, j0, j1;
+                t_face_box(f, &i0, &i1, &j0, &j1);
+                if (j < j0 || j > j1)
+                    continue;
+                for (int i = i0; i <= i1;) {
+                    queries++;
+                    int e = shd_lit_until(&F, l, f, i), n3d, resume;
+                    assert_true(e >= i - 1);
+                    if (e >= i) {
+                        claimed += t_lit_claim(name, l, f, j, i, e, s0, s1, "shd_lit_until");
+                        i = e + 1;
+                        continue;
+                    }
+                    e = shd_lit_sections(&F, l, f, i, &n3d, &resume);
+                    assert_true(e >= i - 1);
+                    assert_true(e >= i || resume > i);
+                    struct fx_vec pa, pb;
+                    int b = e < i1 ? e : i1;
+                    if (b > i + 63)
+                        b = i + 63;
+                    if (e >= i && n3d > 0 && t_pixel_point(f, i, j, &pa) &&
+                        t_pixel_point(f, b, j, &pb) &&
+                        shd_lit_segment(&F, l, f, &vw_get(&F)->eye, &pa, &pb)) {
+                        seg += t_lit_claim(name, l, f, j, i, b, s0, s1, "shd_lit_segment");
+                        i = b + 1;
+                        continue;
+                    }
+                    i++;
+                }
+            }
+        core_release(&F.core, CORE_LINE);
+    }
+    fprintf(stderr, "%s: %ld queries; %ld face pixels claimed lit by shd_lit_until, %ld by "
+                    "shd_lit_segment, all SHD_LIT\n",
+            name, queries, claimed, seg);
+}
+
+static void test_shadow_lit_until_is_conservative(void **state)
+{
+    (void)state;
+    static const char *scenes[] = {"scenes/fig7a.scn", "scenes/fig7b.scn", "scenes/fig7c.scn",
+                                   "scenes/fig7d.scn", "scenes/fig7e.scn", "scenes/office30.scn"};
+    for (unsigned k = 0; k < sizeof scenes / sizeof scenes[0]; k++) {
+        char *text = t_slurp(scenes[k]);
+        if (!text) {
+            fprintf(stderr, "%s: not found, skipped\n", scenes[k]);
+            continue;
+        }
+        int rc = t_load_text(scenes[k], text);
+        free(text);
+        assert_int_equal(rc, -1);
+        t_check_lit_until(scenes[k]);
+    }
+}
+
 static void test_shadow_shipped_scenes_agree_with_exact(void **state)
 {
     (void)state;
@@ -330,11 +480,24 @@ static void test_shadow_hard_cases_agree_with_exact(void **state)
     }
 }
 
+static void test_shadow_lit_until_is_conservative_on_hard_cases(void **state)
+{
+    (void)state;
+    for (unsigned k = 0; k < sizeof t_hard / sizeof t_hard[0]; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "hard%u.scn", k);
+        assert_int_equal(t_load_text(name, t_hard[k]), -1);
+        t_check_lit_until(name);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_shadow_shipped_scenes_agree_with_exact),
         cmocka_unit_test(test_shadow_hard_cases_agree_with_exact),
+        cmocka_unit_test(test_shadow_lit_until_is_conservative),
+        cmocka_unit_test(test_shadow_lit_until_is_conservative_on_hard_cases),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
