@@ -556,51 +556,6 @@ int shd_lit_until(struct fw *fw, unsigned l, unsigned f, int i)
     return n3d != 0 ? i - 1 : e;
 }
 
-/* Whether every point of the segment pa..pb is certainly outside (by tol,
- * as vol_cache_inside(rec, ., 0, tol) decides) one of the penumbra
- * polyhedron's planes, allowing each point 1 unit (2^-16 m) per coordinate
- * of rounding (the layout: volume.c's plane cache) */
-static int shd_seg_out(const int64_t *rec, const struct fx_vec *pa, const struct fx_vec *pb,
-                       int32_t tol)
-{
-    uint64_t cnt = (uint64_t)rec[0];
-    unsigned ns = (unsigned)(cnt & 0xFFFF), nf = (unsigned)(cnt >> 16 & 0xFFFF);
-    const int64_t *d = rec + 2;
-    const struct fx_vec *pp[2] = {pa, pb};
-    int64_t t = tol;
-    for (unsigned k = 0; k < ns; k++, d += 5) {
-        int64_t lim = -t * d[4], slack = 0;
-        for (int c = 0; c < 3; c++)
-            slack += 2 * (d[c] < 0 ? -d[c] : d[c]);
-        int out = 1;
-        for (int q = 0; q < 2 && out; q++) {
-            uint64_t x = (uint64_t)(int64_t)pp[q]->x, y = (uint64_t)(int64_t)pp[q]->y,
-                     z = (uint64_t)(int64_t)pp[q]->z;
-            int64_t g = (int64_t)((uint64_t)d[0] * x + (uint64_t)d[1] * y +
-                                  (uint64_t)d[2] * z - (uint64_t)d[3]);
-            int64_t gs;
-            if (__builtin_add_overflow(g, slack, &gs) || gs >= lim)
-                out = 0;
-        }
-        if (out)
-            return 1;
-    }
-    for (unsigned k = 0; k < nf; k++, d += 2) {
-        const int32_t *n = (const int32_t *)d;
-        int out = 1;
-        for (int q = 0; q < 2 && out; q++) {
-            int64_t v = (int64_t)n[0] * pp[q]->x + (int64_t)n[1] * pp[q]->y +
-                        (int64_t)n[2] * pp[q]->z;
-            int64_t fv = fx_shr_round(v, FX_UNIT_FRAC) - n[3];
-            if (fv <= t + 6)
-                out = 0;
-        }
-        if (out)
-            return 1;
-    }
-    return 0;
-}
-
 int shd_lit_segment(struct fw *fw, unsigned l, unsigned f, const struct fx_vec *eye,
                     const struct fx_vec *pa, const struct fx_vec *pb)
 {
@@ -627,7 +582,7 @@ int shd_lit_segment(struct fw *fw, unsigned l, unsigned f, const struct fx_vec *
             continue;
         const int64_t *rec = shd_plane_rec(fw, st, l, ek->obj);
         if (rec) {
-            if (!shd_seg_out(rec, pa, pb, 64))
+            if (!vol_cache_segment_outside(rec, pa, pb, 64))
                 return 0;
         } else if (vb == CORE_NIL || vol_get(fw, vb, ek->obj)->vcase != VOL_NONE) {
             return 0;

@@ -775,6 +775,51 @@ int vol_cache_inside(const int64_t *rec, const struct fx_vec *p, int umbra, int3
     return 1;
 }
 
+/* Whether every point of the segment pa..pb is certainly outside (by tol,
+ * as vol_cache_inside(rec, ., 0, tol) decides) one of the penumbra
+ * polyhedron's planes, allowing each point 1 unit (2^-16 m) per coordinate
+ * of rounding.  For shd_lit_segment (pass 2's per-span query). */
+int vol_cache_segment_outside(const int64_t *rec, const struct fx_vec *pa, const struct fx_vec *pb,
+                              int32_t tol)
+{
+    uint64_t cnt = (uint64_t)rec[0];
+    unsigned ns = (unsigned)(cnt & 0xFFFF), nf = (unsigned)(cnt >> 16 & 0xFFFF);
+    const int64_t *d = rec + 2;
+    const struct fx_vec *pp[2] = {pa, pb};
+    int64_t t = tol;
+    for (unsigned k = 0; k < ns; k++, d += VOL_C_SIDE) {
+        int64_t lim = -t * d[4], slack = 0;
+        for (int c = 0; c < 3; c++)
+            slack += 2 * (d[c] < 0 ? -d[c] : d[c]);
+        int out = 1;
+        for (int q = 0; q < 2 && out; q++) {
+            uint64_t x = (uint64_t)(int64_t)pp[q]->x, y = (uint64_t)(int64_t)pp[q]->y,
+                     z = (uint64_t)(int64_t)pp[q]->z;
+            int64_t g = (int64_t)((uint64_t)d[0] * x + (uint64_t)d[1] * y +
+                                  (uint64_t)d[2] * z - (uint64_t)d[3]);
+            int64_t gs;
+            if (__builtin_add_overflow(g, slack, &gs) || gs >= lim)
+                out = 0;
+        }
+        if (out)
+            return 1;
+    }
+    for (unsigned k = 0; k < nf; k++, d += VOL_C_FACE) {
+        const int32_t *n = (const int32_t *)d;
+        int out = 1;
+        for (int q = 0; q < 2 && out; q++) {
+            int64_t v = (int64_t)n[0] * pp[q]->x + (int64_t)n[1] * pp[q]->y +
+                        (int64_t)n[2] * pp[q]->z;
+            int64_t fv = fx_shr_round(v, FX_UNIT_FRAC) - n[3];
+            if (fv <= t + 6)
+                out = 0;
+        }
+        if (out)
+            return 1;
+    }
+    return 0;
+}
+
 int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsigned f)
 {
     struct scn_face *fc = scn_face(fw, f);

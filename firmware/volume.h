@@ -81,6 +81,11 @@ int vol_inside(struct fw *fw, unsigned l, core_ix blk, unsigned o, const struct 
 unsigned vol_cache_slots(struct fw *fw, unsigned l, core_ix blk, unsigned o);
 void vol_cache_fill(struct fw *fw, unsigned l, core_ix blk, unsigned o, int64_t *rec);
 int vol_cache_inside(const int64_t *rec, const struct fx_vec *p, int umbra, int32_t tol);
+/* Whether every point of the segment pa..pb (each within 1 unit per
+ * coordinate of rounding) is outside, by tol, one plane of the cached
+ * penumbra polyhedron: then vol_cache_inside(rec, p, 0, tol) is 0 all along. */
+int vol_cache_segment_outside(const int64_t *rec, const struct fx_vec *pa, const struct fx_vec *pb,
+                              int32_t tol);
 
 /* Whether face f (global) may meet object o's penumbra polyhedron (a
  * conservative separating-plane test: 0 means certainly not). */
