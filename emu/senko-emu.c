@@ -212,25 +212,23 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
 
 /* --- output files: temporary name, then rename ---------------------------------- */
 
-static int emu_tmpname(char *buf, size_t n, const char *path)
-{
-    return snprintf(buf, n, "%s.tmp%ld", path, (long)getpid()) < (int)n ? 0 : -1;
-}
-
 static int emu_write_picture(const struct machine *m, const char *path)
 {
     char tmp[4096];
     int (*wr)(const char *, int, int, const uint8_t *, size_t) =
         img_kind_of(path) == IMG_PPM ? img_write_ppm : img_write_png;
-    if (emu_tmpname(tmp, sizeof tmp, path) != 0 ||
-        wr(tmp, HW_DSP_WIDTH, HW_DSP_HEIGHT, dsp_frame(m), DSP_STRIDE) != 0) {
-        fprintf(stderr, "senko-emu: cannot write %s: %s\n", path, img_error());
-        unlink(tmp);
+    if (img_temp_name(path, tmp, sizeof tmp) != 0) {
+        fprintf(stderr, "senko-emu: cannot write %s: name too long\n", path);
         return -1;
     }
-    if (rename(tmp, path) != 0) {
+    if (wr(tmp, HW_DSP_WIDTH, HW_DSP_HEIGHT, dsp_frame(m), DSP_STRIDE) != 0) {
+        fprintf(stderr, "senko-emu: cannot write %s: %s\n", path, img_error());
+        img_discard(tmp, path);
+        return -1;
+    }
+    if (img_commit(tmp, path) != 0) {
         fprintf(stderr, "senko-emu: cannot write %s: %s\n", path, strerror(errno));
-        unlink(tmp);
+        img_discard(tmp, path);
         return -1;
     }
     return 0;
@@ -333,14 +331,14 @@ static int emu_write_stats(const struct machine *m, const struct emu_opts *o, in
         emu_json(stdout, m, o, rc);
         return fflush(stdout) == 0 ? 0 : -1;
     }
-    if (emu_tmpname(tmp, sizeof tmp, o->stats) != 0 || !(f = fopen(tmp, "w"))) {
+    if (img_temp_name(o->stats, tmp, sizeof tmp) != 0 || !(f = fopen(tmp, "w"))) {
         fprintf(stderr, "senko-emu: cannot write %s: %s\n", o->stats, strerror(errno));
         return -1;
     }
     emu_json(f, m, o, rc);
-    if (ferror(f) | (fclose(f) != 0) || rename(tmp, o->stats) != 0) {
+    if (ferror(f) | (fclose(f) != 0) || img_commit(tmp, o->stats) != 0) {
         fprintf(stderr, "senko-emu: cannot write %s: %s\n", o->stats, strerror(errno));
-        unlink(tmp);
+        img_discard(tmp, o->stats);
         return -1;
     }
     return 0;

@@ -11,6 +11,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <strings.h>
 
 #include <png.h>
@@ -330,4 +332,27 @@ int img_read(const char *path, int *w, int *h, uint8_t **rgb)
         return img_fail("%s: %s", path, m);
     }
     return 0;
+}
+
+int img_temp_name(const char *path, char *tmp, size_t n)
+{
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode))
+        return snprintf(tmp, n, "%s", path) < (int)n ? 0 : -1;
+    const char *slash = strrchr(path, '/'), *ext = strrchr(path, '.');
+    if (!ext || (slash && ext < slash))
+        ext = path + strlen(path);
+    int k = snprintf(tmp, n, "%.*s.part%ld%s", (int)(ext - path), path, (long)getpid(), ext);
+    return k >= 0 && k < (int)n ? 0 : -1;
+}
+
+int img_commit(const char *tmp, const char *path)
+{
+    return strcmp(tmp, path) == 0 ? 0 : rename(tmp, path);
+}
+
+void img_discard(const char *tmp, const char *path)
+{
+    if (strcmp(tmp, path) != 0)
+        remove(tmp);
 }

@@ -40,4 +40,14 @@ int img_read_mem(const void *data, size_t len, int *w, int *h, uint8_t **rgb);
 /* The last failure's message. */
 const char *img_error(void);
 
+/* Writing a file so that nobody sees half of it: write to the name
+ * img_temp_name gives, then img_commit.  The temporary sits beside path
+ * and keeps its extension; when path already exists and is not a regular
+ * file (a device such as /dev/null, a FIFO), the "temporary" is path itself
+ * and img_commit does nothing, since renaming over it would replace it.
+ * img_temp_name returns 0, or -1 when the name does not fit in n. */
+int img_temp_name(const char *path, char *tmp, size_t n);
+int img_commit(const char *tmp, const char *path); /* 0, or -1 with errno */
+void img_discard(const char *tmp, const char *path); /* after a failed write */
+
 #endif

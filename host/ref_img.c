@@ -24,11 +24,14 @@ static int ends_with(const char *s, const char *suf)
 int ref_img_write(const char *path, int w, int h, int ch, const unsigned char *px)
 {
     size_t n = strlen(path);
-    char *tmp = malloc(n + 16);
+    char *tmp = malloc(n + 32);
     unsigned char *rgb = NULL;
     if (!tmp)
         return -1;
-    snprintf(tmp, n + 16, "%s.tmp%ld", path, (long)(rand() & 0xffff));
+    if (img_temp_name(path, tmp, n + 32) != 0) {
+        free(tmp);
+        return -1;
+    }
     int rc;
     if (ends_with(path, ".pgm") || (ch == 1 && !ends_with(path, ".png") && !ends_with(path, ".ppm"))) {
         /* gray: binary PGM, our own (img.h is RGB only) */
@@ -63,11 +66,11 @@ int ref_img_write(const char *path, int w, int h, int ch, const unsigned char *p
         if (rc != 0)
             fprintf(stderr, "%s: %s\n", path, img_error());
     }
-    if (rc == 0 && rename(tmp, path) != 0)
+    if (rc == 0 && img_commit(tmp, path) != 0)
         rc = -1;
     if (rc != 0) {
         fprintf(stderr, "%s: write failed\n", path);
-        remove(tmp);
+        img_discard(tmp, path);
     }
     free(rgb);
     free(tmp);

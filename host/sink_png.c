@@ -94,20 +94,20 @@ static int png_end(struct sink *s, uint32_t frame, const uint8_t *fb)
         fprintf(stderr, "senko-host: -o %s: file name too long\n", p->pattern);
         return -1;
     }
-    /* the temporary keeps the extension: the writer may choose by it */
-    const char *ext = strrchr(name, '.');
-    size_t stem = (size_t)(ext - name);
-    snprintf(tmp, sizeof tmp, "%.*s.part%ld%s", (int)stem, name, (long)getpid(), ext);
+    if (img_temp_name(name, tmp, sizeof tmp) != 0) {
+        fprintf(stderr, "senko-host: -o %s: file name too long\n", name);
+        return -1;
+    }
     int rc = p->ppm ? img_write_ppm(tmp, SINK_W, SINK_H, fb, SINK_STRIDE)
                     : img_write_png(tmp, SINK_W, SINK_H, fb, SINK_STRIDE);
     if (rc != 0) {
         fprintf(stderr, "senko-host: -o %s: cannot write the picture: %s\n", name, img_error());
-        remove(tmp);
+        img_discard(tmp, name);
         return -1;
     }
-    if (rename(tmp, name) != 0) {
+    if (img_commit(tmp, name) != 0) {
         fprintf(stderr, "senko-host: -o %s: %s\n", name, strerror(errno));
-        remove(tmp);
+        img_discard(tmp, name);
         return -1;
     }
     p->written++;

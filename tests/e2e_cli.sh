@@ -161,5 +161,16 @@ t1=$(date +%s)
 [ $((t1 - t0)) -le 10 ] && ok || bad "--link-timeout 1: took $((t1 - t0)) s"
 grep -q "no host attached within 1 s" "$T/err" && ok || bad "--link-timeout: message ($(head -c 200 "$T/err"))"
 
+# --- outputs that are not regular files (/dev/null, a FIFO) are written, not replaced ------------
+for kind in stats picture; do
+    f="$T/out-$kind.png"; rm -f "$f"; mkfifo "$f"
+    (timeout 20 cat "$f" >"$f.got" 2>/dev/null &) </dev/null >/dev/null 2>&1
+    if [ $kind = stats ]; then expect 0 "--stats to a FIFO" "$S" --stats "$f"
+    else expect 0 "-o to a FIFO" "$S" -o "$f"; fi
+    sleep 1
+    [ -p "$f" ] && ok || bad "$kind to a FIFO: the FIFO was replaced by a file"
+    [ -s "$f.got" ] && ok || bad "$kind to a FIFO: its reader got nothing"
+done
+
 echo "e2e_cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]
