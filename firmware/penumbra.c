@@ -77,17 +77,6 @@ static void pen_clip(int64_t g1, int64_t g2, int32_t len, int32_t *lo, int32_t *
     }
 }
 
-/* Whether face fc holds the directed edge a -> b. */
-static int pen_has_edge(struct scn_face *fc, uint16_t a, uint16_t b)
-{
-    const uint16_t *v = scn_face_verts(fc);
-    unsigned n = fc->nverts;
-    for (unsigned i = 0; i < n; i++)
-        if (v[i] == a && v[i + 1 == n ? 0 : i + 1] == b)
-            return 1;
-    return 0;
-}
-
 /* F_S of face f at P, Q1, Q2, in the fine unit: the outward normal (Q28)
  * times X - C, X in units of 2^-16 mm (Q16.16 metres times 1000, exact) and
  * C the face's centroid from its exact millimetre vertices -- the plane of
@@ -220,7 +209,7 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
             uint16_t va = fv[e], vb = fv[e + 1 == n ? 0 : e + 1];
             unsigned j;
             for (j = 0; j < nf; j++)
-                if (j != k && pen_has_edge(j < PEN_FCACHE ? fp[j] : scn_face(fw, o->first_face + j),
+                if (j != k && scn_face_has_edge(j < PEN_FCACHE ? fp[j] : scn_face(fw, o->first_face + j),
                                            vb, va))
                     break;
             if (j == nf)

@@ -88,6 +88,18 @@ static inline uint16_t *scn_face_verts(struct scn_face *f)
     return (uint16_t *)f - f->vback;
 }
 
+/* Whether face fc runs along the directed edge a -> b (local vertex
+ * numbers; faces are clockwise seen from outside, so a neighbour holds b -> a). */
+static inline int scn_face_has_edge(struct scn_face *fc, uint16_t a, uint16_t b)
+{
+    const uint16_t *v = scn_face_verts(fc);
+    unsigned n = fc->nverts;
+    for (unsigned i = 0; i < n; i++)
+        if (v[i] == a && v[i + 1 == n ? 0 : i + 1] == b)
+            return 1;
+    return 0;
+}
+
 #define SCN_OBJ_BOX 0x0001  /* a box: vertex b has x from bit 0 (max if set), y
                                bit 1, z bit 2; faces z max, z min, x max,
                                x min, y max, y min */

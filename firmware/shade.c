@@ -610,6 +610,19 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
     }
 }
 
+/* Pixel i joins the run of fully lit pixels waiting for interpolation
+ * (starting at *r0, *rn long); a full run is shaded at once. */
+static void shade_defer(const struct shade_ctx *cx, const struct shade_face *sf, int i, int *r0,
+                        int *rn)
+{
+    if (*rn == 0)
+        *r0 = i;
+    if (++*rn == SHADE_RUN) {
+        shade_flush(cx, sf, *r0, *rn);
+        *rn = 0;
+    }
+}
+
 /* The last pixel of i..fend that lamp l certainly lights wholly (SHD_LIT,
  * the whole range) on face sf, from the sections (shd_lit_sections) and,
  * for the list's 3D entries, the segment between the points of i and of a
@@ -750,12 +763,7 @@ void shade_pass2(struct fw *fw)
                 }
                 if (lit) {
                     fw->pixels_lit++;
-                    if (rn == 0)
-                        r0 = i;
-                    if (++rn == SHADE_RUN) {
-                        shade_flush(&cx, &sf, r0, rn);
-                        rn = 0;
-                    }
+                    shade_defer(&cx, &sf, i, &r0, &rn);
                     continue;
                 }
             }
@@ -812,12 +820,7 @@ void shade_pass2(struct fw *fw)
             else
                 fw->pixels_lit++;
             if (smooth) {
-                if (rn == 0)
-                    r0 = i;
-                if (++rn == SHADE_RUN) {
-                    shade_flush(&cx, &sf, r0, rn);
-                    rn = 0;
-                }
+                shade_defer(&cx, &sf, i, &r0, &rn);
                 continue;
             }
             shade_flush(&cx, &sf, r0, rn);

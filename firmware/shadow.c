@@ -293,10 +293,17 @@ static void shd_run_fill(struct fw *fw, const struct shd_ctl *st, struct shd_run
     run->x1 = (int16_t)x1;
 }
 
-static void shd_lamp(struct fw *fw, unsigned l, struct pen_lamp *pl)
+/* Lamp l for penumbra.c, and the range [s0, s1] clamped to the lamp:
+ * returns 0 when nothing of it is left. */
+static int shd_lamp(struct fw *fw, unsigned l, struct pen_lamp *pl, int32_t *s0, int32_t *s1)
 {
     struct scn_lamp *la = scn_lamp(fw, l);
     pen_lamp_init(pl, &la->q1, &la->q2);
+    if (*s1 > pl->len)
+        *s1 = pl->len;
+    if (*s0 < 0)
+        *s0 = 0;
+    return *s1 > *s0;
 }
 
 /* The exact 3D test against every object (penumbra.c). */
@@ -304,12 +311,7 @@ static enum shd_state shd_exact(struct fw *fw, unsigned l, unsigned skip, const 
                                 int32_t s0, int32_t s1, struct shd_part *parts, int *nparts)
 {
     struct pen_lamp pl;
-    shd_lamp(fw, l, &pl);
-    if (s1 > pl.len)
-        s1 = pl.len;
-    if (s0 < 0)
-        s0 = 0;
-    if (s1 <= s0) {
+    if (!shd_lamp(fw, l, &pl, &s0, &s1)) {
         *nparts = 0;
         return SHD_DARK;
     }
@@ -382,12 +384,7 @@ static enum shd_state shd_exact_spans(struct fw *fw, unsigned l, unsigned skip,
         return shd_exact(fw, l, skip, p, s0, s1, parts, nparts);
     ga.vbase = (const uint16_t *)core_ptr(&fw->core, ga.vb);
     struct pen_lamp pl;
-    shd_lamp(fw, l, &pl);
-    if (s1 > pl.len)
-        s1 = pl.len;
-    if (s0 < 0)
-        s0 = 0;
-    if (s1 <= s0) {
+    if (!shd_lamp(fw, l, &pl, &s0, &s1)) {
         *nparts = 0;
         return SHD_DARK;
     }
@@ -457,12 +454,7 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     if (nc == 0)
         return shd_whole(c, s0, s1, parts, nparts);
     struct pen_lamp pl;
-    shd_lamp(fw, l, &pl);
-    if (s1 > pl.len)
-        s1 = pl.len;
-    if (s0 < 0)
-        s0 = 0;
-    if (s1 <= s0) {
+    if (!shd_lamp(fw, l, &pl, &s0, &s1)) {
         *nparts = 0;
         return SHD_DARK;
     }

@@ -99,18 +99,6 @@ static int64_t vol_side(const struct fx_vec *q, const struct fx_vec *a, const st
 
 /* --- building ------------------------------------------------------------ */
 
-/* Whether face j (global) holds the directed edge a -> b. */
-static int vol_face_has_edge(struct fw *fw, unsigned j, uint16_t a, uint16_t b)
-{
-    struct scn_face *fc = scn_face(fw, j);
-    const uint16_t *v = scn_face_verts(fc);
-    unsigned n = fc->nverts;
-    for (unsigned i = 0; i < n; i++)
-        if (v[i] == a && v[i + 1 == n ? 0 : i + 1] == b)
-            return 1;
-    return 0;
-}
-
 /* Silhouette of object o seen from q: the cycle of edges between faces
  * front to q (F > 0) and the others, clockwise seen from q, into out[].
  * next[] is scratch of o->nverts words.  Returns its length, or -1 when it
@@ -132,7 +120,7 @@ static int vol_silhouette(struct fw *fw, const struct scn_object *o, const struc
             uint16_t a = fv[e], b = fv[e + 1 == n ? 0 : e + 1];
             for (unsigned j = 0; j < nf; j++) {
                 unsigned fj = o->first_face + j;
-                if (j == k || !vol_face_has_edge(fw, fj, b, a))
+                if (j == k || !scn_face_has_edge(scn_face(fw, fj), b, a))
                     continue;
                 if (vol_face_at(fw, fj, q) <= 0) {
                     if (next[a] != VOL_NIL)
