@@ -283,6 +283,15 @@ static int shade_point(const struct shade_face *sf, const struct vw_view *v, int
     return graze;
 }
 
+/* A channel's last level and its range of x = rho e (shade_level's
+ * variable, Q36): level lv for x in [xa, xb) (and for every e <= 0 when lv
+ * is 0).  The ranges do not depend on rho, so a hint
+ * is valid for any face; {-1, INT64_MAX, INT64_MIN} matches nothing. */
+struct shade_hint {
+    int lv;
+    int64_t xa, xb;
+};
+
 /* everything pass 2 needs per frame and row, in one place */
 struct shade_ctx {
     struct fw *fw;
@@ -298,6 +307,7 @@ struct shade_ctx {
     unsigned nl;
     enum lum_mode mode;
     int j;
+    struct shade_hint *hint; /* [3], the interpolated pixels' last levels */
 };
 
 /* Lamp l's illuminance at p over the visible parts (clipped to the lamp) */
@@ -389,20 +399,53 @@ static int shade_newton(const int *a, const fx_lux *y, int nk, int64_t *c)
     return 1;
 }
 
-/* the interpolant at pixel x, within the knots' span (|x - a_k| <= 3
- * SHADE_S + 3, so |sum| < 2^44 (1 + 51 + 51^2 + 51^3) < 2^62) */
-static inline fx_lux shade_newton_at(const int *a, const int64_t *c, int nk, int x)
+/* The interpolant at pixel x before its scaling: sum_k c[k] prod_{q<k} (x -
+ * a[q]), an integer polynomial in x.  Within the knots' span plus 4 pixels
+ * (|x - a_k| <= 3 SHADE_S + 4) |sum| < 2^44 (1 + 52 + 52^2 + 52^3) < 2^62. */
+static inline int64_t shade_newton_raw(const int *a, const int64_t *c, int nk, int x)
 {
     if (nk == 4) {
         int64_t r4 = c[3] * (x - a[2]);
         r4 = (r4 + c[2]) * (x - a[1]);
-        r4 = (r4 + c[1]) * (x - a[0]);
-        return c[0] + fx_shr_round(r4, SHADE_NF);
+        return (r4 + c[1]) * (x - a[0]);
     }
     int64_t r = 0;
     for (int k = nk - 1; k >= 1; k--)
         r = (r + c[k]) * (x - a[k - 1]);
-    return c[0] + fx_shr_round(r, SHADE_NF);
+    return r;
+}
+
+/* the interpolant at pixel x (Q40.24) */
+static inline fx_lux shade_newton_at(const int *a, const int64_t *c, int nk, int x)
+{
+    return c[0] + fx_shr_round(shade_newton_raw(a, c, nk, x), SHADE_NF);
+}
+
+/* Forward differences of the unscaled interpolant (a cubic with integer
+ * coefficients) from pixel x0 on: p = raw(x), stepped by three additions.
+ * The recurrence is exact modulo 2^64, so it is done in uint64_t: p is
+ * raw(x) mod 2^64, and raw(x) itself fits an int64 (the bound above), so
+ * the value read back is raw(x) exactly -- the same bits as Horner. */
+struct shade_fd {
+    uint64_t p, d1, d2, d3;
+};
+
+static void shade_fd_init(struct shade_fd *fd, const int *a, const int64_t *c, int nk, int x0)
+{
+    uint64_t v[4];
+    for (int q = 0; q < 4; q++)
+        v[q] = (uint64_t)shade_newton_raw(a, c, nk, x0 + q);
+    fd->p = v[0];
+    fd->d1 = v[1] - v[0];
+    fd->d2 = v[2] - 2 * v[1] + v[0];
+    fd->d3 = v[3] - 3 * v[2] + 3 * v[1] - v[0];
+}
+
+static inline void shade_fd_step(struct shade_fd *fd)
+{
+    fd->p += fd->d1;
+    fd->d1 += fd->d2;
+    fd->d2 += fd->d3;
 }
 
 /* The tolerance for channel values near want (Q40.24): 1/SHADE_TOL_LV of
@@ -445,32 +488,43 @@ static int shade_level_band(uint32_t rho, fx_lux elo, fx_lux ehi, int32_t exposu
     return tab[lv] > x ? lv : -1;      /* tab[lv]: the least x of level lv + 1 */
 }
 
-/* Levels of an interpolated pixel when every value within the margin
+static void shade_hint_set(const struct shade_ctx *cx, struct shade_hint *h, int lv)
+{
+    h->lv = lv;
+    if (cx->tab) {
+        h->xa = lv == 0 ? INT64_MIN : cx->tab[lv - 1];
+        h->xb = lv == 255 ? INT64_MAX : cx->tab[lv];
+        return;
+    }
+    /* gamma 1: level n iff 510 x + full >= 2 full n, below full scale */
+    int64_t full = (int64_t)cx->exposure * ((int64_t)1 << 20);
+    h->xa = lv == 0 ? INT64_MIN : ((2 * lv - 1) * full + 509) / 510;
+    h->xb = lv == 255 ? INT64_MAX : ((2 * lv + 1) * full + 509) / 510;
+}
+
+/* Levels of an interpolated pixel when every value within the margin mg
  * (SHADE_MARGIN/4 tol) of e gives the same level in every channel (so the
- * exact value, within that distance of the interpolant, does too); else 0 */
+ * exact value, within that distance of the interpolant, does too); else 0.
+ * The test is exact either way: first against the hint's range (lo, hi
+ * within +-2^51, so rho x < 2^63 with rho <= 2^12; a positive xa makes lo
+ * positive), then by shade_level_band. */
 static int shade_put_safe(const struct shade_ctx *cx, const struct shade_face *sf, int i,
-                          const fx_lux *e, const int64_t *tol, int *hint)
+                          const fx_lux *e, const int64_t *mg, struct shade_hint *hint)
 {
     int lv[3];
     for (int c = 0; c < 3; c++) {
-        int64_t mg = tol[c] * SHADE_MARGIN / 4;
-        fx_lux lo = e[c] - mg, hi = e[c] + mg;
-        int h = hint[c];
-        uint32_t rho = sf->rgb[c];
-        /* the previous pixel's level, when [lo, hi] is within its
-         * thresholds (tab[n - 1] <= x < tab[n] is level n; every value of
-         * level < 255 is below full scale) */
-        if (h >= 0 && cx->tab && rho > 0 && lo > 0 && hi < ((int64_t)1 << 51)) {
-            int64_t xlo = (int64_t)rho * lo, xhi = (int64_t)rho * hi;
-            if ((h == 0 || cx->tab[h - 1] <= xlo) && (h == 255 || xhi < cx->tab[h])) {
-                lv[c] = h;
-                continue;
-            }
+        fx_lux lo = e[c] - mg[c], hi = e[c] + mg[c];
+        int64_t rho = sf->rgb[c];
+        struct shade_hint *h = &hint[c];
+        if (lo > -((int64_t)1 << 51) && hi < ((int64_t)1 << 51) && rho * lo >= h->xa &&
+            rho * hi < h->xb) {
+            lv[c] = h->lv;
+            continue;
         }
-        lv[c] = shade_level_band(rho, lo, hi, cx->exposure, cx->tab);
+        lv[c] = shade_level_band((uint32_t)rho, lo, hi, cx->exposure, cx->tab);
         if (lv[c] < 0)
             return 0;
-        hint[c] = lv[c];
+        shade_hint_set(cx, h, lv[c]);
     }
     cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
     cx->cline[2 * i + 1] = (uint16_t)lv[2];
@@ -544,14 +598,19 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
             ok = shade_close(im, em, tol);
         }
         if (ok) {
-            int hint[3] = {-1, -1, -1};
+            struct shade_fd fd[3];
+            int64_t mg[3];
+            for (int ch = 0; ch < 3; ch++) {
+                shade_fd_init(&fd[ch], &kn->x[b], c[ch], nk, a1 + 1);
+                mg[ch] = tol[ch] * SHADE_MARGIN / 4;
+            }
             for (int x = a1 + 1; x < b1; x++) {
                 fx_lux e[3];
-                if (x == xm)
-                    continue;
-                for (int ch = 0; ch < 3; ch++)
-                    e[ch] = shade_newton_at(&kn->x[b], c[ch], nk, x);
-                if (shade_put_safe(cx, sf, x, e, tol, hint))
+                for (int ch = 0; ch < 3; ch++) {
+                    e[ch] = c[ch][0] + fx_shr_round((int64_t)fd[ch].p, SHADE_NF);
+                    shade_fd_step(&fd[ch]);
+                }
+                if (x == xm || shade_put_safe(cx, sf, x, e, mg, cx->hint))
                     continue;
                 shade_lit_lux(cx, sf, x, e);
                 shade_put(cx, sf, x, e);
@@ -610,16 +669,23 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
     }
 }
 
-/* Pixel i joins the run of fully lit pixels waiting for interpolation
- * (starting at *r0, *rn long); a full run is shaded at once. */
-static void shade_defer(const struct shade_ctx *cx, const struct shade_face *sf, int i, int *r0,
-                        int *rn)
+/* Pixels i .. i + cnt - 1 join the run of fully lit pixels waiting for
+ * interpolation (starting at *r0, *rn long); a full run is shaded at once
+ * (the runs are those of deferring the pixels one by one). */
+static void shade_defer(const struct shade_ctx *cx, const struct shade_face *sf, int i, int cnt,
+                        int *r0, int *rn)
 {
-    if (*rn == 0)
-        *r0 = i;
-    if (++*rn == SHADE_RUN) {
-        shade_flush(cx, sf, *r0, *rn);
-        *rn = 0;
+    while (cnt > 0) {
+        if (*rn == 0)
+            *r0 = i;
+        int take = SHADE_RUN - *rn < cnt ? SHADE_RUN - *rn : cnt;
+        *rn += take;
+        i += take;
+        cnt -= take;
+        if (*rn == SHADE_RUN) {
+            shade_flush(cx, sf, *r0, *rn);
+            *rn = 0;
+        }
     }
 }
 
@@ -696,6 +762,13 @@ void shade_pass2(struct fw *fw)
     uint16_t bg1 = sc->background[2];
     fx_lux ambient = (fx_lux)sc->ambient * 256; /* Q16.16 -> Q40.24 */
     cx.ambient = ambient;
+    struct shade_hint hint[3];
+    for (int c = 0; c < 3; c++) {
+        hint[c].lv = -1;
+        hint[c].xa = INT64_MAX;
+        hint[c].xb = INT64_MIN;
+    }
+    cx.hint = hint;
     for (int j = 0; j < HW_DSP_HEIGHT; j++) {
         /* one line of 1024 words: the faces are read into its upper half,
          * pixel i's colour goes to words 2i, 2i+1 -- which only ever
@@ -762,8 +835,18 @@ void shade_pass2(struct fw *fw)
                     lit = lamps[l].lit >= i;
                 }
                 if (lit) {
-                    fw->pixels_lit++;
-                    shade_defer(&cx, &sf, i, &r0, &rn);
+                    /* the pixels up to the first end of a certified span
+                     * are lit alike, unless one grazes: none does between
+                     * two that do not (den is linear in i) */
+                    int end = fend;
+                    for (unsigned l = 0; l < nl; l++)
+                        if (shade_lamp_on(&lamps[l]) && lamps[l].lit < end)
+                            end = lamps[l].lit;
+                    if (end > i && shade_graze(&sf, end))
+                        end = i;
+                    fw->pixels_lit += (uint32_t)(end - i + 1);
+                    shade_defer(&cx, &sf, i, end - i + 1, &r0, &rn);
+                    i = end;
                     continue;
                 }
             }
@@ -820,7 +903,7 @@ void shade_pass2(struct fw *fw)
             else
                 fw->pixels_lit++;
             if (smooth) {
-                shade_defer(&cx, &sf, i, &r0, &rn);
+                shade_defer(&cx, &sf, i, 1, &r0, &rn);
                 continue;
             }
             shade_flush(&cx, &sf, r0, rn);
