@@ -15,8 +15,14 @@
  *    announced as soon as the address leaves it (auto-increment into the
  *    next row, a write of Y), at erase, at a phase change and at halt.
  *  - dsp_dma_run (the machine's DMA fast path) makes exactly the accesses
- *    dsp_in/dsp_out would make word by word: same counters, same steps,
- *    same notifications, each word one machine event counted before it.
+ *    dsp_in/dsp_out would make word by word: same frame memory, counters,
+ *    X/Y, latches and half flip-flop, same notifications (the same rows, in
+ *    the same order, with the state a listener sees), each word one machine
+ *    event counted before it, stopping at the same word for the machine's
+ *    work.  A run of pixels inside a row moves as one block that sets the
+ *    counters once, to the values the words leave (and mid-way, where a
+ *    listener may be called); tests/test_display.c compares it with the
+ *    words one by one.
  */
 #include <string.h>
 
@@ -190,6 +196,21 @@ static void dsp_erase(struct machine *m)
     for (y = 0; y < HW_DSP_HEIGHT; y++) {
         uint8_t *row = d->fb + (size_t)y * DSP_STRIDE;
         unsigned changed = 0;
+        if (d->mask == (HW_DSP_R | HW_DSP_G | HW_DSP_B)) {
+            /* every plane: the row changes iff a byte of it is not 0 (and
+             * a row of zeros needs no clearing) */
+            uint64_t any = 0;
+            for (x = 0; x < DSP_STRIDE; x += 8) {
+                uint64_t v;
+                memcpy(&v, row + x, sizeof v);
+                any |= v;
+            }
+            if (any) {
+                memset(row, 0, DSP_STRIDE);
+                dsp_note_line(m, (int)y);
+            }
+            continue;
+        }
         for (c = 0; c < 3; c++) {
             if (!(d->mask & (1u << c)))
                 continue;
@@ -315,146 +336,196 @@ static int dsp_out(struct machine *m, uint16_t port, uint16_t val)
  * It stops before the event on which the machine has work (m->tick_next:
  * the serial service, the event limit), which machine.c then makes through
  * the ordinary port path, and does nothing for the other formats.  Returns
- * the words done.  (Declared here and in machine.c: the one caller.) */
+ * the words done.  (Declared here and in machine.c: the one caller.)
+ *
+ * A run of whole pixels in one row (AUTOINC, Y < 512, X < 512, no half
+ * RGB2 pixel pending, all its words before m->tick_next) is one block:
+ * dsp_block_out / dsp_block_in move it in one loop and set the counters,
+ * X and the latches once, to the values the words one by one leave.  The
+ * one listener call a block can make mid-way (the old dirty row, at the
+ * block's first change when the row is not yet dirty) sees the state as it
+ * is at that word; the step off the row's end (X = 511 to 0, Y + 1) comes
+ * after the block's last pixel, as dsp_step does.  Any other word (the
+ * second half of a pending RGB2 pixel, a half pixel left at the end,
+ * X or Y out of range, no AUTOINC) goes through dsp_in / dsp_out itself. */
+
+/* One pixel's R, G from an RG word; R << 8 | G of one pixel. */
+static inline void dsp_put_rg(uint8_t *q, uint16_t v)
+{
+    q[0] = (uint8_t)(v >> 8);
+    q[1] = (uint8_t)v;
+}
+static inline uint16_t dsp_get_rg(const uint8_t *q)
+{
+    return (uint16_t)(q[0] << 8 | q[1]);
+}
+
+/* Store the planes pl of k pixels at q from the words at s, wpp a pixel
+ * (1: RG16, 2: RGB2).  The renderer's two cases (RG16 with R and G, RGB2
+ * with all three) have loops of their own (RG16's four pixels a turn; an
+ * unrolled RGB2 loop is slower: the compiler merges its stores). */
+static void dsp_store(uint8_t *restrict q, const uint16_t *restrict s, size_t k, unsigned wpp,
+                      unsigned pl)
+{
+    if (wpp == 1 && pl == (HW_DSP_R | HW_DSP_G)) {
+        for (; k >= 4; k -= 4, q += 12, s += 4) {
+            dsp_put_rg(q, s[0]);
+            dsp_put_rg(q + 3, s[1]);
+            dsp_put_rg(q + 6, s[2]);
+            dsp_put_rg(q + 9, s[3]);
+        }
+        for (; k > 0; k--, q += 3, s++)
+            dsp_put_rg(q, s[0]);
+    } else if (wpp == 2 && pl == (HW_DSP_R | HW_DSP_G | HW_DSP_B)) {
+        for (; k > 0; k--, q += 3, s += 2) {
+            dsp_put_rg(q, s[0]);
+            q[2] = (uint8_t)s[1];
+        }
+    } else {
+        for (; k > 0; k--, q += 3, s += wpp) {
+            if (pl & HW_DSP_R)
+                q[0] = (uint8_t)(s[0] >> 8);
+            if (pl & HW_DSP_G)
+                q[1] = (uint8_t)s[0];
+            if (wpp == 2 && (pl & HW_DSP_B))
+                q[2] = (uint8_t)s[1];
+        }
+    }
+}
+
+/* After a block of k pixels from X = x0: X, or the step off the row's end. */
+static void dsp_block_end(struct machine *m, uint16_t x0, uint32_t k)
+{
+    struct dsp_state *d = &m->dsp;
+    if (x0 + k >= HW_DSP_WIDTH) { /* the last pixel was X = 511 */
+        d->x = 0;
+        d->y++;
+        dsp_moved(m);
+    } else {
+        d->x = (uint16_t)(x0 + k);
+    }
+}
+
+/* Write k > 0 pixels of wpp words each at X, Y with the planes pl (RG16:
+ * those of R, G in MASK; RGB2: MASK); w holds k * wpp words. */
+static void dsp_block_out(struct machine *m, const uint16_t *w, uint32_t k, unsigned wpp,
+                          unsigned pl)
+{
+    struct dsp_state *d = &m->dsp;
+    uint8_t *q = d->fb + ((size_t)d->y * HW_DSP_WIDTH + d->x) * 3;
+    const uint64_t e0 = m->clk.events, wr0 = d->writes;
+    const uint16_t x0 = d->x;
+    uint32_t j = 0;
+    if (d->dirty_row != d->y) {
+        /* up to the first pixel that changes (those before it stay as they
+         * are: no store needed) */
+        const unsigned mr = pl & HW_DSP_R ? 0xFF : 0, mg = pl & HW_DSP_G ? 0xFF : 0,
+                       mb = wpp == 2 && (pl & HW_DSP_B) ? 0xFF : 0;
+        const uint8_t *p = q;
+        const uint16_t *s = w;
+        for (; j < k; j++, p += 3, s += wpp) {
+            unsigned c = ((p[0] ^ (unsigned)(s[0] >> 8)) & mr) | ((p[1] ^ (unsigned)s[0]) & mg);
+            if (wpp == 2)
+                c |= (p[2] ^ (unsigned)s[1]) & mb;
+            if (c)
+                break;
+        }
+        if (j < k) {
+            /* pixel j changes: store it, then announce the old dirty row
+             * with the state as the word-by-word path has it then */
+            dsp_store(q + 3 * (size_t)j, s, 1, wpp, pl);
+            m->clk.events = e0 + (uint64_t)(j + 1) * wpp;
+            d->writes = wr0 + j + 1;
+            d->x = (uint16_t)(x0 + j);
+            if (wpp == 2) {
+                d->latch_rg = s[0];
+                d->latch_b = s[1] & 0xFF;
+            }
+            dsp_flush(m);
+            d->dirty_row = d->y;
+            j++;
+        }
+    }
+    /* the row is the dirty row now: the rest are plain stores */
+    dsp_store(q + 3 * (size_t)j, w + (size_t)j * wpp, k - j, wpp, pl);
+    m->clk.events = e0 + (uint64_t)k * wpp;
+    d->writes = wr0 + k;
+    if (wpp == 2) {
+        d->latch_rg = w[2 * (size_t)(k - 1)];
+        d->latch_b = w[2 * (size_t)(k - 1) + 1] & 0xFF;
+    }
+    dsp_block_end(m, x0, k);
+}
+
+/* Read k > 0 pixels at X, Y into w (k * wpp words).  RG16 reads leave the
+ * latches alone, as dsp_in does; RGB2 reads leave the last pixel in them. */
+static void dsp_block_in(struct machine *m, uint16_t *restrict w, uint32_t k, unsigned wpp)
+{
+    struct dsp_state *d = &m->dsp;
+    const uint8_t *restrict q = d->fb + ((size_t)d->y * HW_DSP_WIDTH + d->x) * 3;
+    uint16_t *s = w;
+    size_t r = k;
+    if (wpp == 1) {
+        for (; r >= 4; r -= 4, q += 12, s += 4) {
+            s[0] = dsp_get_rg(q);
+            s[1] = dsp_get_rg(q + 3);
+            s[2] = dsp_get_rg(q + 6);
+            s[3] = dsp_get_rg(q + 9);
+        }
+        for (; r > 0; r--, q += 3, s++)
+            s[0] = dsp_get_rg(q);
+    } else {
+        for (; r > 0; r--, q += 3, s += 2) {
+            s[0] = dsp_get_rg(q);
+            s[1] = q[2];
+        }
+        d->latch_rg = w[2 * (size_t)(k - 1)];
+        d->latch_b = w[2 * (size_t)(k - 1) + 1];
+    }
+    m->clk.events += (uint64_t)k * wpp;
+    d->reads += k;
+    dsp_block_end(m, d->x, k);
+}
+
 uint32_t dsp_dma_run(struct machine *m, int out, uint16_t *w, uint32_t n);
 uint32_t dsp_dma_run(struct machine *m, int out, uint16_t *w, uint32_t n)
 {
     struct dsp_state *d = &m->dsp;
-    unsigned fmt = DSP_FMT(d);
-    uint32_t i;
+    const unsigned fmt = DSP_FMT(d);
+    const unsigned wpp = fmt == HW_DSP_FMT_RGB2 ? 2 : 1;
+    uint32_t i = 0;
     if (fmt != HW_DSP_FMT_RG16 && fmt != HW_DSP_FMT_RGB2)
         return 0;
-    for (i = 0; i < n; i++) {
-        const uint8_t *p;
-        uint16_t v;
+    while (i < n) {
         if (m->clk.events + 1 >= m->tick_next)
             break;
-        if ((d->csr & HW_DSP_CSR_AUTOINC) && d->x < HW_DSP_WIDTH - 1 && d->y < HW_DSP_HEIGHT &&
-            (fmt == HW_DSP_FMT_RG16 || !d->half)) {
-            /* whole pixels inside a row (X stays below 511), within the
-             * words left and the events before the machine's next work */
-            uint32_t wpp = fmt == HW_DSP_FMT_RG16 ? 1 : 2, k = HW_DSP_WIDTH - 1 - d->x;
+        if ((d->csr & HW_DSP_CSR_AUTOINC) && d->x < HW_DSP_WIDTH && d->y < HW_DSP_HEIGHT &&
+            !d->half) {
+            /* whole pixels to the row's end, within the words left and the
+             * events before the machine's next work */
+            uint32_t k = (uint32_t)(HW_DSP_WIDTH - d->x);
             uint64_t room = (m->tick_next - m->clk.events - 1) / wpp;
             if ((n - i) / wpp < k)
                 k = (n - i) / wpp;
             if (room < k)
                 k = (uint32_t)room;
             if (k > 0) {
-                uint8_t *q = d->fb + ((size_t)d->y * HW_DSP_WIDTH + d->x) * 3;
-                unsigned pl = fmt == HW_DSP_FMT_RG16 ? d->mask & (HW_DSP_R | HW_DSP_G) : d->mask;
-                for (uint32_t j = 0; j < k; j++, q += 3) {
-                    m->clk.events += wpp;
-                    if (!out) {
-                        d->reads++;
-                        d->latch_rg = (uint16_t)(q[0] << 8 | q[1]);
-                        w[i++] = d->latch_rg;
-                        if (wpp == 2) {
-                            d->latch_b = q[2];
-                            w[i++] = d->latch_b;
-                        }
-                    } else {
-                        uint16_t rg = w[i++];
-                        unsigned changed = 0;
-                        d->writes++;
-                        if (pl & HW_DSP_R) { changed |= q[0] ^ (uint8_t)(rg >> 8); q[0] = (uint8_t)(rg >> 8); }
-                        if (pl & HW_DSP_G) { changed |= q[1] ^ (uint8_t)rg; q[1] = (uint8_t)rg; }
-                        if (wpp == 2) {
-                            uint8_t b = (uint8_t)w[i++];
-                            d->latch_rg = rg;
-                            d->latch_b = b;
-                            if (pl & HW_DSP_B) { changed |= q[2] ^ b; q[2] = b; }
-                        }
-                        if (changed && d->dirty_row != d->y) {
-                            d->x = (uint16_t)(d->x + j); /* where the word-by-word path is */
-                            dsp_flush(m);
-                            d->dirty_row = d->y;
-                            d->x = (uint16_t)(d->x - j);
-                        }
-                    }
-                }
-                d->x = (uint16_t)(d->x + k);
-                i--; /* the loop's i++ */
+                if (!out)
+                    dsp_block_in(m, w + i, k, wpp);
+                else
+                    dsp_block_out(m, w + i, k, wpp,
+                                  wpp == 1 ? d->mask & (HW_DSP_R | HW_DSP_G) : d->mask);
+                i += k * wpp;
                 continue;
             }
         }
+        /* one word, through the port path's own code */
         m->clk.events++;
-        if ((d->csr & HW_DSP_CSR_AUTOINC) && d->x < HW_DSP_WIDTH - 1 && d->y < HW_DSP_HEIGHT) {
-            /* inside a row: dsp_put / dsp_get and a step of X, inline */
-            uint8_t *q = d->fb + ((size_t)d->y * HW_DSP_WIDTH + d->x) * 3;
-            unsigned changed = 0, pl;
-            if (!out) {
-                if (fmt == HW_DSP_FMT_RG16) {
-                    d->reads++;
-                    w[i] = (uint16_t)(q[0] << 8 | q[1]);
-                    d->x++;
-                } else if (!d->half) {
-                    d->reads++;
-                    d->latch_rg = (uint16_t)(q[0] << 8 | q[1]);
-                    d->latch_b = q[2];
-                    d->half = 1;
-                    w[i] = d->latch_rg;
-                } else {
-                    d->half = 0;
-                    w[i] = d->latch_b;
-                    d->x++;
-                }
-                continue;
-            }
-            v = w[i];
-            if (fmt == HW_DSP_FMT_RGB2 && !d->half) {
-                d->latch_rg = v;
-                d->half = 1;
-                continue;
-            }
-            d->writes++;
-            if (fmt == HW_DSP_FMT_RG16) {
-                pl = d->mask & (HW_DSP_R | HW_DSP_G);
-                if (pl & HW_DSP_R) { changed |= q[0] ^ (uint8_t)(v >> 8); q[0] = (uint8_t)(v >> 8); }
-                if (pl & HW_DSP_G) { changed |= q[1] ^ (uint8_t)v; q[1] = (uint8_t)v; }
-            } else {
-                uint16_t rg = d->latch_rg;
-                d->half = 0;
-                d->latch_b = v & 0xFF;
-                pl = d->mask;
-                if (pl & HW_DSP_R) { changed |= q[0] ^ (uint8_t)(rg >> 8); q[0] = (uint8_t)(rg >> 8); }
-                if (pl & HW_DSP_G) { changed |= q[1] ^ (uint8_t)rg; q[1] = (uint8_t)rg; }
-                if (pl & HW_DSP_B) { changed |= q[2] ^ (uint8_t)v; q[2] = (uint8_t)v; }
-            }
-            if (changed && d->dirty_row != d->y) {
-                dsp_flush(m);
-                d->dirty_row = d->y;
-            }
-            d->x++;
-            continue;
-        }
-        if (out) {
-            v = w[i];
-            if (fmt == HW_DSP_FMT_RG16) {
-                dsp_put(m, (uint8_t)(v >> 8), (uint8_t)v, 0, d->mask & (HW_DSP_R | HW_DSP_G));
-            } else if (!d->half) {
-                d->latch_rg = v;
-                d->half = 1;
-            } else {
-                d->half = 0;
-                d->latch_b = v & 0xFF;
-                dsp_put(m, (uint8_t)(d->latch_rg >> 8), (uint8_t)d->latch_rg, (uint8_t)v,
-                        d->mask);
-            }
-        } else if (fmt == HW_DSP_FMT_RG16) {
-            p = dsp_get(d);
-            w[i] = (uint16_t)(p[0] << 8 | p[1]);
-            dsp_step(m);
-        } else if (!d->half) {
-            p = dsp_get(d);
-            d->latch_rg = (uint16_t)(p[0] << 8 | p[1]);
-            d->latch_b = p[2];
-            d->half = 1;
-            w[i] = d->latch_rg;
-        } else {
-            d->half = 0;
-            w[i] = d->latch_b;
-            dsp_step(m);
-        }
+        if (out)
+            (void)dsp_out(m, HW_DSP_DATA, w[i]);
+        else
+            (void)dsp_in(m, HW_DSP_DATA, &w[i]);
+        i++;
     }
     return i;
 }

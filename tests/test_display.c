@@ -29,10 +29,12 @@ struct note { char kind; int a, b; };
 static struct note notes[4096];
 static int nnotes;
 static int row_ok; /* in line(): the row is already in the frame memory */
+static void trace_add(char kind, int a);
 
 static void on_line(void *ctx, int y)
 {
     (void)ctx;
+    trace_add('L', y);
     if (nnotes < 4096)
         notes[nnotes++] = (struct note){'L', y, 0};
     /* the change is visible when told of */
@@ -282,6 +284,318 @@ static void e_frame_unfinished(void)
     hw_halt(HW_HALT_CORE);
 }
 
+/* --- DMA against the same words one at a time ------------------------------------
+ * e_dma_script makes one fixed list of transfers, each either by hw_dma
+ * (the device's block path) or word by word through hw_out / hw_in
+ * (dma_words); run_script runs it on a frame memory filled with a known
+ * pattern and keeps everything an observer could see: the frame memory,
+ * the words read into core, the counters, X/Y, the latches, and the state
+ * at every line notice and every service call (the machine's work that
+ * interrupts a block). */
+
+static int dma_words;          /* 1: word by word; 0: hw_dma */
+static uint16_t dma_ix;        /* the next free core word for a transfer */
+static uint32_t dma_rng;
+
+struct trace {
+    char kind;                 /* 'L' line notice, 'S' service call */
+    int a;                     /* the row told of */
+    uint16_t x, y, half, latch_rg, latch_b;
+    uint64_t events, reads, writes, range_errors;
+    uint32_t row_hash;         /* the addressed row's bytes then */
+};
+#define TRACE_MAX 20000
+static struct trace trace[TRACE_MAX];
+static int ntrace;
+
+static uint32_t row_hash(int y)
+{
+    uint32_t h = 2166136261u;
+    if (y < 0 || y >= HW_DSP_HEIGHT)
+        return 0;
+    for (int i = 0; i < DSP_STRIDE; i++)
+        h = (h ^ dsp_frame(M)[(size_t)y * DSP_STRIDE + (size_t)i]) * 16777619u;
+    return h;
+}
+
+static void trace_add(char kind, int a)
+{
+    const struct dsp_state *d = &M->dsp;
+    if (ntrace >= TRACE_MAX)
+        return;
+    trace[ntrace++] = (struct trace){kind, a, d->x, d->y, d->half, d->latch_rg, d->latch_b,
+                                     M->clk.events, d->reads, d->writes, d->range_errors,
+                                     row_hash(kind == 'L' ? a : d->y)};
+}
+
+static int dma_poke; /* the service marks row 99 dirty (white box: a state
+                        the ports cannot make, for the block's mid-way notice) */
+
+static void on_service(void *ctx)
+{
+    (void)ctx;
+    trace_add('S', 0);
+    if (dma_poke)
+        M->dsp.dirty_row = 99;
+}
+
+/* the pattern the frame memory starts with */
+static uint8_t pat(int x, int y, int c)
+{
+    return (uint8_t)(c == 0 ? x * 5 + y * 3 : c == 1 ? (x ^ (y * 7)) : (x + y) * 11);
+}
+
+static uint16_t rnd(void)
+{
+    dma_rng ^= dma_rng << 13;
+    dma_rng ^= dma_rng >> 17;
+    dma_rng ^= dma_rng << 5;
+    return (uint16_t)dma_rng;
+}
+
+/* n words for a write from (x, y) on: wpp a pixel, the pattern's own
+ * values for the first `same` pixels (no change), random after */
+static uint16_t *dma_data(uint16_t n, int wpp, int x, int y, int same)
+{
+    uint16_t *w = hw_core() + dma_ix;
+    for (int i = 0; i < n; i++) {
+        int j = i / wpp;
+        int px = (x + j) % 512, py = y + (x + j) / 512;
+        if (j < same)
+            w[i] = (wpp == 2 && i % 2) ? pat(px, py, 2) : (uint16_t)(pat(px, py, 0) << 8 | pat(px, py, 1));
+        else
+            w[i] = rnd();
+    }
+    return w;
+}
+
+/* Move n words between the DATA port and core at dma_ix (0: out, 1: in). */
+static void dma_xfer(int dir, uint16_t n)
+{
+    uint16_t *core = hw_core();
+    if (dir == HW_DMA_IN) /* hw_dma leaves 0 in the word a fault stops it at */
+        memset(core + dma_ix, 0, (size_t)n * sizeof *core);
+    if (!dma_words) {
+        hw_dma(HW_DSP_DATA, dir, dma_ix, n);
+    } else {
+        for (uint16_t i = 0; i < n; i++) {
+            if (dir == HW_DMA_OUT)
+                hw_out(HW_DSP_DATA, core[dma_ix + i]);
+            else
+                core[dma_ix + i] = hw_in(HW_DSP_DATA);
+        }
+    }
+    dma_ix = (uint16_t)(dma_ix + n);
+}
+
+static void dma_set(uint16_t csr, uint16_t mask, uint16_t x, uint16_t y)
+{
+    hw_out(HW_DSP_CSR, csr);
+    hw_out(HW_DSP_MASK, mask);
+    at(x, y);
+}
+
+#define RG16A (HW_DSP_FMT_RG16 | HW_DSP_CSR_AUTOINC)
+#define RGB2A (HW_DSP_FMT_RGB2 | HW_DSP_CSR_AUTOINC)
+
+static void e_dma_script(void)
+{
+    dma_ix = (uint16_t)hw_stack_words();
+    dma_rng = 12345;
+    /* RG16 writes: a whole row, first change at pixel 300, off its end */
+    dma_set(RG16A, 7, 0, 40);
+    dma_data(512, 1, 0, 40, 300);
+    dma_xfer(HW_DMA_OUT, 512);
+    /* across the end of a row */
+    dma_set(RG16A, 7, 500, 41);
+    dma_data(40, 1, 500, 41, 3);
+    dma_xfer(HW_DMA_OUT, 40);
+    /* into the row already dirty (one pixel by the port first) */
+    at(0, 43);
+    hw_out(HW_DSP_DATA, 0x0102);
+    at(10, 43);
+    dma_data(20, 1, 10, 43, 0);
+    dma_xfer(HW_DMA_OUT, 20);
+    /* a row left as it was: no notice */
+    dma_set(RG16A, 3, 0, 44);
+    dma_data(512, 1, 0, 44, 512);
+    dma_xfer(HW_DMA_OUT, 512);
+    /* plane masks: R, G and B (of RG16 only G), B (nothing), none */
+    dma_set(RG16A, HW_DSP_R, 200, 45);
+    dma_data(30, 1, 200, 45, 5);
+    dma_xfer(HW_DMA_OUT, 30);
+    dma_set(RG16A, HW_DSP_G | HW_DSP_B, 490, 46);
+    dma_data(30, 1, 490, 46, 0);
+    dma_xfer(HW_DMA_OUT, 30);
+    dma_set(RG16A, HW_DSP_B, 0, 47);
+    dma_data(10, 1, 0, 47, 0);
+    dma_xfer(HW_DMA_OUT, 10);
+    dma_set(RG16A, 0, 0, 48);
+    dma_data(10, 1, 0, 48, 0);
+    dma_xfer(HW_DMA_OUT, 10);
+    /* RGB2 writes: across a row's end and ending mid-pixel, then the rest */
+    dma_set(RGB2A, 7, 505, 50);
+    dma_data(31, 2, 505, 50, 4);
+    dma_xfer(HW_DMA_OUT, 31);
+    dma_data(5, 1, 0, 0, 0);
+    dma_xfer(HW_DMA_OUT, 5);
+    /* a whole row, R and B only, first change at pixel 200 */
+    dma_set(RGB2A, HW_DSP_R | HW_DSP_B, 0, 52);
+    dma_data(1024, 2, 0, 52, 200);
+    dma_xfer(HW_DMA_OUT, 1024);
+    dma_set(RGB2A, HW_DSP_G, 100, 53);
+    dma_data(9, 2, 100, 53, 1);
+    dma_xfer(HW_DMA_OUT, 9);
+    dma_set(RGB2A, 7, 0, 54);               /* unchanged: no notice */
+    dma_data(1024, 2, 0, 54, 512);
+    dma_xfer(HW_DMA_OUT, 1024);
+    dma_set(RGB2A, 7, 0, 55);               /* two rows and a bit */
+    dma_data(2100, 2, 0, 55, 700);
+    dma_xfer(HW_DMA_OUT, 2100);
+    /* reads (the mask does not matter), across rows, ending mid-pixel */
+    dma_set(RG16A, HW_DSP_R, 490, 40);
+    dma_xfer(HW_DMA_IN, 50);
+    dma_set(RGB2A, 7, 507, 50);
+    dma_xfer(HW_DMA_IN, 21);
+    dma_xfer(HW_DMA_IN, 3);
+    dma_set(RGB2A, 7, 0, 55);
+    dma_xfer(HW_DMA_IN, 1500);
+    /* a write then a read inside one RGB2 pixel share the half flip-flop */
+    dma_set(RGB2A, 7, 20, 60);
+    hw_out(HW_DSP_DATA, 0x1234);
+    dma_xfer(HW_DMA_IN, 4);
+    /* off the frame: the last row and beyond, X out of range */
+    dma_set(RG16A, 7, 0, 511);
+    dma_data(516, 1, 0, 511, 0);
+    dma_xfer(HW_DMA_OUT, 516);
+    dma_set(RGB2A, 7, 509, 511);
+    dma_xfer(HW_DMA_IN, 9);
+    dma_set(RG16A, 7, 600, 61);
+    dma_data(3, 1, 0, 0, 0);
+    dma_xfer(HW_DMA_OUT, 3);
+    /* no auto-increment: one pixel again and again */
+    dma_set(HW_DSP_FMT_RG16, 7, 7, 62);
+    dma_data(4, 1, 0, 0, 0);
+    dma_xfer(HW_DMA_OUT, 4);
+    dma_set(HW_DSP_FMT_RGB2, 7, 8, 62);
+    dma_data(6, 1, 0, 0, 0);
+    dma_xfer(HW_DMA_OUT, 6);
+    dma_xfer(HW_DMA_IN, 3);
+    /* PLANE: not the block path's, word by word in both */
+    dma_set(HW_DSP_FMT_PLANE | HW_DSP_CSR_AUTOINC, HW_DSP_G, 505, 63);
+    dma_data(10, 1, 0, 0, 0);
+    dma_xfer(HW_DMA_OUT, 10);
+    hw_halt(0);
+}
+
+/* What an observer could see after one run of the script. */
+struct dma_seen {
+    int exit;
+    uint8_t fb[512 * DSP_STRIDE];
+    uint16_t core[8192];
+    struct dsp_state dsp;
+    uint64_t events;
+    int ntrace;
+    struct trace trace[TRACE_MAX];
+};
+static struct dma_seen by_dma, by_words;
+
+static void run_script(struct dma_seen *s, int words, uint64_t every, uint64_t max_events,
+                       int poke)
+{
+    struct mach_cfg c;
+    char why[256];
+    static const struct dsp_listener lis = {NULL, on_line, on_begin, on_end};
+    if (M) {
+        mach_destroy(M);
+        M = NULL;
+    }
+    mach_cfg_default(&c);
+    c.entry = e_dma_script;
+    c.core_words = 16384;
+    c.stack_words = 4096;
+    c.max_events = max_events;
+    nnotes = 0;
+    ntrace = 0;
+    dma_words = words;
+    dma_poke = poke;
+    assert_int_equal(mach_create(&M, &c, why, sizeof why), 0);
+    assert_int_equal(dsp_listen(M, &lis), 0);
+    for (int y = 0; y < 512; y++)
+        for (int x = 0; x < 512; x++)
+            for (int k = 0; k < 3; k++)
+                M->dsp.fb[(size_t)y * DSP_STRIDE + (size_t)x * 3 + (size_t)k] = pat(x, y, k);
+    if (every)
+        mach_set_service(M, on_service, NULL, every);
+    s->exit = mach_run(M);
+    memcpy(s->fb, dsp_frame(M), (size_t)512 * DSP_STRIDE);
+    memcpy(s->core, M->core + c.stack_words, sizeof s->core);
+    s->dsp = M->dsp;
+    s->events = M->clk.events;
+    s->ntrace = ntrace;
+    memcpy(s->trace, trace, sizeof trace);
+}
+
+#define SAME_FIELD(f) \
+    do { \
+        if (a->f != b->f) \
+            fail_msg("%s: " #f " %llu by DMA, %llu word by word", what, \
+                     (unsigned long long)a->f, (unsigned long long)b->f); \
+    } while (0)
+
+static void seen_compare(const struct dma_seen *a, const struct dma_seen *b, const char *what)
+{
+    SAME_FIELD(exit);
+    SAME_FIELD(events);
+    SAME_FIELD(dsp.x);
+    SAME_FIELD(dsp.y);
+    SAME_FIELD(dsp.csr);
+    SAME_FIELD(dsp.mask);
+    SAME_FIELD(dsp.half);
+    SAME_FIELD(dsp.latch_rg);
+    SAME_FIELD(dsp.latch_b);
+    SAME_FIELD(dsp.dirty_row);
+    SAME_FIELD(dsp.reads);
+    SAME_FIELD(dsp.writes);
+    SAME_FIELD(dsp.range_errors);
+    SAME_FIELD(dsp.line_notes);
+    SAME_FIELD(ntrace);
+    for (size_t i = 0; i < (size_t)512 * DSP_STRIDE; i++)
+        if (a->fb[i] != b->fb[i])
+            fail_msg("%s: frame memory differs at row %zu, byte %zu", what, i / DSP_STRIDE,
+                     i % DSP_STRIDE);
+    for (size_t i = 0; i < sizeof a->core / sizeof a->core[0]; i++)
+        if (a->core[i] != b->core[i])
+            fail_msg("%s: core word %zu: 0x%04X by DMA, 0x%04X word by word", what, i,
+                     a->core[i], b->core[i]);
+    for (int i = 0; i < a->ntrace; i++) {
+        const struct trace *p = &a->trace[i], *q = &b->trace[i];
+        if (p->kind != q->kind || p->a != q->a || p->x != q->x || p->y != q->y ||
+            p->half != q->half || p->latch_rg != q->latch_rg || p->latch_b != q->latch_b ||
+            p->events != q->events || p->reads != q->reads || p->writes != q->writes ||
+            p->range_errors != q->range_errors || p->row_hash != q->row_hash)
+            fail_msg("%s: observation %d (%c %d) differs: DMA: x %u y %u half %u latches "
+                     "0x%04X 0x%04X events %llu reads %llu writes %llu range %llu row 0x%08X; "
+                     "word by word: x %u y %u half %u latches 0x%04X 0x%04X events %llu "
+                     "reads %llu writes %llu range %llu row 0x%08X",
+                     what, i, p->kind, p->a, p->x, p->y, p->half, p->latch_rg, p->latch_b,
+                     (unsigned long long)p->events, (unsigned long long)p->reads,
+                     (unsigned long long)p->writes, (unsigned long long)p->range_errors,
+                     p->row_hash, q->x, q->y, q->half, q->latch_rg, q->latch_b,
+                     (unsigned long long)q->events, (unsigned long long)q->reads,
+                     (unsigned long long)q->writes, (unsigned long long)q->range_errors,
+                     q->row_hash);
+    }
+}
+
+static int count_trace(const struct dma_seen *s, char kind)
+{
+    int n = 0;
+    for (int i = 0; i < s->ntrace; i++)
+        n += s->trace[i].kind == kind;
+    return n;
+}
+
 /* --- tests ---------------------------------------------------------------------- */
 
 static void test_display_reset_state_and_register_readback(void **state)
@@ -447,6 +761,68 @@ static void test_display_listener_list_is_bounded(void **state)
     assert_int_equal(dsp_listen(M, &l), -1);
 }
 
+static void test_display_dma_is_the_words_one_by_one(void **state)
+{
+    (void)state;
+    struct dma_seen *a = &by_dma, *b = &by_words;
+    run_script(a, 0, 0, 0, 0);
+    run_script(b, 1, 0, 0, 0);
+    assert_int_equal(a->exit, 0);
+    seen_compare(a, b, "no service");
+    /* the script did what it means to: rows told of as the address left
+     * them, a row written unchanged not told of, pixels out of range */
+    assert_true(count_trace(a, 'L') >= 10);
+    for (int i = 0; i < a->ntrace; i++)
+        assert_false(a->trace[i].a == 44 || a->trace[i].a == 54);
+    assert_int_equal(a->trace[0].a, 40);
+    assert_int_equal(a->trace[0].x, 0);       /* announced by the step off row 40 */
+    assert_int_equal(a->trace[0].y, 41);
+    /* 4 past (511, 511) in RG16; 2 pixels (first words) past it in RGB2;
+     * the one at X = 600 before it steps to (0, 62) */
+    assert_int_equal(a->dsp.range_errors, 4 + 2 + 1);
+    assert_int_equal(a->events, 7580);      /* the script's length, for the next test */
+    assert_memory_equal(a->fb + 40 * DSP_STRIDE, b->fb + 40 * DSP_STRIDE, DSP_STRIDE);
+}
+
+static void test_display_dma_stops_at_the_machines_work(void **state)
+{
+    (void)state;
+    /* the service every `every` events: it sees the device as the words one
+     * by one leave it, and the transfer goes on after it */
+    static const uint64_t every[] = {1, 2, 3, 7, 100, 511, 513, 1023};
+    for (size_t i = 0; i < 2 * sizeof every / sizeof every[0]; i++) {
+        struct dma_seen *a = &by_dma, *b = &by_words;
+        char what[64];
+        int poke = i >= sizeof every / sizeof every[0];
+        uint64_t e = every[i % (sizeof every / sizeof every[0])];
+        snprintf(what, sizeof what, "service every %llu%s", (unsigned long long)e,
+                 poke ? ", row 99 dirty" : "");
+        run_script(a, 0, e, 0, poke);
+        run_script(b, 1, e, 0, poke);
+        assert_int_equal(a->exit, 0);
+        assert_true(count_trace(a, 'S') >= (int)(a->events / e) - 1 ||
+                    a->ntrace == TRACE_MAX);
+        seen_compare(a, b, what);
+    }
+}
+
+static void test_display_dma_event_limit_mid_block(void **state)
+{
+    (void)state;
+    /* the limit falls all along the script (7580 events), inside blocks of
+     * each kind: the same word is the last one made, the same state left */
+    for (uint64_t lim = 1; lim < 7580; lim += 59) {
+        struct dma_seen *a = &by_dma, *b = &by_words;
+        char what[64];
+        snprintf(what, sizeof what, "event limit %llu", (unsigned long long)lim);
+        run_script(a, 0, 0, lim, 0);
+        run_script(b, 1, 0, lim, 0);
+        assert_int_equal(a->exit, MACH_EXIT_FAULT);
+        assert_int_equal(a->events, lim + 1);
+        seen_compare(a, b, what);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -461,6 +837,9 @@ int main(void)
         cmocka_unit_test_teardown(test_display_unfinished_frame_ends_incomplete_at_halt,
                                   teardown),
         cmocka_unit_test_teardown(test_display_listener_list_is_bounded, teardown),
+        cmocka_unit_test_teardown(test_display_dma_is_the_words_one_by_one, teardown),
+        cmocka_unit_test_teardown(test_display_dma_stops_at_the_machines_work, teardown),
+        cmocka_unit_test_teardown(test_display_dma_event_limit_mid_block, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
