@@ -49,7 +49,11 @@ struct lum_fl {
     int32_t e;
 };
 
-static inline struct lum_fl fl_make(int64_t m, int32_t e)
+#define FL_INLINE static inline __attribute__((always_inline))
+
+/* Any int64 m (also INT64_MIN): the top bit goes to 61, rounding to nearest
+ * (ties away from zero) on the magnitude when m has to be shifted right. */
+FL_INLINE struct lum_fl fl_make(int64_t m, int32_t e)
 {
     struct lum_fl r;
     if (m == 0) {
@@ -59,41 +63,116 @@ static inline struct lum_fl fl_make(int64_t m, int32_t e)
     }
     uint64_t a = m < 0 ? (uint64_t)0 - (uint64_t)m : (uint64_t)m;
     int k = __builtin_clzll(a) - 2; /* bring the top bit to 61 */
-    if (k > 0) {
-        a <<= k;
-    } else if (k < 0) {
-        int s = -k;
-        a = (a >> s) + ((a >> (s - 1)) & 1);
-        if (a >> 62) {
-            a >>= 1;
-            s++;
-        }
-        k = -s;
+    if (__builtin_expect(k >= 0, 1)) {
+        /* a left shift of m is the shift of its magnitude, negated */
+        r.m = (int64_t)((uint64_t)m << k);
+        r.e = e - k;
+        return r;
+    }
+    int s = -k;
+    a = (a >> s) + ((a >> (s - 1)) & 1);
+    if (a >> 62) {
+        a >>= 1;
+        s++;
     }
     r.m = m < 0 ? -(int64_t)a : (int64_t)a;
-    r.e = e - k;
+    r.e = e + s;
     return r;
 }
 
-static inline struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
+/* Product of two lum_fl (each normalised or zero; a zero's e is ignored):
+ * fl_make(floor(a.m b.m / 2^62), a.e + b.e + 62), where the floored product
+ * has magnitude in [2^60, 2^62) (|a.m b.m| in [2^122, 2^124), and the floor
+ * of a negative one is at most 2^62 - 1 in magnitude since |m| <= 2^62 - 1),
+ * so its normalisation is at most a one-bit left shift: exact, no rounding. */
+FL_INLINE struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
 {
-    __int128 p = (__int128)a.m * b.m; /* |p| in [2^122, 2^124) */
-    return fl_make((int64_t)(p >> 62), a.e + b.e + 62);
+    __int128 p = (__int128)a.m * b.m;
+    int64_t q = (int64_t)(p >> 62);
+    uint64_t aq = q < 0 ? (uint64_t)0 - (uint64_t)q : (uint64_t)q;
+    int sh = (int)(aq >> 61) ^ 1; /* 1 when the top bit is at 60 */
+    struct lum_fl r;
+    r.m = (int64_t)((uint64_t)q << sh);
+    r.e = q == 0 ? 0 : a.e + b.e + 62 - sh;
+    return r;
 }
 
-static inline struct lum_fl fl_recip(struct lum_fl a) /* a != 0 */
+/* fl_mul for a, b > 0 (both normalised): the same floored product, which is
+ * then positive, so no sign or zero handling is needed. */
+FL_INLINE struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
+{
+    uint64_t q = (uint64_t)(((unsigned __int128)(uint64_t)a.m * (uint64_t)b.m) >> 62);
+    int sh = (int)(q >> 61) ^ 1;
+    struct lum_fl r;
+    r.m = (int64_t)(q << sh);
+    r.e = a.e + b.e + 62 - sh;
+    return r;
+}
+
+/* fl_add for a, b > 0 (both normalised): fl_make(a.m + (b.m >> d), a.e) with
+ * a the operand of larger exponent.  The sum lies in [2^61, 2^63), so
+ * fl_make either keeps it or shifts it right one bit with rounding (ties up),
+ * where only 2^63 - 1 rounds up to 2^62 and needs the second shift. */
+FL_INLINE struct lum_fl fl_add_pp(struct lum_fl a, struct lum_fl b)
+{
+    if (a.e < b.e) {
+        struct lum_fl t = a;
+        a = b;
+        b = t;
+    }
+    int d = a.e - b.e;
+    if (d > 62)
+        return a;
+    uint64_t sum = (uint64_t)a.m + ((uint64_t)b.m >> d);
+    uint64_t hi = sum >> 62; /* 0 or 1 */
+    sum = (sum >> hi) + (sum & hi);
+    uint64_t c = sum >> 62; /* carry: sum was 2^63 - 1 */
+    struct lum_fl r;
+    r.m = (int64_t)(sum >> c);
+    r.e = a.e + (int32_t)hi + (int32_t)c;
+    return r;
+}
+
+/* fl_add for a >= 0 (normalised or zero) and b > 0 (normalised) */
+FL_INLINE struct lum_fl fl_add_0p(struct lum_fl a, struct lum_fl b)
+{
+    return a.m == 0 ? b : fl_add_pp(a, b);
+}
+
+/* fl_mul(a, a): the product is >= 0, so its floor needs no sign handling */
+FL_INLINE struct lum_fl fl_sq(struct lum_fl a)
+{
+    uint64_t q = (uint64_t)(((__int128)a.m * a.m) >> 62);
+    int sh = (int)(q >> 61) ^ 1;
+    struct lum_fl r;
+    r.m = (int64_t)(q << sh);
+    r.e = q == 0 ? 0 : a.e + a.e + 62 - sh;
+    return r;
+}
+
+/* fl_add for a, b >= 0 (normalised or zero) */
+FL_INLINE struct lum_fl fl_add_00(struct lum_fl a, struct lum_fl b)
+{
+    if (a.m == 0)
+        return b;
+    if (b.m == 0)
+        return a;
+    return fl_add_pp(a, b);
+}
+
+FL_INLINE struct lum_fl fl_recip(struct lum_fl a) /* a != 0 */
 {
     uint64_t am = a.m < 0 ? (uint64_t)-a.m : (uint64_t)a.m;
     uint64_t r = fx_recip_norm(am << 1); /* 2^123 / |m| */
     return fl_make(a.m < 0 ? -(int64_t)r : (int64_t)r, -123 - a.e);
 }
 
-static inline struct lum_fl fl_div(struct lum_fl a, struct lum_fl b)
+FL_INLINE struct lum_fl fl_div(struct lum_fl a, struct lum_fl b)
 {
     return fl_mul(a, fl_recip(b));
 }
 
-static inline struct lum_fl fl_add(struct lum_fl a, struct lum_fl b)
+FL_INLINE struct lum_fl fl_add(struct lum_fl a, struct lum_fl b)
 {
     if (a.m == 0)
         return b;
@@ -188,19 +267,91 @@ static const int64_t lum_rsqrt_tab[256] = {
     821276010409659574LL, 820463267993446240LL, 819652933703890792LL, 818844995672447021LL,
     818039442112300032LL, 817236261317644028LL, 816435441662967871LL, 815636971602348331LL,
 };
+/* fx_mul60(y, y) of each lum_rsqrt_tab entry y: the first Newton step's
+ * square, exactly as it would be computed */
+static const int64_t lum_rsqrt_sq[256] = {
+    1150674094266482751LL, 1146205457007195440LL, 1141771393343724665LL, 1137371503581321102LL,
+    1133005394162582825LL, 1128672677550106408LL, 1124372972111820290LL, 1120105902008929130LL,
+    1115871097086400098LL, 1111668192765924015LL, 1107496829941286401LL, 1103356654876085329LL,
+    1099247319103734919LL, 1095168479329695086LL, 1091119797335869967LL, 1087100939887119063LL,
+    1083111578639826884LL, 1079151390052478340LL, 1075220055298188800LL, 1071317260179139114LL,
+    1067442695042867364LL, 1063596054700370544LL, 1059777038345970650LL, 1055985349478900988LL,
+    1052220695826569790LL, 1048482789269459417LL, 1044771345767620623LL, 1041086085288722490LL,
+    1037426731737619775LL, 1033793012887400440LL, 1030184660311877228LL, 1026601409319488090LL,
+    1023042998888571320LL, 1019509171603982128LL, 1015999673595018333LL, 1012514254474623759LL,
+    1009052667279838721LL, 1005614668413467890LL, 1002200017586936590LL, 998808477764307364LL,
+    995439815107429429LL, 992093798922194373LL, 988770201605872113LL, 985468798595501922LL,
+    982189368317313896LL, 978931692137156967LL, 975695554311910169LL, 972480741941854450LL,
+    969287044923983008LL, 966114255906228562LL, 962962170242586707LL, 959830585949114881LL,
+    956719303660787118LL, 953628126589185221LL, 950556860481007492LL, 947505313577376648LL,
+    944473296573929043LL, 941460622581667705LL, 938467107088562244LL, 935492567921879005LL,
+    932536825211225359LL, 929599701352292364LL, 926681020971280459LL, 923780610889993196LL,
+    920898300091584481LL, 918033919686945026LL, 915187302881714188LL, 912358284943903635LL,
+    909546703172119649LL, 906752396864371201LL, 903975207287451227LL, 901214977646878858LL,
+    898471553057390641LL, 895744780513969122LL, 893034508863397356LL, 890340588776328283LL,
+    887662872719858123LL, 885001214930593182LL, 882355471388199778LL, 879725499789427200LL,
+    877111159522593836LL, 874512311642526891LL, 871928818845946310LL, 869360545447283728LL,
+    866807357354927536LL, 864269122047885288LL, 861745708552854966LL, 859236987421696728LL,
+    856742830709297027LL, 854263111951817152LL, 851797706145318401LL, 849346489724756333LL,
+    846909340543336660LL, 844486137852225539LL, 842076762280607207LL, 839681095816082008LL,
+    837299021785398087LL, 834930424835510115LL, 832575190914958607LL, 830233207255563504LL,
+    827904362354425880LL, 825588545956231680LL, 823285649035851676LL, 820995563781231782LL,
+    818718183576568172LL, 816453402985761621LL, 814201117736145727LL, 811961224702483703LL,
+    809733621891228603LL, 807518208425041931LL, 805314884527565692LL, 803123551508443063LL,
+    800944111748582973LL, 798776468685663940LL, 796620526799872674LL, 794476191599873018LL,
+    792343369609000875LL, 790221968351680926LL, 788111896340060950LL, 786013063060859722LL,
+    783925378962424505LL, 781848755441994241LL, 779783104833164666LL, 777728340393551584LL,
+    775684376292648688LL, 773651127599876346LL, 771628510272817846LL, 769616441145639702LL,
+    767614837917692655LL, 765623619142290081LL, 763642704215660610LL, 761672013366071809LL,
+    759711467643121816LL, 757760988907195959LL, 755820499819085342LL, 753889923829764562LL,
+    751969185170325672LL, 750058208842065632LL, 748156920606724527LL, 746265246976871873LL,
+    744383115206438401LL, 742510453281390757LL, 740647189910546614LL, 738793254516527724LL,
+    736948577226848504LL, 735113088865137798LL, 733286720942491494LL, 731469405648953719LL,
+    729661075845124415LL, 727861665053891062LL, 726071107452282475LL, 724289337863442517LL,
+    722516291748721728LL, 720751905199884800LL, 718996114931431976LL, 717248858273032384LL,
+    715510073162067457LL, 713779698136282529LL, 712057672326544816LL, 710343935449705958LL,
+    708638427801567409LL, 706941090249946888LL, 705251864227844267LL, 703570691726705187LL,
+    701897515289780798LL, 700232278005582030LL, 698574923501426807LL, 696925395937078692LL,
+    695283639998475444LL, 693649600891546007LL, 692023224336114481LL, 690404456559889651LL,
+    688793244292538683LL, 687189534759843599LL, 685593275677939200LL, 684004415247631115LL,
+    682422902148792661LL, 680848685534839276LL, 679281715027279232LL, 677721940710339440LL,
+    676169313125665122LL, 674623783267092174LL, 673085302575491051LL, 671553822933681060LL,
+    670029296661413906LL, 668511676510425427LL, 667000915659554408LL, 665496967709927454LL,
+    663999786680208832LL, 662509327001914312LL, 661025543514787964LL, 659548391462240951LL,
+    658077826486851340LL, 656613804625923972LL, 655156282307109492LL, 653705216344081564LL,
+    652260563932271438LL, 650822282644658932LL, 649390330427618979LL, 647964665596822889LL,
+    646545246833193485LL, 645132033178913281LL, 643724984033484898LL, 642324059149842929LL,
+    640929218630516452LL, 639540422923841443LL, 638157632820222327LL, 636780809448441912LL,
+    635409914272019000LL, 634044909085612945LL, 632685756011474438LL, 631332417495941874LL,
+    629984856305982552LL, 628643035525778117LL, 627306918553353509LL, 625976469097248836LL,
+    624651651173233494LL, 623332429101061934LL, 622018767501270445LL, 620710631292014355LL,
+    619407985685945069LL, 618110796187126337LL, 616819028587989187LL, 615532648966324976LL,
+    614251623682315975LL, 612975919375602962LL, 611705502962389277LL, 610440341632580819LL,
+    609180402846961457LL, 607925654334403349LL, 606676064089111667LL, 605431600367903232LL,
+    604192231687518579LL, 602957926821966958LL, 601728654799903825LL, 600504384902040338LL,
+    599285086658584418LL, 598070729846712920LL, 596861284488074471LL, 595656720846322555LL,
+    594457009424678401LL, 593262120963523268LL, 592072026438019711LL, 590886697055761413LL,
+    589706104254451200LL, 588530219699606831LL, 587359015282294181LL, 586192463116887440LL,
+    585030535538855948LL, 583873205102577301LL, 582720444579176358LL, 581572226954389805LL,
+    580428525426455902LL, 579289313404029099LL, 578154564504119150LL, 577024252550054401LL,
+};
 #define LUM_RSQRT1_2_Q60 ((int64_t)815238614083298888LL) /* 1/sqrt 2 */
 
 /* 1/sqrt(a) for a > 0: table seed (relative error <= 0.1%) and three Newton
  * steps (each e -> 1.5 e^2): relative error < 2^-58, the Q60 rounding.  (Two
  * steps would leave 4e-12, which D - sin D below amplifies 1000-fold.) */
-static struct lum_fl fl_rsqrt(struct lum_fl a)
+FL_INLINE struct lum_fl fl_rsqrt(struct lum_fl a)
 {
     int64_t M = a.m >> 1; /* Q60 value in [1, 2) */
     int32_t E = a.e + 61;
     int odd = E & 1;
-    int64_t y = lum_rsqrt_tab[(M - FX_Q60_ONE) >> 52];
-    for (int i = 0; i < 3; i++) {
-        int64_t t = 3 * FX_Q60_ONE - fx_mul60(M, fx_mul60(y, y));
+    int j = (int)((M - FX_Q60_ONE) >> 52);
+    int64_t y = lum_rsqrt_tab[j];
+    /* the three steps, the first with its square from lum_rsqrt_sq */
+    int64_t t = 3 * FX_Q60_ONE - fx_mul60(M, lum_rsqrt_sq[j]);
+    y = fx_mulq(y, t, 61);
+    for (int i = 1; i < 3; i++) {
+        t = 3 * FX_Q60_ONE - fx_mul60(M, fx_mul60(y, y));
         y = fx_mulq(y, t, 61);
     }
     if (odd) {
@@ -210,13 +361,19 @@ static struct lum_fl fl_rsqrt(struct lum_fl a)
     return fl_make(y, -60 - E / 2);
 }
 
+/* fl_rsqrt out of line, for lum_point_init (once per point) */
+static __attribute__((noinline)) struct lum_fl fl_rsqrt_call(struct lum_fl a)
+{
+    return fl_rsqrt(a);
+}
+
 static inline struct lum_fl fl_sqrt(struct lum_fl a)
 {
     return a.m == 0 ? a : fl_mul(a, fl_rsqrt(a));
 }
 
 /* value * 2^frac as int64, saturating at +-lim (lim > 0), rounded */
-static int64_t fl_to_fixed(struct lum_fl a, int frac, int64_t lim)
+FL_INLINE int64_t fl_to_fixed(struct lum_fl a, int frac, int64_t lim)
 {
     if (a.m == 0)
         return 0;
@@ -235,7 +392,7 @@ static int64_t fl_to_fixed(struct lum_fl a, int frac, int64_t lim)
 }
 
 /* a <= b for a, b >= 0 */
-static int fl_le_pos(struct lum_fl a, struct lum_fl b)
+FL_INLINE int fl_le_pos(struct lum_fl a, struct lum_fl b)
 {
     if (a.m == 0)
         return 1;
@@ -290,9 +447,9 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
         int64_t e2 = fx_mul60(eps, eps);
         iL = fl_make(FX_Q60_ONE - eps / 2 + (3 * e2) / 8, -60);
     } else {
-        iL = fl_rsqrt(fl_make(L2, -60));
+        iL = fl_rsqrt_call(fl_make(L2, -60));
     }
-    struct lum_fl iL2 = fl_mul(iL, iL);
+    struct lum_fl iL2 = fl_mul_pp(iL, iL);
     /* |d_i| < 2^24, |L_i| <= 2^30 + 2: every product below is exact */
     int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* Q46 */
     pt->v[0] = fl_to_fixed(fl_mul(fl_make(t0, -46), iL), 46, INT64_MAX);
@@ -311,10 +468,10 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
         return;
     }
     struct lum_fl cx = fl_make(c[0], -46), cy = fl_make(c[1], -46), cz = fl_make(c[2], -46);
-    struct lum_fl rho2 = fl_add(fl_add(fl_mul(cx, cx), fl_mul(cy, cy)), fl_mul(cz, cz));
-    rho2 = fl_mul(rho2, iL2);
-    struct lum_fl irho = fl_rsqrt(rho2);
-    struct lum_fl rho = fl_mul(rho2, irho);
+    struct lum_fl rho2 = fl_add_00(fl_add_00(fl_sq(cx), fl_sq(cy)), fl_sq(cz));
+    rho2 = fl_mul_pp(rho2, iL2); /* > 0: c != 0 */
+    struct lum_fl irho = fl_rsqrt_call(rho2);
+    struct lum_fl rho = fl_mul_pp(rho2, irho);
     /* h = -c.m / |L|^2: 128-bit sum of exact products (Q106, < 2^117) */
     __int128 hm = (__int128)c[0] * m[0] + (__int128)c[1] * m[1] + (__int128)c[2] * m[2];
     unsigned __int128 ah = (unsigned __int128)(hm < 0 ? -hm : hm);
@@ -343,28 +500,31 @@ static const int64_t lum_dms_c[6] = {
 
 struct lum_geo { /* one part, as lum_fl, from lum_point and s0, s1 */
     struct lum_fl rho, irho, rho2, x1, x2, dx, I2; /* I2 = I / 2 in lux m */
+    struct lum_fl xs; /* fl_add(x1, x2), made directly from x1 + x2 */
     int64_t eta, g; /* Q60 */
 };
 
 static struct lum_fl lum_exact(const struct lum_geo *q)
 {
-    struct lum_fl x1s = fl_mul(q->x1, q->x1), x2s = fl_mul(q->x2, q->x2);
-    struct lum_fl r1s = fl_add(x1s, q->rho2), r2s = fl_add(x2s, q->rho2);
-    struct lum_fl RR = fl_mul(r1s, r2s);
-    struct lum_fl iR = fl_rsqrt(RR), R = fl_mul(RR, iR);
+    struct lum_fl x1s = fl_sq(q->x1), x2s = fl_sq(q->x2);
+    struct lum_fl r1s = fl_add_0p(x1s, q->rho2), r2s = fl_add_0p(x2s, q->rho2);
+    struct lum_fl RR = fl_mul_pp(r1s, r2s);
+    struct lum_fl iR = fl_rsqrt(RR), R = fl_mul_pp(RR, iR);
     struct lum_fl x12 = fl_mul(q->x1, q->x2);
-    struct lum_fl T2 = fl_mul(q->dx, iR);
-    struct lum_fl sinS = fl_mul(fl_mul(q->rho, fl_add(q->x1, q->x2)), iR);
+    struct lum_fl T2 = fl_mul_pp(q->dx, iR);
+    struct lum_fl sinS = fl_mul(fl_mul(q->rho, q->xs), iR);
     struct lum_fl Anum; /* R - x1 x2 + rho^2 */
     if (fl_sign(x12) > 0) {
-        struct lum_fl s = fl_add(fl_add(x1s, x2s), q->rho2);
-        Anum = fl_add(fl_div(fl_mul(q->rho2, s), fl_add(R, x12)), q->rho2);
+        /* x1, x2 != 0 here, so x1s, x2s > 0 */
+        struct lum_fl s = fl_add_pp(fl_add_pp(x1s, x2s), q->rho2);
+        struct lum_fl ir = fl_recip(fl_add_pp(R, x12));
+        Anum = fl_add_pp(fl_mul_pp(fl_mul_pp(q->rho2, s), ir), q->rho2);
     } else {
-        Anum = fl_add(fl_add(R, fl_neg(x12)), q->rho2);
+        Anum = fl_add_pp(fl_add_0p(fl_neg(x12), R), q->rho2);
     }
-    struct lum_fl A = fl_mul(Anum, iR);
+    struct lum_fl A = fl_mul_pp(Anum, iR);
     /* tan D = num / den */
-    struct lum_fl num = fl_mul(q->rho, q->dx), den = fl_add(q->rho2, x12);
+    struct lum_fl num = fl_mul_pp(q->rho, q->dx), den = fl_add(q->rho2, x12);
     struct lum_fl T1;
     struct lum_fl den16 = den;
     den16.e -= 4;
@@ -381,7 +541,7 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
         int64_t yn = fl_to_fixed(num, -e, INT64_MAX);
         int64_t xd = fl_to_fixed(den, -e, INT64_MAX);
         int64_t D = fx_atan2_q60(yn, xd);
-        int64_t sD = fl_to_fixed(fl_mul(num, iR), 60, FX_Q60_ONE);
+        int64_t sD = fl_to_fixed(fl_mul_pp(num, iR), 60, FX_Q60_ONE);
         T1 = fl_mul(fl_q60(D - sD), q->irho);
     }
     struct lum_fl eta = fl_q60(q->eta), g = fl_q60(q->g);
@@ -545,6 +705,12 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
     q.g = pt->v[5];
     q.x1 = fl_make(x1, -46);
     q.x2 = fl_make(x2, -46);
+    /* fl_add(q.x1, q.x2) == fl_make(x1 + x2, -46): |x1|, |x2| < 2^62 (|s| <
+     * 2^31 and |t0| < 2^55), so each fl_make above is an exact left shift by
+     * k1, k2 bits; fl_add shifts the one of larger k back by |k1 - k2|, which
+     * loses nothing, so its sum is exactly (x1 + x2) << min(k1, k2), and
+     * fl_make of a value with zero low bits rounds as that of the value. */
+    q.xs = fl_make(x1 + x2, -46);
     q.dx = fl_make((int64_t)(s1 - s0), -16);
     q.I2 = fl_make(l->intensity, -17);
     struct lum_fl e = mode == LUM_PAPER ? lum_paper(&q) : lum_exact(&q);

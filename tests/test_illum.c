@@ -535,6 +535,254 @@ static void test_illum_on_lamp_line(void **st_)
     assert_int_equal(lum_part(&c.pt, &c.l, 100, 50, LUM_EXACT), 0);
 }
 
+/* Golden values: lum_part on fixed inputs, both modes, as computed by the
+ * code before the soft-float fast paths (perf-lum); any change to the
+ * arithmetic that moves a single output bit fails here. */
+struct golden_cfg {
+    struct fx_vec q1, q2, p, n;
+    int32_t I;
+    struct {
+        int32_t s0, s1;
+        int64_t exact, paper;
+    } part[4];
+};
+static const struct golden_cfg golden[24] = {
+    {{0, 0, 131072}, {78643, 0, 131072}, {39321, 65536, 0}, {0, 0, 1073741824}, 16580608,
+     {{0, 78643, 870078765LL, 870066059LL},
+      {26214, 26215, 11403LL, 11403LL},
+      {39314, 39330, 185377LL, 185377LL},
+      {39321, 78638, 434994013LL, 434987666LL}}},
+    {{0, 0, 131072}, {78643, 0, 131072}, {200000, 30000, 0}, {0, 0, 1073741824}, 16580608,
+     {{0, 78643, 212074222LL, 212074222LL},
+      {26214, 26215, 2103LL, 2103LL},
+      {39221, 39421, 508834LL, 508834LL},
+      {1, 78642, 212068213LL, 212068213LL}}},
+    {{0, 0, 131072}, {78643, 0, 131072}, {39321, 0, 131071}, {0, 0, 1073741824}, 16580608,
+     {{0, 78643, 436958533023238LL, 436958533023238LL},
+      {26214, 26215, 0LL, 0LL},
+      {39314, 39330, 436569339393227LL, 436569339393227LL},
+      {39321, 78638, 218479266511619LL, 218479266511619LL}}},
+    {{0, 0, 131072}, {78643, 0, 131072}, {39321, 3, 131072}, {0, -1073741824, 0}, 16580608,
+     {{0, 78643, 145652844341053LL, 145652844341053LL},
+      {26214, 26215, 0LL, 0LL},
+      {39314, 39330, 142659045717741LL, 142659045717741LL},
+      {39321, 78638, 72826422170526LL, 72826422170526LL}}},
+    {{0, 0, 131072}, {78643, 0, 131072}, {39321, 0, 0}, {1073741824, 0, 0}, 16580608,
+     {{0, 78643, 4089LL, 4089LL},
+      {26214, 26215, 0LL, 1587LL},
+      {39314, 39330, 2LL, 2LL},
+      {39321, 78638, 87599819LL, 87599819LL}}},
+    {{0, 0, 131072}, {78643, 0, 131072}, {39321, 0, 0}, {0, 759250125, 759250125}, 16580608,
+     {{0, 78643, 850426999LL, 850396843LL},
+      {26214, 26215, 11224LL, 11224LL},
+      {39314, 39330, 183192LL, 183192LL},
+      {39321, 78638, 425170133LL, 425155070LL}}},
+    {{-2097152, -2097152, -2097152}, {2097152, 2097152, 2097152}, {2097152, -2097152, 0}, {0, 0, 1073741824}, 2147483647,
+     {{0, 7264748, 171LL, 171LL},
+      {2421582, 2421583, 0LL, 709LL},
+      {3632366, 3632382, 0LL, 0LL},
+      {3632373, 7264743, 2104093521LL, 2104093521LL}}},
+    {{-2097152, -2097152, -2097152}, {2097152, 2097152, 2097152}, {-2097152, 2097152, 2097152}, {619925131, -619925131, -619925131}, 2147483647,
+     {{0, 7264748, 13050448468LL, 13050431503LL},
+      {2421582, 2421583, 1609LL, 1609LL},
+      {4843158, 4843174, 46341LL, 46341LL},
+      {4843165, 7264743, 4805819547LL, 4805791292LL}}},
+    {{100, 200, 300}, {104, 197, 301}, {-2097152, 2097152, -2097152}, {0, -1073741824, 0}, 65536,
+     {{0, 5, 0LL, 0LL},
+      {1, 2, 0LL, 0LL},
+      {0, 5, 0LL, 0LL},
+      {1, 4, 0LL, 0LL}}},
+    {{65536, 65536, 196608}, {65537, 65536, 196608}, {65536, 65536, 0}, {0, 0, 1073741824}, 32768000,
+     {{0, 1, 14222LL, 14222LL},
+      {0, 1, 14222LL, 14222LL},
+      {0, 1, 14222LL, 14222LL},
+      {1, 0, 0LL, 0LL}}},
+    {{-1522383, 539285, 519124}, {-741692, 436922, -1523988}, {1396180, -806313, -1905446}, {-974178591, -424305091, 154475777}, 1918255271,
+     {{0, 2189581, 3301848198LL, 3301751686LL},
+      {729860, 729861, 1090LL, 1090LL},
+      {1094690, 1094890, 280050LL, 280050LL},
+      {1, 2189580, 3301844806LL, 3301748293LL}}},
+    {{824062, 1824751, -206286}, {1660459, -585331, 1659983}, {1026815, -484267, 158313}, {706005633, 688259383, 425178281}, 1916371732,
+     {{0, 3160857, 33317842824LL, 33317991970LL},
+      {1053619, 1053620, 7730LL, 7730LL},
+      {2029488, 2029504, 327000LL, 327000LL},
+      {2029495, 3160852, 14691780866LL, 14691712441LL}}},
+    {{-48527, 1205794, -1794759}, {-185, 1186538, -1794759}, {291751, -81451, 197210}, {660103674, 743894879, -404728368}, 1112163458,
+     {{0, 52036, 97409213LL, 97409213LL},
+      {17345, 17346, 1860LL, 1860LL},
+      {25918, 26118, 374393LL, 374393LL},
+      {1, 52035, 97405470LL, 97405469LL}}},
+    {{-1846950, 383665, -761661}, {-992063, 1270925, 88909}, {-1419517, 827332, -336396}, {-643180569, -669205884, 539818250}, 230432299,
+     {{0, 1497174, 81302065140365LL, 81306116596120LL},
+      {499058, 499059, 5LL, 5LL},
+      {748584, 748600, 18722835429181LL, 18724241646164LL},
+      {748591, 1497169, 22535970501445LL, 22535724396624LL}}},
+    {{-982666, 837654, -333586}, {21690, -696893, 249049}, {-35679, 1050111, -1176126}, {-204604579, -552907981, 897413636}, 1975533625,
+     {{0, 1924326, 20938075129LL, 20938404926LL},
+      {641442, 641443, 14804LL, 14804LL},
+      {69728, 69744, 259281LL, 259281LL},
+      {69735, 1924321, 19831669045LL, 19831890273LL}}},
+    {{1056022, -1325358, 547117}, {842099, -1314558, 547117}, {-1831078, -749018, -1661230}, {490832481, 624072721, 722868049}, 1436631214,
+     {{0, 214195, 168642700LL, 168642695LL},
+      {71398, 71399, 767LL, 767LL},
+      {106997, 107197, 157312LL, 157312LL},
+      {1, 214194, 168641122LL, 168641117LL}}},
+    {{1232504, -1092488, -670107}, {-1841617, -1632979, 1755115}, {1855430, -34899, -1749922}, {47529119, -764069801, 752900940}, 160912431,
+     {{0, 3952727, 420558645LL, 420605406LL},
+      {1317575, 1317576, 95LL, 95LL},
+      {1976263, 1976463, 9737LL, 9737LL},
+      {0, 3952722, 420558588LL, 420605349LL}}},
+    {{1184544, 587145, 1913114}, {-2018853, -1049154, 1233407}, {-417102, -230962, 1573316}, {-536432889, -300124465, -880390007}, 405075440,
+     {{0, 3660769, 160904050171928LL, 160908338369758LL},
+      {1220256, 1220257, 0LL, 0LL},
+      {1830302, 1830318, 36712953243243LL, 36714915655765LL},
+      {1830309, 3660764, 135370631164352LL, 135375659982243LL}}},
+    {{317159, -276426, 1549192}, {186782, -248182, 1549192}, {1522456, -278648, 748698}, {-620441211, -71902446, 873386653}, 1939403664,
+     {{0, 133401, 994533936LL, 994535400LL},
+      {44467, 44468, 7741LL, 7741LL},
+      {66600, 66800, 1486869LL, 1486869LL},
+      {0, 133396, 994500955LL, 994502418LL}}},
+    {{1139701, 1416129, -1001123}, {-1535529, -1333304, -523494}, {1297016, -779314, 314900}, {532576815, 231540560, -903145840}, 1750909895,
+     {{0, 3865794, 4225907675LL, 4225917649LL},
+      {1288598, 1288599, 2568LL, 2568LL},
+      {1615169, 1615185, 31657LL, 31657LL},
+      {1615176, 3865789, 162721278LL, 162543104LL}}},
+    {{-1791723, -1949465, 2045578}, {847908, -289125, -677298}, {1094304, 854621, 2042046}, {-28127688, -189192667, -1056568252}, 2105707745,
+     {{0, 4139859, 9766339598LL, 9766485231LL},
+      {1379953, 1379954, 1310LL, 1310LL},
+      {2967098, 2967114, 62689LL, 62689LL},
+      {2967105, 4139854, 4676829763LL, 4677111251LL}}},
+    {{1854014, -1524268, -947857}, {1659547, -1568577, -947857}, {1756772, -1546387, -947918}, {-7807059, -1021248666, -331529358}, 2122876546,
+     {{0, 199451, 165576132992571LL, 165580596459103LL},
+      {66483, 66484, 0LL, 0LL},
+      {99718, 99734, 23560317076324LL, 23561813770789LL},
+      {99725, 199446, 138822824715267LL, 138828006457541LL}}},
+    {{-1119998, 1659418, 2069606}, {-1684636, 1095508, 647980}, {-1132832, 96481, 1705144}, {149843589, 917163709, 537846755}, 956556055,
+     {{0, 1630286, 7497999607LL, 7498129089LL},
+      {543428, 543429, 6364LL, 6364LL},
+      {862866, 862882, 87644LL, 87644LL},
+      {862873, 1630281, 2376037866LL, 2375883970LL}}},
+    {{722122, -626064, 992032}, {-1570866, 716577, 694440}, {419975, 940955, 1216440}, {-730709076, -198382385, 761334472}, 1548565656,
+     {{0, 2673769, 8461785145LL, 8461736800LL},
+      {891256, 891257, 3829LL, 3829LL},
+      {1021016, 1021032, 74057LL, 74057LL},
+      {1021023, 2673764, 6789894364LL, 6790035206LL}}},
+};
+
+static void test_illum_golden_values(void **st_)
+{
+    (void)st_;
+    for (int i = 0; i < (int)(sizeof golden / sizeof golden[0]); i++) {
+        const struct golden_cfg *g = &golden[i];
+        struct lum_lamp l;
+        struct lum_point pt;
+        lum_lamp_init(&l, &g->q1, &g->q2, g->I);
+        lum_point_init(&pt, &l, &g->p, &g->n);
+        for (int k = 0; k < 4; k++) {
+            fx_lux e = lum_part(&pt, &l, g->part[k].s0, g->part[k].s1, LUM_EXACT);
+            fx_lux f = lum_part(&pt, &l, g->part[k].s0, g->part[k].s1, LUM_PAPER);
+            if (e != g->part[k].exact || f != g->part[k].paper)
+                fprintf(stderr, "golden %d part %d: exact %lld (want %lld), paper %lld (want %lld)\n", i,
+                        k, (long long)e, (long long)g->part[k].exact, (long long)f,
+                        (long long)g->part[k].paper);
+            assert_true(e == g->part[k].exact);
+            assert_true(f == g->part[k].paper);
+        }
+    }
+}
+
+/* FNV-1a over lum_point_init's fields (v[0..5], w[0..3]) and lum_part of four
+ * parts in both modes, for n configurations from a fixed xorshift sequence:
+ * random lamps and points within the scene limits, points near the lamp's
+ * line, normals facing the lamp's middle, parts over the whole lamp, a random
+ * piece, around the foot of the perpendicular and a 1-unit piece. */
+static uint64_t golden_mix(uint64_t h, uint64_t v)
+{
+    for (int i = 0; i < 8; i++) {
+        h ^= (v >> (8 * i)) & 0xff;
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+static uint64_t golden_hash(int n,
+                            void (*lamp_init)(struct lum_lamp *, const struct fx_vec *,
+                                              const struct fx_vec *, int32_t),
+                            void (*point_init)(struct lum_point *, const struct lum_lamp *,
+                                               const struct fx_vec *, const struct fx_vec *),
+                            fx_lux (*part)(const struct lum_point *, const struct lum_lamp *,
+                                           int32_t, int32_t, enum lum_mode))
+{
+    uint64_t s = 0x2545f4914f6cdd1dULL, h = 0xcbf29ce484222325ULL;
+#define GOLDEN_RND() (s ^= s << 13, s ^= s >> 7, s ^= s << 17, s)
+#define GOLDEN_R(lim) ((int32_t)(GOLDEN_RND() % (uint64_t)(2 * (int64_t)(lim) + 1)) - (int32_t)(lim))
+    const int32_t lim = 32 << 16, u = 1 << 30;
+    for (int i = 0; i < n; i++) {
+        struct fx_vec q1 = {GOLDEN_R(lim), GOLDEN_R(lim), GOLDEN_R(lim)}, q2, p, nv;
+        int64_t r = (int64_t)1 << (GOLDEN_RND() % 22 + 1);
+        q2.x = q1.x + GOLDEN_R(r);
+        q2.y = q1.y + GOLDEN_R(r);
+        q2.z = q1.z + GOLDEN_R(r);
+        if (i % 4 == 0) { /* near the lamp's line */
+            int64_t t = (int64_t)(GOLDEN_RND() % 1025) - 256, off = (int64_t)1 << (GOLDEN_RND() % 20);
+            p.x = (int32_t)(q1.x + (q2.x - q1.x) * t / 512 + GOLDEN_R(off));
+            p.y = (int32_t)(q1.y + (q2.y - q1.y) * t / 512 + GOLDEN_R(off));
+            p.z = (int32_t)(q1.z + (q2.z - q1.z) * t / 512 + GOLDEN_R(off));
+        } else {
+            p.x = GOLDEN_R(lim);
+            p.y = GOLDEN_R(lim);
+            p.z = GOLDEN_R(lim);
+        }
+        /* a normal with components of one scale (not unit: any Q2.30 is taken) */
+        nv.x = GOLDEN_R(u / 2);
+        nv.y = GOLDEN_R(u / 2);
+        nv.z = GOLDEN_R(u / 2);
+        int64_t mx = ((int64_t)q1.x + q2.x) / 2 - p.x, my = ((int64_t)q1.y + q2.y) / 2 - p.y,
+                mz = ((int64_t)q1.z + q2.z) / 2 - p.z;
+        if (mx * (nv.x >> 8) + my * (nv.y >> 8) + mz * (nv.z >> 8) < 0) {
+            nv.x = -nv.x;
+            nv.y = -nv.y;
+            nv.z = -nv.z;
+        }
+        int32_t I = (int32_t)(GOLDEN_RND() % 0x7fffffffu) + 1;
+        struct lum_lamp l;
+        struct lum_point pt;
+        lamp_init(&l, &q1, &q2, I);
+        point_init(&pt, &l, &p, &nv);
+        for (int k = 0; k < 6; k++)
+            h = golden_mix(h, (uint64_t)pt.v[k]);
+        for (int k = 0; k < 4; k++)
+            h = golden_mix(h, (uint64_t)(uint32_t)pt.w[k]);
+        int32_t len = l.len, t0 = (int32_t)(pt.v[0] >> 30);
+        int32_t a = len ? (int32_t)(GOLDEN_RND() % (uint64_t)len) : 0;
+        int32_t b = a + (int32_t)(GOLDEN_RND() % (uint64_t)(len - a + 1));
+        int32_t f0 = t0 - (int32_t)(GOLDEN_RND() % 4096), f1 = t0 + (int32_t)(GOLDEN_RND() % 4096);
+        f0 = f0 < 0 ? 0 : f0 > len ? len : f0;
+        f1 = f1 < 0 ? 0 : f1 > len ? len : f1;
+        int32_t sp[4][2] = {{0, len}, {a, b}, {f0, f1}, {a, a + 1 > len ? len : a + 1}};
+        for (int k = 0; k < 4; k++)
+            for (int m = 0; m < 2; m++)
+                h = golden_mix(h, (uint64_t)part(&pt, &l, sp[k][0], sp[k][1], (enum lum_mode)m));
+    }
+#undef GOLDEN_R
+#undef GOLDEN_RND
+    return h;
+}
+
+/* The hash as the code before perf-lum's fast paths computed it: lum_point's
+ * fields are illum.c's business, so a deliberate change of their layout or
+ * of the arithmetic must regenerate it; an accidental one fails here. */
+#define GOLDEN_HASH_20000 0xbb5ebfb3e1ed6cdbULL
+
+static void test_illum_golden_hash(void **st_)
+{
+    (void)st_;
+    uint64_t h = golden_hash(20000, lum_lamp_init, lum_point_init, lum_part);
+    if (h != GOLDEN_HASH_20000)
+        fprintf(stderr, "golden hash 0x%016llx\n", (unsigned long long)h);
+    assert_true(h == GOLDEN_HASH_20000);
+}
+
 /* a point facing away gets no light (the tiny negative is clamped) */
 static void test_illum_never_negative(void **st_)
 {
@@ -562,6 +810,8 @@ int main(void)
         cmocka_unit_test(test_illum_extreme_inputs_stay_in_range),
         cmocka_unit_test(test_illum_on_lamp_line),
         cmocka_unit_test(test_illum_never_negative),
+        cmocka_unit_test(test_illum_golden_values),
+        cmocka_unit_test(test_illum_golden_hash),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
