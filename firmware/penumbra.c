@@ -40,6 +40,19 @@ void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx
     pl->len = (int32_t)fx_isqrt64((uint64_t)(dx * dx + dy * dy + dz * dz));
 }
 
+static int64_t pen_abs(int64_t v)
+{
+    return v < 0 ? -v : v;
+}
+
+/* Shift that brings |v| (v >= 0) below 2^bits. */
+static int pen_fit(int64_t v, int bits)
+{
+    /* the least s >= 0 with v >> s < 2^bits: v's bit length less bits */
+    int len = v > 0 ? 64 - __builtin_clzll((uint64_t)v) : 0;
+    return len > bits ? len - bits : 0;
+}
+
 /* Keep the part of [*lo, *hi] where g(s) >= 0, g linear with g(0) = g1 and
  * g(len) = g2 (app. 4: the crossing is at len * g1 / (g1 - g2); which side
  * stays is the sign of the denominator). */
@@ -52,10 +65,14 @@ static void pen_clip(int64_t g1, int64_t g2, int32_t len, int32_t *lo, int32_t *
         *hi = 0;
         return;
     }
-    /* scale both down to 31 bits: the ratio keeps 30 bits of precision */
-    while (g1 > INT32_MAX || g1 < -INT32_MAX || g2 > INT32_MAX || g2 < -INT32_MAX) {
-        g1 /= 2;
-        g2 /= 2;
+    /* scale both down to 31 bits (|g| <= INT32_MAX): the ratio keeps 30
+     * bits of precision.  Halving k times with truncation toward zero is
+     * |g| >> k with g's sign, so one shift by the least sufficient k does
+     * it (|g| < 2^62: no INT64_MIN) */
+    int k = pen_fit(pen_abs(g1) | pen_abs(g2), 31);
+    if (k) {
+        g1 = g1 >= 0 ? g1 >> k : -(-g1 >> k);
+        g2 = g2 >= 0 ? g2 >> k : -(-g2 >> k);
     }
     int64_t den = g1 - g2; /* nonzero: the signs differ */
     int64_t num = (int64_t)len * g1;
@@ -96,12 +113,16 @@ static void pen_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
     const uint16_t *fv = scn_face_verts(fc);
     const struct scn_vtx *vt = scn_vertex(fw, o, 0);
     int64_t c[3] = {0, 0, 0};
+    for (unsigned i = 0; i < fc->nverts; i++) {
+        const struct scn_vtx *v = vt + fv[i];
+        c[0] += v->x;
+        c[1] += v->y;
+        c[2] += v->z;
+    }
     for (int k = 0; k < 3; k++) {
-        if (n[k] == 0)
-            continue; /* its term is 0 whatever c[k] (a box face: two of three) */
-        for (unsigned i = 0; i < fc->nverts; i++) {
-            const struct scn_vtx *v = vt + fv[i];
-            c[k] += k == 0 ? v->x : k == 1 ? v->y : v->z;
+        if (n[k] == 0) {
+            c[k] = 0; /* its term is 0 whatever c[k] (a box face: two of three) */
+            continue;
         }
         int64_t t = c[k] * 65536, m = fc->nverts;
         c[k] = t >= 0 ? (t + m / 2) / m : -((-t + m / 2) / m);
@@ -118,6 +139,27 @@ static void pen_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
     out->q2 = r[2];
 }
 
+/* Box faces (scene.h, SCN_OBJ_BOX): z max, z min, x max, x min, y max, y min;
+ * face k^1 is opposite face k, the other four are its neighbours. */
+static const uint8_t pen_box_axis[6] = {2, 2, 0, 0, 1, 1};
+
+/* pen_face_vals of face k of a box, in closed form (equal to it, bit for
+ * bit): scn_plane gives n = +-axis exactly (Q2.30 one >> 2 = 2^28), and the
+ * centroid of the face's four corners is its coordinate on that axis,
+ * bmax (even k) or bmin (odd k), times 65536 with no rounding.  The box's
+ * corners are its bounding box (scene.c). */
+static void pen_box_vals(const struct scn_object *o, unsigned k, const struct fx_vec *p,
+                         const struct pen_lamp *pl, struct pen_fval *out)
+{
+    unsigned ax = pen_box_axis[k];
+    const int16_t *cb = (k & 1u) ? &o->bmin.x : &o->bmax.x;
+    int64_t c = (int64_t)cb[ax] * 65536;
+    int64_t n = (k & 1u) ? -((int64_t)1 << 28) : (int64_t)1 << 28;
+    out->p = n * ((int64_t)(&p->x)[ax] * 1000 - c);
+    out->q1 = n * ((int64_t)(&pl->q1.x)[ax] * 1000 - c);
+    out->q2 = n * ((int64_t)(&pl->q2.x)[ax] * 1000 - c);
+}
+
 /* One Q16.16 unit in the fine unit of pen_face_vals. */
 #define PEN_FINE_Q16 ((int64_t)1000 << 28)
 #define PEN_FCACHE 16 /* faces whose values pen_hidden keeps on the stack */
@@ -132,17 +174,22 @@ static void pen_fget(struct fw *fw, const struct scn_object *o, unsigned k,
         pen_face_vals(fw, o, o->first_face + k, p, pl, out);
 }
 
-static int64_t pen_abs(int64_t v)
+/* Clip [*lo, *hi] by the silhouette plane of front face k (values fk) and
+ * back face j (fj) through P (see pen_hidden).  Returns 0 when nothing of
+ * the lamp stays hidden (grazing, or the range emptied), else 1. */
+static int pen_edge(const struct pen_fval *fk, const struct pen_fval *fj, int32_t len,
+                    int32_t *lo, int32_t *hi)
 {
-    return v < 0 ? -v : v;
-}
-
-/* Shift that brings |v| (v >= 0) below 2^bits. */
-static int pen_fit(int64_t v, int bits)
-{
-    /* the least s >= 0 with v >> s < 2^bits: v's bit length less bits */
-    int len = v > 0 ? 64 - __builtin_clzll((uint64_t)v) : 0;
-    return len > bits ? len - bits : 0;
+    int sp = pen_fit(pen_abs(fk->p) | pen_abs(fj->p), 30);
+    int sq = pen_fit(pen_abs(fk->q1) | pen_abs(fk->q2) | pen_abs(fj->q1) | pen_abs(fj->q2), 31);
+    int64_t kp = fx_shr_round(fk->p, sp), jp = fx_shr_round(fj->p, sp);
+    int64_t g1 = jp * fx_shr_round(fk->q1, sq) - kp * fx_shr_round(fj->q1, sq);
+    int64_t g2 = jp * fx_shr_round(fk->q2, sq) - kp * fx_shr_round(fj->q2, sq);
+    /* g = -G: >= 0 on V's side */
+    if (g1 <= PEN_EPS_IN && g2 <= PEN_EPS_IN)
+        return 0; /* the lamp lies in the plane: grazing */
+    pen_clip(g1, g2, len, lo, hi);
+    return *lo < *hi;
 }
 
 int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
@@ -150,6 +197,7 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
 {
     struct scn_object *o = scn_object(fw, obj);
     unsigned nf = o->nfaces, k;
+    int box = (o->flags & SCN_OBJ_BOX) != 0;
     struct pen_fval cache[PEN_FCACHE], fk, fj;
     int64_t fmax = INT64_MIN;
     const int64_t eps = PEN_EPS * PEN_FINE_Q16;
@@ -157,7 +205,10 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
     if (lo >= hi)
         return 0;
     for (k = 0; k < nf; k++) {
-        pen_face_vals(fw, o, o->first_face + k, p, pl, &fk);
+        if (box)
+            pen_box_vals(o, k, p, pl, &fk);
+        else
+            pen_face_vals(fw, o, o->first_face + k, p, pl, &fk);
         if (k < PEN_FCACHE)
             cache[k] = fk;
         if (fk.p > fmax)
@@ -194,7 +245,27 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
      * face j is a back face.  S_t = [P, a, b] is the plane of the pencil of
      * k and j through P: G(X) = F_k(P) F_j(X) - F_j(P) F_k(X), which is <= 0
      * on V's side (F_k(P) > 0 >= F_j(P)); the lamp is clipped to G <= 0
-     * (app. 3-4: the crossing is at G(Q1) / (G(Q1) - G(Q2))). */
+     * (app. 3-4: the crossing is at G(Q1) / (G(Q1) - G(Q2))).  Every
+     * clip only narrows [lo, hi] (and the grazing exits return 0 whatever
+     * came before), so the answer does not depend on the order of the
+     * planes: a box takes its pairs (k, j) straight from the face layout. */
+    if (box) {
+        for (k = 0; k < 6; k++) {
+            if (cache[k].p <= 0)
+                continue;
+            for (unsigned j = 0; j < 6; j++) {
+                if (j == k || j == (k ^ 1u) || cache[j].p > 0)
+                    continue; /* not a neighbour, or both front */
+                if (cache[k].p < eps && -cache[j].p < eps)
+                    continue; /* P on the edge's line: seen end-on */
+                if (!pen_edge(&cache[k], &cache[j], pl->len, &lo, &hi))
+                    return 0;
+            }
+        }
+        *h0 = lo;
+        *h1 = hi;
+        return 1;
+    }
     struct scn_face *fp[PEN_FCACHE];
     for (k = 0; k < nf && k < PEN_FCACHE; k++)
         fp[k] = scn_face(fw, o->first_face + k);
@@ -208,9 +279,13 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
         for (unsigned e = 0; e < n; e++) {
             uint16_t va = fv[e], vb = fv[e + 1 == n ? 0 : e + 1];
             unsigned j;
+            /* the face along b -> a (every directed edge of a polyhedron
+             * is on exactly one face, scene.c): a cached front face cannot
+             * be it for the silhouette, so it is not searched */
             for (j = 0; j < nf; j++)
-                if (j != k && scn_face_has_edge(j < PEN_FCACHE ? fp[j] : scn_face(fw, o->first_face + j),
-                                           vb, va))
+                if (j < PEN_FCACHE ? cache[j].p <= 0 && scn_face_has_edge(fp[j], vb, va)
+                                   : j != k && scn_face_has_edge(scn_face(fw, o->first_face + j),
+                                                                 vb, va))
                     break;
             if (j == nf)
                 continue;
@@ -219,16 +294,7 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
                 continue; /* both front: not on the silhouette */
             if (fk.p < eps && -fj.p < eps)
                 continue; /* P on the edge's line: seen end-on */
-            int sp = pen_fit(pen_abs(fk.p) | pen_abs(fj.p), 30);
-            int sq = pen_fit(pen_abs(fk.q1) | pen_abs(fk.q2) | pen_abs(fj.q1) | pen_abs(fj.q2), 31);
-            int64_t kp = fx_shr_round(fk.p, sp), jp = fx_shr_round(fj.p, sp);
-            int64_t g1 = jp * fx_shr_round(fk.q1, sq) - kp * fx_shr_round(fj.q1, sq);
-            int64_t g2 = jp * fx_shr_round(fk.q2, sq) - kp * fx_shr_round(fj.q2, sq);
-            /* g = -G: >= 0 on V's side */
-            if (g1 <= PEN_EPS_IN && g2 <= PEN_EPS_IN)
-                return 0; /* the lamp lies in the plane: grazing */
-            pen_clip(g1, g2, pl->len, &lo, &hi);
-            if (lo >= hi)
+            if (!pen_edge(&fk, &fj, pl->len, &lo, &hi))
                 return 0;
         }
     }
@@ -237,25 +303,61 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
     return 1;
 }
 
-int pen_box_may_hide(struct fw *fw, unsigned obj, const struct pen_lamp *pl,
-                     const struct fx_vec *p)
+/* Q16.16 value of a bounding box coordinate, widened by a millimetre for
+ * rounding, as pen_box_may_hide compares it: trunc(mm * 65536 / 1000). */
+static int64_t pen_mm_q16(int32_t mm)
 {
-    struct scn_object *o = scn_object(fw, obj);
+    return (int64_t)mm * FX_LEN_ONE / 1000;
+}
+
+/* The bounding box of the triangle p-q1-q2 as millimetre bounds on an
+ * object's box: it may meet box [bmin, bmax] on axis k iff bmax[k] >=
+ * amin[k] and bmin[k] <= amax[k].  Exactly the test of the Q16.16 form
+ * (pen_mm_q16(bmax + 1) >= lo and pen_mm_q16(bmin - 1) <= hi, lo and hi
+ * the triangle's extent): pen_mm_q16 is nondecreasing, so each is a
+ * threshold on the millimetre value, found here once per point. */
+struct pen_tbox {
+    int32_t amin[3], amax[3];
+};
+
+static void pen_tbox_init(struct pen_tbox *tb, const struct pen_lamp *pl, const struct fx_vec *p)
+{
     const int32_t *pp = &p->x, *q1 = &pl->q1.x, *q2 = &pl->q2.x;
-    const int16_t *bmin = &o->bmin.x, *bmax = &o->bmax.x;
     for (int k = 0; k < 3; k++) {
         int32_t lo = pp[k], hi = pp[k];
         if (q1[k] < lo) lo = q1[k];
         if (q2[k] < lo) lo = q2[k];
         if (q1[k] > hi) hi = q1[k];
         if (q2[k] > hi) hi = q2[k];
-        /* box in mm -> Q16.16, widened by a millimetre for rounding */
-        int64_t bl = ((int64_t)bmin[k] - 1) * FX_LEN_ONE / 1000;
-        int64_t bh = ((int64_t)bmax[k] + 1) * FX_LEN_ONE / 1000;
-        if (bh < lo || bl > hi)
-            return 0;
+        /* |lo|, |hi| < 2^31: the millimetre estimates are within 2 of the
+         * thresholds (65.536 units a millimetre) */
+        int32_t a = (int32_t)((int64_t)lo * 1000 / FX_LEN_ONE);
+        while (pen_mm_q16(a + 1) >= lo)
+            a--;
+        while (pen_mm_q16(a + 1) < lo)
+            a++; /* the least a with pen_mm_q16(a + 1) >= lo */
+        int32_t b = (int32_t)((int64_t)hi * 1000 / FX_LEN_ONE);
+        while (pen_mm_q16(b - 1) > hi)
+            b--;
+        while (pen_mm_q16(b) <= hi)
+            b++; /* the greatest b with pen_mm_q16(b - 1) <= hi */
+        tb->amin[k] = a;
+        tb->amax[k] = b;
     }
-    return 1;
+}
+
+static int pen_tbox_meets(const struct pen_tbox *tb, const struct scn_object *o)
+{
+    return o->bmax.x >= tb->amin[0] && o->bmin.x <= tb->amax[0] && o->bmax.y >= tb->amin[1] &&
+           o->bmin.y <= tb->amax[1] && o->bmax.z >= tb->amin[2] && o->bmin.z <= tb->amax[2];
+}
+
+int pen_box_may_hide(struct fw *fw, unsigned obj, const struct pen_lamp *pl,
+                     const struct fx_vec *p)
+{
+    struct pen_tbox tb;
+    pen_tbox_init(&tb, pl, p);
+    return pen_tbox_meets(&tb, scn_object(fw, obj));
 }
 
 /* --- quantitative invisibility (Fig. 6) --------------------------------- */
@@ -395,8 +497,12 @@ enum shd_state pen_visible_some(struct fw *fw, const struct pen_lamp *pl, const 
     struct pen_cross c[PEN_MAX_CROSS];
     int nc = 0;
     unsigned no = scn_get(fw)->nobjects;
+    struct pen_tbox tb;
+    pen_tbox_init(&tb, pl, p);
+    /* the box test (pen_box_may_hide) first: it is the cheaper, and keep
+     * is a pure predicate, so the objects kept are the same */
     for (unsigned k = 0; k < no; k++)
-        if (k != skip && (!keep || keep(ctx, k)) && pen_box_may_hide(fw, k, pl, p))
+        if (k != skip && pen_tbox_meets(&tb, scn_object(fw, k)) && (!keep || keep(ctx, k)))
             nc = pen_add(fw, k, pl, p, lo, hi, c, nc);
     return pen_finish(c, nc, lo, hi, parts, nparts);
 }

@@ -296,6 +296,337 @@ static void test_penumbra_too_many_parts_degrade_gracefully(void **state)
     }
 }
 
+
+/* --- the previous implementation, for bit-for-bit comparison ------------- */
+
+/* pen_hidden and pen_box_may_hide as they were before the box fast path,
+ * the one-shift pen_clip, the back-face-only neighbour search and the
+ * per-point box thresholds (the same scene accessors): every answer of
+ * the firmware must equal these exactly. */
+static void r_clip(int64_t g1, int64_t g2, int32_t len, int32_t *lo, int32_t *hi)
+{
+    if (g1 >= 0 && g2 >= 0)
+        return;
+    if (g1 < 0 && g2 < 0) {
+        *lo = len;
+        *hi = 0;
+        return;
+    }
+    while (g1 > INT32_MAX || g1 < -INT32_MAX || g2 > INT32_MAX || g2 < -INT32_MAX) {
+        g1 /= 2;
+        g2 /= 2;
+    }
+    int64_t den = g1 - g2;
+    int64_t num = (int64_t)len * g1;
+    if (den < 0) {
+        num = -num;
+        den = -den;
+    }
+    int64_t s = num >= 0 ? (num + den / 2) / den : -((-num + den / 2) / den);
+    if (s < 0)
+        s = 0;
+    if (s > len)
+        s = len;
+    if (g1 < 0) {
+        if (s > *lo)
+            *lo = (int32_t)s;
+    } else {
+        if (s < *hi)
+            *hi = (int32_t)s;
+    }
+}
+
+struct r_fval {
+    int64_t p, q1, q2;
+};
+
+static void r_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
+                        const struct fx_vec *p, const struct pen_lamp *pl, struct r_fval *out)
+{
+    struct scn_plane fp;
+    scn_plane(fw, f, &fp);
+    int64_t n[3] = {fx_shr_round(fp.n.x, 2), fx_shr_round(fp.n.y, 2), fx_shr_round(fp.n.z, 2)};
+    struct scn_face *fc = scn_face(fw, f);
+    const uint16_t *fv = scn_face_verts(fc);
+    const struct scn_vtx *vt = scn_vertex(fw, o, 0);
+    int64_t c[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++) {
+        if (n[k] == 0)
+            continue;
+        for (unsigned i = 0; i < fc->nverts; i++) {
+            const struct scn_vtx *v = vt + fv[i];
+            c[k] += k == 0 ? v->x : k == 1 ? v->y : v->z;
+        }
+        int64_t t = c[k] * 65536, m = fc->nverts;
+        c[k] = t >= 0 ? (t + m / 2) / m : -((-t + m / 2) / m);
+    }
+    const struct fx_vec *xs[3] = {p, &pl->q1, &pl->q2};
+    int64_t r[3];
+    for (int i = 0; i < 3; i++) {
+        const int32_t *x = &xs[i]->x;
+        r[i] = n[0] * ((int64_t)x[0] * 1000 - c[0]) + n[1] * ((int64_t)x[1] * 1000 - c[1]) +
+               n[2] * ((int64_t)x[2] * 1000 - c[2]);
+    }
+    out->p = r[0];
+    out->q1 = r[1];
+    out->q2 = r[2];
+}
+
+static int r_fit(int64_t v, int bits)
+{
+    int len = v > 0 ? 64 - __builtin_clzll((uint64_t)v) : 0;
+    return len > bits ? len - bits : 0;
+}
+
+static int64_t r_abs(int64_t v)
+{
+    return v < 0 ? -v : v;
+}
+
+static int r_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
+                    int32_t lo, int32_t hi, int32_t *h0, int32_t *h1)
+{
+    struct scn_object *o = scn_object(fw, obj);
+    unsigned nf = o->nfaces, k;
+    struct r_fval fk, fj;
+    int64_t fmax = INT64_MIN;
+    const int64_t eps = PEN_EPS * ((int64_t)1000 << 28);
+    if (lo >= hi)
+        return 0;
+    for (k = 0; k < nf; k++) {
+        r_face_vals(fw, o, o->first_face + k, p, pl, &fk);
+        if (fk.p > fmax)
+            fmax = fk.p;
+        if (fk.p > 0) {
+            if (-fk.q1 <= 0 && -fk.q2 <= 0)
+                return 0;
+            r_clip(-fk.q1, -fk.q2, pl->len, &lo, &hi);
+            if (lo >= hi)
+                return 0;
+        }
+    }
+    if (fmax <= eps) {
+        for (k = 0; k < nf; k++) {
+            r_face_vals(fw, o, o->first_face + k, p, pl, &fk);
+            if (fk.p < -eps)
+                continue;
+            if (-fk.q1 <= 0 && -fk.q2 <= 0)
+                return 0;
+            r_clip(-fk.q1, -fk.q2, pl->len, &lo, &hi);
+            if (lo >= hi)
+                return 0;
+        }
+        *h0 = lo;
+        *h1 = hi;
+        return 1;
+    }
+    for (k = 0; k < nf; k++) {
+        r_face_vals(fw, o, o->first_face + k, p, pl, &fk);
+        if (fk.p <= 0)
+            continue;
+        struct scn_face *fc = scn_face(fw, o->first_face + k);
+        const uint16_t *fv = scn_face_verts(fc);
+        unsigned n = fc->nverts;
+        for (unsigned e = 0; e < n; e++) {
+            uint16_t va = fv[e], vb = fv[e + 1 == n ? 0 : e + 1];
+            unsigned j;
+            for (j = 0; j < nf; j++)
+                if (j != k && scn_face_has_edge(scn_face(fw, o->first_face + j), vb, va))
+                    break;
+            if (j == nf)
+                continue;
+            r_face_vals(fw, o, o->first_face + j, p, pl, &fj);
+            if (fj.p > 0)
+                continue;
+            if (fk.p < eps && -fj.p < eps)
+                continue;
+            int sp = r_fit(r_abs(fk.p) | r_abs(fj.p), 30);
+            int sq = r_fit(r_abs(fk.q1) | r_abs(fk.q2) | r_abs(fj.q1) | r_abs(fj.q2), 31);
+            int64_t kp = fx_shr_round(fk.p, sp), jp = fx_shr_round(fj.p, sp);
+            int64_t g1 = jp * fx_shr_round(fk.q1, sq) - kp * fx_shr_round(fj.q1, sq);
+            int64_t g2 = jp * fx_shr_round(fk.q2, sq) - kp * fx_shr_round(fj.q2, sq);
+            if (g1 <= 0 && g2 <= 0)
+                return 0;
+            r_clip(g1, g2, pl->len, &lo, &hi);
+            if (lo >= hi)
+                return 0;
+        }
+    }
+    *h0 = lo;
+    *h1 = hi;
+    return 1;
+}
+
+static int r_box_may_hide(const struct scn_object *o, const struct pen_lamp *pl,
+                          const struct fx_vec *p)
+{
+    const int32_t *pp = &p->x, *q1 = &pl->q1.x, *q2 = &pl->q2.x;
+    const int16_t *bmin = &o->bmin.x, *bmax = &o->bmax.x;
+    for (int k = 0; k < 3; k++) {
+        int32_t lo = pp[k], hi = pp[k];
+        if (q1[k] < lo) lo = q1[k];
+        if (q2[k] < lo) lo = q2[k];
+        if (q1[k] > hi) hi = q1[k];
+        if (q2[k] > hi) hi = q2[k];
+        int64_t bl = ((int64_t)bmin[k] - 1) * FX_LEN_ONE / 1000;
+        int64_t bh = ((int64_t)bmax[k] + 1) * FX_LEN_ONE / 1000;
+        if (bh < lo || bl > hi)
+            return 0;
+    }
+    return 1;
+}
+
+/* A box in the reader's layout (scene.h SCN_OBJ_BOX: vertex b has x from
+ * bit 0, y bit 1, z bit 2; faces z max, z min, x max, x min, y max, y min),
+ * flagged as a box when `flag`. */
+static unsigned t_sbox(int x0, int y0, int z0, int x1, int y1, int z1, int flag)
+{
+    int v[8][3];
+    for (int i = 0; i < 8; i++) {
+        v[i][0] = i & 1 ? x1 : x0;
+        v[i][1] = i & 2 ? y1 : y0;
+        v[i][2] = i & 4 ? z1 : z0;
+    }
+    static const int fn[6] = {4, 4, 4, 4, 4, 4};
+    static const int fv[24] = {6, 7, 5, 4, 0, 1, 3, 2, 5, 7, 3, 1,
+                               0, 2, 6, 4, 7, 6, 2, 3, 1, 0, 4, 5};
+    unsigned o = t_poly(8, (const int(*)[3])v, 6, fn, fv);
+    for (int f = 0; f < 6; f++) {
+        const uint16_t *iv = scn_face_verts(T_face[T_obj[o].first_face + f]);
+        for (int k = 0; k < 4; k++)
+            assert_int_equal(iv[k], fv[4 * f + k]); /* clockwise as given */
+    }
+    if (flag)
+        T_obj[o].flags |= SCN_OBJ_BOX;
+    return o;
+}
+
+/* a random coordinate, Q16.16 metres: mostly near the objects, sometimes on
+ * a box's planes (mm exact) or far out */
+static int32_t t_rcoord(int mm_lo, int mm_hi)
+{
+    int r = rand() % 8;
+    if (r == 0) /* exactly on a millimetre (a face plane, often) */
+        return t_mm_to_q16(mm_lo + rand() % (mm_hi - mm_lo + 1));
+    if (r == 1) /* far */
+        return (int32_t)((rand() % 60000 - 30000) * 65.536);
+    return (int32_t)((mm_lo + (double)rand() / RAND_MAX * (mm_hi - mm_lo)) * 65.536);
+}
+
+static void t_rpoint(struct fx_vec *v, int lo, int hi)
+{
+    v->x = t_rcoord(lo, hi);
+    v->y = t_rcoord(lo, hi);
+    v->z = t_rcoord(lo, hi);
+}
+
+/* pen_hidden equals the previous implementation bit for bit (boxes with
+ * and without the box flag, tetrahedra, prisms, barrels of more faces
+ * than the face-value cache; points on faces, edges and corners, lamps in
+ * face planes), and pen_box_may_hide its previous form */
+static void test_penumbra_same_as_previous_implementation(void **state)
+{
+    (void)state;
+    srand(4242);
+    long cases = 0, hidden = 0, box_cases = 0;
+    for (int sc = 0; sc < 60; sc++) {
+        t_reset();
+        for (int k = 0; k < 6; k++) {
+            int x0 = rand() % 2000 - 1000, y0 = rand() % 2000 - 1000, z0 = rand() % 1500;
+            int x1 = x0 + 1 + rand() % 800, y1 = y0 + 1 + rand() % 800, z1 = z0 + 1 + rand() % 600;
+            t_sbox(x0, y0, z0, x1, y1, z1, 1);
+            t_sbox(x0, y0, z0, x1, y1, z1, 0); /* the same solid, the general path */
+        }
+        int v[4][3] = {{0, 0, 500}, {400, 30, 520}, {100, 500, 560}, {120, 140, 1100}};
+        t_tet((const int(*)[3])v);
+        t_prism(rand() % 1000 - 500, rand() % 1000 - 500, 50 + rand() % 300, 200, 900);
+        if (sc % 10 == 0)
+            t_barrel(rand() % 1000 - 500, rand() % 1000 - 500, 200, 300, 100, 3, 20);
+        for (int t = 0; t < 400; t++) {
+            struct fx_vec p, q1, q2;
+            struct pen_lamp pl;
+            t_rpoint(&p, -1200, 2200);
+            t_rpoint(&q1, -1200, 2200);
+            if (rand() % 4 == 0) {
+                q2 = q1; /* parallel to an axis: along an edge or in a face plane */
+                (&q2.x)[rand() % 3] += (rand() % 3 + 1) * 65536;
+            } else {
+                t_rpoint(&q2, -1200, 2200);
+            }
+            pen_lamp_init(&pl, &q1, &q2);
+            if (pl.len <= 0)
+                continue;
+            int32_t lo = rand() % 2 ? 0 : (int32_t)(rand() % (pl.len / 2 + 1));
+            int32_t hi = rand() % 2 ? pl.len : lo + (int32_t)(rand() % (pl.len - lo + 1));
+            for (unsigned o = 0; o < T_sc.nobjects; o++) {
+                int32_t a0 = -7, a1 = -7, b0 = -7, b1 = -7;
+                int a = pen_hidden(&T_fw, o, &pl, &p, lo, hi, &a0, &a1);
+                int b = r_hidden(&T_fw, o, &pl, &p, lo, hi, &b0, &b1);
+                assert_int_equal(a, b);
+                if (a) {
+                    assert_int_equal(a0, b0);
+                    assert_int_equal(a1, b1);
+                }
+                if (T_obj[o].flags & SCN_OBJ_BOX) {
+                    /* the flagged box and its unflagged twin (o + 1) */
+                    int32_t c0 = -7, c1 = -7;
+                    int c = pen_hidden(&T_fw, o + 1, &pl, &p, lo, hi, &c0, &c1);
+                    assert_int_equal(a, c);
+                    if (a) {
+                        assert_int_equal(a0, c0);
+                        assert_int_equal(a1, c1);
+                    }
+                    box_cases++;
+                }
+                assert_int_equal(pen_box_may_hide(&T_fw, o, &pl, &p),
+                                 r_box_may_hide(&T_obj[o], &pl, &p));
+                cases++;
+                hidden += a;
+            }
+        }
+    }
+    fprintf(stderr, "previous implementation: %ld cases (%ld boxes), %ld hiding, all equal\n",
+            cases, box_cases, hidden);
+}
+
+/* pen_box_may_hide at the thresholds: boxes one millimetre either side of
+ * the triangle's extent, the whole coordinate range */
+static void test_penumbra_box_test_thresholds(void **state)
+{
+    (void)state;
+    srand(77);
+    t_reset();
+    t_box(0, 0, 0, 1, 1, 1);
+    struct scn_object *o = &T_obj[0];
+    long agree = 0;
+    for (int t = 0; t < 20000; t++) {
+        struct fx_vec p, q1, q2;
+        struct pen_lamp pl;
+        int32_t base = (int32_t)((rand() % 64000 - 32000) * 65.536) + rand() % 131;
+        p.x = base;
+        p.y = base + rand() % 3000;
+        p.z = base - rand() % 3000;
+        q1 = p;
+        q2 = p;
+        q1.x += rand() % 200 - 100;
+        q2.y += rand() % 200 - 100;
+        pl.q1 = q1;
+        pl.q2 = q2;
+        pl.len = 1;
+        int mm = (int)((int64_t)base * 1000 / 65536);
+        for (int d = -3; d <= 3; d++) {
+            int lo = mm + d, hi = mm + d + rand() % 3;
+            if (lo < -32767 || hi > 32767)
+                continue;
+            o->bmin.x = o->bmin.y = o->bmin.z = (int16_t)lo;
+            o->bmax.x = o->bmax.y = o->bmax.z = (int16_t)hi;
+            assert_int_equal(pen_box_may_hide(&T_fw, 0, &pl, &p), r_box_may_hide(o, &pl, &p));
+            agree++;
+        }
+    }
+    fprintf(stderr, "box thresholds: %ld cases equal\n", agree);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -311,6 +642,8 @@ int main(void)
         cmocka_unit_test(test_penumbra_many_faced_objects),
         cmocka_unit_test(test_penumbra_many_overlapping_penumbrae),
         cmocka_unit_test(test_penumbra_too_many_parts_degrade_gracefully),
+        cmocka_unit_test(test_penumbra_same_as_previous_implementation),
+        cmocka_unit_test(test_penumbra_box_test_thresholds),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
