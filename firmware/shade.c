@@ -377,6 +377,46 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
  * out of the range where evaluation provably cannot overflow. */
 #define SHADE_NF 16
 #define SHADE_NK 4
+
+/* floor(2^64 / d) + 1 for d = 2..63 */
+static const uint64_t shade_recip[64] = {
+    0, 0, 9223372036854775809ULL,
+    6148914691236517206ULL, 4611686018427387905ULL, 3689348814741910324ULL,
+    3074457345618258603ULL, 2635249153387078803ULL, 2305843009213693953ULL,
+    2049638230412172402ULL, 1844674407370955162ULL, 1676976733973595602ULL,
+    1537228672809129302ULL, 1418980313362273202ULL, 1317624576693539402ULL,
+    1229782938247303442ULL, 1152921504606846977ULL, 1085102592571150096ULL,
+    1024819115206086201ULL, 970881267037344822ULL, 922337203685477581ULL,
+    878416384462359601ULL, 838488366986797801ULL, 802032351030850071ULL,
+    768614336404564651ULL, 737869762948382065ULL, 709490156681136601ULL,
+    683212743470724134ULL, 658812288346769701ULL, 636094623231363849ULL,
+    614891469123651721ULL, 595056260442243601ULL, 576460752303423489ULL,
+    558992244657865201ULL, 542551296285575048ULL, 527049830677415761ULL,
+    512409557603043101ULL, 498560650640798693ULL, 485440633518672411ULL,
+    472993437787424401ULL, 461168601842738791ULL, 449920587163647601ULL,
+    439208192231179801ULL, 428994048225803526ULL, 419244183493398901ULL,
+    409927646082434481ULL, 401016175515425036ULL, 392483916461905354ULL,
+    384307168202282326ULL, 376464164769582687ULL, 368934881474191033ULL,
+    361700864190383366ULL, 354745078340568301ULL, 348051774975651918ULL,
+    341606371735362067ULL, 335395346794719121ULL, 329406144173384851ULL,
+    323627089012448274ULL, 318047311615681925ULL, 312656679215416130ULL,
+    307445734561825861ULL, 302405640552615601ULL, 297528130221121801ULL,
+    292805461487453201ULL,
+};
+
+/* v / d as C's / (truncated), by a multiply when |v| < 2^54 and 2 <= d <=
+ * 63: a = |v|, M = shade_recip[d] = 2^64/d + eps (0 < eps <= 1), so a M /
+ * 2^64 = a/d + delta with 0 < delta <= a / 2^64 < 2^-10 < 1/d, less than
+ * what separates a/d from the next integer: the floor is a/d's. */
+static inline int64_t shade_div(int64_t v, int d)
+{
+    if (d < 2 || d > 63 || v >= ((int64_t)1 << 54) || v <= -((int64_t)1 << 54))
+        return v / d;
+    uint64_t a = v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
+    uint64_t q = (uint64_t)(((unsigned __int128)a * shade_recip[d]) >> 64);
+    return v < 0 ? -(int64_t)q : (int64_t)q;
+}
+
 static int shade_newton(const int *a, const fx_lux *y, int nk, int64_t *c)
 {
     c[0] = y[0];
@@ -390,7 +430,7 @@ static int shade_newton(const int *a, const fx_lux *y, int nk, int64_t *c)
     }
     for (int lev = 1; lev < nk; lev++)
         for (int k = nk - 1; k >= lev; k--)
-            v[k] = (v[k] - v[k - 1]) / (a[k] - a[k - lev]);
+            v[k] = shade_div(v[k] - v[k - 1], a[k] - a[k - lev]); /* < 2^54 */
     for (int k = 1; k < nk; k++) {
         if (v[k] >= ((int64_t)1 << 44) || v[k] <= -((int64_t)1 << 44))
             return 0;
@@ -502,33 +542,61 @@ static void shade_hint_set(const struct shade_ctx *cx, struct shade_hint *h, int
     h->xb = lv == 255 ? INT64_MAX : ((2 * lv + 1) * full + 509) / 510;
 }
 
-/* Levels of an interpolated pixel when every value within the margin mg
- * (SHADE_MARGIN/4 tol) of e gives the same level in every channel (so the
- * exact value, within that distance of the interpolant, does too); else 0.
- * The test is exact either way: first against the hint's range (lo, hi
- * within +-2^51, so rho x < 2^63 with rho <= 2^12; a positive xa makes lo
- * positive), then by shade_level_band. */
-static int shade_put_safe(const struct shade_ctx *cx, const struct shade_face *sf, int i,
-                          const fx_lux *e, const int64_t *mg, struct shade_hint *hint)
+/* Pixels a1 < x < b1 but xm of a verified interval, from the interpolant
+ * (Newton coefficients c[3][] at knots a[], nk of them).  A pixel takes the
+ * interpolated levels when every value within the margin mg (SHADE_MARGIN/4
+ * tol) of e gives the same level in every channel (so the exact value,
+ * within that distance of the interpolant, does too), else its exact ones.
+ * The band test is exact either way: first against the channel's hint
+ * (for |e| < 2^50: x = rho e < 2^62 with rho <= 2^12, and rho lo, rho hi =
+ * x -+ rho mg exactly), then by shade_level_band. */
+static void shade_fill(const struct shade_ctx *cx, const struct shade_face *sf, int a1, int b1,
+                       int xm, const int *a, int64_t (*c)[SHADE_NK], int nk, const int64_t *tol)
 {
-    int lv[3];
-    for (int c = 0; c < 3; c++) {
-        fx_lux lo = e[c] - mg[c], hi = e[c] + mg[c];
-        int64_t rho = sf->rgb[c];
-        struct shade_hint *h = &hint[c];
-        if (lo > -((int64_t)1 << 51) && hi < ((int64_t)1 << 51) && rho * lo >= h->xa &&
-            rho * hi < h->xb) {
-            lv[c] = h->lv;
+    struct shade_fd fd[3];
+    int64_t mg[3], rho[3], rmg[3];
+    for (int ch = 0; ch < 3; ch++) {
+        shade_fd_init(&fd[ch], a, c[ch], nk, a1 + 1);
+        mg[ch] = tol[ch] * SHADE_MARGIN / 4;
+        rho[ch] = sf->rgb[ch];
+        rmg[ch] = rho[ch] * mg[ch]; /* < 2^12 2^40 */
+    }
+    struct shade_hint *hint = cx->hint;
+    for (int x = a1 + 1; x < b1; x++) {
+        fx_lux e[3];
+        int lv[3], ok = 1;
+#pragma GCC unroll 3
+        for (int ch = 0; ch < 3; ch++) {
+            e[ch] = c[ch][0] + fx_shr_round((int64_t)fd[ch].p, SHADE_NF);
+            shade_fd_step(&fd[ch]);
+        }
+        if (x == xm)
+            continue;
+#pragma GCC unroll 3
+        for (int ch = 0; ch < 3 && ok; ch++) {
+            struct shade_hint *h = &hint[ch];
+            if ((uint64_t)(e[ch] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51)) {
+                int64_t xv = rho[ch] * e[ch];
+                if (xv - rmg[ch] >= h->xa && xv + rmg[ch] < h->xb) {
+                    lv[ch] = h->lv;
+                    continue;
+                }
+            }
+            lv[ch] = shade_level_band((uint32_t)rho[ch], e[ch] - mg[ch], e[ch] + mg[ch],
+                                      cx->exposure, cx->tab);
+            if (lv[ch] < 0)
+                ok = 0;
+            else
+                shade_hint_set(cx, h, lv[ch]);
+        }
+        if (ok) {
+            cx->cline[2 * x] = (uint16_t)(lv[0] << 8 | lv[1]);
+            cx->cline[2 * x + 1] = (uint16_t)lv[2];
             continue;
         }
-        lv[c] = shade_level_band((uint32_t)rho, lo, hi, cx->exposure, cx->tab);
-        if (lv[c] < 0)
-            return 0;
-        shade_hint_set(cx, h, lv[c]);
+        shade_lit_lux(cx, sf, x, e);
+        shade_put(cx, sf, x, e);
     }
-    cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
-    cx->cline[2 * i + 1] = (uint16_t)lv[2];
-    return 1;
 }
 
 /* The points of a run evaluated exactly so far, near the current interval,
@@ -598,23 +666,7 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
             ok = shade_close(im, em, tol);
         }
         if (ok) {
-            struct shade_fd fd[3];
-            int64_t mg[3];
-            for (int ch = 0; ch < 3; ch++) {
-                shade_fd_init(&fd[ch], &kn->x[b], c[ch], nk, a1 + 1);
-                mg[ch] = tol[ch] * SHADE_MARGIN / 4;
-            }
-            for (int x = a1 + 1; x < b1; x++) {
-                fx_lux e[3];
-                for (int ch = 0; ch < 3; ch++) {
-                    e[ch] = c[ch][0] + fx_shr_round((int64_t)fd[ch].p, SHADE_NF);
-                    shade_fd_step(&fd[ch]);
-                }
-                if (x == xm || shade_put_safe(cx, sf, x, e, mg, cx->hint))
-                    continue;
-                shade_lit_lux(cx, sf, x, e);
-                shade_put(cx, sf, x, e);
-            }
+            shade_fill(cx, sf, a1, b1, xm, &kn->x[b], c, nk, tol);
         } else if (b1 - a1 > SHADE_MINI && kn->n < SHADE_KNOWN && nt + 4 <= 16) {
             shade_known_add(kn, xm, em);
             todo[nt++] = xm;
