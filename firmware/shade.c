@@ -371,12 +371,8 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
 
 /* ---- span interpolation (see the top of the file) ---- */
 
-/* Newton form through nk <= SHADE_NK knots at a[] (pixel indices) with
- * values y[] (Q40.24): c[0] = y[0], c[k>0] the divided differences of y -
- * y[0] in units of 2^-SHADE_NF.  Returns 0 when a value or coefficient is
- * out of the range where evaluation provably cannot overflow. */
-#define SHADE_NF 16
-#define SHADE_NK 4
+#define SHADE_NF 16      /* fraction bits of the Newton coefficients */
+#define SHADE_NK 4       /* knots per interpolant: a cubic */
 
 /* floor(2^64 / d) + 1 for d = 2..63 */
 static const uint64_t shade_recip[64] = {
@@ -405,36 +401,55 @@ static const uint64_t shade_recip[64] = {
 };
 
 /* v / d as C's / (truncated), by a multiply when |v| < 2^54 and 2 <= d <=
- * 63: a = |v|, M = shade_recip[d] = 2^64/d + eps (0 < eps <= 1), so a M /
- * 2^64 = a/d + delta with 0 < delta <= a / 2^64 < 2^-10 < 1/d, less than
- * what separates a/d from the next integer: the floor is a/d's. */
-static inline int64_t shade_div(int64_t v, int d)
+ * 63 (then r = shade_recip[d], else r = 0): a = |v|, r = 2^64/d + eps (0 <
+ * eps <= 1), so a r / 2^64 = a/d + delta with 0 < delta <= a / 2^64 <
+ * 2^-10 < 1/d, less than what separates a/d from the next integer: the
+ * floor is a/d's. */
+static inline int64_t shade_div(int64_t v, int d, uint64_t r)
 {
-    if (d < 2 || d > 63 || v >= ((int64_t)1 << 54) || v <= -((int64_t)1 << 54))
+    if (!r || v >= ((int64_t)1 << 54) || v <= -((int64_t)1 << 54))
         return v / d;
     uint64_t a = v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
-    uint64_t q = (uint64_t)(((unsigned __int128)a * shade_recip[d]) >> 64);
+    uint64_t q = (uint64_t)(((unsigned __int128)a * r) >> 64);
     return v < 0 ? -(int64_t)q : (int64_t)q;
 }
 
-static int shade_newton(const int *a, const fx_lux *y, int nk, int64_t *c)
+/* Newton form, per channel, through nk <= SHADE_NK knots at a[] (pixel
+ * indices) with values y[][ch] (Q40.24): c[ch][0] = y[0][ch], c[ch][k>0]
+ * the divided differences of y - y[0] in units of 2^-SHADE_NF (the
+ * denominators, shared by the channels, taken once).  Returns 0 when a
+ * value or coefficient is out of the range where evaluation provably
+ * cannot overflow. */
+static int shade_newton(const int *a, const fx_lux (*y)[3], int nk, int64_t (*c)[SHADE_NK])
 {
-    c[0] = y[0];
-    int64_t v[SHADE_NK];
-    v[0] = 0;
-    for (int k = 1; k < nk; k++) {
-        int64_t dy = y[k] - y[0];
-        if (dy >= ((int64_t)1 << 36) || dy <= -((int64_t)1 << 36))
-            return 0;
-        v[k] = dy * ((int64_t)1 << SHADE_NF); /* < 2^52 */
-    }
+    int den[SHADE_NK * SHADE_NK];
+    uint64_t rec[SHADE_NK * SHADE_NK];
     for (int lev = 1; lev < nk; lev++)
-        for (int k = nk - 1; k >= lev; k--)
-            v[k] = shade_div(v[k] - v[k - 1], a[k] - a[k - lev]); /* < 2^54 */
-    for (int k = 1; k < nk; k++) {
-        if (v[k] >= ((int64_t)1 << 44) || v[k] <= -((int64_t)1 << 44))
-            return 0;
-        c[k] = v[k];
+        for (int k = lev; k < nk; k++) {
+            int d = a[k] - a[k - lev];
+            den[lev * SHADE_NK + k] = d;
+            rec[lev * SHADE_NK + k] = d >= 2 && d <= 63 ? shade_recip[d] : 0;
+        }
+#pragma GCC unroll 3
+    for (int ch = 0; ch < 3; ch++) {
+        c[ch][0] = y[0][ch];
+        int64_t v[SHADE_NK];
+        v[0] = 0;
+        for (int k = 1; k < nk; k++) {
+            int64_t dy = y[k][ch] - y[0][ch];
+            if (dy >= ((int64_t)1 << 36) || dy <= -((int64_t)1 << 36))
+                return 0;
+            v[k] = dy * ((int64_t)1 << SHADE_NF); /* < 2^52 */
+        }
+        for (int lev = 1; lev < nk; lev++)
+            for (int k = nk - 1; k >= lev; k--)
+                v[k] = shade_div(v[k] - v[k - 1], den[lev * SHADE_NK + k],
+                                 rec[lev * SHADE_NK + k]); /* < 2^54 */
+        for (int k = 1; k < nk; k++) {
+            if (v[k] >= ((int64_t)1 << 44) || v[k] <= -((int64_t)1 << 44))
+                return 0;
+            c[ch][k] = v[k];
+        }
     }
     return 1;
 }
@@ -653,13 +668,7 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
         if (b < 0)
             b = 0;
         int64_t c[3][SHADE_NK];
-        int ok = 1;
-        for (int ch = 0; ch < 3 && ok; ch++) {
-            fx_lux y[SHADE_NK];
-            for (int q = 0; q < SHADE_NK; q++)
-                y[q] = q < nk ? kn->y[b + q][ch] : 0;
-            ok = shade_newton(&kn->x[b], y, nk, c[ch]);
-        }
+        int ok = shade_newton(&kn->x[b], kn->y + b, nk, c);
         if (ok) {
             for (int ch = 0; ch < 3; ch++)
                 im[ch] = shade_newton_at(&kn->x[b], c[ch], nk, xm);
