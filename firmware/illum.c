@@ -97,6 +97,21 @@ FL_INLINE struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
     return r;
 }
 
+/* fl_mul whose zero result keeps an arbitrary exponent: for lum_exact,
+ * where every consumer of a possibly zero product (fl_add, fl_add_0p,
+ * fl_neg, fl_sign, fl_mul, fl_to_fixed) looks at m == 0 before e. */
+FL_INLINE struct lum_fl fl_mul_z(struct lum_fl a, struct lum_fl b)
+{
+    __int128 p = (__int128)a.m * b.m;
+    int64_t q = (int64_t)(p >> 62);
+    uint64_t aq = q < 0 ? (uint64_t)0 - (uint64_t)q : (uint64_t)q;
+    int sh = (int)(aq >> 61) ^ 1;
+    struct lum_fl r;
+    r.m = (int64_t)((uint64_t)q << sh);
+    r.e = a.e + b.e + 62 - sh;
+    return r;
+}
+
 /* fl_mul for a, b > 0 (both normalised): the same floored product, which is
  * then positive, so no sign or zero handling is needed. */
 FL_INLINE struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
@@ -391,6 +406,23 @@ FL_INLINE int64_t fl_to_fixed(struct lum_fl a, int frac, int64_t lim)
     return v > lim ? lim : v < -lim ? -lim : v;
 }
 
+/* fl_to_fixed for a > 0 (normalised): fx_shr_round of a positive value is
+ * (v + half) >> s, and only the upper limit can apply */
+FL_INLINE int64_t fl_to_fixed_pos(struct lum_fl a, int frac, int64_t lim)
+{
+    int s = a.e + frac;
+    int64_t v;
+    if (s >= 1)
+        return lim;
+    if (s == 0)
+        v = a.m;
+    else if (s < -63)
+        v = 0;
+    else
+        v = (a.m + ((int64_t)1 << (-s - 1))) >> -s;
+    return v > lim ? lim : v;
+}
+
 /* a <= b for a, b >= 0 */
 FL_INLINE int fl_le_pos(struct lum_fl a, struct lum_fl b)
 {
@@ -510,9 +542,9 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
     struct lum_fl r1s = fl_add_0p(x1s, q->rho2), r2s = fl_add_0p(x2s, q->rho2);
     struct lum_fl RR = fl_mul_pp(r1s, r2s);
     struct lum_fl iR = fl_rsqrt(RR), R = fl_mul_pp(RR, iR);
-    struct lum_fl x12 = fl_mul(q->x1, q->x2);
+    struct lum_fl x12 = fl_mul_z(q->x1, q->x2);
     struct lum_fl T2 = fl_mul_pp(q->dx, iR);
-    struct lum_fl sinS = fl_mul(fl_mul(q->rho, q->xs), iR);
+    struct lum_fl sinS = fl_mul_z(fl_mul_z(q->rho, q->xs), iR);
     struct lum_fl Anum; /* R - x1 x2 + rho^2 */
     if (fl_sign(x12) > 0) {
         /* x1, x2 != 0 here, so x1s, x2s > 0 */
@@ -530,23 +562,24 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
     den16.e -= 4;
     if (fl_sign(den) > 0 && fl_le_pos(num, den16)) {
         struct lum_fl z = fl_div(num, den);
-        int64_t t = fl_to_fixed(fl_mul(z, z), 60, FX_Q60_ONE); /* <= 2^-8 */
+        int64_t t = fl_to_fixed(fl_mul_z(z, z), 60, FX_Q60_ONE); /* <= 2^-8 */
         int64_t p = lum_dms_c[5];
         for (int k = 4; k >= 0; k--)
             p = lum_dms_c[k] + fx_mul60(t, p);
-        T1 = fl_mul(fl_mul(fl_mul(z, fl_mul(z, z)), fl_q60(p)), q->irho);
+        T1 = fl_mul_z(fl_mul_z(fl_mul_z(z, fl_mul_z(z, z)), fl_q60(p)), q->irho);
     } else {
         /* D >= atan(1/16): D - sin D >= 4e-5, computed in Q60 */
         int e = num.e > den.e ? num.e : den.e;
-        int64_t yn = fl_to_fixed(num, -e, INT64_MAX);
+        int64_t yn = fl_to_fixed_pos(num, -e, INT64_MAX);
         int64_t xd = fl_to_fixed(den, -e, INT64_MAX);
+        int64_t sD = fl_to_fixed_pos(fl_mul_pp(num, iR), 60, FX_Q60_ONE);
         int64_t D = fx_atan2_q60(yn, xd);
-        int64_t sD = fl_to_fixed(fl_mul_pp(num, iR), 60, FX_Q60_ONE);
-        T1 = fl_mul(fl_q60(D - sD), q->irho);
+        T1 = fl_mul_z(fl_q60(D - sD), q->irho);
     }
     struct lum_fl eta = fl_q60(q->eta), g = fl_q60(q->g);
-    struct lum_fl k = fl_add(fl_mul(eta, A), fl_mul(g, sinS));
-    return fl_mul(q->I2, fl_add(fl_mul(eta, T1), fl_mul(k, T2)));
+    struct lum_fl k = fl_add(fl_mul_z(eta, A), fl_mul_z(g, sinS));
+    /* a zero result may carry any exponent (fl_mul_z): fl_to_fixed gives 0 */
+    return fl_mul_z(q->I2, fl_add(fl_mul_z(eta, T1), fl_mul_z(k, T2)));
 }
 
 /* --- the paper's numerics (LUM_PAPER) ------------------------------------------
