@@ -145,7 +145,10 @@ int fx_normalize64(int64_t x, int64_t y, int64_t z, struct fx_vec *out)
  * floor((a b + 2^59) / 2^60), in unsigned arithmetic */
 FX_INLINE uint64_t fx_umul60(uint64_t a, uint64_t b)
 {
-    return (uint64_t)(((unsigned __int128)a * b + ((unsigned __int128)1 << 59)) >> 60);
+    unsigned __int128 p = (unsigned __int128)a * b + ((unsigned __int128)1 << 59);
+    /* bits 60..123 of p, assembled from its halves so that the compiler
+     * treats the result as a 64-bit value */
+    return (uint64_t)(p >> 64) << 4 | (uint64_t)p >> 60;
 }
 
 /* The bodies of fx_recip_norm, fx_ratio60 and fx_atan_q60, inlined into
