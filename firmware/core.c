@@ -133,8 +133,15 @@ core_ix core_alloc(struct core *c, enum core_life life, uint32_t words, const ch
     uint16_t *m = c->mem;
     m[h] = (uint16_t)words;
     m[h + 1] = core_tag(h, words, life);
-    for (uint32_t i = h + CORE_HDR_WORDS; i < h + need; i++)
-        m[i] = 0;
+    /* zeroed, four words at a time where aligned (the pass 2 line: 1 k
+     * words a row) */
+    uint16_t *z = m + h + CORE_HDR_WORDS, *ze = m + h + need;
+    while (z < ze && ((uintptr_t)z & 7))
+        *z++ = 0;
+    for (; ze - z >= 4; z += 4)
+        *(uint64_t *)(void *)z = 0;
+    while (z < ze)
+        *z++ = 0;
     c->top = h + need;
     c->last = h;
     c->life_last[life] = h;
