@@ -86,15 +86,15 @@ int shade_level(uint32_t rho, fx_lux e, int32_t exposure, const int64_t *tab)
     const uint8_t *start = (const uint8_t *)(tab + 255);
     int sh = (int)tab[SHADE_TAB_LEN - 1];
     int b = (int)(x >> sh);
-    int lo = start[b], hi = b < 255 ? start[b + 1] : 255;
-    while (lo < hi) {
-        int mid = (lo + hi) / 2;
-        if (tab[mid] <= x)
-            lo = mid + 1;
-        else
-            hi = mid;
+    int lo = start[b], len = (b < 255 ? start[b + 1] : 255) - lo;
+    /* branch-free halving: every tab[k] with k < lo is <= x, every one
+     * with k >= lo + len is > x */
+    while (len > 1) {
+        int half = len / 2;
+        lo = tab[lo + half - 1] <= x ? lo + half : lo;
+        len -= half;
     }
-    return lo;
+    return lo + (len == 1 && tab[lo] <= x);
 }
 
 /* log2(y), y in (0, 1] Q0.62, as Q8.56: exact to 2^-55. */
@@ -310,6 +310,20 @@ struct shade_ctx {
     struct shade_hint *hint; /* [3], the interpolated pixels' last levels */
 };
 
+static void shade_hint_set(const struct shade_ctx *cx, struct shade_hint *h, int lv)
+{
+    h->lv = lv;
+    if (cx->tab) {
+        h->xa = lv == 0 ? INT64_MIN : cx->tab[lv - 1];
+        h->xb = lv == 255 ? INT64_MAX : cx->tab[lv];
+        return;
+    }
+    /* gamma 1: level n iff 510 x + full >= 2 full n, below full scale */
+    int64_t full = (int64_t)cx->exposure * ((int64_t)1 << 20);
+    h->xa = lv == 0 ? INT64_MIN : ((2 * lv - 1) * full + 509) / 510;
+    h->xb = lv == 255 ? INT64_MAX : ((2 * lv + 1) * full + 509) / 510;
+}
+
 /* Lamp l's illuminance at p over the visible parts (clipped to the lamp) */
 static fx_lux shade_lamp_lux(const struct shade_ctx *cx, unsigned l, const struct fx_vec *p,
                              const struct fx_vec *n, const struct shd_part *parts, int np)
@@ -363,8 +377,18 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
                       const fx_lux e[3])
 {
     int lv[3];
-    for (int c = 0; c < 3; c++)
-        lv[c] = shade_level(sf->rgb[c], e[c], cx->exposure, cx->tab);
+#pragma GCC unroll 3
+    for (int c = 0; c < 3; c++) {
+        /* shade_level's answer: the channel hint's when x = rho e is in
+         * its range (|e| < 2^50, so |x| < 2^62), else by its search */
+        int64_t rho = sf->rgb[c];
+        const struct shade_hint *h = &cx->hint[c];
+        if ((uint64_t)(e[c] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51) && rho * e[c] >= h->xa &&
+            rho * e[c] < h->xb)
+            lv[c] = h->lv;
+        else
+            lv[c] = shade_level((uint32_t)rho, e[c], cx->exposure, cx->tab);
+    }
     cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
     cx->cline[2 * i + 1] = (uint16_t)lv[2];
 }
@@ -541,20 +565,6 @@ static int shade_level_band(uint32_t rho, fx_lux elo, fx_lux ehi, int32_t exposu
     if (x >= (int64_t)exposure * ((int64_t)1 << 20))
         return -1;                     /* 255 there, lv < 255 */
     return tab[lv] > x ? lv : -1;      /* tab[lv]: the least x of level lv + 1 */
-}
-
-static void shade_hint_set(const struct shade_ctx *cx, struct shade_hint *h, int lv)
-{
-    h->lv = lv;
-    if (cx->tab) {
-        h->xa = lv == 0 ? INT64_MIN : cx->tab[lv - 1];
-        h->xb = lv == 255 ? INT64_MAX : cx->tab[lv];
-        return;
-    }
-    /* gamma 1: level n iff 510 x + full >= 2 full n, below full scale */
-    int64_t full = (int64_t)cx->exposure * ((int64_t)1 << 20);
-    h->xa = lv == 0 ? INT64_MIN : ((2 * lv - 1) * full + 509) / 510;
-    h->xb = lv == 255 ? INT64_MAX : ((2 * lv + 1) * full + 509) / 510;
 }
 
 /* Pixels a1 < x < b1 but xm of a verified interval, from the interpolant
