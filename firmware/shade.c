@@ -382,12 +382,14 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
         /* shade_level's answer: the channel hint's when x = rho e is in
          * its range (|e| < 2^50, so |x| < 2^62), else by its search */
         int64_t rho = sf->rgb[c];
-        const struct shade_hint *h = &cx->hint[c];
+        struct shade_hint *h = &cx->hint[c];
         if ((uint64_t)(e[c] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51) && rho * e[c] >= h->xa &&
-            rho * e[c] < h->xb)
+            rho * e[c] < h->xb) {
             lv[c] = h->lv;
-        else
+        } else {
             lv[c] = shade_level((uint32_t)rho, e[c], cx->exposure, cx->tab);
+            shade_hint_set(cx, h, lv[c]);
+        }
     }
     cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
     cx->cline[2 * i + 1] = (uint16_t)lv[2];
@@ -665,7 +667,6 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
         fx_lux em[3], im[3];
         int64_t tol[3];
         shade_lit_lux(cx, sf, xm, em);
-        shade_put(cx, sf, xm, em);
         shade_tol(cx, em, tol);
         /* the (up to) four known points around the interval, a1 second */
         int ia = 0;
@@ -686,13 +687,16 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
         }
         if (ok) {
             shade_fill(cx, sf, a1, b1, xm, &kn->x[b], c, nk, tol);
+            shade_put(cx, sf, xm, em); /* after its neighbours: their levels hint */
         } else if (b1 - a1 > SHADE_MINI && kn->n < SHADE_KNOWN && nt + 4 <= 16) {
+            shade_put(cx, sf, xm, em);
             shade_known_add(kn, xm, em);
             todo[nt++] = xm;
             todo[nt++] = b1;
             todo[nt++] = a1;
             todo[nt++] = xm;
         } else {
+            shade_put(cx, sf, xm, em);
             for (int x = a1 + 1; x < b1; x++) {
                 fx_lux e[3];
                 if (x == xm)
@@ -721,13 +725,17 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
     for (int k = 0; k <= m; k++) {
         kx[k] = m ? r0 + (int)((int64_t)k * (n - 1) / m) : r0;
         shade_lit_lux(cx, sf, kx[k], ky[k]);
-        shade_put(cx, sf, kx[k], ky[k]);
     }
+    /* each knot's levels are put after the pixels before it: their levels
+     * are its hint (shade_put) */
+    shade_put(cx, sf, kx[0], ky[0]);
     int nk = m + 1 < SHADE_NK ? m + 1 : SHADE_NK;
     struct shade_known kn;
     for (int k = 0; k < m; k++) {
-        if (kx[k + 1] - kx[k] < 2)
+        if (kx[k + 1] - kx[k] < 2) {
+            shade_put(cx, sf, kx[k + 1], ky[k + 1]);
             continue;
+        }
         int b = k - 1;
         if (b > m + 1 - nk)
             b = m + 1 - nk;
@@ -737,6 +745,7 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
         for (int q = 0; q < nk; q++)
             shade_known_add(&kn, kx[b + q], ky[b + q]);
         shade_span(cx, sf, &kn, kx[k], kx[k + 1]);
+        shade_put(cx, sf, kx[k + 1], ky[k + 1]);
     }
 }
 
