@@ -46,6 +46,12 @@
  *     +-SHADE_MARGIN/4 tol_c of it gives the same level in every channel
  *     (so an exact value within that distance would give the same
  *     picture); otherwise it is evaluated exactly.
+ * Cost, not result: the interpolant is stepped pixel to pixel by forward
+ * differences (exact in integers, the same bits as evaluating it), the
+ * divided differences divide by multiplying with exact reciprocals, and
+ * each channel keeps the x range of its last level (struct shade_hint), so
+ * most pixels take their level by two comparisons instead of a search;
+ * spans that shd_lit_* certify are deferred whole. 
  * The error of a verified cubic elsewhere in its interval is of the order
  * of its midpoint error (the cubic's error term is largest near the middle
  * of the central interval; 7% more on an end interval), and the per-pixel
