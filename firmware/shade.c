@@ -512,20 +512,29 @@ static inline fx_lux shade_newton_at(const int *a, const int64_t *c, int nk, int
  * coefficients) from pixel x0 on: p = raw(x), stepped by three additions.
  * The recurrence is exact modulo 2^64, so it is done in uint64_t: p is
  * raw(x) mod 2^64, and raw(x) itself fits an int64 (the bound above), so
- * the value read back is raw(x) exactly -- the same bits as Horner. */
+ * the value read back is raw(x) exactly -- the same bits as Horner.  (The
+ * start values come from the polynomial's coefficients, also mod 2^64.) */
 struct shade_fd {
     uint64_t p, d1, d2, d3;
 };
 
 static void shade_fd_init(struct shade_fd *fd, const int *a, const int64_t *c, int nk, int x0)
 {
-    uint64_t v[4];
-    for (int q = 0; q < 4; q++)
-        v[q] = (uint64_t)shade_newton_raw(a, c, nk, x0 + q);
-    fd->p = v[0];
-    fd->d1 = v[1] - v[0];
-    fd->d2 = v[2] - 2 * v[1] + v[0];
-    fd->d3 = v[3] - 3 * v[2] + 3 * v[1] - v[0];
+    /* raw(x0 + t) = A t^3 + B t^2 + C t + D from the Newton form with r_q
+     * = x0 - a[q]; then raw(x0) = D and its differences at t = 0 are
+     * A + B + C, 6A + 2B, 6A.  All in uint64_t: exact modulo 2^64 */
+    uint64_t c1 = (uint64_t)(nk > 1 ? c[1] : 0), c2 = (uint64_t)(nk > 2 ? c[2] : 0),
+             c3 = (uint64_t)(nk > 3 ? c[3] : 0);
+    uint64_t r0 = (uint64_t)(int64_t)(x0 - a[0]), r1 = (uint64_t)(int64_t)(x0 - (nk > 1 ? a[1] : 0)),
+             r2 = (uint64_t)(int64_t)(x0 - (nk > 2 ? a[2] : 0));
+    uint64_t A = c3;
+    uint64_t B = c3 * (r0 + r1 + r2) + c2;
+    uint64_t C = c3 * (r0 * r1 + r0 * r2 + r1 * r2) + c2 * (r0 + r1) + c1;
+    uint64_t D = (c3 * r2 + c2) * r1 * r0 + c1 * r0;
+    fd->p = D;
+    fd->d1 = A + B + C;
+    fd->d2 = 6 * A + 2 * B;
+    fd->d3 = 6 * A;
 }
 
 static inline void shade_fd_step(struct shade_fd *fd)
