@@ -16,8 +16,16 @@
  *    from the face classes themselves.
  *  - Plane values are int64 in a fine unit (Q28 normal times 2^-16 mm),
  *    below 2^62; products are taken after scaling both factors to 31 bits.
- *  - No core is used: everything is on the stack, bounded by PEN_MAX_CROSS
- *    and PEN_FCACHE.
+ *  - No core is taken here: everything is on the stack, bounded by
+ *    PEN_MAX_CROSS and PEN_FCACHE.  The one core table read, the scene
+ *    tables (lamp lengths, chunk boxes), is the caller's block, filled by
+ *    pen_tables_fill and reached through pen_lamp_of; without it the
+ *    answers are the same, only slower (pen_lamp_init's square root, the
+ *    longer scan of pen_visible_some).
+ *  - Every shortcut here gives the answer of the plain computation bit for
+ *    bit: the box face values in closed form, the order-free clipping, the
+ *    millimetre thresholds of the box test, the chunk skips
+ *    (tests/test_penumbra.c compares with the previous implementation).
  */
 #include "penumbra.h"
 #include "fw.h"
@@ -35,6 +43,7 @@ void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx
 {
     pl->q1 = *q1;
     pl->q2 = *q2;
+    pl->chunks = 0;
     int64_t dx = (int64_t)q2->x - q1->x, dy = (int64_t)q2->y - q1->y,
             dz = (int64_t)q2->z - q1->z;
     pl->len = (int32_t)fx_isqrt64((uint64_t)(dx * dx + dy * dy + dz * dz));
@@ -205,19 +214,18 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
     if (lo >= hi)
         return 0;
     for (k = 0; k < nf; k++) {
+        struct pen_fval *fv = k < PEN_FCACHE ? &cache[k] : &fk;
         if (box)
-            pen_box_vals(o, k, p, pl, &fk);
+            pen_box_vals(o, k, p, pl, fv);
         else
-            pen_face_vals(fw, o, o->first_face + k, p, pl, &fk);
-        if (k < PEN_FCACHE)
-            cache[k] = fk;
-        if (fk.p > fmax)
-            fmax = fk.p;
-        if (fk.p > 0) {
+            pen_face_vals(fw, o, o->first_face + k, p, pl, fv);
+        if (fv->p > fmax)
+            fmax = fv->p;
+        if (fv->p > 0) {
             /* the cap: Q beyond the faces of V front to P (F_S(Q) <= 0) */
-            if (-fk.q1 <= PEN_EPS_IN && -fk.q2 <= PEN_EPS_IN)
+            if (-fv->q1 <= PEN_EPS_IN && -fv->q2 <= PEN_EPS_IN)
                 return 0; /* the lamp runs along the face: grazing */
-            pen_clip(-fk.q1, -fk.q2, pl->len, &lo, &hi);
+            pen_clip(-fv->q1, -fv->q2, pl->len, &lo, &hi);
             if (lo >= hi)
                 return 0;
         }
@@ -350,6 +358,55 @@ static int pen_tbox_meets(const struct pen_tbox *tb, const struct scn_object *o)
 {
     return o->bmax.x >= tb->amin[0] && o->bmin.x <= tb->amax[0] && o->bmax.y >= tb->amin[1] &&
            o->bmin.y <= tb->amax[1] && o->bmax.z >= tb->amin[2] && o->bmin.z <= tb->amax[2];
+}
+
+/* The same test on a chunk's box (pen_tables_fill). */
+static int pen_tbox_meets_chunk(const struct pen_tbox *tb, const int16_t *b)
+{
+    return b[3] >= tb->amin[0] && b[0] <= tb->amax[0] && b[4] >= tb->amin[1] &&
+           b[1] <= tb->amax[1] && b[5] >= tb->amin[2] && b[2] <= tb->amax[2];
+}
+
+uint32_t pen_tables_words(struct fw *fw)
+{
+    const struct scn_scene *sc = scn_get(fw);
+    uint32_t no = sc->nobjects;
+    return 2u * sc->nlamps + (no + PEN_CHUNK - 1) / PEN_CHUNK * 6u;
+}
+
+void pen_tables_fill(struct fw *fw, void *blk)
+{
+    const struct scn_scene *sc = scn_get(fw);
+    unsigned no = sc->nobjects, nl = sc->nlamps;
+    int32_t *len = (int32_t *)blk;
+    for (unsigned l = 0; l < nl; l++) {
+        struct pen_lamp pl;
+        const struct scn_lamp *la = scn_lamp(fw, l);
+        pen_lamp_init(&pl, &la->q1, &la->q2);
+        len[l] = pl.len;
+    }
+    int16_t *box = (int16_t *)(len + nl);
+    for (unsigned k = 0; k < no; k++) {
+        const struct scn_object *o = scn_object(fw, k);
+        const int16_t *bmin = &o->bmin.x, *bmax = &o->bmax.x;
+        int16_t *b = box + 6 * (k / PEN_CHUNK);
+        for (int a = 0; a < 3; a++) {
+            if (k % PEN_CHUNK == 0 || bmin[a] < b[a])
+                b[a] = bmin[a];
+            if (k % PEN_CHUNK == 0 || bmax[a] > b[3 + a])
+                b[3 + a] = bmax[a];
+        }
+    }
+}
+
+void pen_lamp_of(struct fw *fw, const void *blk, unsigned l, struct pen_lamp *pl)
+{
+    const struct scn_lamp *la = scn_lamp(fw, l);
+    const int32_t *len = (const int32_t *)blk;
+    pl->q1 = la->q1;
+    pl->q2 = la->q2;
+    pl->len = len[l];
+    pl->chunks = (const int16_t *)(len + scn_get(fw)->nlamps);
 }
 
 int pen_box_may_hide(struct fw *fw, unsigned obj, const struct pen_lamp *pl,
@@ -500,10 +557,16 @@ enum shd_state pen_visible_some(struct fw *fw, const struct pen_lamp *pl, const 
     struct pen_tbox tb;
     pen_tbox_init(&tb, pl, p);
     /* the box test (pen_box_may_hide) first: it is the cheaper, and keep
-     * is a pure predicate, so the objects kept are the same */
-    for (unsigned k = 0; k < no; k++)
-        if (k != skip && pen_tbox_meets(&tb, scn_object(fw, k)) && (!keep || keep(ctx, k)))
-            nc = pen_add(fw, k, pl, p, lo, hi, c, nc);
+     * is a pure predicate, so the objects kept are the same; a chunk whose
+     * box misses the triangle's holds none of them */
+    for (unsigned k0 = 0; k0 < no; k0 += PEN_CHUNK) {
+        if (pl->chunks && !pen_tbox_meets_chunk(&tb, pl->chunks + 6 * (k0 / PEN_CHUNK)))
+            continue;
+        unsigned k1 = no - k0 > PEN_CHUNK ? k0 + PEN_CHUNK : no;
+        for (unsigned k = k0; k < k1; k++)
+            if (k != skip && pen_tbox_meets(&tb, scn_object(fw, k)) && (!keep || keep(ctx, k)))
+                nc = pen_add(fw, k, pl, p, lo, hi, c, nc);
+    }
     return pen_finish(c, nc, lo, hi, parts, nparts);
 }
 

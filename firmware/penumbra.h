@@ -22,10 +22,15 @@
 struct fw;
 
 /* The lamp as penumbra.c sees it: ends and length (metres Q16.16); s is
- * measured from q1, Q(s) = q1 + (s / len) (q2 - q1). */
+ * measured from q1, Q(s) = q1 + (s / len) (q2 - q1).  chunks: the chunk
+ * boxes of the scene tables (pen_lamp_of) when the caller has them in
+ * core, else 0 (pen_lamp_init); they only let pen_visible_some skip
+ * objects faster.  A native pointer into core: a pen_lamp lives on the
+ * stack only. */
 struct pen_lamp {
     struct fx_vec q1, q2;
     int32_t len;
+    const int16_t *chunks;
 };
 
 /* Tolerance: P within PEN_EPS (Q16.16, 0.24 mm) of V is taken as on its
@@ -69,6 +74,20 @@ typedef int (*pen_keep_fn)(void *ctx, unsigned obj);
 enum shd_state pen_visible_some(struct fw *fw, const struct pen_lamp *pl, const struct fx_vec *p,
                                 int32_t lo, int32_t hi, unsigned skip, pen_keep_fn keep,
                                 void *ctx, struct shd_part *parts, int *nparts);
+
+/* The scene tables, a block the caller keeps in core (scene data: no eye;
+ * valid while the scene is): each lamp's length (int32, as pen_lamp_init
+ * finds it), then the chunk boxes: for each PEN_CHUNK consecutive objects
+ * (by number), the union of their bounding boxes (6 int16, millimetres:
+ * min x y z, max x y z).  A chunk whose box misses the triangle's box
+ * holds no object that pen_box_may_hide keeps, so pen_visible_some steps
+ * over it: the same objects, in the same order. */
+#define PEN_CHUNK 16
+uint32_t pen_tables_words(struct fw *fw); /* words of the block (even; it starts on an even word) */
+void pen_tables_fill(struct fw *fw, void *blk);
+/* Lamp l of the scene as pen_lamp_init makes it from its ends, the length
+ * taken from the tables blk (filled by pen_tables_fill) and chunks set. */
+void pen_lamp_of(struct fw *fw, const void *blk, unsigned l, struct pen_lamp *pl);
 
 /* Whether object obj's bounding box meets the bounding box of the triangle
  * p-q1-q2 (else it cannot hide any of the lamp from p). */

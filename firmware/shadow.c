@@ -20,8 +20,9 @@
  *    plane, both ends of the segment, with the rounding margin) or that
  *    entry VOL_NONE (tests/test_shadow.c checks every claimed pixel).
  *
- * Core: the state block and the polyhedra are CORE_LAMP, the loops and the
- * plane cache of the 3D fallback (shd_planes) CORE_FRAME, the sections
+ * Core: the state block and the polyhedra are CORE_LAMP, the loops, the
+ * plane cache of the 3D fallback (shd_planes) and penumbra.c's scene tables
+ * (shd_pen_tables) CORE_FRAME, the sections
  * CORE_LINE (taken by shd_line after the caller's own line blocks; the
  * caller releases CORE_LINE after the line).
  */
@@ -48,7 +49,7 @@ struct shd_ctl {
     core_ix planes;    /* CORE_FRAME plane cache (shd_planes), or CORE_NIL */
     core_ix runs;      /* this line's run state (CORE_LINE), or CORE_NIL */
     uint16_t run_words; /* words a lamp in it */
-    uint16_t pad;
+    core_ix pen;       /* CORE_FRAME penumbra tables (penumbra.h), or CORE_NIL */
 };
 
 /* Per lamp, in a CORE_LINE block after the sections (when core allows):
@@ -106,6 +107,31 @@ static enum shd_state shd_whole(int cls, int32_t s0, int32_t s1, struct shd_part
     return SHD_LIT;
 }
 
+/* Core the optional blocks (penumbra tables, plane cache) leave free: what
+ * passes 1 and 2 and the per-line sections and run state need. */
+static uint32_t shd_reserve(struct fw *fw)
+{
+    struct shd_ctl *st = shd_get(fw);
+    uint32_t reserve = LOOP_RESERVE + 3u * scn_get(fw)->nfaces;
+    if (st->loops != CORE_NIL) {
+        const struct loop_block *lb = (const struct loop_block *)core_ptr(&fw->core, st->loops);
+        reserve += 4u * lb->npairs + lb->maxlist + 8u;
+    }
+    return reserve;
+}
+
+/* penumbra.c's scene tables (penumbra.h), when core allows (else
+ * pen_lamp_init and the plain scan: same answers). */
+static void shd_pen_tables(struct fw *fw)
+{
+    uint32_t w = pen_tables_words(fw);
+    if (w == 0 || core_free_words(&fw->core) < shd_reserve(fw) + w + 64u)
+        return;
+    core_ix b = core_alloc(&fw->core, CORE_FRAME, w, "penumbra tables");
+    pen_tables_fill(fw, core_ptr(&fw->core, b));
+    shd_get(fw)->pen = b;
+}
+
 /* The plane cache of the 3D fallback (3.5.2): for every (lamp, object) of a
  * LOOP_3D entry, the object's bounding planes precomputed (volume.h,
  * vol_cache_*), so that the per-pixel vol_inside costs a few
@@ -120,8 +146,7 @@ static void shd_planes(struct fw *fw)
     struct shd_ctl *st = shd_get(fw);
     struct scn_scene *sc = scn_get(fw);
     unsigned nl = sc->nlamps, no = sc->nobjects, nf = sc->nfaces;
-    const struct loop_block *lb = (const struct loop_block *)core_ptr(&fw->core, st->loops);
-    uint32_t reserve = LOOP_RESERVE + 3u * nf + 4u * lb->npairs + lb->maxlist + 8u;
+    uint32_t reserve = shd_reserve(fw);
     uint32_t top = (nl * no + 4u) & ~1u;
     st->planes = CORE_NIL;
     if (core_free_words(&fw->core) < reserve + top + 64u)
@@ -186,6 +211,7 @@ void shd_prepare(struct fw *fw)
     st->planes = CORE_NIL;
     st->runs = CORE_NIL;
     st->run_words = 0;
+    st->pen = CORE_NIL;
     uint32_t poly = (w + 1) & ~1u;
     if (fw->switches & HW_SW_NO_SHADOWS) {
         io_measure(HW_MK_CORE_POLY, 0);
@@ -202,6 +228,12 @@ void shd_prepare(struct fw *fw)
     st = shd_get(fw);
     st->poly_words = poly;
     uint32_t lw = 0;
+    /* the penumbra tables before the loops, which take all the core the
+     * reserve leaves when it is short (grid256): 2 words a lamp and 6 for
+     * every PEN_CHUNK objects save more than the few list entries they
+     * displace */
+    shd_pen_tables(fw);
+    st = shd_get(fw);
     if (!(fw->switches & HW_SW_PROBE) && fw->view != CORE_NIL) {
         core_ix lb = loop_build(fw, shd_vol(fw), &lw);
         st = shd_get(fw);
@@ -209,6 +241,7 @@ void shd_prepare(struct fw *fw)
         if (lb != CORE_NIL)
             shd_planes(fw);
     }
+    st = shd_get(fw);
     st->loop_words = lw;
     io_measure(HW_MK_CORE_POLY, poly);
     io_measure(HW_MK_CORE_LOOPS, lw);
@@ -297,8 +330,13 @@ static void shd_run_fill(struct fw *fw, const struct shd_ctl *st, struct shd_run
  * returns 0 when nothing of it is left. */
 static int shd_lamp(struct fw *fw, unsigned l, struct pen_lamp *pl, int32_t *s0, int32_t *s1)
 {
-    struct scn_lamp *la = scn_lamp(fw, l);
-    pen_lamp_init(pl, &la->q1, &la->q2);
+    core_ix pt = fw->shadow != CORE_NIL ? shd_get(fw)->pen : CORE_NIL;
+    if (pt != CORE_NIL) {
+        pen_lamp_of(fw, core_ptr(&fw->core, pt), l, pl);
+    } else {
+        struct scn_lamp *la = scn_lamp(fw, l);
+        pen_lamp_init(pl, &la->q1, &la->q2);
+    }
     if (*s1 > pl->len)
         *s1 = pl->len;
     if (*s0 < 0)

@@ -613,6 +613,7 @@ static void test_penumbra_box_test_thresholds(void **state)
         pl.q1 = q1;
         pl.q2 = q2;
         pl.len = 1;
+        pl.chunks = 0;
         int mm = (int)((int64_t)base * 1000 / 65536);
         for (int d = -3; d <= 3; d++) {
             int lo = mm + d, hi = mm + d + rand() % 3;
@@ -625,6 +626,86 @@ static void test_penumbra_box_test_thresholds(void **state)
         }
     }
     fprintf(stderr, "box thresholds: %ld cases equal\n", agree);
+}
+
+
+/* The scene tables (pen_tables_fill, pen_lamp_of): the lamp as
+ * pen_lamp_init makes it, and pen_visible_all with the chunk boxes gives
+ * the answer without them, part for part: grids of boxes in file order
+ * (chunks that are rows), shuffled boxes (chunks that span the scene),
+ * object counts that leave a partial last chunk, the receiver's own object
+ * left out */
+static void test_penumbra_tables_same_answers(void **state)
+{
+    (void)state;
+    srand(1606);
+    static int32_t blk[(2 * 8 + 6 * (T_MAXO / PEN_CHUNK + 1)) / 2 + 1];
+    long cases = 0, pen = 0, skipped = 0;
+    for (int sc = 0; sc < 12; sc++) {
+        t_reset();
+        int side = 4 + rand() % 13, n = side * side - rand() % side;
+        if (n > 250)
+            n = 250;
+        t_box(-300, -300, -40, 300 * side + 300, 300 * side + 300, 0); /* the floor */
+        for (int k = 0; k < n; k++) {
+            int i = sc % 2 ? rand() % side : k % side, j = sc % 2 ? rand() % side : k / side;
+            int x = 300 * i + 80, y = 300 * j + 80, h = 80 + 40 * ((i * 7 + j * 3) % 5);
+            if (k % 5 == 4)
+                t_prism(x + 70, y + 70, 60, 0, h);
+            else
+                t_box(x, y, 0, x + 140, y + 140, h);
+        }
+        double span = 0.3 * side;
+        for (int t = 0; t < 150; t++) {
+            /* lamps of 0.3-1.5 m along x or y, points near them and far */
+            double ax = span * (rand() % 1000) / 1e3, ay = span * (rand() % 1000) / 1e3;
+            double az = 0.5 + 0.1 * (rand() % 20), d = 0.3 + 0.1 * (rand() % 13);
+            int along = rand() % 2;
+            T_sc.nlamps = 0;
+            for (int l = 0; l < 3; l++) /* lamp 1 is the one tested */
+                t_lamp(ax + l - 1, ay, az, ax + (along ? 0 : d) + l - 1, ay + (along ? d : 0), az);
+            assert_true(pen_tables_words(&T_fw) <= 2 * sizeof blk / sizeof blk[0]);
+            assert_int_equal(pen_tables_words(&T_fw) % 2, 0);
+            memset(blk, 0x55, sizeof blk);
+            pen_tables_fill(&T_fw, blk);
+            struct pen_lamp pl, pt;
+            struct fx_vec p;
+            pen_lamp_init(&pl, &T_lamp[1].q1, &T_lamp[1].q2);
+            pen_lamp_of(&T_fw, blk, 1, &pt);
+            assert_memory_equal(&pl.q1, &pt.q1, sizeof pl.q1);
+            assert_memory_equal(&pl.q2, &pt.q2, sizeof pl.q2);
+            assert_int_equal(pl.len, pt.len);
+            assert_null(pl.chunks);
+            assert_non_null(pt.chunks);
+            double r = rand() % 2 ? 1.0 : span;
+            t_vec(&p, ax + r * ((rand() % 1000) / 1e3 - 0.5), ay + r * ((rand() % 1000) / 1e3 - 0.5),
+                  rand() % 3 ? 0 : 0.001 * (rand() % 400));
+            if (pl.len <= 0)
+                continue;
+            for (unsigned c = 0; c < (unsigned)(T_sc.nobjects + PEN_CHUNK - 1) / PEN_CHUNK; c++) {
+                struct scn_object cb;
+                memcpy(&cb.bmin, pt.chunks + 6 * c, 6);
+                memcpy(&cb.bmax, pt.chunks + 6 * c + 3, 6);
+                skipped += !r_box_may_hide(&cb, &pl, &p);
+            }
+            unsigned skip = rand() % 3 ? 0 : (unsigned)(rand() % T_sc.nobjects);
+            struct shd_part a[SHD_MAX_PARTS], b[SHD_MAX_PARTS];
+            int na = -1, nb = -1;
+            enum shd_state sa = pen_visible_all(&T_fw, &pl, &p, 0, pl.len, skip, a, &na);
+            enum shd_state sb = pen_visible_all(&T_fw, &pt, &p, 0, pt.len, skip, b, &nb);
+            assert_int_equal(sa, sb);
+            assert_int_equal(na, nb);
+            for (int k = 0; k < na; k++) {
+                assert_int_equal(a[k].s0, b[k].s0);
+                assert_int_equal(a[k].s1, b[k].s1);
+            }
+            cases++;
+            pen += sa != SHD_LIT;
+        }
+    }
+    fprintf(stderr, "tables: %ld cases, %ld not wholly lit, %ld chunks skipped, all equal\n",
+            cases, pen, skipped);
+    assert_true(skipped > cases);
 }
 
 int main(void)
@@ -644,6 +725,7 @@ int main(void)
         cmocka_unit_test(test_penumbra_too_many_parts_degrade_gracefully),
         cmocka_unit_test(test_penumbra_same_as_previous_implementation),
         cmocka_unit_test(test_penumbra_box_test_thresholds),
+        cmocka_unit_test(test_penumbra_tables_same_answers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
