@@ -18,13 +18,15 @@
  *    below 2^62; products are taken after scaling both factors to 31 bits.
  *  - No core is taken here: everything is on the stack, bounded by
  *    PEN_MAX_CROSS and PEN_FCACHE.  The one core table read, the scene
- *    tables (lamp lengths, chunk boxes), is the caller's block, filled by
- *    pen_tables_fill and reached through pen_lamp_of; without it the
- *    answers are the same, only slower (pen_lamp_init's square root, the
- *    longer scan of pen_visible_some).
+ *    tables (lamp lengths, chunk boxes, polyhedron face planes), is the
+ *    caller's block, filled by pen_tables_fill and reached through
+ *    pen_lamp_of; without it the answers are the same, only slower
+ *    (pen_lamp_init's square root, the longer scan of pen_visible_some,
+ *    the centroid sums of pen_face_plane at every call).
  *  - Every shortcut here gives the answer of the plain computation bit for
  *    bit: the box face values in closed form, the order-free clipping, the
- *    millimetre thresholds of the box test, the chunk skips
+ *    millimetre thresholds of the box test, the chunk skips, the stored
+ *    face planes (the same pen_face_plane, evaluated by the same code)
  *    (tests/test_penumbra.c compares with the previous implementation).
  */
 #include "penumbra.h"
@@ -44,6 +46,8 @@ void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx
     pl->q1 = *q1;
     pl->q2 = *q2;
     pl->chunks = 0;
+    pl->tables = 0;
+    pl->pofs = 0;
     int64_t dx = (int64_t)q2->x - q1->x, dy = (int64_t)q2->y - q1->y,
             dz = (int64_t)q2->z - q1->z;
     pl->len = (int32_t)fx_isqrt64((uint64_t)(dx * dx + dy * dy + dz * dz));
@@ -112,8 +116,12 @@ struct pen_fval {
     int64_t p, q1, q2;
 };
 
-static void pen_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
-                          const struct fx_vec *p, const struct pen_lamp *pl, struct pen_fval *out)
+/* Face f's plane as pen_face_vals evaluates it: rec[0..2] the outward
+ * normal in Q28 (Q2.30 >> 2, rounded), rec[3..5] the centroid in units of
+ * 2^-16 mm (mm * 65536 / count, rounded; |.| < 2^31), 0 where the normal's
+ * component is 0 (its term is 0 whatever the centroid: a box face, two of
+ * three).  The scene tables keep it for polyhedron faces. */
+static void pen_face_plane(struct fw *fw, const struct scn_object *o, unsigned f, int32_t *rec)
 {
     struct scn_plane fp;
     scn_plane(fw, f, &fp);
@@ -129,23 +137,38 @@ static void pen_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
         c[2] += v->z;
     }
     for (int k = 0; k < 3; k++) {
+        rec[k] = (int32_t)n[k];
         if (n[k] == 0) {
-            c[k] = 0; /* its term is 0 whatever c[k] (a box face: two of three) */
+            rec[3 + k] = 0;
             continue;
         }
         int64_t t = c[k] * 65536, m = fc->nverts;
-        c[k] = t >= 0 ? (t + m / 2) / m : -((-t + m / 2) / m);
+        rec[3 + k] = (int32_t)(t >= 0 ? (t + m / 2) / m : -((-t + m / 2) / m));
     }
+}
+
+static void pen_plane_vals(const int32_t *rec, const struct fx_vec *p, const struct pen_lamp *pl,
+                           struct pen_fval *out)
+{
     const struct fx_vec *xs[3] = {p, &pl->q1, &pl->q2};
     int64_t r[3];
     for (int i = 0; i < 3; i++) {
         const int32_t *x = &xs[i]->x;
-        r[i] = n[0] * ((int64_t)x[0] * 1000 - c[0]) + n[1] * ((int64_t)x[1] * 1000 - c[1]) +
-               n[2] * ((int64_t)x[2] * 1000 - c[2]);
+        r[i] = (int64_t)rec[0] * ((int64_t)x[0] * 1000 - rec[3]) +
+               (int64_t)rec[1] * ((int64_t)x[1] * 1000 - rec[4]) +
+               (int64_t)rec[2] * ((int64_t)x[2] * 1000 - rec[5]);
     }
     out->p = r[0];
     out->q1 = r[1];
     out->q2 = r[2];
+}
+
+static void pen_face_vals(struct fw *fw, const struct scn_object *o, unsigned f,
+                          const struct fx_vec *p, const struct pen_lamp *pl, struct pen_fval *out)
+{
+    int32_t rec[6];
+    pen_face_plane(fw, o, f, rec);
+    pen_plane_vals(rec, p, pl, out);
 }
 
 /* Box faces (scene.h, SCN_OBJ_BOX): z max, z min, x max, x min, y max, y min;
@@ -173,14 +196,26 @@ static void pen_box_vals(const struct scn_object *o, unsigned k, const struct fx
 #define PEN_FINE_Q16 ((int64_t)1000 << 28)
 #define PEN_FCACHE 16 /* faces whose values pen_hidden keeps on the stack */
 
-static void pen_fget(struct fw *fw, const struct scn_object *o, unsigned k,
+/* The values of face k of polyhedron o: from its plane record in the
+ * scene tables (recs, 6 words a face) when there is one. */
+static void pen_poly_vals(struct fw *fw, const struct scn_object *o, const int32_t *recs,
+                          unsigned k, const struct fx_vec *p, const struct pen_lamp *pl,
+                          struct pen_fval *out)
+{
+    if (recs)
+        pen_plane_vals(recs + 6 * k, p, pl, out);
+    else
+        pen_face_vals(fw, o, o->first_face + k, p, pl, out);
+}
+
+static void pen_fget(struct fw *fw, const struct scn_object *o, const int32_t *recs, unsigned k,
                      const struct fx_vec *p, const struct pen_lamp *pl,
                      const struct pen_fval *cache, struct pen_fval *out)
 {
     if (k < PEN_FCACHE)
         *out = cache[k];
     else
-        pen_face_vals(fw, o, o->first_face + k, p, pl, out);
+        pen_poly_vals(fw, o, recs, k, p, pl, out);
 }
 
 /* Clip [*lo, *hi] by the silhouette plane of front face k (values fk) and
@@ -201,47 +236,90 @@ static int pen_edge(const struct pen_fval *fk, const struct pen_fval *fj, int32_
     return *lo < *hi;
 }
 
+/* The cap, or a face of V's tangent cone at P: keep the part of the lamp
+ * with F_S(Q) <= 0 for face values f.  Returns 0 when nothing of the lamp
+ * stays hidden (grazing: the lamp runs along the face; or the range
+ * emptied), else 1. */
+static int pen_cap(const struct pen_fval *f, int32_t len, int32_t *lo, int32_t *hi)
+{
+    if (-f->q1 <= PEN_EPS_IN && -f->q2 <= PEN_EPS_IN)
+        return 0;
+    pen_clip(-f->q1, -f->q2, len, lo, hi);
+    return *lo < *hi;
+}
+
+/* pen_hidden for a box (SCN_OBJ_BOX), the same steps on the closed-form
+ * face values, the silhouette pairs (k, j) straight from the face layout. */
+static int pen_hidden_box(const struct scn_object *o, const struct pen_lamp *pl,
+                          const struct fx_vec *p, int32_t lo, int32_t hi, int32_t *h0,
+                          int32_t *h1)
+{
+    struct pen_fval fv[6];
+    int64_t fmax = INT64_MIN;
+    const int64_t eps = PEN_EPS * PEN_FINE_Q16;
+    unsigned k;
+    for (k = 0; k < 6; k++) {
+        pen_box_vals(o, k, p, pl, &fv[k]);
+        if (fv[k].p > fmax)
+            fmax = fv[k].p;
+        if (fv[k].p > 0 && !pen_cap(&fv[k], pl->len, &lo, &hi))
+            return 0;
+    }
+    if (fmax <= eps) {
+        for (k = 0; k < 6; k++)
+            if (fv[k].p >= -eps && !pen_cap(&fv[k], pl->len, &lo, &hi))
+                return 0;
+    } else {
+        for (k = 0; k < 6; k++) {
+            if (fv[k].p <= 0)
+                continue;
+            for (unsigned j = 0; j < 6; j++) {
+                if (j == k || j == (k ^ 1u) || fv[j].p > 0)
+                    continue; /* not a neighbour, or both front */
+                if (fv[k].p < eps && -fv[j].p < eps)
+                    continue; /* P on the edge's line: seen end-on */
+                if (!pen_edge(&fv[k], &fv[j], pl->len, &lo, &hi))
+                    return 0;
+            }
+        }
+    }
+    *h0 = lo;
+    *h1 = hi;
+    return 1;
+}
+
 int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
                int32_t lo, int32_t hi, int32_t *h0, int32_t *h1)
 {
     struct scn_object *o = scn_object(fw, obj);
+    if (lo >= hi)
+        return 0;
+    if (o->flags & SCN_OBJ_BOX)
+        return pen_hidden_box(o, pl, p, lo, hi, h0, h1);
     unsigned nf = o->nfaces, k;
-    int box = (o->flags & SCN_OBJ_BOX) != 0;
+    const int32_t *recs = pl->pofs && pl->pofs[obj]
+                              ? (const int32_t *)(const void *)(pl->tables + pl->pofs[obj])
+                              : 0;
     struct pen_fval cache[PEN_FCACHE], fk, fj;
     int64_t fmax = INT64_MIN;
     const int64_t eps = PEN_EPS * PEN_FINE_Q16;
 
-    if (lo >= hi)
-        return 0;
     for (k = 0; k < nf; k++) {
         struct pen_fval *fv = k < PEN_FCACHE ? &cache[k] : &fk;
-        if (box)
-            pen_box_vals(o, k, p, pl, fv);
-        else
-            pen_face_vals(fw, o, o->first_face + k, p, pl, fv);
+        pen_poly_vals(fw, o, recs, k, p, pl, fv);
         if (fv->p > fmax)
             fmax = fv->p;
-        if (fv->p > 0) {
-            /* the cap: Q beyond the faces of V front to P (F_S(Q) <= 0) */
-            if (-fv->q1 <= PEN_EPS_IN && -fv->q2 <= PEN_EPS_IN)
-                return 0; /* the lamp runs along the face: grazing */
-            pen_clip(-fv->q1, -fv->q2, pl->len, &lo, &hi);
-            if (lo >= hi)
-                return 0;
-        }
+        /* the cap: Q beyond the faces of V front to P (F_S(Q) <= 0) */
+        if (fv->p > 0 && !pen_cap(fv, pl->len, &lo, &hi))
+            return 0;
     }
     if (fmax <= eps) {
         /* P on V's surface (contact: a floor point at the foot of a box):
          * the cone from P over V is V's tangent cone at P, the half-spaces
          * of the faces whose planes pass through P */
         for (k = 0; k < nf; k++) {
-            pen_fget(fw, o, k, p, pl, cache, &fk);
-            if (fk.p < -eps)
-                continue;
-            if (-fk.q1 <= PEN_EPS_IN && -fk.q2 <= PEN_EPS_IN)
-                return 0;
-            pen_clip(-fk.q1, -fk.q2, pl->len, &lo, &hi);
-            if (lo >= hi)
+            pen_fget(fw, o, recs, k, p, pl, cache, &fk);
+            if (fk.p >= -eps && !pen_cap(&fk, pl->len, &lo, &hi))
                 return 0;
         }
         *h0 = lo;
@@ -256,29 +334,13 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
      * (app. 3-4: the crossing is at G(Q1) / (G(Q1) - G(Q2))).  Every
      * clip only narrows [lo, hi] (and the grazing exits return 0 whatever
      * came before), so the answer does not depend on the order of the
-     * planes: a box takes its pairs (k, j) straight from the face layout. */
-    if (box) {
-        for (k = 0; k < 6; k++) {
-            if (cache[k].p <= 0)
-                continue;
-            for (unsigned j = 0; j < 6; j++) {
-                if (j == k || j == (k ^ 1u) || cache[j].p > 0)
-                    continue; /* not a neighbour, or both front */
-                if (cache[k].p < eps && -cache[j].p < eps)
-                    continue; /* P on the edge's line: seen end-on */
-                if (!pen_edge(&cache[k], &cache[j], pl->len, &lo, &hi))
-                    return 0;
-            }
-        }
-        *h0 = lo;
-        *h1 = hi;
-        return 1;
-    }
+     * planes: a box (pen_hidden_box) takes its pairs (k, j) straight from
+     * the face layout. */
     struct scn_face *fp[PEN_FCACHE];
     for (k = 0; k < nf && k < PEN_FCACHE; k++)
         fp[k] = scn_face(fw, o->first_face + k);
     for (k = 0; k < nf; k++) {
-        pen_fget(fw, o, k, p, pl, cache, &fk);
+        pen_fget(fw, o, recs, k, p, pl, cache, &fk);
         if (fk.p <= 0)
             continue;
         struct scn_face *fc = k < PEN_FCACHE ? fp[k] : scn_face(fw, o->first_face + k);
@@ -297,7 +359,7 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
                     break;
             if (j == nf)
                 continue;
-            pen_fget(fw, o, j, p, pl, cache, &fj);
+            pen_fget(fw, o, recs, j, p, pl, cache, &fj);
             if (fj.p > 0)
                 continue; /* both front: not on the silhouette */
             if (fk.p < eps && -fj.p < eps)
@@ -367,17 +429,37 @@ static int pen_tbox_meets_chunk(const struct pen_tbox *tb, const int16_t *b)
            b[1] <= tb->amax[1] && b[5] >= tb->amin[2] && b[2] <= tb->amax[2];
 }
 
-uint32_t pen_tables_words(struct fw *fw)
+/* The tables' layout (words): the lamp lengths (2 a lamp); the chunk
+ * boxes (6 a chunk); when the block is longer than that, the plane
+ * records: an offset a object (words from the block's start to its first
+ * face record, 0 for a box), padded to even, then 12 words (6 int32) a
+ * polyhedron face (pen_face_plane). */
+static uint32_t pen_tables_base(const struct scn_scene *sc)
 {
-    const struct scn_scene *sc = scn_get(fw);
-    uint32_t no = sc->nobjects;
-    return 2u * sc->nlamps + (no + PEN_CHUNK - 1) / PEN_CHUNK * 6u;
+    return 2u * sc->nlamps + (sc->nobjects + PEN_CHUNK - 1u) / PEN_CHUNK * 6u;
 }
 
-void pen_tables_fill(struct fw *fw, void *blk)
+uint32_t pen_tables_words(struct fw *fw, uint32_t avail)
+{
+    const struct scn_scene *sc = scn_get(fw);
+    uint32_t base = pen_tables_base(sc), faces = 0;
+    for (unsigned k = 0; k < sc->nobjects; k++) {
+        const struct scn_object *o = scn_object(fw, k);
+        if (!(o->flags & SCN_OBJ_BOX))
+            faces += o->nfaces;
+    }
+    uint32_t full = base + ((sc->nobjects + 1u) & ~1u) + 12u * faces;
+    if (faces && full <= avail / 4 && full <= 0xFFFFu)
+        return full; /* the records only where they leave the loops most of the room */
+    return base <= avail ? base : 0;
+}
+
+void pen_tables_fill(struct fw *fw, void *blk, uint32_t words)
 {
     const struct scn_scene *sc = scn_get(fw);
     unsigned no = sc->nobjects, nl = sc->nlamps;
+    uint16_t *w = (uint16_t *)blk;
+    uint32_t base = pen_tables_base(sc);
     int32_t *len = (int32_t *)blk;
     for (unsigned l = 0; l < nl; l++) {
         struct pen_lamp pl;
@@ -397,16 +479,34 @@ void pen_tables_fill(struct fw *fw, void *blk)
                 b[3 + a] = bmax[a];
         }
     }
+    if (words <= base)
+        return;
+    uint16_t *ofs = w + base;
+    uint32_t at = base + ((no + 1u) & ~1u);
+    for (unsigned k = 0; k < no; k++) {
+        const struct scn_object *o = scn_object(fw, k);
+        ofs[k] = 0;
+        if (o->flags & SCN_OBJ_BOX)
+            continue;
+        ofs[k] = (uint16_t)at;
+        for (unsigned f = 0; f < o->nfaces; f++, at += 12)
+            pen_face_plane(fw, o, o->first_face + f, (int32_t *)(void *)(w + at));
+    }
 }
 
-void pen_lamp_of(struct fw *fw, const void *blk, unsigned l, struct pen_lamp *pl)
+void pen_lamp_of(struct fw *fw, const void *blk, uint32_t words, unsigned l, struct pen_lamp *pl)
 {
+    const struct scn_scene *sc = scn_get(fw);
+    const uint16_t *w = (const uint16_t *)blk;
     const struct scn_lamp *la = scn_lamp(fw, l);
     const int32_t *len = (const int32_t *)blk;
+    uint32_t base = pen_tables_base(sc);
     pl->q1 = la->q1;
     pl->q2 = la->q2;
     pl->len = len[l];
-    pl->chunks = (const int16_t *)(len + scn_get(fw)->nlamps);
+    pl->chunks = (const int16_t *)(len + sc->nlamps);
+    pl->tables = w;
+    pl->pofs = words > base ? w + base : 0;
 }
 
 int pen_box_may_hide(struct fw *fw, unsigned obj, const struct pen_lamp *pl,

@@ -22,15 +22,15 @@
 struct fw;
 
 /* The lamp as penumbra.c sees it: ends and length (metres Q16.16); s is
- * measured from q1, Q(s) = q1 + (s / len) (q2 - q1).  chunks: the chunk
- * boxes of the scene tables (pen_lamp_of) when the caller has them in
- * core, else 0 (pen_lamp_init); they only let pen_visible_some skip
- * objects faster.  A native pointer into core: a pen_lamp lives on the
+ * measured from q1, Q(s) = q1 + (s / len) (q2 - q1).  chunks, tables,
+ * pofs: the scene tables (pen_lamp_of) when the caller has them in core,
+ * else 0 (pen_lamp_init); they only make the same answers faster.  A native pointer into core: a pen_lamp lives on the
  * stack only. */
 struct pen_lamp {
     struct fx_vec q1, q2;
     int32_t len;
     const int16_t *chunks;
+    const uint16_t *tables, *pofs; /* the tables, their object offsets (or 0) */
 };
 
 /* Tolerance: P within PEN_EPS (Q16.16, 0.24 mm) of V is taken as on its
@@ -76,18 +76,23 @@ enum shd_state pen_visible_some(struct fw *fw, const struct pen_lamp *pl, const 
                                 void *ctx, struct shd_part *parts, int *nparts);
 
 /* The scene tables, a block the caller keeps in core (scene data: no eye;
- * valid while the scene is): each lamp's length (int32, as pen_lamp_init
- * finds it), then the chunk boxes: for each PEN_CHUNK consecutive objects
- * (by number), the union of their bounding boxes (6 int16, millimetres:
- * min x y z, max x y z).  A chunk whose box misses the triangle's box
- * holds no object that pen_box_may_hide keeps, so pen_visible_some steps
- * over it: the same objects, in the same order. */
+ * valid while the scene is): each lamp's length (as pen_lamp_init finds
+ * it); the chunk boxes: for each PEN_CHUNK consecutive objects (by
+ * number), the union of their bounding boxes (millimetres); and, when
+ * there is room, the plane of every polyhedron face as pen_hidden
+ * evaluates it (normal and centroid, 12 words a face).  A chunk whose box
+ * misses the triangle's box holds no object that pen_box_may_hide keeps,
+ * so pen_visible_some steps over it: the same objects, in the same order.
+ * pen_tables_words: the words the block takes given avail words to spare
+ * (0: none; the face planes only within a quarter of avail); fill it with
+ * that count.  It starts on an even word. */
 #define PEN_CHUNK 16
-uint32_t pen_tables_words(struct fw *fw); /* words of the block (even; it starts on an even word) */
-void pen_tables_fill(struct fw *fw, void *blk);
+uint32_t pen_tables_words(struct fw *fw, uint32_t avail);
+void pen_tables_fill(struct fw *fw, void *blk, uint32_t words);
 /* Lamp l of the scene as pen_lamp_init makes it from its ends, the length
- * taken from the tables blk (filled by pen_tables_fill) and chunks set. */
-void pen_lamp_of(struct fw *fw, const void *blk, unsigned l, struct pen_lamp *pl);
+ * taken from the tables blk of `words` words (filled by pen_tables_fill
+ * with that count), and the tables set. */
+void pen_lamp_of(struct fw *fw, const void *blk, uint32_t words, unsigned l, struct pen_lamp *pl);
 
 /* Whether object obj's bounding box meets the bounding box of the triangle
  * p-q1-q2 (else it cannot hide any of the lamp from p). */

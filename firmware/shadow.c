@@ -124,11 +124,12 @@ static uint32_t shd_reserve(struct fw *fw)
  * pen_lamp_init and the plain scan: same answers). */
 static void shd_pen_tables(struct fw *fw)
 {
-    uint32_t w = pen_tables_words(fw);
-    if (w == 0 || core_free_words(&fw->core) < shd_reserve(fw) + w + 64u)
+    uint32_t fr = core_free_words(&fw->core), res = shd_reserve(fw) + 64u;
+    uint32_t w = fr > res ? pen_tables_words(fw, fr - res) : 0;
+    if (w == 0)
         return;
     core_ix b = core_alloc(&fw->core, CORE_FRAME, w, "penumbra tables");
-    pen_tables_fill(fw, core_ptr(&fw->core, b));
+    pen_tables_fill(fw, core_ptr(&fw->core, b), w);
     shd_get(fw)->pen = b;
 }
 
@@ -231,7 +232,7 @@ void shd_prepare(struct fw *fw)
     /* the penumbra tables before the loops, which take all the core the
      * reserve leaves when it is short (grid256): 2 words a lamp and 6 for
      * every PEN_CHUNK objects save more than the few list entries they
-     * displace */
+     * displace (the face planes only when core is ample) */
     shd_pen_tables(fw);
     st = shd_get(fw);
     if (!(fw->switches & HW_SW_PROBE) && fw->view != CORE_NIL) {
@@ -332,7 +333,7 @@ static int shd_lamp(struct fw *fw, unsigned l, struct pen_lamp *pl, int32_t *s0,
 {
     core_ix pt = fw->shadow != CORE_NIL ? shd_get(fw)->pen : CORE_NIL;
     if (pt != CORE_NIL) {
-        pen_lamp_of(fw, core_ptr(&fw->core, pt), l, pl);
+        pen_lamp_of(fw, core_ptr(&fw->core, pt), core_size(&fw->core, pt), l, pl);
     } else {
         struct scn_lamp *la = scn_lamp(fw, l);
         pen_lamp_init(pl, &la->q1, &la->q2);

@@ -528,6 +528,7 @@ static void test_penumbra_same_as_previous_implementation(void **state)
 {
     (void)state;
     srand(4242);
+    static uint16_t tblk[40000] __attribute__((aligned(8)));
     long cases = 0, hidden = 0, box_cases = 0;
     for (int sc = 0; sc < 60; sc++) {
         t_reset();
@@ -558,14 +559,29 @@ static void test_penumbra_same_as_previous_implementation(void **state)
                 continue;
             int32_t lo = rand() % 2 ? 0 : (int32_t)(rand() % (pl.len / 2 + 1));
             int32_t hi = rand() % 2 ? pl.len : lo + (int32_t)(rand() % (pl.len - lo + 1));
+            /* the same lamp with the scene tables (face planes stored) */
+            struct pen_lamp pt;
+            T_sc.nlamps = 1;
+            T_lamp[0].q1 = q1;
+            T_lamp[0].q2 = q2;
+            uint32_t tw = pen_tables_words(&T_fw, 1u << 20);
+            assert_true(tw <= sizeof tblk / sizeof tblk[0]);
+            pen_tables_fill(&T_fw, tblk, tw);
+            pen_lamp_of(&T_fw, tblk, tw, 0, &pt);
+            assert_non_null(pt.pofs);
+            assert_int_equal(pt.len, pl.len);
             for (unsigned o = 0; o < T_sc.nobjects; o++) {
-                int32_t a0 = -7, a1 = -7, b0 = -7, b1 = -7;
+                int32_t a0 = -7, a1 = -7, b0 = -7, b1 = -7, t0 = -7, t1 = -7;
                 int a = pen_hidden(&T_fw, o, &pl, &p, lo, hi, &a0, &a1);
                 int b = r_hidden(&T_fw, o, &pl, &p, lo, hi, &b0, &b1);
+                int tt = pen_hidden(&T_fw, o, &pt, &p, lo, hi, &t0, &t1);
                 assert_int_equal(a, b);
+                assert_int_equal(a, tt);
                 if (a) {
                     assert_int_equal(a0, b0);
                     assert_int_equal(a1, b1);
+                    assert_int_equal(a0, t0);
+                    assert_int_equal(a1, t1);
                 }
                 if (T_obj[o].flags & SCN_OBJ_BOX) {
                     /* the flagged box and its unflagged twin (o + 1) */
@@ -639,8 +655,8 @@ static void test_penumbra_tables_same_answers(void **state)
 {
     (void)state;
     srand(1606);
-    static int32_t blk[(2 * 8 + 6 * (T_MAXO / PEN_CHUNK + 1)) / 2 + 1];
-    long cases = 0, pen = 0, skipped = 0;
+    static int32_t blk[20000];
+    long cases = 0, pen = 0, skipped = 0, with_planes = 0;
     for (int sc = 0; sc < 12; sc++) {
         t_reset();
         int side = 4 + rand() % 13, n = side * side - rand() % side;
@@ -652,8 +668,15 @@ static void test_penumbra_tables_same_answers(void **state)
             int x = 300 * i + 80, y = 300 * j + 80, h = 80 + 40 * ((i * 7 + j * 3) % 5);
             if (k % 5 == 4)
                 t_prism(x + 70, y + 70, 60, 0, h);
+            else if (k % 7 == 6)
+                t_sbox(x, y, 0, x + 140, y + 140, h, 1); /* flagged: no planes stored */
             else
                 t_box(x, y, 0, x + 140, y + 140, h);
+        }
+        if (n < 240) { /* more faces than pen_hidden's stack cache; a tetrahedron */
+            t_barrel(150 * side, 150 * side, 200, 300, 100, 3, 20);
+            int v[4][3] = {{100, 100, 500}, {500, 130, 520}, {200, 600, 560}, {220, 240, 1100}};
+            t_tet((const int(*)[3])v);
         }
         double span = 0.3 * side;
         for (int t = 0; t < 150; t++) {
@@ -664,19 +687,23 @@ static void test_penumbra_tables_same_answers(void **state)
             T_sc.nlamps = 0;
             for (int l = 0; l < 3; l++) /* lamp 1 is the one tested */
                 t_lamp(ax + l - 1, ay, az, ax + (along ? 0 : d) + l - 1, ay + (along ? d : 0), az);
-            assert_true(pen_tables_words(&T_fw) <= 2 * sizeof blk / sizeof blk[0]);
-            assert_int_equal(pen_tables_words(&T_fw) % 2, 0);
+            /* with the face planes (room), without them (a little room) */
+            uint32_t tw = pen_tables_words(&T_fw, t % 2 ? 1u << 20 : 200u);
+            assert_true(tw > 0 && tw <= 2 * sizeof blk / sizeof blk[0]);
+            assert_int_equal(tw % 2, 0);
             memset(blk, 0x55, sizeof blk);
-            pen_tables_fill(&T_fw, blk);
+            pen_tables_fill(&T_fw, blk, tw);
+            with_planes += tw > 200;
             struct pen_lamp pl, pt;
             struct fx_vec p;
             pen_lamp_init(&pl, &T_lamp[1].q1, &T_lamp[1].q2);
-            pen_lamp_of(&T_fw, blk, 1, &pt);
+            pen_lamp_of(&T_fw, blk, tw, 1, &pt);
             assert_memory_equal(&pl.q1, &pt.q1, sizeof pl.q1);
             assert_memory_equal(&pl.q2, &pt.q2, sizeof pl.q2);
             assert_int_equal(pl.len, pt.len);
             assert_null(pl.chunks);
             assert_non_null(pt.chunks);
+            assert_true((pt.pofs != 0) == (tw > 200));
             double r = rand() % 2 ? 1.0 : span;
             t_vec(&p, ax + r * ((rand() % 1000) / 1e3 - 0.5), ay + r * ((rand() % 1000) / 1e3 - 0.5),
                   rand() % 3 ? 0 : 0.001 * (rand() % 400));
@@ -703,8 +730,9 @@ static void test_penumbra_tables_same_answers(void **state)
             pen += sa != SHD_LIT;
         }
     }
-    fprintf(stderr, "tables: %ld cases, %ld not wholly lit, %ld chunks skipped, all equal\n",
-            cases, pen, skipped);
+    fprintf(stderr, "tables: %ld cases (%ld with face planes), %ld not wholly lit, %ld chunks "
+                    "skipped, all equal\n", cases, with_planes, pen, skipped);
+    assert_true(with_planes > 0 && with_planes < cases);
     assert_true(skipped > cases);
 }
 
