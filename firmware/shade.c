@@ -46,6 +46,12 @@
  *     +-SHADE_MARGIN/4 tol_c of it gives the same level in every channel
  *     (so an exact value within that distance would give the same
  *     picture); otherwise it is evaluated exactly.
+ * Cost, not result: the interpolant is stepped pixel to pixel by forward
+ * differences (exact in integers, the same bits as evaluating it), the
+ * divided differences divide by multiplying with exact reciprocals, and
+ * each channel keeps the x range of its last level (struct shade_hint), so
+ * most pixels take their level by two comparisons instead of a search;
+ * spans that shd_lit_* certify are deferred whole. 
  * The error of a verified cubic elsewhere in its interval is of the order
  * of its midpoint error (the cubic's error term is largest near the middle
  * of the central interval; 7% more on an end interval), and the per-pixel
@@ -382,12 +388,14 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
         /* shade_level's answer: the channel hint's when x = rho e is in
          * its range (|e| < 2^50, so |x| < 2^62), else by its search */
         int64_t rho = sf->rgb[c];
-        const struct shade_hint *h = &cx->hint[c];
+        struct shade_hint *h = &cx->hint[c];
         if ((uint64_t)(e[c] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51) && rho * e[c] >= h->xa &&
-            rho * e[c] < h->xb)
+            rho * e[c] < h->xb) {
             lv[c] = h->lv;
-        else
+        } else {
             lv[c] = shade_level((uint32_t)rho, e[c], cx->exposure, cx->tab);
+            shade_hint_set(cx, h, lv[c]);
+        }
     }
     cx->cline[2 * i] = (uint16_t)(lv[0] << 8 | lv[1]);
     cx->cline[2 * i + 1] = (uint16_t)lv[2];
@@ -504,20 +512,29 @@ static inline fx_lux shade_newton_at(const int *a, const int64_t *c, int nk, int
  * coefficients) from pixel x0 on: p = raw(x), stepped by three additions.
  * The recurrence is exact modulo 2^64, so it is done in uint64_t: p is
  * raw(x) mod 2^64, and raw(x) itself fits an int64 (the bound above), so
- * the value read back is raw(x) exactly -- the same bits as Horner. */
+ * the value read back is raw(x) exactly -- the same bits as Horner.  (The
+ * start values come from the polynomial's coefficients, also mod 2^64.) */
 struct shade_fd {
     uint64_t p, d1, d2, d3;
 };
 
 static void shade_fd_init(struct shade_fd *fd, const int *a, const int64_t *c, int nk, int x0)
 {
-    uint64_t v[4];
-    for (int q = 0; q < 4; q++)
-        v[q] = (uint64_t)shade_newton_raw(a, c, nk, x0 + q);
-    fd->p = v[0];
-    fd->d1 = v[1] - v[0];
-    fd->d2 = v[2] - 2 * v[1] + v[0];
-    fd->d3 = v[3] - 3 * v[2] + 3 * v[1] - v[0];
+    /* raw(x0 + t) = A t^3 + B t^2 + C t + D from the Newton form with r_q
+     * = x0 - a[q]; then raw(x0) = D and its differences at t = 0 are
+     * A + B + C, 6A + 2B, 6A.  All in uint64_t: exact modulo 2^64 */
+    uint64_t c1 = (uint64_t)(nk > 1 ? c[1] : 0), c2 = (uint64_t)(nk > 2 ? c[2] : 0),
+             c3 = (uint64_t)(nk > 3 ? c[3] : 0);
+    uint64_t r0 = (uint64_t)(int64_t)(x0 - a[0]), r1 = (uint64_t)(int64_t)(x0 - (nk > 1 ? a[1] : 0)),
+             r2 = (uint64_t)(int64_t)(x0 - (nk > 2 ? a[2] : 0));
+    uint64_t A = c3;
+    uint64_t B = c3 * (r0 + r1 + r2) + c2;
+    uint64_t C = c3 * (r0 * r1 + r0 * r2 + r1 * r2) + c2 * (r0 + r1) + c1;
+    uint64_t D = (c3 * r2 + c2) * r1 * r0 + c1 * r0;
+    fd->p = D;
+    fd->d1 = A + B + C;
+    fd->d2 = 6 * A + 2 * B;
+    fd->d3 = 6 * A;
 }
 
 static inline void shade_fd_step(struct shade_fd *fd)
@@ -665,7 +682,6 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
         fx_lux em[3], im[3];
         int64_t tol[3];
         shade_lit_lux(cx, sf, xm, em);
-        shade_put(cx, sf, xm, em);
         shade_tol(cx, em, tol);
         /* the (up to) four known points around the interval, a1 second */
         int ia = 0;
@@ -686,13 +702,16 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
         }
         if (ok) {
             shade_fill(cx, sf, a1, b1, xm, &kn->x[b], c, nk, tol);
+            shade_put(cx, sf, xm, em); /* after its neighbours: their levels hint */
         } else if (b1 - a1 > SHADE_MINI && kn->n < SHADE_KNOWN && nt + 4 <= 16) {
+            shade_put(cx, sf, xm, em);
             shade_known_add(kn, xm, em);
             todo[nt++] = xm;
             todo[nt++] = b1;
             todo[nt++] = a1;
             todo[nt++] = xm;
         } else {
+            shade_put(cx, sf, xm, em);
             for (int x = a1 + 1; x < b1; x++) {
                 fx_lux e[3];
                 if (x == xm)
@@ -721,13 +740,17 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
     for (int k = 0; k <= m; k++) {
         kx[k] = m ? r0 + (int)((int64_t)k * (n - 1) / m) : r0;
         shade_lit_lux(cx, sf, kx[k], ky[k]);
-        shade_put(cx, sf, kx[k], ky[k]);
     }
+    /* each knot's levels are put after the pixels before it: their levels
+     * are its hint (shade_put) */
+    shade_put(cx, sf, kx[0], ky[0]);
     int nk = m + 1 < SHADE_NK ? m + 1 : SHADE_NK;
     struct shade_known kn;
     for (int k = 0; k < m; k++) {
-        if (kx[k + 1] - kx[k] < 2)
+        if (kx[k + 1] - kx[k] < 2) {
+            shade_put(cx, sf, kx[k + 1], ky[k + 1]);
             continue;
+        }
         int b = k - 1;
         if (b > m + 1 - nk)
             b = m + 1 - nk;
@@ -737,6 +760,7 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
         for (int q = 0; q < nk; q++)
             shade_known_add(&kn, kx[b + q], ky[b + q]);
         shade_span(cx, sf, &kn, kx[k], kx[k + 1]);
+        shade_put(cx, sf, kx[k + 1], ky[k + 1]);
     }
 }
 
