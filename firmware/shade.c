@@ -316,7 +316,7 @@ struct shade_ctx {
     struct shade_hint *hint; /* [3], the interpolated pixels' last levels */
 };
 
-static void shade_hint_set(const struct shade_ctx *cx, struct shade_hint *h, int lv)
+static inline void shade_hint_set(const struct shade_ctx *cx, struct shade_hint *h, int lv)
 {
     h->lv = lv;
     if (cx->tab) {
@@ -591,7 +591,7 @@ static int shade_level_band(uint32_t rho, fx_lux elo, fx_lux ehi, int32_t exposu
  * within that distance of the interpolant, does too), else its exact ones.
  * The band test is exact either way: first against the channel's hint
  * (for |e| < 2^50: x = rho e < 2^62 with rho <= 2^12, and rho lo, rho hi =
- * x -+ rho mg exactly), then by shade_level_band. */
+ * x -+ rho mg exactly), then the level next to it, then shade_level_band. */
 static void shade_fill(const struct shade_ctx *cx, const struct shade_face *sf, int a1, int b1,
                        int xm, const int *a, int64_t (*c)[SHADE_NK], int nk, const int64_t *tol)
 {
@@ -618,10 +618,21 @@ static void shade_fill(const struct shade_ctx *cx, const struct shade_face *sf, 
         for (int ch = 0; ch < 3 && ok; ch++) {
             struct shade_hint *h = &hint[ch];
             if ((uint64_t)(e[ch] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51)) {
-                int64_t xv = rho[ch] * e[ch];
-                if (xv - rmg[ch] >= h->xa && xv + rmg[ch] < h->xb) {
+                int64_t xlo = rho[ch] * e[ch] - rmg[ch], xhi = xlo + 2 * rmg[ch];
+                if (xlo >= h->xa && xhi < h->xb) {
                     lv[ch] = h->lv;
                     continue;
+                }
+                /* the next level up or down, before a search */
+                int nl = h->lv < 0 ? -1 : xlo >= h->xb ? h->lv + 1 : xhi < h->xa ? h->lv - 1 : -1;
+                if (nl >= 0 && nl <= 255) {
+                    struct shade_hint t;
+                    shade_hint_set(cx, &t, nl);
+                    if (xlo >= t.xa && xhi < t.xb) {
+                        *h = t;
+                        lv[ch] = nl;
+                        continue;
+                    }
                 }
             }
             lv[ch] = shade_level_band((uint32_t)rho[ch], e[ch] - mg[ch], e[ch] + mg[ch],
