@@ -288,14 +288,14 @@ static int pen_hidden_box(const struct scn_object *o, const struct pen_lamp *pl,
     return 1;
 }
 
-int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
-               int32_t lo, int32_t hi, int32_t *h0, int32_t *h1)
+/* pen_hidden for a polyhedron.  Not inlined: its face cache stays off the
+ * stack of the box path (pen_hidden_box). */
+static __attribute__((noinline)) int pen_hidden_poly(struct fw *fw, unsigned obj,
+                                                     const struct scn_object *o,
+                                                     const struct pen_lamp *pl,
+                                                     const struct fx_vec *p, int32_t lo,
+                                                     int32_t hi, int32_t *h0, int32_t *h1)
 {
-    struct scn_object *o = scn_object(fw, obj);
-    if (lo >= hi)
-        return 0;
-    if (o->flags & SCN_OBJ_BOX)
-        return pen_hidden_box(o, pl, p, lo, hi, h0, h1);
     unsigned nf = o->nfaces, k;
     const int32_t *recs = pl->pofs && pl->pofs[obj]
                               ? (const int32_t *)(const void *)(pl->tables + pl->pofs[obj])
@@ -371,6 +371,17 @@ int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const str
     *h0 = lo;
     *h1 = hi;
     return 1;
+}
+
+int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
+               int32_t lo, int32_t hi, int32_t *h0, int32_t *h1)
+{
+    const struct scn_object *o = scn_object(fw, obj);
+    if (lo >= hi)
+        return 0;
+    if (o->flags & SCN_OBJ_BOX)
+        return pen_hidden_box(o, pl, p, lo, hi, h0, h1);
+    return pen_hidden_poly(fw, obj, o, pl, p, lo, hi, h0, h1);
 }
 
 /* Q16.16 value of a bounding box coordinate, widened by a millimetre for
