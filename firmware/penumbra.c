@@ -18,11 +18,13 @@
  *    below 2^62; products are taken after scaling both factors to 31 bits.
  *  - No core is taken here: everything is on the stack, bounded by
  *    PEN_MAX_CROSS and PEN_FCACHE.  The one core table read, the scene
- *    tables (lamp lengths, chunk boxes, polyhedron face planes), is the
+ *    tables (lamp lengths, chunk boxes, polyhedron face planes and
+ *    neighbours), is the
  *    caller's block, filled by pen_tables_fill and reached through
  *    pen_lamp_of; without it the answers are the same, only slower
  *    (pen_lamp_init's square root, the longer scan of pen_visible_some,
- *    the centroid sums of pen_face_plane at every call).
+ *    the centroid sums of pen_face_plane and the edge search at every
+ *    call).
  *  - Every shortcut here gives the answer of the plain computation bit for
  *    bit: the box face values in closed form, the order-free clipping, the
  *    millimetre thresholds of the box test, the chunk skips, the stored
@@ -339,24 +341,34 @@ static __attribute__((noinline)) int pen_hidden_poly(struct fw *fw, unsigned obj
     struct scn_face *fp[PEN_FCACHE];
     for (k = 0; k < nf && k < PEN_FCACHE; k++)
         fp[k] = scn_face(fw, o->first_face + k);
+    /* the faces across the edges, from the tables (pen_face_nbr) */
+    const uint16_t *nbr = recs ? (const uint16_t *)(const void *)(recs + 6 * nf) : 0;
     for (k = 0; k < nf; k++) {
+        struct scn_face *fc = k < PEN_FCACHE ? fp[k] : scn_face(fw, o->first_face + k);
+        unsigned n = fc->nverts;
+        const uint16_t *nk = nbr;
+        if (nbr)
+            nbr += n;
         pen_fget(fw, o, recs, k, p, pl, cache, &fk);
         if (fk.p <= 0)
             continue;
-        struct scn_face *fc = k < PEN_FCACHE ? fp[k] : scn_face(fw, o->first_face + k);
         const uint16_t *fv = scn_face_verts(fc);
-        unsigned n = fc->nverts;
         for (unsigned e = 0; e < n; e++) {
             uint16_t va = fv[e], vb = fv[e + 1 == n ? 0 : e + 1];
             unsigned j;
-            /* the face along b -> a (every directed edge of a polyhedron
-             * is on exactly one face, scene.c): a cached front face cannot
-             * be it for the silhouette, so it is not searched */
-            for (j = 0; j < nf; j++)
-                if (j < PEN_FCACHE ? cache[j].p <= 0 && scn_face_has_edge(fp[j], vb, va)
-                                   : j != k && scn_face_has_edge(scn_face(fw, o->first_face + j),
-                                                                 vb, va))
-                    break;
+            if (nk) {
+                j = nk[e];
+            } else {
+                /* the face along b -> a (every directed edge of a
+                 * polyhedron is on exactly one face, scene.c): a cached
+                 * front face cannot be it for the silhouette, so it is not
+                 * searched */
+                for (j = 0; j < nf; j++)
+                    if (j < PEN_FCACHE
+                            ? cache[j].p <= 0 && scn_face_has_edge(fp[j], vb, va)
+                            : j != k && scn_face_has_edge(scn_face(fw, o->first_face + j), vb, va))
+                        break;
+            }
             if (j == nf)
                 continue;
             pen_fget(fw, o, recs, j, p, pl, cache, &fj);
@@ -443,8 +455,36 @@ static int pen_tbox_meets_chunk(const struct pen_tbox *tb, const int16_t *b)
 /* The tables' layout (words): the lamp lengths (2 a lamp); the chunk
  * boxes (6 a chunk); when the block is longer than that, the plane
  * records: an offset a object (words from the block's start to its first
- * face record, 0 for a box), padded to even, then 12 words (6 int32) a
- * polyhedron face (pen_face_plane). */
+ * face record, 0 for a box), padded to even, then per polyhedron 12 words
+ * (6 int32) a face (pen_face_plane) and a word a face edge (pen_face_nbr),
+ * padded to even. */
+static uint32_t pen_poly_words(struct fw *fw, const struct scn_object *o)
+{
+    uint32_t w = 12u * o->nfaces;
+    for (unsigned f = 0; f < o->nfaces; f++)
+        w += scn_face(fw, o->first_face + f)->nverts;
+    return (w + 1u) & ~1u;
+}
+
+/* For each edge a -> b of face k of polyhedron o, the face j != k that
+ * runs along b -> a, the first in order (nf: none), as pen_hidden_poly
+ * would search it; returns the face's vertex count. */
+static unsigned pen_face_nbr(struct fw *fw, const struct scn_object *o, unsigned k, uint16_t *out)
+{
+    unsigned nf = o->nfaces;
+    struct scn_face *fc = scn_face(fw, o->first_face + k);
+    const uint16_t *fv = scn_face_verts(fc);
+    unsigned n = fc->nverts;
+    for (unsigned e = 0; e < n; e++) {
+        uint16_t va = fv[e], vb = fv[e + 1 == n ? 0 : e + 1];
+        unsigned j;
+        for (j = 0; j < nf; j++)
+            if (j != k && scn_face_has_edge(scn_face(fw, o->first_face + j), vb, va))
+                break;
+        out[e] = (uint16_t)j;
+    }
+    return n;
+}
 static uint32_t pen_tables_base(const struct scn_scene *sc)
 {
     return 2u * sc->nlamps + (sc->nobjects + PEN_CHUNK - 1u) / PEN_CHUNK * 6u;
@@ -457,9 +497,9 @@ uint32_t pen_tables_words(struct fw *fw, uint32_t avail)
     for (unsigned k = 0; k < sc->nobjects; k++) {
         const struct scn_object *o = scn_object(fw, k);
         if (!(o->flags & SCN_OBJ_BOX))
-            faces += o->nfaces;
+            faces += pen_poly_words(fw, o);
     }
-    uint32_t full = base + ((sc->nobjects + 1u) & ~1u) + 12u * faces;
+    uint32_t full = base + ((sc->nobjects + 1u) & ~1u) + faces;
     if (faces && full <= avail / 4 && full <= 0xFFFFu)
         return full; /* the records only where they leave the loops most of the room */
     return base <= avail ? base : 0;
@@ -500,8 +540,12 @@ void pen_tables_fill(struct fw *fw, void *blk, uint32_t words)
         if (o->flags & SCN_OBJ_BOX)
             continue;
         ofs[k] = (uint16_t)at;
-        for (unsigned f = 0; f < o->nfaces; f++, at += 12)
-            pen_face_plane(fw, o, o->first_face + f, (int32_t *)(void *)(w + at));
+        uint16_t *nbr = w + at + 12u * o->nfaces;
+        for (unsigned f = 0; f < o->nfaces; f++) {
+            pen_face_plane(fw, o, o->first_face + f, (int32_t *)(void *)(w + at + 12u * f));
+            nbr += pen_face_nbr(fw, o, f, nbr);
+        }
+        at += pen_poly_words(fw, o);
     }
 }
 

@@ -80,7 +80,8 @@ enum shd_state pen_visible_some(struct fw *fw, const struct pen_lamp *pl, const 
  * it); the chunk boxes: for each PEN_CHUNK consecutive objects (by
  * number), the union of their bounding boxes (millimetres); and, when
  * there is room, the plane of every polyhedron face as pen_hidden
- * evaluates it (normal and centroid, 12 words a face).  A chunk whose box
+ * evaluates it (normal and centroid, 12 words a face) and the faces across
+ * its edges (a word an edge).  A chunk whose box
  * misses the triangle's box holds no object that pen_box_may_hide keeps,
  * so pen_visible_some steps over it: the same objects, in the same order.
  * pen_tables_words: the words the block takes given avail words to spare
