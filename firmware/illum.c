@@ -530,6 +530,88 @@ static const int64_t lum_dms_c[6] = {
     (int64_t)(1152921504606846976LL / 112 * 19), -(int64_t)(1152921504606846976LL / 1152 * 187),
     (int64_t)(1152921504606846976LL / 2816 * 437), -(int64_t)(1152921504606846976LL / 13312 * 1979)};
 
+/* --- D from its sine and cosine, without a divide ------------------------------ */
+
+/* asin(j/64) in Q60, j = 0..46, rounded */
+static const int64_t lum_asin_tab[47] = {
+    0LL, 18015131597776176LL, 36034663659458113LL, 54063006332323146LL,
+    72104589189669268LL, 90163871092731860LL, 108245350233297634LL, 126353574420640471LL,
+    144493151679398849LL, 162668761228870641LL, 180885164918998108LL, 199147219204154867LL,
+    217459887742852982LL, 235828254719816117LL, 254257538996701524LL, 272753109209327232LL,
+    291320499942847304LL, 309965429132251556LL, 328693816854252227LL, 347511805698550825LL,
+    366425782932253339LL, 385442404701552740LL, 404568622550621085LL, 423811712580052137LL,
+    443179307617531073LL, 462679432833369883LL, 482320545305240733LL, 502111578122502430LL,
+    522061989724268468LL, 542181819291015867LL, 562481749162441976LL, 582973175441313949LL,
+    603668288173093570LL, 624580162775689486LL, 645722864747891496LL, 667111570128812624LL,
+    688762704740542081LL, 710694105957840489LL, 732925211660421972LL, 755477282201377221LL,
+    778373662761289593LL, 801640095480052535LL, 825305093449581970LL, 849400392272657355LL,
+    873961499828541911LL, 899028371701979694LL, 924646249284218564LL,
+};
+/* sqrt(1 - (j/64)^2) = cos asin(j/64) in Q62, j = 0..46, rounded */
+static const int64_t lum_cosa_tab[47] = {
+    4611686018427387904LL, 4611123034110033280LL, 4609433668589289360LL, 4606616682645935163LL,
+    4602670005857697455LL, 4597590728968302076LL, 4591375093112236694LL, 4584018475801602549LL,
+    4575515373552188711LL, 4565859380994703053LL, 4555043166283407594LL, 4543058442577636467LL,
+    4529895935331146080LL, 4515545345079181917LL, 4499995305362643126LL, 4483233335371728982LL,
+    4465245786826716003LL, 4446017784539563533LL, 4425533160015115039LL, 4403774377352634218LL,
+    4380722450594733001LL, 4356356851538312051LL, 4330655406867163495LL, 4303594183283750344LL,
+    4275147359102676972LL, 4245287080513447055LL, 4213983300416496725LL, 4181203597373221029LL,
+    4146912971773985650LL, 4111073615800483806LL, 4073644653118053828LL, 4034581843451274520LL,
+    3993837246235628775LL, 3951358836351645079LL, 3907090063473376503LL, 3860969344718174543LL,
+    3812929477960157259LL, 3762896960218878348LL, 3710791191758755222LL, 3656523541661831164LL,
+    3599996244290114501LL, 3541101087707269721LL, 3479717844036096273LL, 3415712376815085067LL,
+    3348934340120037002LL, 3279214356217907878LL, 3206360519327007729LL,
+};
+#define LUM_PI_Q60 ((int64_t)3622009729038561421LL)   /* pi, rounded */
+#define LUM_PI_2_Q60 ((int64_t)1811004864519280711LL) /* pi/2, rounded */
+
+/* The angle D in [0, pi] with sin D = s > 0 and cos D = c (both Q60, s^2 +
+ * c^2 = 1 to a relative 2^-55 or better, |c| <= 1).  D = base +- phi with
+ * |phi| <= pi/4 given by S = sin phi, C = cos phi >= |S| (a rotation of (s, c)
+ * by 0, pi/2 or pi, exact).  Nearest table angle a_j = asin(j/64), j =
+ * round(64 |S|) <= 46; then r = |S| cos a_j - C j/64 = sin(|phi| - a_j) times
+ * |(S, C)|, |r| <= (1/128) / cos(pi/4) = 0.01105, and |phi| = a_j + asin r
+ * with asin r = r + r^3/6 + 3 r^5/40 + 5 r^7/112 (next terms < 0.031 r^9
+ * < 2^-63.4).
+ * Error of D, beyond that of (s, c) (the exact atan2 of the rounded inputs):
+ * a_j 0.5 unit, cos a_j 0.5 unit of Q62 (0.1 unit in r), r's rounding 0.5
+ * unit, the series' products 2 units, truncation 0.1 unit, and the radius
+ * |(S, C)| = 1 + d (|d| <= 2^-56) scaling r: |r d| < 0.01 unit: <= 3.3 units
+ * of Q60 (2^-58.3).  The inputs' own absolute errors (each <= 2^-57.4) move
+ * atan2 by at most their sum: D within 2^-55.5 of the true angle. */
+static inline int64_t lum_angle(int64_t s, int64_t c)
+{
+    int64_t ac = c < 0 ? -c : c;
+    int64_t S, C, base;
+    int neg; /* D = base - phi instead of base + phi */
+    if (ac >= s) { /* D <= pi/4 (c > 0) or D >= 3 pi/4 (c < 0) */
+        S = s;
+        C = ac;
+        base = c >= 0 ? 0 : LUM_PI_Q60;
+        neg = c < 0;
+    } else { /* pi/4 < D < 3 pi/4: phi = D - pi/2, sin phi = -c, cos phi = s */
+        S = -c;
+        C = s;
+        base = LUM_PI_2_Q60;
+        neg = 0;
+    }
+    int64_t aS = S < 0 ? -S : S; /* <= C <= 2^60 */
+    int j = (int)((aS + ((int64_t)1 << 53)) >> 54); /* round(64 |S|) */
+    if (j > 46) /* only for inputs off the unit circle */
+        j = 46;
+    /* Q122 products: |S| cos a_j < 2^122, C j/64 < 2^60 46 2^56 < 2^122 */
+    __int128 pr = (__int128)aS * lum_cosa_tab[j] - (__int128)C * ((int64_t)j << 56);
+    int64_t r = (int64_t)((pr + ((__int128)1 << 61)) >> 62); /* Q60 */
+    int64_t t = fx_mul60(r, r); /* <= 2^-12.9 */
+    int64_t p = (int64_t)(5 * (FX_Q60_ONE / 112));
+    p = (int64_t)(3 * (FX_Q60_ONE / 40)) + fx_mul60(t, p);
+    p = (int64_t)(FX_Q60_ONE / 6) + fx_mul60(t, p);
+    int64_t phi = lum_asin_tab[j] + r + fx_mul60(r, fx_mul60(t, p));
+    if (S < 0)
+        phi = -phi;
+    return neg ? base - phi : base + phi;
+}
+
 struct lum_geo { /* one part, as lum_fl, from lum_point and s0, s1 */
     struct lum_fl rho, irho, rho2, x1, x2, dx, I2; /* I2 = I / 2 in lux m */
     struct lum_fl xs; /* fl_add(x1, x2), made directly from x1 + x2 */
@@ -568,12 +650,17 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
             p = lum_dms_c[k] + fx_mul60(t, p);
         T1 = fl_mul_z(fl_mul_z(fl_mul_z(z, fl_mul_z(z, z)), fl_q60(p)), q->irho);
     } else {
-        /* D >= atan(1/16): D - sin D >= 4e-5, computed in Q60 */
-        int e = num.e > den.e ? num.e : den.e;
-        int64_t yn = fl_to_fixed_pos(num, -e, INT64_MAX);
-        int64_t xd = fl_to_fixed(den, -e, INT64_MAX);
+        /* D >= atan(1/16): D - sin D >= 4.06e-5, computed in Q60 from
+         * sin D = num / R and cos D = den / R (no divide: lum_angle).
+         * Error of sD: num, iR and the product are relative 2^-61, 2^-58,
+         * 2^-61, plus 0.5 unit of rounding: <= 2^-57.4 absolute.  cD: den =
+         * rho^2 + x1 x2 is within 2^-61 (rho^2 + |x1 x2|) <= 2^-61 R (Cauchy-
+         * Schwarz), so cD is within 2^-57.4 absolute too.  D then within
+         * 2^-55.5 (lum_angle), so D - sD within 2^-55.2 absolute: relative
+         * <= 2^-55.2 / 4.06e-5 = 2^-40.6 (the old atan2 path: 2^-41.3). */
         int64_t sD = fl_to_fixed_pos(fl_mul_pp(num, iR), 60, FX_Q60_ONE);
-        int64_t D = fx_atan2_q60(yn, xd);
+        int64_t cD = fl_to_fixed(fl_mul_z(den, iR), 60, FX_Q60_ONE);
+        int64_t D = lum_angle(sD, cD);
         T1 = fl_mul_z(fl_q60(D - sD), q->irho);
     }
     struct lum_fl eta = fl_q60(q->eta), g = fl_q60(q->g);
