@@ -4,6 +4,7 @@
  * Geometry (lum_point_init, once per point and lamp).  d = P - Q1, L the
  * lamp's unit direction, N the unit normal.  The foot of the perpendicular
  * is F = Q1 + t0 L with t0 = d.L; c = d x L is exact in Q46 and |c| = rho.
+ * (The geometry divides by the stored direction's length |L| = 1 +- 4e-9.)
  * P - F = L x c, so h = N.(F - P) = -c.(N x L), eta = h / rho, g = N.L.
  * A lamp point s metres from Q1 is at x = s - t0 along L from F.
  *
@@ -35,10 +36,10 @@
  * LUM_PAPER: see lum_paper() below for eq. 11-14 and their thresholds.
  *
  * lum_point fields:
- *   v[0] t0, Q46 metres (int64)       v[1], w[0]  rho      (lum_fl m, e)
+ *   v[0] t0, Q50 metres (int64)       v[1], w[0]  rho      (lum_fl m, e)
  *   v[2], w[1] 1/rho  (lum_fl)        v[3], w[2]  rho^2    (lum_fl)
- *   v[4] eta = h/rho, Q60             v[5] g = N.L, Q60
- *   w[3] 1 when rho == 0 (P on the lamp's line), else 0; v[6], v[7] unused.
+ *   v[4] eta = h/rho, Q60             v[5] g = N.L, Q60 (both |.| <= 1 + 4e-9)
+ *   v[1] == 0 when rho == 0 (P on the lamp's line); v[6], v[7], w[3] unused (0).
  */
 #include "illum.h"
 
@@ -180,6 +181,22 @@ FL_INLINE struct lum_fl fl_recip(struct lum_fl a) /* a != 0 */
     uint64_t am = a.m < 0 ? (uint64_t)-a.m : (uint64_t)a.m;
     uint64_t r = fx_recip_norm(am << 1); /* 2^123 / |m| */
     return fl_make(a.m < 0 ? -(int64_t)r : (int64_t)r, -123 - a.e);
+}
+
+/* fl_recip for a > 0, inline and with one Newton step: the 32-bit estimate
+ * r0 = (2^63 / floor(d / 2^31)) 2^30 of 2^124 / d (d = 2 a.m in [2^62,
+ * 2^63)) is low by a relative e0 < 2^-30 (d's truncation and the divide's,
+ * each < 2^-31); one step r += r (1 - d r / 2^124) leaves e0^2 < 2^-60 plus
+ * its rounding (2^-62 of r, and the truncated diff, 2^-62): relative
+ * <= 2^-59.4, against fx_recip_norm's 2^-60 with two steps. */
+FL_INLINE struct lum_fl fl_recip_pp(struct lum_fl a)
+{
+    uint64_t d = (uint64_t)a.m << 1;
+    uint64_t r = (((uint64_t)1 << 63) / (d >> 31)) << 30;
+    __int128 diff = ((__int128)1 << 124) - (__int128)((unsigned __int128)d * r);
+    int64_t e = (int64_t)(diff >> 62); /* Q62 of 1 - d r / 2^124, |e| < 2^33 */
+    r += (uint64_t)(((__int128)(int64_t)r * e + ((__int128)1 << 61)) >> 62);
+    return fl_make((int64_t)r, -123 - a.e); /* r <= 2^62 */
 }
 
 FL_INLINE struct lum_fl fl_div(struct lum_fl a, struct lum_fl b)
@@ -453,6 +470,23 @@ void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_
     l->len = (int32_t)fx_sqrt_q((uint64_t)(dx * dx + dy * dy + dz * dz), 0);
 }
 
+/* An exact non-negative 128-bit value v * 2^e as a lum_fl, rounded to
+ * nearest (ties up) on its 62-bit mantissa: relative error <= 2^-62. */
+FL_INLINE struct lum_fl fl_make_u128(unsigned __int128 v, int32_t e)
+{
+    uint64_t hi = (uint64_t)(v >> 64), lo = (uint64_t)v;
+    int bits = hi ? 128 - __builtin_clzll(hi) : 64 - __builtin_clzll(lo); /* v != 0 */
+    if (bits <= 62)
+        return fl_make((int64_t)lo, e); /* an exact left shift */
+    int s = bits - 62;
+    uint64_t m = (uint64_t)((v + ((unsigned __int128)1 << (s - 1))) >> s);
+    uint64_t c = m >> 62; /* rounded up to 2^62 */
+    struct lum_fl r;
+    r.m = (int64_t)(m >> c);
+    r.e = e + s + (int32_t)c;
+    return r;
+}
+
 void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
                     const struct fx_vec *n)
 {
@@ -461,30 +495,30 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     /* L is unit to 4e-9; its exact length is divided out below so that the
      * geometry is the stored direction's, whatever its rounding */
     int64_t L2 = (int64_t)L->x * L->x + (int64_t)L->y * L->y + (int64_t)L->z * L->z;
-    for (int i = 6; i < 8; i++)
-        pt->v[i] = 0;
-    if (L2 == 0) { /* no lamp: lum_part returns 0 for any part */
-        for (int i = 0; i < 6; i++)
+    if (L2 == 0) { /* no lamp: lum_part returns 0 for any part (v[1] = 0) */
+        for (int i = 0; i < 8; i++)
             pt->v[i] = 0;
-        pt->w[0] = pt->w[1] = pt->w[2] = 0;
-        pt->w[3] = 1;
+        pt->w[0] = pt->w[1] = pt->w[2] = pt->w[3] = 0;
         return;
     }
-    /* 1/|L|: L2 = 2^60 (1 + eps) with |eps| < 2^-27 for a Q2.30 unit
-     * vector, so 1 - eps/2 + 3 eps^2/8 is exact to |eps|^3 < 2^-81 (the
-     * table and Newton steps of fl_rsqrt otherwise) */
-    struct lum_fl iL;
+    /* 1/|L| in Q60 (iq): L2 = 2^60 (1 + eps) with |eps| < 2^-27 for a Q2.30
+     * unit vector, so 1 - eps/2 + 3 eps^2/8 is exact to |eps|^3 < 2^-81, i.e.
+     * within 1.5 units of Q60 (fl_rsqrt otherwise: relative 2^-58) */
+    int64_t iq;
     int64_t eps = L2 - FX_Q60_ONE; /* Q60 */
     if (eps > -((int64_t)1 << 34) && eps < ((int64_t)1 << 34)) {
         int64_t e2 = fx_mul60(eps, eps);
-        iL = fl_make(FX_Q60_ONE - eps / 2 + (3 * e2) / 8, -60);
+        iq = FX_Q60_ONE - eps / 2 + (3 * e2) / 8;
     } else {
-        iL = fl_rsqrt_call(fl_make(L2, -60));
+        iq = fl_to_fixed(fl_rsqrt_call(fl_make(L2, -60)), 60, INT64_MAX);
     }
+    struct lum_fl iL = fl_make(iq, -60);
     struct lum_fl iL2 = fl_mul_pp(iL, iL);
     /* |d_i| < 2^24, |L_i| <= 2^30 + 2: every product below is exact */
-    int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* Q46 */
-    pt->v[0] = fl_to_fixed(fl_mul(fl_make(t0, -46), iL), 46, INT64_MAX);
+    int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* Q46, |t0| < 2^55 */
+    /* t0 / |L| in Q50: one rounding (0.5 unit = 2^-51 m) after the 2^-59.4
+     * of iq; < 2^59 (|d| < 2^8.8 m) */
+    pt->v[0] = fx_mulq(t0, iq, 56);
     int64_t c[3] = {d[1] * L->z - d[2] * L->y, d[2] * L->x - d[0] * L->z,
                     d[0] * L->y - d[1] * L->x}; /* Q46, |c_i| < 2^55 */
     /* m = N x L in Q60, exact */
@@ -492,16 +526,23 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
                     (int64_t)n->z * L->x - (int64_t)n->x * L->z,
                     (int64_t)n->x * L->y - (int64_t)n->y * L->x};
     int64_t g = (int64_t)n->x * L->x + (int64_t)n->y * L->y + (int64_t)n->z * L->z;
-    pt->v[5] = fl_to_fixed(fl_mul(fl_make(g, -60), iL), 60, FX_Q60_ONE);
-    if (c[0] == 0 && c[1] == 0 && c[2] == 0) {
-        pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = 0;
-        pt->w[0] = pt->w[1] = pt->w[2] = 0;
-        pt->w[3] = 1;
+    /* g / |L| in Q60 (0.5 unit + 2^-59.4 relative); |g| <= |N| <= 1 + 4e-9,
+     * so the clamp at 2 never acts (a clamp at 1 would cut up to 4e-9 off a
+     * normal parallel to the lamp) */
+    int64_t gq = fx_mulq(g, iq, 60);
+    gq = gq > 2 * FX_Q60_ONE ? 2 * FX_Q60_ONE : gq < -2 * FX_Q60_ONE ? -2 * FX_Q60_ONE : gq;
+    pt->v[5] = gq;
+    if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: v[1] = 0 */
+        pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = pt->v[6] = pt->v[7] = 0;
+        pt->w[0] = pt->w[1] = pt->w[2] = pt->w[3] = 0;
         return;
     }
-    struct lum_fl cx = fl_make(c[0], -46), cy = fl_make(c[1], -46), cz = fl_make(c[2], -46);
-    struct lum_fl rho2 = fl_add_00(fl_add_00(fl_sq(cx), fl_sq(cy)), fl_sq(cz));
-    rho2 = fl_mul_pp(rho2, iL2); /* > 0: c != 0 */
+    /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (Q92, < 2^112), one
+     * rounding (2^-62), times iL2 (2^-58.4 from iq, 2^-61 each product) */
+    unsigned __int128 cc = (unsigned __int128)((__int128)c[0] * c[0]) +
+                           (unsigned __int128)((__int128)c[1] * c[1]) +
+                           (unsigned __int128)((__int128)c[2] * c[2]);
+    struct lum_fl rho2 = fl_mul_pp(fl_make_u128(cc, -92), iL2); /* > 0: c != 0 */
     struct lum_fl irho = fl_rsqrt_call(rho2);
     struct lum_fl rho = fl_mul_pp(rho2, irho);
     /* h = -c.m / |L|^2: 128-bit sum of exact products (Q106, < 2^117) */
@@ -511,7 +552,8 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     int bits = hi ? 128 - __builtin_clzll(hi) : lo ? 64 - __builtin_clzll(lo) : 0;
     int sh = bits > 62 ? bits - 62 : 0;
     struct lum_fl h = fl_mul(fl_make((int64_t)(-(hm >> sh)), sh - 106), iL2);
-    int64_t eta = fl_to_fixed(fl_mul(h, irho), 60, FX_Q60_ONE); /* |eta| <= 1 */
+    /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
+    int64_t eta = fl_to_fixed(fl_mul(h, irho), 60, 2 * FX_Q60_ONE);
     pt->v[1] = rho.m;
     pt->w[0] = rho.e;
     pt->v[2] = irho.m;
@@ -519,6 +561,7 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     pt->v[3] = rho2.m;
     pt->w[2] = rho2.e;
     pt->v[4] = eta;
+    pt->v[6] = pt->v[7] = 0;
     pt->w[3] = 0;
 }
 
@@ -631,7 +674,7 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
     if (fl_sign(x12) > 0) {
         /* x1, x2 != 0 here, so x1s, x2s > 0 */
         struct lum_fl s = fl_add_pp(fl_add_pp(x1s, x2s), q->rho2);
-        struct lum_fl ir = fl_recip(fl_add_pp(R, x12));
+        struct lum_fl ir = fl_recip_pp(fl_add_pp(R, x12));
         Anum = fl_add_pp(fl_mul_pp(fl_mul_pp(q->rho2, s), ir), q->rho2);
     } else {
         Anum = fl_add_pp(fl_add_0p(fl_neg(x12), R), q->rho2);
@@ -810,9 +853,11 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
 {
     if (s1 <= s0 || l->intensity <= 0)
         return 0;
-    int64_t x1 = (int64_t)s0 * ((int64_t)1 << 30) - pt->v[0];
-    int64_t x2 = (int64_t)s1 * ((int64_t)1 << 30) - pt->v[0];
-    if (pt->w[3]) /* on the lamp's line: see the top of the file */
+    /* Q50: s <= len < 2^24 units (|q2 - q1| < 2^24, lum_lamp_init), so
+     * s 2^34 < 2^58, and |t0| < 2^59: |x1|, |x2| < 2^59.1, |x1 + x2| < 2^60.1 */
+    int64_t x1 = (int64_t)s0 * ((int64_t)1 << 34) - pt->v[0];
+    int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->v[0];
+    if (pt->v[1] == 0) /* on the lamp's line: see the top of the file */
         return (x1 < 0 && x2 > 0) ? LUM_SAT : 0;
     struct lum_geo q;
     q.rho.m = pt->v[1];
@@ -823,14 +868,14 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
     q.rho2.e = pt->w[2];
     q.eta = pt->v[4];
     q.g = pt->v[5];
-    q.x1 = fl_make(x1, -46);
-    q.x2 = fl_make(x2, -46);
-    /* fl_add(q.x1, q.x2) == fl_make(x1 + x2, -46): |x1|, |x2| < 2^62 (|s| <
-     * 2^31 and |t0| < 2^55), so each fl_make above is an exact left shift by
-     * k1, k2 bits; fl_add shifts the one of larger k back by |k1 - k2|, which
-     * loses nothing, so its sum is exactly (x1 + x2) << min(k1, k2), and
-     * fl_make of a value with zero low bits rounds as that of the value. */
-    q.xs = fl_make(x1 + x2, -46);
+    q.x1 = fl_make(x1, -50);
+    q.x2 = fl_make(x2, -50);
+    /* fl_add(q.x1, q.x2) == fl_make(x1 + x2, -50): each fl_make above is an
+     * exact left shift by k1, k2 bits; fl_add shifts the one of larger k back
+     * by |k1 - k2|, which loses nothing, so its sum is exactly (x1 + x2) <<
+     * min(k1, k2), and fl_make of a value with zero low bits rounds as that
+     * of the value. */
+    q.xs = fl_make(x1 + x2, -50);
     q.dx = fl_make((int64_t)(s1 - s0), -16);
     q.I2 = fl_make(l->intensity, -17);
     struct lum_fl e = mode == LUM_PAPER ? lum_paper(&q) : lum_exact(&q);

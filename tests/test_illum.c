@@ -535,9 +535,12 @@ static void test_illum_on_lamp_line(void **st_)
     assert_int_equal(lum_part(&c.pt, &c.l, 100, 50, LUM_EXACT), 0);
 }
 
-/* Golden values: lum_part on fixed inputs, both modes, as computed by the
- * code before the soft-float fast paths (perf-lum); any change to the
- * arithmetic that moves a single output bit fails here. */
+/* Fixed inputs with the outputs the Q60 code before perf-lum2 gave (golden
+ * values).  perf-lum2 computes t0 in Q50 instead of Q46 and no longer clamps
+ * g, eta at 1 (a Q2.30 normal may exceed unit length by 4e-9), so bits move
+ * by up to ~5e-12 relative: each output is checked against lum_closed (the
+ * stored geometry in long double) within the header's bounds, and against
+ * the old value within the same bound. */
 struct golden_cfg {
     struct fx_vec q1, q2, p, n;
     int32_t I;
@@ -669,6 +672,73 @@ static const struct golden_cfg golden[24] = {
       {1021023, 2673764, 6789894364LL, 6790035206LL}}},
 };
 
+/* E and Es (lux) for the stored geometry of lamp l, point p, normal n (raw
+ * Q2.30, not renormalised, as lum_point_init takes it), part [s0, s1]: the
+ * closed form of illum.c's header in long double, with the same
+ * cancellation-free forms of A and D - sin D.  Returns 0 when the part is
+ * empty or not wholly in front of the point's plane, or p is on the lamp's
+ * line. */
+static int lum_closed(const struct lum_lamp *l, const struct fx_vec *p, const struct fx_vec *n,
+                      int32_t s0, int32_t s1, ld *E, ld *Es)
+{
+    ld L[3] = {l->dir.x, l->dir.y, l->dir.z}, N[3] = {n->x / 1073741824.0L, n->y / 1073741824.0L,
+                                                      n->z / 1073741824.0L};
+    ld ll = sqrtl(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
+    if (ll == 0 || s1 <= s0)
+        return 0;
+    for (int k = 0; k < 3; k++)
+        L[k] /= ll;
+    ld d[3] = {(p->x - (ld)l->q1.x) / 65536.0L, (p->y - (ld)l->q1.y) / 65536.0L,
+               (p->z - (ld)l->q1.z) / 65536.0L};
+    ld t0 = d[0] * L[0] + d[1] * L[1] + d[2] * L[2];
+    ld c[3] = {d[1] * L[2] - d[2] * L[1], d[2] * L[0] - d[0] * L[2], d[0] * L[1] - d[1] * L[0]};
+    ld rho2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2], rho = sqrtl(rho2);
+    ld g = N[0] * L[0] + N[1] * L[1] + N[2] * L[2];
+    ld h = 0;
+    for (int k = 0; k < 3; k++)
+        h += N[k] * (t0 * L[k] - d[k]);
+    ld x1 = s0 / 65536.0L - t0, x2 = s1 / 65536.0L - t0, dx = (s1 - s0) / 65536.0L;
+    if (rho == 0 || h + g * x1 < 0 || h + g * x2 < 0)
+        return 0;
+    ld r1 = sqrtl(x1 * x1 + rho2), r2 = sqrtl(x2 * x2 + rho2), R = r1 * r2, x12 = x1 * x2;
+    ld A = x12 > 0 ? (rho2 * (x1 * x1 + x2 * x2 + rho2) / (R + x12) + rho2) / R
+                   : (R - x12 + rho2) / R;
+    ld D = atan2l(rho * dx, rho2 + x12), DmS;
+    if (D < 0.01L) {
+        ld D2 = D * D;
+        DmS = D * D2 * (1.0L / 6 - D2 * (1.0L / 120 - D2 * (1.0L / 5040 - D2 / 362880)));
+    } else {
+        DmS = D - sinl(D);
+    }
+    ld I = l->intensity / 65536.0L, eta = h / rho;
+    *E = I / 2 * (eta * DmS / rho + (eta * A + g * rho * (x1 + x2) / R) * dx / R);
+    *Es = I * (x2 / r2 - x1 / r1) / rho;
+    return 1;
+}
+
+/* lum_part within the header's bounds of lum_closed; old, when >= 0, an
+ * earlier output that must be within the same bound (of the reference) */
+static void check_closed(const struct lum_lamp *l, const struct lum_point *pt,
+                         const struct fx_vec *p, const struct fx_vec *n, int32_t s0, int32_t s1,
+                         fx_lux old_exact, fx_lux old_paper)
+{
+    fx_lux e = lum_part(pt, l, s0, s1, LUM_EXACT), f = lum_part(pt, l, s0, s1, LUM_PAPER);
+    assert_true(e >= 0 && f >= 0);
+    ld E, Es;
+    if (!lum_closed(l, p, n, s0, s1, &E, &Es) || E > 1e9L) /* behind, on the line, saturated */
+        return;
+    ld lsb = 1.0L / 16777216.0L, ex = e * lsb, pa = f * lsb;
+    ld te = 1e-9L * E + 1e-12L * Es + 2 * lsb, tp = 5e-3L * E + 1e-6L * Es + 2 * lsb;
+    int bad = fabsl(ex - E) > te || fabsl(pa - E) > tp ||
+              (old_exact >= 0 && fabsl(old_exact * lsb - ex) > 2 * te) ||
+              (old_paper >= 0 && fabsl(old_paper * lsb - pa) > 2 * te + 1e-3L * E);
+    if (bad)
+        print_message("closed form: s %d %d: exact %.15Lg paper %.15Lg ref %.15Lg Es %Lg "
+                      "(old %lld %lld)\n", s0, s1, ex, pa, E, Es, (long long)old_exact,
+                      (long long)old_paper);
+    assert_false(bad);
+}
+
 static void test_illum_golden_values(void **st_)
 {
     (void)st_;
@@ -678,42 +748,23 @@ static void test_illum_golden_values(void **st_)
         struct lum_point pt;
         lum_lamp_init(&l, &g->q1, &g->q2, g->I);
         lum_point_init(&pt, &l, &g->p, &g->n);
-        for (int k = 0; k < 4; k++) {
-            fx_lux e = lum_part(&pt, &l, g->part[k].s0, g->part[k].s1, LUM_EXACT);
-            fx_lux f = lum_part(&pt, &l, g->part[k].s0, g->part[k].s1, LUM_PAPER);
-            if (e != g->part[k].exact || f != g->part[k].paper)
-                fprintf(stderr, "golden %d part %d: exact %lld (want %lld), paper %lld (want %lld)\n", i,
-                        k, (long long)e, (long long)g->part[k].exact, (long long)f,
-                        (long long)g->part[k].paper);
-            assert_true(e == g->part[k].exact);
-            assert_true(f == g->part[k].paper);
-        }
+        for (int k = 0; k < 4; k++)
+            check_closed(&l, &pt, &g->p, &g->n, g->part[k].s0, g->part[k].s1,
+                         g->part[k].exact, g->part[k].paper);
     }
 }
 
-/* FNV-1a over lum_point_init's fields (v[0..5], w[0..3]) and lum_part of four
- * parts in both modes, for n configurations from a fixed xorshift sequence:
+/* Random configurations from a fixed xorshift sequence (once the input of a
+ * bit-locking hash of the Q60 code; perf-lum2 moved bits by design, so each
+ * output is now checked against lum_closed within the header's bounds):
  * random lamps and points within the scene limits, points near the lamp's
  * line, normals facing the lamp's middle, parts over the whole lamp, a random
  * piece, around the foot of the perpendicular and a 1-unit piece. */
-static uint64_t golden_mix(uint64_t h, uint64_t v)
+static void test_illum_golden_hash(void **st_)
 {
-    for (int i = 0; i < 8; i++) {
-        h ^= (v >> (8 * i)) & 0xff;
-        h *= 0x100000001b3ULL;
-    }
-    return h;
-}
-
-static uint64_t golden_hash(int n,
-                            void (*lamp_init)(struct lum_lamp *, const struct fx_vec *,
-                                              const struct fx_vec *, int32_t),
-                            void (*point_init)(struct lum_point *, const struct lum_lamp *,
-                                               const struct fx_vec *, const struct fx_vec *),
-                            fx_lux (*part)(const struct lum_point *, const struct lum_lamp *,
-                                           int32_t, int32_t, enum lum_mode))
-{
-    uint64_t s = 0x2545f4914f6cdd1dULL, h = 0xcbf29ce484222325ULL;
+    (void)st_;
+    const int n = 20000;
+    uint64_t s = 0x2545f4914f6cdd1dULL;
 #define GOLDEN_RND() (s ^= s << 13, s ^= s >> 7, s ^= s << 17, s)
 #define GOLDEN_R(lim) ((int32_t)(GOLDEN_RND() % (uint64_t)(2 * (int64_t)(lim) + 1)) - (int32_t)(lim))
     const int32_t lim = 32 << 16, u = 1 << 30;
@@ -747,13 +798,9 @@ static uint64_t golden_hash(int n,
         int32_t I = (int32_t)(GOLDEN_RND() % 0x7fffffffu) + 1;
         struct lum_lamp l;
         struct lum_point pt;
-        lamp_init(&l, &q1, &q2, I);
-        point_init(&pt, &l, &p, &nv);
-        for (int k = 0; k < 6; k++)
-            h = golden_mix(h, (uint64_t)pt.v[k]);
-        for (int k = 0; k < 4; k++)
-            h = golden_mix(h, (uint64_t)(uint32_t)pt.w[k]);
-        int32_t len = l.len, t0 = (int32_t)(pt.v[0] >> 30);
+        lum_lamp_init(&l, &q1, &q2, I);
+        lum_point_init(&pt, &l, &p, &nv);
+        int32_t len = l.len, t0 = (int32_t)(pt.v[0] >> 34); /* Q50 -> Q16 */
         int32_t a = len ? (int32_t)(GOLDEN_RND() % (uint64_t)len) : 0;
         int32_t b = a + (int32_t)(GOLDEN_RND() % (uint64_t)(len - a + 1));
         int32_t f0 = t0 - (int32_t)(GOLDEN_RND() % 4096), f1 = t0 + (int32_t)(GOLDEN_RND() % 4096);
@@ -761,26 +808,10 @@ static uint64_t golden_hash(int n,
         f1 = f1 < 0 ? 0 : f1 > len ? len : f1;
         int32_t sp[4][2] = {{0, len}, {a, b}, {f0, f1}, {a, a + 1 > len ? len : a + 1}};
         for (int k = 0; k < 4; k++)
-            for (int m = 0; m < 2; m++)
-                h = golden_mix(h, (uint64_t)part(&pt, &l, sp[k][0], sp[k][1], (enum lum_mode)m));
+            check_closed(&l, &pt, &p, &nv, sp[k][0], sp[k][1], -1, -1);
     }
 #undef GOLDEN_R
 #undef GOLDEN_RND
-    return h;
-}
-
-/* The hash as the code before perf-lum's fast paths computed it: lum_point's
- * fields are illum.c's business, so a deliberate change of their layout or
- * of the arithmetic must regenerate it; an accidental one fails here. */
-#define GOLDEN_HASH_20000 0xbb5ebfb3e1ed6cdbULL
-
-static void test_illum_golden_hash(void **st_)
-{
-    (void)st_;
-    uint64_t h = golden_hash(20000, lum_lamp_init, lum_point_init, lum_part);
-    if (h != GOLDEN_HASH_20000)
-        fprintf(stderr, "golden hash 0x%016llx\n", (unsigned long long)h);
-    assert_true(h == GOLDEN_HASH_20000);
 }
 
 /* a point facing away gets no light (the tiny negative is clamped) */
