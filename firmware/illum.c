@@ -39,7 +39,8 @@
  *   v[0] t0, Q50 metres (int64)       v[1], w[0]  rho      (lum_fl m, e)
  *   v[2], w[1] 1/rho  (lum_fl)        v[3], w[2]  rho^2    (lum_fl)
  *   v[4] eta = h/rho, Q60             v[5] g = N.L, Q60 (both |.| <= 1 + 4e-9)
- *   v[1] == 0 when rho == 0 (P on the lamp's line); v[6], v[7], w[3] unused (0).
+ *   v[6], w[3] g rho (lum_fl)         v[7] unused (0)
+ *   v[1] == 0 when rho == 0 (P on the lamp's line).
  */
 #include "illum.h"
 
@@ -561,8 +562,11 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     pt->v[3] = rho2.m;
     pt->w[2] = rho2.e;
     pt->v[4] = eta;
-    pt->v[6] = pt->v[7] = 0;
-    pt->w[3] = 0;
+    /* g rho: fl_mul's 2^-61 (gq = 0 gives m = 0, e = 0) */
+    struct lum_fl grho = fl_mul(fl_make(gq, -60), rho);
+    pt->v[6] = grho.m;
+    pt->w[3] = grho.e;
+    pt->v[7] = 0;
 }
 
 /* --- the closed form -------------------------------------------------------- */
@@ -659,6 +663,7 @@ struct lum_geo { /* one part, as lum_fl, from lum_point and s0, s1 */
     struct lum_fl rho, irho, rho2, x1, x2, dx, I2; /* I2 = I / 2 in lux m */
     struct lum_fl xs; /* fl_add(x1, x2), made directly from x1 + x2 */
     int64_t eta, g; /* Q60 */
+    struct lum_fl grho; /* g rho */
 };
 
 static struct lum_fl lum_exact(const struct lum_geo *q)
@@ -668,8 +673,8 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
     struct lum_fl RR = fl_mul_pp(r1s, r2s);
     struct lum_fl iR = fl_rsqrt(RR), R = fl_mul_pp(RR, iR);
     struct lum_fl x12 = fl_mul_z(q->x1, q->x2);
-    struct lum_fl T2 = fl_mul_pp(q->dx, iR);
-    struct lum_fl sinS = fl_mul_z(fl_mul_z(q->rho, q->xs), iR);
+    /* W = T2 / R = dx / R^2 (> 0) */
+    struct lum_fl W = fl_mul_pp(q->dx, fl_mul_pp(iR, iR));
     struct lum_fl Anum; /* R - x1 x2 + rho^2 */
     if (fl_sign(x12) > 0) {
         /* x1, x2 != 0 here, so x1s, x2s > 0 */
@@ -679,7 +684,6 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
     } else {
         Anum = fl_add_pp(fl_add_0p(fl_neg(x12), R), q->rho2);
     }
-    struct lum_fl A = fl_mul_pp(Anum, iR);
     /* tan D = num / den */
     struct lum_fl num = fl_mul_pp(q->rho, q->dx), den = fl_add(q->rho2, x12);
     struct lum_fl T1;
@@ -706,10 +710,14 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
         int64_t D = lum_angle(sD, cD);
         T1 = fl_mul_z(fl_q60(D - sD), q->irho);
     }
-    struct lum_fl eta = fl_q60(q->eta), g = fl_q60(q->g);
-    struct lum_fl k = fl_add(fl_mul_z(eta, A), fl_mul_z(g, sinS));
+    /* eta T1 + (eta A + g sin S) T2 = eta (T1 + Anum W) + (g rho) (x1 + x2) W:
+     * T1 + Anum W is a sum of two positive terms; only the last sum may
+     * cancel (the 1e-12 Es of the bound) */
+    struct lum_fl ef = fl_q60(q->eta);
+    struct lum_fl u = fl_add(T1, fl_mul_pp(Anum, W));
+    struct lum_fl v = fl_mul_z(fl_mul_z(q->grho, q->xs), W);
     /* a zero result may carry any exponent (fl_mul_z): fl_to_fixed gives 0 */
-    return fl_mul_z(q->I2, fl_add(fl_mul_z(eta, T1), fl_mul_z(k, T2)));
+    return fl_mul_z(q->I2, fl_add(fl_mul_z(ef, u), v));
 }
 
 /* --- the paper's numerics (LUM_PAPER) ------------------------------------------
@@ -842,10 +850,24 @@ static struct lum_fl lum_paper(const struct lum_geo *q)
 }
 
 /* Error bound (illum.h states it for callers): LUM_EXACT is within
- * 1e-9 E + 1e-12 Es + 2^-23 lux of eq. 8 for the stored geometry (every
- * step above is a product, quotient or same-sign sum of 2^-58-accurate
- * values; the 1e-12 Es covers eta A + g sin S, whose terms may cancel, and
- * the final sum); LUM_PAPER within 0.5% E + 1e-6 Es + 2^-23 lux (eq. 11's
+ * 1e-9 E + 1e-12 Es + 2^-23 lux of eq. 8 for the stored geometry.  Budget,
+ * relative to the term it enters:
+ *   per point: 1/|L| 2^-59.4; rho^2, rho, 1/rho, g rho <= 2^-57 (products
+ *     2^-61, fl_rsqrt 2^-58); eta, g 2^-61 absolute (feed the cancelling
+ *     sum below, so count against Es);
+ *   t0 to 2^-51 m (Q50): shifting both ends by d moves E by at most
+ *     d Int |f'| <= 5 d Es / rho (f the integrand, |f'| <= 5 I rho / r^4):
+ *     <= 1e-12 Es for rho >= 2.2 mm, and below 1e-9 of E (facing) for rho
+ *     >= 2.2 um; measured <= 2.1e-10 E down to rho ~ 1e-6 m;
+ *   per part: x1, x2, x1 + x2, dx exact; each product 2^-61, sums of one
+ *     sign 2^-62, iR 2^-58, 1/(R + x1 x2) 2^-59.4, so T1's series path,
+ *     W and Anum W within 2^-55; D - sin D 2^-40.6 (lum_angle's note), the
+ *     only step above 2^-55: eta (T1 + Anum W) within 2^-40.5;
+ *   the last sum eta (..) + g rho (x1 + x2) W may cancel: its terms are each
+ *     <= Es / I2 in size, so 2^-40.5 of them is < 1e-12 Es;
+ *   the output's rounding to Q40.24: 2^-25 lux.
+ * Total: <= 2^-40.4 E + 1e-12 Es + 2^-25 lux (+ the t0 term), inside the
+ * stated bound.  LUM_PAPER within 0.5% E + 1e-6 Es + 2^-23 lux (eq. 11's
  * 1e-4, the 0.2% difference test, Simpson at LUM_STEP = 1/4, and the 2^-20
  * flatness thresholds).  tests/test_illum.c asserts both. */
 fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0, int32_t s1,
@@ -868,6 +890,8 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
     q.rho2.e = pt->w[2];
     q.eta = pt->v[4];
     q.g = pt->v[5];
+    q.grho.m = pt->v[6];
+    q.grho.e = pt->w[3];
     q.x1 = fl_make(x1, -50);
     q.x2 = fl_make(x2, -50);
     /* fl_add(q.x1, q.x2) == fl_make(x1 + x2, -50): each fl_make above is an

@@ -52,10 +52,16 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
  *   LUM_EXACT  |err| <= 1e-9 E + 1e-12 Es + 2^-23 lux, where Es = I Int
  *              sin(theta)/r^2 dl (E with every element facing the point):
  *              relative 1e-9 except where E is small by cancellation (a lamp
- *              nearly in the point's plane).  Measured: <= 3e-10, i.e. the
- *              output LSB.  The stored direction's own rounding (<= 2 units
- *              of Q2.30) moves E by up to ~2e-9 |x|/rho relative against the
- *              exact q1..q2 line: <= 3e-7 measured in room geometry.
+ *              nearly in the point's plane), plus at most 5 2^-51 m / rho
+ *              of Es from the rounding of the foot's position t0 (illum.c):
+ *              below 1e-12 Es for rho >= 2.2 mm, 1e-9 Es for rho >= 2.2 um
+ *              (the code before perf-lum2 had the same term 16 times larger
+ *              and did not state it).  Measured against a __float128
+ *              closed form (14 M cases, down to rho ~ 1e-6 m): <= 2.1e-10 E
+ *              beyond the output's half LSB.  The stored direction's own
+ *              rounding (<= 2 units of Q2.30) moves E by up to ~2e-9 |x|/rho
+ *              relative against the exact q1..q2 line: <= 3e-7 measured in
+ *              room geometry.
  *   LUM_PAPER  |err| <= 0.5% E + 1e-6 Es + 2^-23 lux (measured <= 0.4%).
  * Saturates at LUM_SAT (a point on the lamp itself). */
 fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0, int32_t s1,
