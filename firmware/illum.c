@@ -18,15 +18,20 @@
  *   A = 1 + cos S = (R - x1 x2 + rho^2) / R, and when x1 x2 > 0 (both ends on
  *       one side of F) R - x1 x2 = rho^2 (x1^2 + x2^2 + rho^2) / (R + x1 x2)
  *   T1 = (D - sin D) / rho, tan D = rho (x2 - x1) / (rho^2 + x1 x2); for
- *       tan D <= 1/16 by the series z^3 (1/6 - 7 z^2/40 + ...), else atan2.
+ *       tan D <= 1/16 by the series z^3 (1/6 - 7 z^2/40 + ...), else D - sin D
+ *       from D = lum_angle(sin D, cos D).
  * Every quantity is a sum of terms of one sign, so it keeps full relative
  * precision whatever the scale: rho -> 0, u = x/rho up to any size, tiny
  * parts, far points.  (Algebraically identical to PAPER.md's
  * [(h/2rho^2)(rho x/(x^2+rho^2) + atan(x/rho)) - g rho/(2(x^2+rho^2))].)
  * The arithmetic is a small binary floating point (struct lum_fl: a 62-bit
  * integer mantissa and an exponent) built on fixed.h's 128-bit products and
- * Newton reciprocals; no divide instruction is needed per part except inside
- * fx_recip_norm.
+ * Newton steps; per part at most one divide instruction (fl_recip_pp's
+ * 32-bit estimate, when both ends lie on one side of the foot), and D comes
+ * from sin D = rho dx / R and cos D = (rho^2 + x1 x2) / R by a table
+ * (lum_angle), not by atan2.  It is evaluated as eta (T1 + Anum W) + (g rho)
+ * (x1 + x2) W with Anum = A R and W = T2 / R; the error budget is above
+ * lum_part.
  *
  * rho == 0 (P on the lamp's line): every element sees P along its own axis,
  * where a diffuse tube emits nothing (I sin(theta) = 0), so E = 0 outside
