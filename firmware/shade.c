@@ -330,6 +330,28 @@ static inline void shade_hint_set(const struct shade_ctx *cx, struct shade_hint 
     h->xb = lv == 255 ? INT64_MAX : ((2 * lv + 1) * full + 509) / 510;
 }
 
+/* The level of every x in [xlo, xhi] (xlo <= xhi) by the channel hint h:
+ * h's own, or the next one up or down (h becomes it); -1 when the band
+ * meets h's range without lying in it (then lo's x is below xa or hi's at
+ * or above xb: two levels); -2 when only a search can tell. */
+static inline int shade_hint_level(const struct shade_ctx *cx, struct shade_hint *h, int64_t xlo,
+                                   int64_t xhi)
+{
+    if (xlo >= h->xa && xhi < h->xb)
+        return h->lv;
+    if (h->lv < 0)
+        return -2;
+    if (xlo < h->xb && xhi >= h->xa)
+        return -1;
+    /* wholly above or below: not past 255 or 0, whose ranges are open */
+    struct shade_hint t;
+    shade_hint_set(cx, &t, xlo >= h->xb ? h->lv + 1 : h->lv - 1);
+    if (xlo < t.xa || xhi >= t.xb)
+        return -2;
+    *h = t;
+    return t.lv;
+}
+
 /* Lamp l's illuminance at p over the visible parts (clipped to the lamp) */
 static fx_lux shade_lamp_lux(const struct shade_ctx *cx, unsigned l, const struct fx_vec *p,
                              const struct fx_vec *n, const struct shd_part *parts, int np)
@@ -389,10 +411,10 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
          * its range (|e| < 2^50, so |x| < 2^62), else by its search */
         int64_t rho = sf->rgb[c];
         struct shade_hint *h = &cx->hint[c];
-        if ((uint64_t)(e[c] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51) && rho * e[c] >= h->xa &&
-            rho * e[c] < h->xb) {
-            lv[c] = h->lv;
-        } else {
+        lv[c] = -2;
+        if ((uint64_t)(e[c] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51))
+            lv[c] = shade_hint_level(cx, h, rho * e[c], rho * e[c]);
+        if (lv[c] < 0) {
             lv[c] = shade_level((uint32_t)rho, e[c], cx->exposure, cx->tab);
             shade_hint_set(cx, h, lv[c]);
         }
@@ -591,7 +613,7 @@ static int shade_level_band(uint32_t rho, fx_lux elo, fx_lux ehi, int32_t exposu
  * within that distance of the interpolant, does too), else its exact ones.
  * The band test is exact either way: first against the channel's hint
  * (for |e| < 2^50: x = rho e < 2^62 with rho <= 2^12, and rho lo, rho hi =
- * x -+ rho mg exactly), then the level next to it, then shade_level_band. */
+ * x -+ rho mg exactly, shade_hint_level), then shade_level_band. */
 static void shade_fill(const struct shade_ctx *cx, const struct shade_face *sf, int a1, int b1,
                        int xm, const int *a, int64_t (*c)[SHADE_NK], int nk, const int64_t *tol)
 {
@@ -618,21 +640,13 @@ static void shade_fill(const struct shade_ctx *cx, const struct shade_face *sf, 
         for (int ch = 0; ch < 3 && ok; ch++) {
             struct shade_hint *h = &hint[ch];
             if ((uint64_t)(e[ch] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51)) {
-                int64_t xlo = rho[ch] * e[ch] - rmg[ch], xhi = xlo + 2 * rmg[ch];
-                if (xlo >= h->xa && xhi < h->xb) {
-                    lv[ch] = h->lv;
+                int64_t xlo = rho[ch] * e[ch] - rmg[ch];
+                lv[ch] = shade_hint_level(cx, h, xlo, xlo + 2 * rmg[ch]);
+                if (lv[ch] >= 0)
                     continue;
-                }
-                /* the next level up or down, before a search */
-                int nl = h->lv < 0 ? -1 : xlo >= h->xb ? h->lv + 1 : xhi < h->xa ? h->lv - 1 : -1;
-                if (nl >= 0 && nl <= 255) {
-                    struct shade_hint t;
-                    shade_hint_set(cx, &t, nl);
-                    if (xlo >= t.xa && xhi < t.xb) {
-                        *h = t;
-                        lv[ch] = nl;
-                        continue;
-                    }
+                if (lv[ch] == -1) {
+                    ok = 0;
+                    break;
                 }
             }
             lv[ch] = shade_level_band((uint32_t)rho[ch], e[ch] - mg[ch], e[ch] + mg[ch],
