@@ -23,7 +23,10 @@ BASE_CFLAGS := -std=c11 $(OPT) -g $(WARN) -MMD -MP -Ifirmware -Iemu -Ihost
 # The firmware is freestanding and integer-only: -mgeneral-regs-only makes any
 # floating point a compile error; -fno-builtin and -fno-tree-loop-distribute-
 # patterns keep the compiler from calling memset/memcpy behind our back.
-FW_CFLAGS := -ffreestanding -fno-builtin -mgeneral-regs-only -fno-stack-protector \
+# FW_OPT: the firmware is the timed code; -O3 (inlining and unrolling of the
+# pass 2 loops) is ~6% fewer instructions on fig7d than -O2 (make bench).
+FW_OPT ?= -O3
+FW_CFLAGS := $(FW_OPT) -ffreestanding -fno-builtin -mgeneral-regs-only -fno-stack-protector \
 	-fno-strict-aliasing -fno-tree-loop-distribute-patterns -fno-common
 HOST_CFLAGS := -D_GNU_SOURCE $(shell pkg-config --cflags libpng libusb-1.0 sdl2 2>/dev/null)
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
