@@ -68,35 +68,52 @@ def same_file(a, b):
 
 
 def min_core(scene, ref_png, st):
-    """Smallest core (words) that renders the identical picture, with the
-    stack reservation cut to the smallest that works (the default 4096 words
-    is a safe margin, not a need).  Returns (core, stack, what decided it)."""
+    """Smallest core (words) that renders the identical picture, the stack
+    reservation included and cut to what that run needs (the default 4096
+    words is a safe margin, not a need).  A smaller core makes the shadow
+    code give up its caches for the exact per-point tests, which nest
+    deeper, so at each size the stack starts at the 48 kW run's peak and
+    grows while the run stops on a stack overflow.  Returns (core, stack,
+    what decided the minimum)."""
     out = os.path.join(TMP, "min.png")
-    stack = max(64, (st.get("stack_words_peak") or 1024))
-    while stack < 8192:
-        rc, _, _ = run_emu(scene, LIMIT, out, ["--stack-words", str(stack)])
-        if rc == 0 and same_file(out, ref_png):
-            break
-        stack += 16
-    need = stack + (st.get("heap_words_peak") or 0)
-    lo, hi = max(stack + 2, need - 1024), LIMIT  # hi renders; search (lo, hi]
-    why = ""
-    while lo > stack + 2:
-        rc, _, _ = run_emu(scene, lo, out, ["--stack-words", str(stack)])
-        if rc != 0:
-            break
-        lo = max(stack + 2, lo - 4096)
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        rc, _, err = run_emu(scene, mid, out, ["--stack-words", str(stack)])
-        if rc == 0 and same_file(out, ref_png):
-            hi = mid
-        else:
-            lo = mid
+    base = max(64, (st.get("stack_words_peak") or 1024))
+
+    def attempt(core):
+        """(renders identically, stack used, why not)"""
+        stack = base
+        while True:
+            if stack + 2 >= core:
+                return False, stack, "no room for the stack"
+            rc, _, err = run_emu(scene, core, out, ["--stack-words", str(stack)])
+            if rc == 0:
+                return same_file(out, ref_png), stack, "" if same_file(out, ref_png) else "picture differs"
+            if "stack overflow" in err and stack < 8192:
+                stack += 32
+                continue
             m = re.search(r"core exhausted: (.*?) needs", err)
             lines = err.strip().splitlines()
-            why = m.group(1) if m else (lines[-1] if lines else "picture differs")
-    return hi, stack, why
+            return False, stack, m.group(1) if m else (lines[-1] if lines else "exit %d" % rc)
+
+    ok, stack, why = attempt(LIMIT)
+    if not ok:
+        return LIMIT, stack, why
+    hi, hi_stack = LIMIT, stack
+    need = base + (st.get("heap_words_peak") or 0)
+    lo = max(base + 2, need - 1024)        # hi renders; search (lo, hi]
+    while lo > base + 2:
+        ok, _, _ = attempt(lo)
+        if not ok:
+            break
+        lo = max(base + 2, lo - 4096)
+    why = ""
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        ok, stack, w = attempt(mid)
+        if ok:
+            hi, hi_stack = mid, stack
+        else:
+            lo, why = mid, w
+    return hi, hi_stack, why
 
 
 def scenes():
