@@ -45,17 +45,18 @@ TESTS := $(patsubst tests/%.c,$(BUILD)/san/%,$(TEST_SRC))
 all: $(PROGS)
 
 # ---- objects: normal and sanitized -------------------------------------------
+# (every object depends on the Makefile: a change of flags rebuilds it)
 define objrules # $(1) = prefix dir under BUILD ("" or "san/"), $(2) = extra flags
-$(BUILD)/$(1)fw/%.o: firmware/%.c
+$(BUILD)/$(1)fw/%.o: firmware/%.c Makefile
 	@mkdir -p $$(@D)
 	$$(CC) $$(BASE_CFLAGS) $$(FW_CFLAGS) $(2) -c $$< -o $$@
-$(BUILD)/$(1)emu/%.o: emu/%.c
+$(BUILD)/$(1)emu/%.o: emu/%.c Makefile
 	@mkdir -p $$(@D)
 	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $(2) -c $$< -o $$@
-$(BUILD)/$(1)host/%.o: host/%.c
+$(BUILD)/$(1)host/%.o: host/%.c Makefile
 	@mkdir -p $$(@D)
 	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $(2) -c $$< -o $$@
-$(BUILD)/$(1)tests/%.o: tests/%.c
+$(BUILD)/$(1)tests/%.o: tests/%.c Makefile
 	@mkdir -p $$(@D)
 	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) -Wno-missing-prototypes $(2) -c $$< -o $$@
 $(BUILD)/$(1)libfw.a: $(patsubst firmware/%.c,$(BUILD)/$(1)fw/%.o,$(FW_SRC))
