@@ -25,6 +25,9 @@
 
 #define HSR_SIDE 520 /* sides of the view, in units of k (pixel = 2) */
 
+/* a 32-bit store that may alias the 16-bit face line */
+typedef uint32_t __attribute__((may_alias)) hsr_u32a;
+
 struct hsr_row {
     uint16_t face, y0, y1;
 };
@@ -138,16 +141,22 @@ static int hsr_rows(struct fw *fw, const struct vw_view *v, unsigned f, int *y0,
 
 /* The depth key of 1/z: a monotone (non-decreasing) 32-bit code of the
  * positive value v < 2^63, 6 bits of exponent and 26 of mantissa, so
- * relative resolution 2^-26 (1.5e-8: 75 nm at 5 m).  0 for v <= 0. */
+ * relative resolution 2^-26 (1.5e-8: 75 nm at 5 m).  0 for v <= 0.
+ * For v in [2^b, 2^(b+1)), b >= 26, it is (b - 25) << 26 | the 26 bits
+ * below v's top one, which is (v >> sh) + (sh << 26) with sh = b - 26 (v >>
+ * sh holds the top one as 2^26); v itself for b < 26 (sh = 0). */
+static inline int hsr_key_shift(int64_t v)
+{
+    int sh = 37 - __builtin_clzll((uint64_t)v); /* b - 26, for v > 0 */
+    return sh < 0 ? 0 : sh;
+}
+
 static inline uint32_t hsr_key(int64_t v)
 {
     if (v <= 0)
         return 0;
-    int b = 63 - __builtin_clzll((uint64_t)v); /* v in [2^b, 2^(b+1)) */
-    if (b < 26)
-        return (uint32_t)v;
-    uint32_t e = (uint32_t)(b - 25);            /* 1 .. 37 */
-    return e << 26 | (uint32_t)((uint64_t)v >> (b - 26) & ((1u << 26) - 1));
+    int sh = hsr_key_shift(v);
+    return (uint32_t)((uint64_t)v >> sh) + ((uint32_t)sh << 26);
 }
 
 /* Draw face f into row j's lines (m = 511 - 2j). */
@@ -231,6 +240,24 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
         zv = iz1 > iz2 ? iz1 : iz2;
     }
     uint16_t fn = (uint16_t)(f + 1);
+    /* the depth is linear along the span: when both ends are positive with
+     * the same key shift, so is every pixel between (the exact end value,
+     * in 128 bits, is below 2^63, so no partial sum overflows), and the
+     * key is (zv >> sh) + (sh << 26) throughout */
+    __int128 zend = (__int128)zv + (__int128)step * (i1 - i0);
+    if (zv > 0 && zend > 0 && zend < ((__int128)1 << 63) &&
+        hsr_key_shift(zv) == hsr_key_shift((int64_t)zend)) {
+        int sh = hsr_key_shift(zv);
+        uint32_t kb = (uint32_t)sh << 26;
+        for (int64_t i = i0; i <= i1; i++, zv += step) {
+            uint32_t key = (uint32_t)((uint64_t)zv >> sh) + kb;
+            if (key > depth[i] || (key == depth[i] && fn < fline[i])) {
+                depth[i] = key;
+                fline[i] = fn;
+            }
+        }
+        return;
+    }
     for (int64_t i = i0; i <= i1; i++, zv += step) {
         uint32_t key = hsr_key(zv);
         if (key > depth[i] || (key == depth[i] && fn < fline[i])) {
@@ -279,12 +306,14 @@ void hsr_pass1(struct fw *fw)
     core_ix dix = core_alloc(&fw->core, CORE_LINE, 2 * HW_DSP_WIDTH, "pass 1 depth line");
     uint16_t *fline = (uint16_t *)core_ptr(&fw->core, lix);
     uint32_t *depth = (uint32_t *)core_ptr(&fw->core, dix);
+    hsr_u32a *fpair = (hsr_u32a *)core_ptr(&fw->core, lix);
     dsp_erase();
     for (int j = 0; j < HW_DSP_HEIGHT; j++) {
-        for (int i = 0; i < HW_DSP_WIDTH; i++) {
-            fline[i] = 0;
+        /* the face line two pixels a store (core blocks are 32-bit aligned) */
+        for (int i = 0; i < HW_DSP_WIDTH / 2; i++)
+            fpair[i] = 0;
+        for (int i = 0; i < HW_DSP_WIDTH; i++)
             depth[i] = 0;
-        }
         int64_t m = 511 - 2 * j;
         for (unsigned r = 0; r < n && rows[r].y0 <= j; r++)
             if (rows[r].y1 >= j)
