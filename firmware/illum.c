@@ -306,36 +306,62 @@ static const int64_t lum_rsqrt_node[257] = {
     818441921566964531LL, 817637555847753689LL, 816835557071285782LL, 816035913651931492LL,
     815238614083298888LL,
 };
-#define LUM_RSQRT1_2_Q60 ((int64_t)815238614083298888LL) /* 1/sqrt 2 */
+#define LUM_RSQRT1_2_Q62 ((uint64_t)3260954456333195553ULL) /* 1/sqrt 2 in Q62 */
 
 /* 1/sqrt(a) for a > 0.  Seed: linear interpolation between the nodes
  * 1/sqrt(1 + j/256) at the top 10 bits of the position within the interval:
  * the chord's error <= h^2/8 max|f''| = 2^-16/8 * 3/4 = 2^-19.4, the
  * position's truncation <= 2^-10 h max|f'| = 2^-19, plus the nodes' 0.5 unit:
- * relative e0 <= 2^-17.7 (f >= 0.707).  Two Newton steps (each e -> 1.5 e^2
- * plus its Q60 roundings): 2^-34.8, then 2^-69 + rounding: relative error
- * < 2^-58, as the 10-bit seed with three steps before.  (One step fewer than
- * needed would leave 2^-35, which D - sin D below amplifies 1500-fold.) */
+ * relative e0 <= 2^-17.7 (f >= 0.707).  Two Newton steps y (1 + e/2), e = 1 -
+ * M y^2, the first in 64-bit products on 31-bit operands, the second with one
+ * 128-bit product (M y1^2, where y1^2 is exact in 64 bits):
+ *   step 1: a = y0 in Q31; M and a^2 rounded to Q31 (relative 2^-32, 2^-31),
+ *     so e within 1.5 2^-31 (moves y by 2^-31.4); e rounded to Q31 (2^-33 in
+ *     y); b = y1 rounded to Q31 (2^-31.5 relative); Newton itself 1.5 e0^2 =
+ *     2^-34.8: b within d1 <= 1.78 2^-31 = 2^-30.2 relative;
+ *   step 2: exact Newton 1.5 d1^2 = 2^-59.8; M b^2 truncated (2^-63 in y),
+ *     e1 to Q60 (2^-61), y2 to Q61 (2^-60.5): <= 2^-58.8;
+ *   odd exponents: times 1/sqrt 2 in Q62 (0.5 unit each of the constant and
+ *     the product, 2^-62.5), and the input's dropped last bit (M = m / 2,
+ *     2^-62 of y): relative error < 2^-58.  Measured against __float128 on
+ *     44 M random and edge mantissas (node points, interval ends, both
+ *     exponent parities): 2^-59.2 even, 2^-58.6 odd, as the Q60 steps before
+ *     (2^-59.2, 2^-58.6).  (One step fewer than needed would leave 2^-30,
+ *     which D - sin D below amplifies 1500-fold.) */
 FL_INLINE struct lum_fl fl_rsqrt(struct lum_fl a)
 {
-    int64_t M = a.m >> 1; /* Q60 value in [1, 2) */
+    uint64_t M = (uint64_t)a.m >> 1; /* Q60 value in [1, 2) */
     int32_t E = a.e + 61;
     int odd = E & 1;
-    int64_t f = M - FX_Q60_ONE; /* [0, 2^60) */
+    uint64_t f = M - (uint64_t)FX_Q60_ONE; /* [0, 2^60) */
     int j = (int)(f >> 52);
-    int64_t fr = (f >> 42) & 1023; /* the position in the interval, 10 bits */
+    int64_t fr = (int64_t)((f >> 42) & 1023); /* the position in the interval, 10 bits */
     int64_t y = lum_rsqrt_node[j];
     int64_t dy = y - lum_rsqrt_node[j + 1]; /* in (0, 2^51) */
-    y -= (dy * fr) >> 10; /* dy fr < 2^61 */
-    for (int i = 0; i < 2; i++) {
-        int64_t t = 3 * FX_Q60_ONE - fx_mul60(M, fx_mul60(y, y));
-        y = fx_mulq(y, t, 61);
+    y -= (dy * fr) >> 10; /* dy fr < 2^61; y in (0.707, 1] in Q60 */
+    /* step 1, Q31 operands: ya <= 2^31, mq < 2^32, s <= 2^62, s31 <= 2^31 */
+    uint64_t ya = ((uint64_t)y + ((uint64_t)1 << 28)) >> 29;
+    uint64_t mq = (M + ((uint64_t)1 << 28)) >> 29;
+    uint64_t s = ya * ya;
+    uint64_t s31 = (s + ((uint64_t)1 << 30)) >> 31;
+    int64_t e = (int64_t)(((uint64_t)1 << 62) - mq * s31); /* Q62, |e| < 2^46 */
+    int64_t e31 = (e + ((int64_t)1 << 30)) >> 31;           /* Q31, |e31| < 2^15 */
+    int64_t y1 = (int64_t)(ya << 31) + (((int64_t)ya * e31) >> 1); /* Q62 */
+    uint64_t b = (uint64_t)((y1 + ((int64_t)1 << 30)) >> 31); /* Q31, ~<= 2^31 */
+    /* step 2: b^2 exact in Q62 (< 2^62.1), M b^2 in Q62 from one 128-bit product */
+    uint64_t s2 = b * b;
+    uint64_t p62 = (uint64_t)(((unsigned __int128)M * s2) >> 60);
+    int64_t e1 = (int64_t)(((uint64_t)1 << 62) - p62) >> 2; /* Q60, |e1| < 2^31 */
+    uint64_t y2 = (b << 30) + (uint64_t)(((int64_t)b * e1) >> 31); /* Q61, (0.707, 1] */
+    int32_t ey = -61 - (E >> 1);
+    if (odd) { /* times 1/sqrt 2 (Q62): (0.5, 0.708] in Q61 */
+        y2 = (uint64_t)(((unsigned __int128)y2 * LUM_RSQRT1_2_Q62) >> 62);
     }
-    if (odd) {
-        y = fx_mul60(y, LUM_RSQRT1_2_Q60);
-        E -= 1;
-    }
-    return fl_make(y, -60 - E / 2);
+    int k = __builtin_clzll(y2) - 2; /* y2 in (2^59, 2^61 + 2^32): k in [0, 3] */
+    struct lum_fl r;
+    r.m = (int64_t)(y2 << k);
+    r.e = ey - k;
+    return r;
 }
 
 /* fl_rsqrt out of line, for lum_point_init (once per point) */
