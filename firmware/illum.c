@@ -29,9 +29,10 @@
  * Newton steps; per part at most one divide instruction (fl_recip_pp's
  * 32-bit estimate, when both ends lie on one side of the foot), and D comes
  * from sin D = rho dx / R and cos D = (rho^2 + x1 x2) / R by a table
- * (lum_angle), not by atan2.  It is evaluated as eta (T1 + Anum W) + (g rho)
- * (x1 + x2) W with Anum = A R and W = T2 / R; the error budget is above
- * lum_part.
+ * (lum_angle), not by atan2.  It is evaluated as (I2 eta / rho)(D - sin D)
+ * + (I2 eta) Anum W + (I2 g rho)(x1 + x2) W with Anum = A R and W = T2 / R,
+ * the three factors in brackets made once per point (lum_point_init); the
+ * error budget is above lum_part.
  *
  * rho == 0 (P on the lamp's line): every element sees P along its own axis,
  * where a diffuse tube emits nothing (I sin(theta) = 0), so E = 0 outside
@@ -40,12 +41,13 @@
  *
  * LUM_PAPER: see lum_paper() below for eq. 11-14 and their thresholds.
  *
- * lum_point fields:
- *   v[0] t0, Q50 metres (int64)       v[1], w[0]  rho      (lum_fl m, e)
- *   v[2], w[1] 1/rho  (lum_fl)        v[3], w[2]  rho^2    (lum_fl)
+ * lum_point fields (lum_fl as m in v[], e in the int16 w[]; I2 = I / 2):
+ *   v[0] t0, Q50 metres (int64)       v[1], w[0]  rho          (lum_fl)
+ *   v[2], w[1] rho^2  (lum_fl)        v[3], w[2]  I2 eta / rho (lum_fl)
  *   v[4] eta = h/rho, Q60             v[5] g = N.L, Q60 (both |.| <= 1 + 4e-9)
- *   v[6], w[3] g rho (lum_fl)         v[7] unused (0)
- *   v[1] == 0 when rho == 0 (P on the lamp's line).
+ *   v[6], w[3] I2 eta (lum_fl)        v[7], w[4]  I2 g rho     (lum_fl)
+ *   w[5..7] unused (0).  v[1] == 0 when rho == 0 (P on the lamp's line).
+ *   LUM_PAPER's 1/rho is fl_rsqrt(rho^2) again, in lum_part.
  */
 #include "illum.h"
 
@@ -468,8 +470,7 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     int64_t L2 = (int64_t)L->x * L->x + (int64_t)L->y * L->y + (int64_t)L->z * L->z;
     if (L2 == 0) { /* no lamp: lum_part returns 0 for any part (v[1] = 0) */
         for (int i = 0; i < 8; i++)
-            pt->v[i] = 0;
-        pt->w[0] = pt->w[1] = pt->w[2] = pt->w[3] = 0;
+            pt->v[i] = pt->w[i] = 0;
         return;
     }
     /* 1/|L| in Q60 (iq): L2 = 2^60 (1 + eps) with |eps| < 2^-27 for a Q2.30
@@ -505,7 +506,8 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     pt->v[5] = gq;
     if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: v[1] = 0 */
         pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = pt->v[6] = pt->v[7] = 0;
-        pt->w[0] = pt->w[1] = pt->w[2] = pt->w[3] = 0;
+        for (int i = 0; i < 8; i++)
+            pt->w[i] = 0;
         return;
     }
     /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (Q92, < 2^112), one
@@ -524,19 +526,28 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     int sh = bits > 62 ? bits - 62 : 0;
     struct lum_fl h = fl_mul(fl_make((int64_t)(-(hm >> sh)), sh - 106), iL2);
     /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
-    int64_t eta = fl_to_fixed(fl_mul(h, irho), 60, 2 * FX_Q60_ONE);
+    struct lum_fl etaf = fl_mul(h, irho); /* h = 0 gives m = 0, e = 0 */
+    int64_t eta = fl_to_fixed(etaf, 60, 2 * FX_Q60_ONE);
     pt->v[1] = rho.m;
-    pt->w[0] = rho.e;
-    pt->v[2] = irho.m;
-    pt->w[1] = irho.e;
-    pt->v[3] = rho2.m;
-    pt->w[2] = rho2.e;
+    pt->w[0] = (int16_t)rho.e;
+    pt->v[2] = rho2.m;
+    pt->w[1] = (int16_t)rho2.e;
     pt->v[4] = eta;
-    /* g rho: fl_mul's 2^-61 (gq = 0 gives m = 0, e = 0) */
-    struct lum_fl grho = fl_mul(fl_make(gq, -60), rho);
-    pt->v[6] = grho.m;
-    pt->w[3] = grho.e;
-    pt->v[7] = 0;
+    /* lum_exact's three per-point factors, each with the intensity folded
+     * in (I2 = I / 2 exact; I <= 0 never reaches lum_exact): fl_mul's 2^-61
+     * per product; a zero (eta = 0 or g = 0) has m = 0 and some e in
+     * [-300, 300] (fl_mul_z; lum_exact's consumers look at m first) */
+    struct lum_fl I2 = fl_make(l->intensity, -17);
+    struct lum_fl eA = fl_mul_z(I2, etaf);         /* I2 eta */
+    struct lum_fl ei = fl_mul_z(eA, irho);         /* I2 eta / rho */
+    struct lum_fl gI = fl_mul_z(fl_mul_z(fl_make(gq, -60), rho), I2); /* I2 g rho */
+    pt->v[3] = ei.m;
+    pt->w[2] = (int16_t)ei.e;
+    pt->v[6] = eA.m;
+    pt->w[3] = (int16_t)eA.e;
+    pt->v[7] = gI.m;
+    pt->w[4] = (int16_t)gI.e;
+    pt->w[5] = pt->w[6] = pt->w[7] = 0;
 }
 
 /* --- the closed form -------------------------------------------------------- */
@@ -696,10 +707,11 @@ static inline int64_t lum_angle(int64_t s, int64_t c)
 }
 
 struct lum_geo { /* one part, as lum_fl, from lum_point and s0, s1 */
-    struct lum_fl rho, irho, rho2, x1, x2, dx, I2; /* I2 = I / 2 in lux m */
+    struct lum_fl rho, irho, rho2, x1, x2, dx, I2; /* I2 = I / 2 in lux m;
+                                                       irho, I2: LUM_PAPER only */
     struct lum_fl xs; /* fl_add(x1, x2), made directly from x1 + x2 */
     int64_t eta, g; /* Q60 */
-    struct lum_fl grho; /* g rho */
+    struct lum_fl ei, eA, gI; /* I2 eta / rho, I2 eta, I2 g rho (lum_exact only) */
 };
 
 static struct lum_fl lum_exact(const struct lum_geo *q)
@@ -731,7 +743,7 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
         int64_t p = lum_dms_c[5];
         for (int k = 4; k >= 0; k--)
             p = lum_dms_c[k] + fx_mul60(t, p);
-        T1 = fl_mul_z(fl_mul_z(fl_mul_z(z, fl_mul_z(z, z)), fl_q60(p)), q->irho);
+        T1 = fl_mul_z(fl_mul_z(fl_mul_z(z, fl_mul_z(z, z)), fl_q60(p)), q->ei);
     } else {
         /* D >= atan(1/16): D - sin D >= 4.06e-5, computed in Q60 from
          * sin D = num / R and cos D = den / R (no divide: lum_angle).
@@ -744,16 +756,16 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
         int64_t sD = fl_to_fixed_pos(fl_mul_pp(num, iR), 60, FX_Q60_ONE);
         int64_t cD = fl_to_fixed(fl_mul_z(den, iR), 60, FX_Q60_ONE);
         int64_t D = lum_angle(sD, cD);
-        T1 = fl_mul_z(fl_q60(D - sD), q->irho);
+        T1 = fl_mul_z(fl_q60(D - sD), q->ei);
     }
-    /* eta T1 + (eta A + g sin S) T2 = eta (T1 + Anum W) + (g rho) (x1 + x2) W:
-     * T1 + Anum W is a sum of two positive terms; only the last sum may
-     * cancel (the 1e-12 Es of the bound) */
-    struct lum_fl ef = fl_q60(q->eta);
-    struct lum_fl u = fl_add(T1, fl_mul_pp(Anum, W));
-    struct lum_fl v = fl_mul_z(fl_mul_z(q->grho, q->xs), W);
+    /* I2 [eta T1 + (eta A + g sin S) T2] = I2 eta (T1 + Anum W) + I2 g rho
+     * (x1 + x2) W, T1 here already times I2 eta: the first sum adds two terms
+     * of eta's sign; only the last sum may cancel (the 1e-12 Es of the
+     * bound) */
+    struct lum_fl u = fl_add(T1, fl_mul_z(fl_mul_pp(Anum, W), q->eA));
+    struct lum_fl v = fl_mul_z(fl_mul_z(q->gI, q->xs), W);
     /* a zero result may carry any exponent (fl_mul_z): fl_to_fixed gives 0 */
-    return fl_mul_z(q->I2, fl_add(fl_mul_z(ef, u), v));
+    return fl_add(u, v);
 }
 
 /* --- the paper's numerics (LUM_PAPER) ------------------------------------------
@@ -888,9 +900,11 @@ static struct lum_fl lum_paper(const struct lum_geo *q)
 /* Error bound (illum.h states it for callers): LUM_EXACT is within
  * 1e-9 E + 1e-12 Es + 2^-23 lux of eq. 8 for the stored geometry.  Budget,
  * relative to the term it enters:
- *   per point: 1/|L| 2^-59.4; rho^2, rho, 1/rho, g rho <= 2^-57 (products
- *     2^-61, fl_rsqrt 2^-58); eta, g 2^-61 absolute (feed the cancelling
- *     sum below, so count against Es);
+ *   per point: 1/|L| 2^-59.4; rho^2, rho, 1/rho <= 2^-57 (products 2^-61,
+ *     fl_rsqrt 2^-58); h 2^-57.4 (its truncation to 62 bits, 1/|L|^2);
+ *     I2 eta = I2 h / rho <= 2^-56.5, I2 eta / rho <= 2^-56, I2 g rho
+ *     2^-56.5 plus g's 2^-61 absolute (I2 exact; each product 2^-61); the
+ *     eta and g terms feed the cancelling sum below, so count against Es;
  *   t0 to 2^-51 m (Q50): shifting both ends by d moves E by at most
  *     d Int |f'| <= 5 d Es / rho (f the integrand, |f'| <= 5 I rho / r^4):
  *     <= 1e-12 Es for rho >= 2.2 mm, and below 1e-9 of E (facing) for rho
@@ -898,9 +912,10 @@ static struct lum_fl lum_paper(const struct lum_geo *q)
  *   per part: x1, x2, x1 + x2, dx exact; each product 2^-61, sums of one
  *     sign 2^-62, iR 2^-58, 1/(R + x1 x2) 2^-59.4, so T1's series path,
  *     W and Anum W within 2^-55; D - sin D 2^-40.6 (lum_angle's note), the
- *     only step above 2^-55: eta (T1 + Anum W) within 2^-40.5;
- *   the last sum eta (..) + g rho (x1 + x2) W may cancel: its terms are each
- *     <= Es / I2 in size, so 2^-40.5 of them is < 1e-12 Es;
+ *     only step above 2^-55: I2 eta (T1 + Anum W), a sum of two terms of
+ *     eta's sign, within 2^-40.5; I2 g rho (x1 + x2) W within 2^-54;
+ *   the last sum I2 eta (..) + I2 g rho (x1 + x2) W may cancel: its terms
+ *     are each <= Es in size, so 2^-40.5 of them is < 1e-12 Es;
  *   the output's rounding to Q40.24: 2^-25 lux.
  * Total: <= 2^-40.4 E + 1e-12 Es + 2^-25 lux (+ the t0 term), inside the
  * stated bound.  LUM_PAPER within 0.5% E + 1e-6 Es + 2^-23 lux (eq. 11's
@@ -920,14 +935,16 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
     struct lum_geo q;
     q.rho.m = pt->v[1];
     q.rho.e = pt->w[0];
-    q.irho.m = pt->v[2];
-    q.irho.e = pt->w[1];
-    q.rho2.m = pt->v[3];
-    q.rho2.e = pt->w[2];
+    q.rho2.m = pt->v[2];
+    q.rho2.e = pt->w[1];
+    q.ei.m = pt->v[3];
+    q.ei.e = pt->w[2];
+    q.eA.m = pt->v[6];
+    q.eA.e = pt->w[3];
+    q.gI.m = pt->v[7];
+    q.gI.e = pt->w[4];
     q.eta = pt->v[4];
     q.g = pt->v[5];
-    q.grho.m = pt->v[6];
-    q.grho.e = pt->w[3];
     q.x1 = fl_make(x1, -50);
     q.x2 = fl_make(x2, -50);
     /* fl_add(q.x1, q.x2) == fl_make(x1 + x2, -50): each fl_make above is an
@@ -937,8 +954,15 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
      * of the value. */
     q.xs = fl_make(x1 + x2, -50);
     q.dx = fl_make((int64_t)(s1 - s0), -16);
-    q.I2 = fl_make(l->intensity, -17);
-    struct lum_fl e = mode == LUM_PAPER ? lum_paper(&q) : lum_exact(&q);
+    struct lum_fl e;
+    if (mode == LUM_PAPER) {
+        /* the same 1/rho as lum_point_init's (the same fl_rsqrt of the same rho^2) */
+        q.irho = fl_rsqrt_call(q.rho2);
+        q.I2 = fl_make(l->intensity, -17);
+        e = lum_paper(&q);
+    } else {
+        e = lum_exact(&q);
+    }
     int64_t v = fl_to_fixed(e, FX_LUX_FRAC, LUM_SAT);
     return v < 0 ? 0 : v;
 }

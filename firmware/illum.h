@@ -34,7 +34,7 @@ struct lum_lamp {
  * meanings and formats are illum.c's business. */
 struct lum_point {
     int64_t v[8];
-    int32_t w[4];
+    int16_t w[8];
 };
 
 void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
@@ -58,7 +58,9 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
  *              (the code before perf-lum2 had the same term 16 times larger
  *              and did not state it).  Measured against a __float128
  *              closed form (14 M cases, down to rho ~ 1e-6 m): <= 2.1e-10 E
- *              beyond the output's half LSB.  The stored direction's own
+ *              beyond the output's half LSB (perf-lum3: 26 M more cases,
+ *              <= 2.4e-10 E, the same for the code before it; 1.7e-16 E
+ *              with the reference's foot at the stored t0).  The stored direction's own
  *              rounding (<= 2 units of Q2.30) moves E by up to ~2e-9 |x|/rho
  *              relative against the exact q1..q2 line: <= 3e-7 measured in
  *              room geometry.
