@@ -26,21 +26,44 @@ int64_t fx_div_shl(int64_t a, int64_t b, int s)
         return a < 0 ? -INT64_MAX : INT64_MAX;
     int neg = (a < 0) != (b < 0);
     uint64_t ua = fx_abs64(a), ub = fx_abs64(b);
-    /* long division in chunks: each step shifts the remainder as far as it
-     * fits in 64 bits, so (ua << s) never has to exist */
-    uint64_t q = ua / ub, r = ua % ub;
-    int left = s;
-    while (left > 0) {
-        int k = left;
-        if (r != 0 && fx_clz64(r) < k)
-            k = fx_clz64(r); /* r < ub <= 2^63, so k >= 1 */
-        if (q >> (63 - k))
+    /* the dividend ua 2^s as two words nh:nl */
+    uint64_t nh = s > 0 ? ua >> (64 - s) : 0, nl = ua << s;
+    uint64_t q, r;
+    if (nh == 0) {
+        q = nl / ub;
+        r = nl % ub;
+    } else {
+        if (nh >= ub) /* the quotient is 2^64 or more */
             return neg ? -INT64_MAX : INT64_MAX;
-        uint64_t rr = r << k;
-        q = (q << k) | (rr / ub);
-        r = rr % ub;
-        left -= k;
+        /* (nh:nl) / ub, nh < ub, quotient < 2^64: two 32-bit digits, each
+         * estimated from the top 32 bits of the normalised divisor and
+         * corrected at most twice (Knuth D; Hacker's Delight divlu) -- two
+         * native divisions, where a shift loop takes one per 1-63 bits */
+        int sh = fx_clz64(ub);
+        uint64_t v = ub << sh, vn1 = v >> 32, vn0 = v & 0xffffffffu;
+        uint64_t un32 = sh ? nh << sh | nl >> (64 - sh) : nh;
+        uint64_t un10 = nl << sh, un1 = un10 >> 32, un0 = un10 & 0xffffffffu;
+        uint64_t q1 = un32 / vn1, rhat = un32 - q1 * vn1;
+        while (q1 >> 32 || q1 * vn0 > (rhat << 32 | un1)) {
+            q1--;
+            rhat += vn1;
+            if (rhat >> 32)
+                break;
+        }
+        uint64_t un21 = (un32 << 32) + un1 - q1 * v;
+        uint64_t q0 = un21 / vn1;
+        rhat = un21 - q0 * vn1;
+        while (q0 >> 32 || q0 * vn0 > (rhat << 32 | un0)) {
+            q0--;
+            rhat += vn1;
+            if (rhat >> 32)
+                break;
+        }
+        q = q1 << 32 | q0;
+        r = ((un21 << 32) + un0 - q0 * v) >> sh;
     }
+    if (q > (uint64_t)INT64_MAX)
+        return neg ? -INT64_MAX : INT64_MAX;
     if (r >= ub - r) /* remainder >= half the divisor: round away from zero */
         q++;
     if (q > (uint64_t)INT64_MAX)

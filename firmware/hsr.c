@@ -43,11 +43,11 @@ static int hsr_clip(struct hsr_pt *a, struct hsr_pt *b, int64_t ga, int64_t gb)
     if (ga < 0 && gb < 0)
         return 0;
     if (ga < 0) {
-        int64_t t = vw_div_shl(ga, ga - gb, 40);
+        int64_t t = fx_div_shl(ga, ga - gb, 40);
         a->x += vw_mul_shr(b->x - a->x, t, 40);
         a->z += vw_mul_shr(b->z - a->z, t, 40);
     } else if (gb < 0) {
-        int64_t t = vw_div_shl(gb, gb - ga, 40);
+        int64_t t = fx_div_shl(gb, gb - ga, 40);
         b->x += vw_mul_shr(a->x - b->x, t, 40);
         b->z += vw_mul_shr(a->z - b->z, t, 40);
     }
@@ -187,7 +187,7 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
             z0 = z;
             w0 = w;
         } else if ((pw > 0) != (w > 0) && ncut < 2) {
-            int64_t t = vw_div_shl(pw, pw - w, 40);
+            int64_t t = fx_div_shl(pw, pw - w, 40);
             cut[ncut].x = px + vw_mul_shr(x - px, t, 40);
             cut[ncut].z = pz + vw_mul_shr(z - pz, t, 40);
             ncut++;
@@ -210,8 +210,8 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
         a->z = v->near_zf;
     if (b->z < v->near_zf)
         b->z = v->near_zf;
-    int64_t k1 = vw_div_shl(512 * a->x, a->z, 30), k2 = vw_div_shl(512 * b->x, b->z, 30);
-    int64_t iz1 = vw_div_shl(v->sn, a->z, 58), iz2 = vw_div_shl(v->sn, b->z, 58);
+    int64_t k1 = fx_div_shl(512 * a->x, a->z, 30), k2 = fx_div_shl(512 * b->x, b->z, 30);
+    int64_t iz1 = fx_div_shl(v->sn, a->z, 58), iz2 = fx_div_shl(v->sn, b->z, 58);
     if (k1 > k2) {
         int64_t t = k1;
         k1 = k2;
@@ -232,10 +232,10 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
     int64_t zv, step = 0;
     if (k2 > k1) {
         int64_t ks = (2 * i0 - 511) * ((int64_t)1 << 30);
-        int64_t frac = vw_div_shl(ks - k1, k2 - k1, 62);
+        int64_t frac = fx_div_shl(ks - k1, k2 - k1, 62);
         zv = iz1 + vw_mul_shr(iz2 - iz1, frac, 62);
         if (i1 > i0)
-            step = vw_div_shl(iz2 - iz1, k2 - k1, 31);
+            step = fx_div_shl(iz2 - iz1, k2 - k1, 31);
     } else {
         zv = iz1 > iz2 ? iz1 : iz2;
     }

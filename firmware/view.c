@@ -13,53 +13,6 @@
 #include "fw.h"
 #include "scene.h"
 
-int64_t vw_div_shl(int64_t a, int64_t b, int s)
-{
-    int neg = (a < 0) != (b < 0);
-    uint64_t ua = a < 0 ? (uint64_t)0 - (uint64_t)a : (uint64_t)a;
-    uint64_t ub = b < 0 ? (uint64_t)0 - (uint64_t)b : (uint64_t)b;
-    /* the dividend ua 2^s as two words nh:nl */
-    uint64_t nh = s > 0 ? ua >> (64 - s) : 0, nl = ua << s;
-    uint64_t q, r;
-    if (nh == 0) {
-        q = nl / ub;
-        r = nl % ub;
-    } else {
-        /* quotient bits from 2^64 up are dropped (the result is taken
-         * mod 2^64, as the old shift loop did): reduce nh below ub */
-        if (nh >= ub)
-            nh %= ub;
-        /* (nh:nl) / ub, nh < ub, quotient < 2^64: two 32-bit digits, each
-         * estimated from the top 32 bits of the normalised divisor and
-         * corrected at most twice (Knuth D; Hacker's Delight divlu) */
-        int sh = __builtin_clzll(ub);
-        uint64_t v = ub << sh, vn1 = v >> 32, vn0 = v & 0xffffffffu;
-        uint64_t un32 = sh ? nh << sh | nl >> (64 - sh) : nh;
-        uint64_t un10 = nl << sh, un1 = un10 >> 32, un0 = un10 & 0xffffffffu;
-        uint64_t q1 = un32 / vn1, rhat = un32 - q1 * vn1;
-        while (q1 >> 32 || q1 * vn0 > (rhat << 32 | un1)) {
-            q1--;
-            rhat += vn1;
-            if (rhat >> 32)
-                break;
-        }
-        uint64_t un21 = (un32 << 32) + un1 - q1 * v;
-        uint64_t q0 = un21 / vn1;
-        rhat = un21 - q0 * vn1;
-        while (q0 >> 32 || q0 * vn0 > (rhat << 32 | un0)) {
-            q0--;
-            rhat += vn1;
-            if (rhat >> 32)
-                break;
-        }
-        q = q1 << 32 | q0;
-        r = ((un21 << 32) + un0 - q0 * v) >> sh;
-    }
-    if (r >= ub - r)
-        q++;
-    return neg ? (int64_t)(0 - q) : (int64_t)q;
-}
-
 /* sin and cos of theta (radians, Q0.60, 0 <= theta <= pi/2) by their Taylor
  * series to the 25th power (truncation < 1e-20), Horner in Q0.60; each
  * result rounded to Q2.30: error <= 1 unit. */

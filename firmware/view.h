@@ -97,12 +97,6 @@ static inline int64_t vw_mul_shr(int64_t a, int64_t b, int s)
     return (int64_t)(p >= 0 ? (p + half) >> s : -((-p + half) >> s));
 }
 
-/* (a << s) / b rounded to nearest, 0 <= s <= 62, b != 0, the quotient
- * known to fit int64: the same value as fx_div_shl (exact to 0.5 unit) in
- * one native division when a 2^s < 2^64, else two (a 128/64 long division
- * in 32-bit digits), instead of one step per bit.  A quotient that does not
- * fit is the exact one mod 2^64, negated when the signs differ. */
-int64_t vw_div_shl(int64_t a, int64_t b, int s);
 
 /* The first 64-bit aligned word of a block taken with 2 spare words. */
 static inline void *vw_align64(void *p)

@@ -36,6 +36,20 @@ static long double urnd(void) { return (long double)(rnd() >> 11) / 900719925474
 static const long double Q30 = 1073741824.0L;
 static const long double Q60 = 1152921504606846976.0L;
 
+/* fx_div_shl's value in 128-bit arithmetic (b != 0) */
+static int64_t div_shl_ref(int64_t a, int64_t b, int s)
+{
+    __int128 num = (__int128)a * ((__int128)1 << s);
+    __int128 ab = num < 0 ? -num : num, bb = b < 0 ? -(__int128)b : b;
+    __int128 q = ab / bb, r = ab % bb;
+    if (2 * r >= bb)
+        q++;
+    int neg = (num < 0) != (b < 0);
+    if (q > INT64_MAX)
+        return neg ? -INT64_MAX : INT64_MAX;
+    return neg ? -(int64_t)q : (int64_t)q;
+}
+
 static void test_fixed_div_shl_exact(void **st)
 {
     (void)st;
@@ -44,17 +58,7 @@ static void test_fixed_div_shl_exact(void **st)
         int s = (int)(rnd() % 63);
         if (b == 0)
             b = 1;
-        __int128 num = (__int128)a * ((__int128)1 << s);
-        __int128 ab = num < 0 ? -num : num, bb = b < 0 ? -(__int128)b : b;
-        __int128 q = ab / bb, r = ab % bb;
-        if (2 * r >= bb)
-            q++;
-        int neg = (num < 0) != (b < 0);
-        int64_t got = fx_div_shl(a, b, s);
-        if (q > INT64_MAX)
-            assert_int_equal(got, neg ? -INT64_MAX : INT64_MAX);
-        else
-            assert_int_equal(got, neg ? -(int64_t)q : (int64_t)q);
+        assert_int_equal(fx_div_shl(a, b, s), div_shl_ref(a, b, s));
     }
     assert_int_equal(fx_div_shl(5, 0, 3), INT64_MAX);
     assert_int_equal(fx_div_shl(-5, 0, 3), -INT64_MAX);
@@ -423,10 +427,50 @@ static void test_fixed_atan_recip_golden(void **st)
     }
 }
 
+/* fx_div_shl's two-word path (Knuth D) against 128-bit arithmetic: every
+ * divisor size and shift, b = +-1 and INT64_MIN, a near 2^63, quotients
+ * at the int64 limits and just past them, and ties. */
+static void test_fixed_div_shl_edges(void **state)
+{
+    (void)state;
+    srand(11);
+    for (int eb = 0; eb < 64; eb++)
+        for (int s = 0; s <= 62; s++)
+            for (int n = 0; n < 12; n++) {
+                uint64_t ub = eb == 63 ? (uint64_t)1 << 63
+                                       : ((uint64_t)1 << eb) | ((uint64_t)rand() << 31 ^ (uint64_t)rand()) % ((uint64_t)1 << eb);
+                int64_t b = (int64_t)ub; /* INT64_MIN when eb == 63 */
+                if (eb < 63 && (n & 1))
+                    b = -b;
+                /* |a| 2^s / |b| close to the largest quotient that fits */
+                __int128 qmax = ((__int128)1 << 63) + 1 - (n % 5);
+                __int128 a2 = qmax * (__int128)ub >> s;
+                if (n & 2)
+                    a2 -= rand() % 3;
+                if (a2 < 0)
+                    a2 = 0;
+                if (n >= 8)
+                    a2 = ((__int128)rand() << 31 ^ rand()) % (a2 + 1);
+                if (a2 > INT64_MAX)
+                    a2 = INT64_MAX;
+                int64_t a = (int64_t)a2;
+                if (n & 4)
+                    a = -a;
+                assert_int_equal(fx_div_shl(a, b, s), div_shl_ref(a, b, s));
+            }
+    /* exact ties round away from zero */
+    assert_true(fx_div_shl(3, 2, 0) == 2);
+    assert_true(fx_div_shl(-3, 2, 0) == -2);
+    assert_true(fx_div_shl(1, (int64_t)1 << 40, 39) == 1);
+    assert_true(fx_div_shl(INT64_MAX, INT64_MIN, 0) == -1);
+    assert_true(fx_div_shl(INT64_MIN, INT64_MIN, 62) == (int64_t)1 << 62);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fixed_div_shl_exact),
+        cmocka_unit_test(test_fixed_div_shl_edges),
         cmocka_unit_test(test_fixed_isqrt_exact),
         cmocka_unit_test(test_fixed_recip_ratio_bound),
         cmocka_unit_test(test_fixed_normalize_bound),

@@ -224,51 +224,11 @@ static void test_view_mul_div_helpers(void **state)
             int sh = rand() % 63;
             long double q = (long double)a * powl(2, sh) / (long double)b;
             if (fabsl(q) < 4e18) {
-                int64_t got = vw_div_shl(a, b, sh);
+                int64_t got = fx_div_shl(a, b, sh);
                 assert_true(fabsl((long double)got - q) <= 0.5000001L);
-                assert_true(got == fx_div_shl(a, b, sh));
             }
         }
     }
-}
-
-/* vw_div_shl's two-word path against fx_div_shl (one step per bit): every
- * divisor size and shift, b = +-1 and INT64_MIN, a near 2^63, quotients
- * at the int64 limits, and ties. */
-static void test_view_div_shl_edges(void **state)
-{
-    (void)state;
-    srand(11);
-    for (int eb = 0; eb < 64; eb++)
-        for (int s = 0; s <= 62; s++)
-            for (int n = 0; n < 12; n++) {
-                uint64_t ub = eb == 63 ? (uint64_t)1 << 63
-                                       : ((uint64_t)1 << eb) | ((uint64_t)rand() << 31 ^ (uint64_t)rand()) % ((uint64_t)1 << eb);
-                int64_t b = (int64_t)ub; /* INT64_MIN when eb == 63 */
-                if (eb < 63 && (n & 1))
-                    b = -b;
-                /* |a| 2^s / |b| close to the largest quotient that fits */
-                __int128 qmax = ((__int128)1 << 63) - 1 - (n % 5);
-                __int128 a2 = qmax * (__int128)ub >> s;
-                if (n & 2)
-                    a2 -= rand() % 3;
-                if (a2 < 0)
-                    a2 = 0;
-                if (n >= 8)
-                    a2 = ((__int128)rand() << 31 ^ rand()) % (a2 + 1);
-                if (a2 > INT64_MAX)
-                    a2 = INT64_MAX;
-                int64_t a = (int64_t)a2;
-                if (n & 4)
-                    a = -a;
-                assert_true(vw_div_shl(a, b, s) == fx_div_shl(a, b, s));
-            }
-    /* exact ties round away from zero */
-    assert_true(vw_div_shl(3, 2, 0) == 2);
-    assert_true(vw_div_shl(-3, 2, 0) == -2);
-    assert_true(vw_div_shl(1, (int64_t)1 << 40, 39) == 1);
-    assert_true(vw_div_shl(INT64_MAX, INT64_MIN, 0) == -1);
-    assert_true(vw_div_shl(INT64_MIN, INT64_MIN, 62) == (int64_t)1 << 62);
 }
 
 int main(void)
@@ -280,7 +240,6 @@ int main(void)
         cmocka_unit_test(test_view_project_round_trip),
         cmocka_unit_test(test_view_scan_plane_holds_the_row),
         cmocka_unit_test(test_view_mul_div_helpers),
-        cmocka_unit_test(test_view_div_shl_edges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
