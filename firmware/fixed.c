@@ -162,11 +162,9 @@ int fx_normalize64(int64_t x, int64_t y, int64_t z, struct fx_vec *out)
 
 /* --- reciprocal, divide, square root ------------------------------------- */
 
-#define FX_INLINE static inline __attribute__((always_inline))
-
 /* fx_mul60 for a, b >= 0 with a product below 2^123: the same
  * floor((a b + 2^59) / 2^60), in unsigned arithmetic */
-FX_INLINE uint64_t fx_umul60(uint64_t a, uint64_t b)
+static inline uint64_t fx_umul60(uint64_t a, uint64_t b)
 {
     unsigned __int128 p = (unsigned __int128)a * b + ((unsigned __int128)1 << 59);
     /* bits 60..123 of p, assembled from its halves so that the compiler
@@ -174,9 +172,7 @@ FX_INLINE uint64_t fx_umul60(uint64_t a, uint64_t b)
     return (uint64_t)(p >> 64) << 4 | (uint64_t)p >> 60;
 }
 
-/* The bodies of fx_recip_norm, fx_ratio60 and fx_atan_q60, inlined into
- * fx_atan2_q60 (each public function is its inline body, unchanged). */
-FX_INLINE uint64_t fx_recip_norm_in(uint64_t d)
+uint64_t fx_recip_norm(uint64_t d)
 {
     /* 32-bit estimate: 2^124/d ~ (2^63 / (d >> 31)) << 30, relative error
      * < 2^-30; each Newton step r += r (1 - d r) squares the error. */
@@ -190,9 +186,7 @@ FX_INLINE uint64_t fx_recip_norm_in(uint64_t d)
     return r;
 }
 
-uint64_t fx_recip_norm(uint64_t d) { return fx_recip_norm_in(d); }
-
-FX_INLINE uint64_t fx_ratio60_in(uint64_t num, uint64_t den)
+uint64_t fx_ratio60(uint64_t num, uint64_t den)
 {
     if (num == 0 || den == 0)
         return 0;
@@ -210,12 +204,10 @@ FX_INLINE uint64_t fx_ratio60_in(uint64_t num, uint64_t den)
             d = (uint64_t)1 << 62;
     }
     /* n/d * 2^60 = n * (2^124/d) / 2^64, rounded */
-    uint64_t r = fx_recip_norm_in(d);
+    uint64_t r = fx_recip_norm(d);
     unsigned __int128 p = (unsigned __int128)n * r + ((unsigned __int128)1 << 63);
     return (uint64_t)(p >> 64);
 }
-
-uint64_t fx_ratio60(uint64_t num, uint64_t den) { return fx_ratio60_in(num, den); }
 
 int64_t fx_recip(int64_t b, int s)
 {
@@ -251,7 +243,7 @@ static const int64_t fx_atan_tab[33] = {
     828754564720302567LL, 848847022799236904LL, 868324308043507300LL,
     887203627624102869LL, 905502432259640355LL};
 
-FX_INLINE int64_t fx_atan_q60_in(int64_t z)
+int64_t fx_atan_q60(int64_t z)
 {
     if (z <= 0)
         return 0;
@@ -268,7 +260,7 @@ FX_INLINE int64_t fx_atan_q60_in(int64_t z)
     } else {
         /* t = (z - c) / (1 + z c), |t| <= 1/64 */
         int64_t den = FX_Q60_ONE + (int64_t)fx_umul60((uint64_t)z, (uint64_t)c); /* in [2^60, 2^61) */
-        uint64_t r = fx_recip_norm_in((uint64_t)den << 2); /* 2^122 / den */
+        uint64_t r = fx_recip_norm((uint64_t)den << 2); /* 2^122 / den */
         t = (int64_t)(((__int128)num * (int64_t)r + ((__int128)1 << 61)) >> 62);
     }
     /* atan t = t (1 - t^2/3 + t^4/5 - t^6/7 + t^8/9); next term < 2^-66.
@@ -284,8 +276,6 @@ FX_INLINE int64_t fx_atan_q60_in(int64_t z)
     return fx_atan_tab[j] + fx_mul60(t, (int64_t)p);
 }
 
-int64_t fx_atan_q60(int64_t z) { return fx_atan_q60_in(z); }
-
 int64_t fx_atan2_q60(int64_t y, int64_t x)
 {
     uint64_t ax = fx_abs64(x), ay = fx_abs64(y);
@@ -293,9 +283,9 @@ int64_t fx_atan2_q60(int64_t y, int64_t x)
         return 0;
     int64_t a;
     if (ay <= ax)
-        a = fx_atan_q60_in((int64_t)fx_ratio60_in(ay, ax));
+        a = fx_atan_q60((int64_t)fx_ratio60(ay, ax));
     else
-        a = FX_PI_2_Q60 - fx_atan_q60_in((int64_t)fx_ratio60_in(ax, ay));
+        a = FX_PI_2_Q60 - fx_atan_q60((int64_t)fx_ratio60(ax, ay));
     if (x < 0)
         a = FX_PI_Q60 - a;
     return y < 0 ? -a : a;

@@ -174,16 +174,6 @@ FL_INLINE struct lum_fl fl_sq(struct lum_fl a)
     return r;
 }
 
-/* fl_add for a, b >= 0 (normalised or zero) */
-FL_INLINE struct lum_fl fl_add_00(struct lum_fl a, struct lum_fl b)
-{
-    if (a.m == 0)
-        return b;
-    if (b.m == 0)
-        return a;
-    return fl_add_pp(a, b);
-}
-
 FL_INLINE struct lum_fl fl_recip(struct lum_fl a) /* a != 0 */
 {
     uint64_t am = a.m < 0 ? (uint64_t)-a.m : (uint64_t)a.m;
@@ -370,11 +360,6 @@ FL_INLINE struct lum_fl fl_rsqrt(struct lum_fl a)
 static __attribute__((noinline)) struct lum_fl fl_rsqrt_call(struct lum_fl a)
 {
     return fl_rsqrt(a);
-}
-
-static inline struct lum_fl fl_sqrt(struct lum_fl a)
-{
-    return a.m == 0 ? a : fl_mul(a, fl_rsqrt(a));
 }
 
 /* value * 2^frac as int64, saturating at +-lim (lim > 0), rounded */
