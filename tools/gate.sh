@@ -1,0 +1,62 @@
+#!/bin/sh
+# gate.sh -- the picture gate (docs/TEAM.md): a fixed set of frames that a
+# change must leave byte-identical unless it declares a change to the maths.
+#
+#   sh tools/gate.sh render BUILD DIR [EMU-OPTIONS...]   render the set into DIR
+#   sh tools/gate.sh compare DIR1 DIR2                  byte-compare two sets
+#
+# The set: the shipped scenes, `mkscenes.py hard`, random scenes 1-4, grids
+# of 64 and 256 boxes; each in both shadings, span and --per-pixel (76
+# frames).  EMU-OPTIONS go to every run (e.g. --cpu host).  GATE_QUICK=1
+# takes the shipped scenes only (24 frames).  compare prints one line per
+# differing frame and "gate: N identical, M differ"; exit 1 when any differ.
+set -u
+cmd=${1:-}
+case "$cmd" in
+render)
+    B=$2; D=$3; shift 3
+    mkdir -p "$D/scenes"
+    S=$D/scenes
+    cp scenes/*.scn "$S/"
+    if [ "${GATE_QUICK:-0}" != 1 ]; then
+        python3 tools/mkscenes.py hard "$S" >/dev/null
+        for r in 1 2 3 4; do python3 tools/mkscenes.py random "$r" "$S/random$r.scn" >/dev/null; done
+        python3 tools/mkscenes.py grid 64 "$S/grid64.scn" >/dev/null
+        python3 tools/mkscenes.py grid 256 "$S/grid256.scn" >/dev/null
+    fi
+    fail=0
+    for f in "$S"/*.scn; do
+        n=$(basename "$f" .scn)
+        for sh in exact paper; do
+            for mode in span pp; do
+                extra=""
+                [ "$mode" = pp ] && extra="--per-pixel"
+                if ! "$B/senko-emu" "$f" --shading "$sh" $extra "$@" -o "$D/$n-$sh-$mode.ppm" \
+                        2>"$D/$n-$sh-$mode.err"; then
+                    echo "gate: $n $sh $mode failed: $(tail -1 "$D/$n-$sh-$mode.err")" >&2
+                    fail=1
+                fi
+            done
+        done
+    done
+    exit $fail
+    ;;
+compare)
+    A=$2; C=$3; same=0; diff=0
+    for f in "$A"/*.ppm; do
+        n=$(basename "$f")
+        if [ -f "$C/$n" ] && cmp -s "$f" "$C/$n"; then
+            same=$((same + 1))
+        else
+            echo "gate: $n differs"
+            diff=$((diff + 1))
+        fi
+    done
+    echo "gate: $same identical, $diff differ"
+    [ "$diff" = 0 ] && [ "$same" -gt 0 ]
+    ;;
+*)
+    echo "usage: gate.sh render BUILD DIR [EMU-OPTIONS...] | gate.sh compare DIR1 DIR2" >&2
+    exit 1
+    ;;
+esac
