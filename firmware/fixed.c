@@ -89,21 +89,22 @@ uint32_t fx_isqrt64(uint64_t v)
 }
 
 /* floor(sqrt(v)) for a 128-bit v; the same digit-by-digit method. */
-static uint64_t fx_isqrt128(unsigned __int128 v)
+static uint64_t fx_isqrt128(fx_u128 v)
 {
-    unsigned __int128 r = 0, bit = (unsigned __int128)1 << 126;
-    while (bit > v)
-        bit >>= 2;
-    while (bit) {
-        if (v >= r + bit) {
-            v -= r + bit;
-            r = (r >> 1) + bit;
+    fx_u128 r = fx_u128_of(0), bit = fx_u128_pow2(126);
+    while (fx_u128_lt(v, bit))
+        bit = fx_u128_shr(bit, 2);
+    while (fx_u128_nz(bit)) {
+        fx_u128 rb = fx_u128_add(r, bit);
+        if (!fx_u128_lt(v, rb)) {
+            v = fx_u128_sub(v, rb);
+            r = fx_u128_add(fx_u128_shr(r, 1), bit);
         } else {
-            r >>= 1;
+            r = fx_u128_shr(r, 1);
         }
-        bit >>= 2;
+        bit = fx_u128_shr(bit, 2);
     }
-    return (uint64_t)r;
+    return fx_u128_lo(r);
 }
 
 int64_t fx_dot(const struct fx_vec *a, const struct fx_vec *b)
@@ -166,10 +167,10 @@ int fx_normalize64(int64_t x, int64_t y, int64_t z, struct fx_vec *out)
  * floor((a b + 2^59) / 2^60), in unsigned arithmetic */
 static inline uint64_t fx_umul60(uint64_t a, uint64_t b)
 {
-    unsigned __int128 p = (unsigned __int128)a * b + ((unsigned __int128)1 << 59);
+    fx_u128 p = fx_u128_add64(fx_umul128(a, b), (uint64_t)1 << 59);
     /* bits 60..123 of p, assembled from its halves so that the compiler
      * treats the result as a 64-bit value */
-    return (uint64_t)(p >> 64) << 4 | (uint64_t)p >> 60;
+    return fx_u128_hi(p) << 4 | fx_u128_lo(p) >> 60;
 }
 
 uint64_t fx_recip_norm(uint64_t d)
@@ -179,9 +180,9 @@ uint64_t fx_recip_norm(uint64_t d)
     uint64_t d32 = d >> 31; /* in [2^31, 2^32) */
     uint64_t r = (((uint64_t)1 << 63) / d32) << 30;
     for (int i = 0; i < 2; i++) {
-        __int128 diff = ((__int128)1 << 124) - (__int128)((unsigned __int128)d * r);
-        int64_t e = (int64_t)(diff >> 62); /* Q62 of 1 - d r / 2^124 */
-        r = (uint64_t)((__int128)r + (((__int128)(int64_t)r * e + ((__int128)1 << 61)) >> 62));
+        fx_i128 diff = fx_u128_as_i(fx_u128_sub(fx_u128_pow2(124), fx_umul128(d, r)));
+        int64_t e = fx_i128_sar64(diff, 62); /* Q62 of 1 - d r / 2^124 */
+        r += (uint64_t)fx_i128_sar64(fx_i128_add(fx_smul128((int64_t)r, e), fx_i128_pow2(61)), 62);
     }
     return r;
 }
@@ -205,8 +206,7 @@ uint64_t fx_ratio60(uint64_t num, uint64_t den)
     }
     /* n/d * 2^60 = n * (2^124/d) / 2^64, rounded */
     uint64_t r = fx_recip_norm(d);
-    unsigned __int128 p = (unsigned __int128)n * r + ((unsigned __int128)1 << 63);
-    return (uint64_t)(p >> 64);
+    return fx_u128_hi(fx_u128_add64(fx_umul128(n, r), (uint64_t)1 << 63));
 }
 
 int64_t fx_recip(int64_t b, int s)
@@ -216,10 +216,10 @@ int64_t fx_recip(int64_t b, int s)
 
 uint64_t fx_sqrt_q(uint64_t v, int f)
 {
-    unsigned __int128 w = (unsigned __int128)v << f;
+    fx_u128 w = fx_u128_shl(fx_u128_of(v), f);
     uint64_t r = fx_isqrt128(w);
     /* round: sqrt(w) >= r + 1/2  <=>  w > r^2 + r */
-    if (w - (unsigned __int128)r * r > r)
+    if (fx_u128_lt(fx_u128_of(r), fx_u128_sub(w, fx_umul128(r, r))))
         r++;
     return r;
 }
@@ -261,7 +261,7 @@ int64_t fx_atan_q60(int64_t z)
         /* t = (z - c) / (1 + z c), |t| <= 1/64 */
         int64_t den = FX_Q60_ONE + (int64_t)fx_umul60((uint64_t)z, (uint64_t)c); /* in [2^60, 2^61) */
         uint64_t r = fx_recip_norm((uint64_t)den << 2); /* 2^122 / den */
-        t = (int64_t)(((__int128)num * (int64_t)r + ((__int128)1 << 61)) >> 62);
+        t = fx_i128_sar64(fx_i128_add(fx_smul128(num, (int64_t)r), fx_i128_pow2(61)), 62);
     }
     /* atan t = t (1 - t^2/3 + t^4/5 - t^6/7 + t^8/9); next term < 2^-66.
      * t^2 and every partial p are >= 0 (p >= 1/7 - 2^-12/9), so these
@@ -344,17 +344,17 @@ void fx_sincos(fx_ang a, int32_t *s, int32_t *c)
     /* k = round(a / (pi/2)) by 64-bit division on the Q30 angle, then the
      * remainder in Q60 with a 128-bit product of k and pi/2 (Q60) */
     int64_t k = a / FX_PI_2_Q30;
-    __int128 r = ((__int128)a * ((int64_t)1 << 30)) - (__int128)k * FX_PI_2_Q60;
-    while (r > FX_PI_2_Q60 / 2) {
-        r -= FX_PI_2_Q60;
+    fx_i128 r = fx_i128_sub(fx_smul128(a, (int64_t)1 << 30), fx_smul128(k, FX_PI_2_Q60));
+    while (fx_i128_lt(fx_i128_of(FX_PI_2_Q60 / 2), r)) {
+        r = fx_i128_add64(r, -FX_PI_2_Q60);
         k++;
     }
-    while (r < -(FX_PI_2_Q60 / 2)) {
-        r += FX_PI_2_Q60;
+    while (fx_i128_lt(r, fx_i128_of(-(FX_PI_2_Q60 / 2)))) {
+        r = fx_i128_add64(r, FX_PI_2_Q60);
         k--;
     }
     int64_t sr, cr, so, co;
-    fx_sincos_q60((int64_t)r, &sr, &cr);
+    fx_sincos_q60(fx_i128_lo(r), &sr, &cr);
     switch ((int)(k & 3)) {
     case 0: so = sr; co = cr; break;
     case 1: so = cr; co = -sr; break;
@@ -370,7 +370,7 @@ void fx_sincos(fx_ang a, int32_t *s, int32_t *c)
 /* d degrees (Q16.16, 0 <= d <= 45 deg) in radians Q60, rounded */
 static int64_t fx_deg_q60(int32_t d)
 {
-    return (int64_t)(((__int128)d * FX_PI_180_Q64 + ((__int128)1 << 19)) >> 20);
+    return fx_i128_sar64(fx_i128_add(fx_smul128(d, FX_PI_180_Q64), fx_i128_pow2(19)), 20);
 }
 
 int64_t fx_tan_deg(int32_t deg)
@@ -482,10 +482,10 @@ int32_t fx_pow_unit(int32_t x, int32_t p)
         return FX_UNIT_ONE;
     int64_t l = fx_log2((uint64_t)x, FX_UNIT_FRAC); /* in [-30, 0) Q56 */
     /* y = p l; below -40 the result is under half a Q30 unit */
-    __int128 y = ((__int128)l * p) >> FX_LEN_FRAC;
-    if (y < -((__int128)40 << 56))
+    fx_i128 y = fx_i128_sar(fx_smul128(l, p), FX_LEN_FRAC);
+    if (fx_i128_lt(y, fx_i128_of(-((int64_t)40 << 56))))
         return 0;
-    return (int32_t)fx_exp2((int64_t)y, FX_UNIT_FRAC);
+    return (int32_t)fx_exp2(fx_i128_lo(y), FX_UNIT_FRAC);
 }
 
 /* --- printing ------------------------------------------------------------------ */
@@ -501,9 +501,8 @@ static const uint64_t fx_pow10[20] = {
 
 static uint64_t fx_scaled_dec(uint64_t v, int d)
 {
-    unsigned __int128 p = (unsigned __int128)v * fx_pow10[d];
-    p += (unsigned __int128)1 << (FX_LUX_FRAC - 1);
-    return (uint64_t)(p >> FX_LUX_FRAC);
+    fx_u128 p = fx_u128_add64(fx_umul128(v, fx_pow10[d]), (uint64_t)1 << (FX_LUX_FRAC - 1));
+    return fx_u128_shr64(p, FX_LUX_FRAC);
 }
 
 int fx_format_lux(fx_lux val, char *buf, int bufsize)
@@ -525,8 +524,8 @@ int fx_format_lux(fx_lux val, char *buf, int bufsize)
         } else {
             /* smallest D with v 10^D >= 10^6 (exactly, before rounding):
              * v 10^D / 2^24 >= 10^6 <=> v 10^D >= 10^6 2^24 */
-            unsigned __int128 lim = (unsigned __int128)1000000 << FX_LUX_FRAC;
-            while ((unsigned __int128)v * fx_pow10[d] < lim)
+            fx_u128 lim = fx_u128_of((uint64_t)1000000 << FX_LUX_FRAC);
+            while (fx_u128_lt(fx_umul128(v, fx_pow10[d]), lim))
                 d++;
         }
         N = fx_scaled_dec(v, d);

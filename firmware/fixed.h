@@ -96,17 +96,205 @@ void fx_sub(const struct fx_vec *a, const struct fx_vec *b, struct fx_vec *out);
  * vector.  Error <= 2 units of Q2.30 per component (|result| = 1 +- 4e-9). */
 int fx_normalize64(int64_t x, int64_t y, int64_t z, struct fx_vec *out);
 
-/* --- wide products (64 x 64 -> 128-bit multiply is inline code; 128-bit
- * division is never used) --------------------------------------------------- */
+/* --- 128-bit integers -------------------------------------------------------
+ * The wide products need 64 x 64 -> 128 bits.  Where the compiler has
+ * __int128 (gcc on x86-64) the layer is that type; elsewhere (m68k gcc has
+ * none) it is two 64-bit halves, and every operation below is the same
+ * arithmetic written on the halves.  Defining FX_NO_INT128 selects the
+ * portable path on any compiler (tests/test_fixed128.c checks it against
+ * __int128).  Both give identical bits: every operation is exact, in two's
+ * complement modulo 2^128 (wrapping only where __int128 would overflow,
+ * which the callers' bounds exclude).  fx_u128 is unsigned, fx_i128 signed;
+ * shifts take 0 <= s <= 127.  There is no 128-bit division. */
+#if defined(__SIZEOF_INT128__) && !defined(FX_NO_INT128)
+#define FX_INT128_NATIVE 1
+typedef unsigned __int128 fx_u128;
+typedef __int128 fx_i128;
+static inline fx_u128 fx_u128_of(uint64_t v) { return v; }
+static inline fx_i128 fx_i128_of(int64_t v) { return v; }
+static inline fx_u128 fx_u128_pow2(int s) { return (fx_u128)1 << s; }
+static inline fx_i128 fx_i128_pow2(int s) { return (fx_i128)1 << s; }
+static inline fx_u128 fx_umul128(uint64_t a, uint64_t b) { return (fx_u128)a * b; }
+static inline fx_i128 fx_smul128(int64_t a, int64_t b) { return (fx_i128)a * b; }
+static inline fx_u128 fx_u128_add(fx_u128 a, fx_u128 b) { return a + b; }
+static inline fx_u128 fx_u128_sub(fx_u128 a, fx_u128 b) { return a - b; }
+static inline fx_i128 fx_i128_add(fx_i128 a, fx_i128 b)
+{
+    return (fx_i128)((fx_u128)a + (fx_u128)b);
+}
+static inline fx_i128 fx_i128_sub(fx_i128 a, fx_i128 b)
+{
+    return (fx_i128)((fx_u128)a - (fx_u128)b);
+}
+static inline fx_i128 fx_i128_neg(fx_i128 a) { return (fx_i128)((fx_u128)0 - (fx_u128)a); }
+static inline fx_u128 fx_u128_shr(fx_u128 v, int s) { return v >> s; }
+static inline fx_u128 fx_u128_shl(fx_u128 v, int s) { return v << s; }
+static inline fx_i128 fx_i128_sar(fx_i128 v, int s) { return v >> s; }
+static inline uint64_t fx_u128_lo(fx_u128 v) { return (uint64_t)v; }
+static inline uint64_t fx_u128_hi(fx_u128 v) { return (uint64_t)(v >> 64); }
+static inline int64_t fx_i128_lo(fx_i128 v) { return (int64_t)(uint64_t)(fx_u128)v; }
+static inline int64_t fx_i128_hi(fx_i128 v) { return (int64_t)(v >> 64); }
+static inline fx_u128 fx_i128_as_u(fx_i128 v) { return (fx_u128)v; }
+static inline fx_i128 fx_u128_as_i(fx_u128 v) { return (fx_i128)v; }
+static inline int fx_u128_lt(fx_u128 a, fx_u128 b) { return a < b; }
+static inline int fx_i128_lt(fx_i128 a, fx_i128 b) { return a < b; }
+#else
+typedef struct { uint64_t lo, hi; } fx_u128;
+typedef struct { uint64_t lo, hi; } fx_i128; /* hi: the two's complement top half */
+static inline fx_u128 fx_u128_of(uint64_t v)
+{
+    fx_u128 r = {v, 0};
+    return r;
+}
+static inline fx_i128 fx_i128_of(int64_t v)
+{
+    fx_i128 r = {(uint64_t)v, v < 0 ? ~(uint64_t)0 : 0};
+    return r;
+}
+static inline fx_u128 fx_u128_pow2(int s)
+{
+    fx_u128 r = {s < 64 ? (uint64_t)1 << s : 0, s < 64 ? 0 : (uint64_t)1 << (s - 64)};
+    return r;
+}
+static inline fx_i128 fx_i128_pow2(int s)
+{
+    fx_u128 u = fx_u128_pow2(s);
+    fx_i128 r = {u.lo, u.hi};
+    return r;
+}
+/* four 32 x 32 -> 64-bit products (mulu.l on the 68020) */
+static inline fx_u128 fx_umul128(uint64_t a, uint64_t b)
+{
+    uint64_t a0 = (uint32_t)a, a1 = a >> 32, b0 = (uint32_t)b, b1 = b >> 32;
+    uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
+    uint64_t mid = (p00 >> 32) + (uint32_t)p01 + (uint32_t)p10; /* < 3 2^32 */
+    fx_u128 r;
+    r.lo = mid << 32 | (uint32_t)p00;
+    r.hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+    return r;
+}
+/* the unsigned product of the two's complement bit patterns, less
+ * 2^64 b for a < 0 and 2^64 a for b < 0 (mod 2^128) */
+static inline fx_i128 fx_smul128(int64_t a, int64_t b)
+{
+    fx_u128 u = fx_umul128((uint64_t)a, (uint64_t)b);
+    fx_i128 r;
+    r.lo = u.lo;
+    r.hi = u.hi - (a < 0 ? (uint64_t)b : 0) - (b < 0 ? (uint64_t)a : 0);
+    return r;
+}
+static inline fx_u128 fx_u128_add(fx_u128 a, fx_u128 b)
+{
+    fx_u128 r;
+    r.lo = a.lo + b.lo;
+    r.hi = a.hi + b.hi + (r.lo < a.lo);
+    return r;
+}
+static inline fx_u128 fx_u128_sub(fx_u128 a, fx_u128 b)
+{
+    fx_u128 r;
+    r.lo = a.lo - b.lo;
+    r.hi = a.hi - b.hi - (a.lo < b.lo);
+    return r;
+}
+static inline fx_u128 fx_i128_as_u(fx_i128 v)
+{
+    fx_u128 r = {v.lo, v.hi};
+    return r;
+}
+static inline fx_i128 fx_u128_as_i(fx_u128 v)
+{
+    fx_i128 r = {v.lo, v.hi};
+    return r;
+}
+static inline fx_i128 fx_i128_add(fx_i128 a, fx_i128 b)
+{
+    return fx_u128_as_i(fx_u128_add(fx_i128_as_u(a), fx_i128_as_u(b)));
+}
+static inline fx_i128 fx_i128_sub(fx_i128 a, fx_i128 b)
+{
+    return fx_u128_as_i(fx_u128_sub(fx_i128_as_u(a), fx_i128_as_u(b)));
+}
+static inline fx_i128 fx_i128_neg(fx_i128 a)
+{
+    return fx_u128_as_i(fx_u128_sub(fx_u128_of(0), fx_i128_as_u(a)));
+}
+static inline fx_u128 fx_u128_shr(fx_u128 v, int s)
+{
+    fx_u128 r;
+    if (s == 0)
+        return v;
+    if (s < 64) {
+        r.lo = v.lo >> s | v.hi << (64 - s);
+        r.hi = v.hi >> s;
+    } else {
+        r.lo = v.hi >> (s - 64);
+        r.hi = 0;
+    }
+    return r;
+}
+static inline fx_u128 fx_u128_shl(fx_u128 v, int s)
+{
+    fx_u128 r;
+    if (s == 0)
+        return v;
+    if (s < 64) {
+        r.hi = v.hi << s | v.lo >> (64 - s);
+        r.lo = v.lo << s;
+    } else {
+        r.hi = v.lo << (s - 64);
+        r.lo = 0;
+    }
+    return r;
+}
+static inline fx_i128 fx_i128_sar(fx_i128 v, int s)
+{
+    int64_t h = (int64_t)v.hi;
+    fx_i128 r;
+    if (s == 0)
+        return v;
+    if (s < 64) {
+        r.lo = v.lo >> s | v.hi << (64 - s);
+        r.hi = (uint64_t)(h >> s);
+    } else {
+        r.lo = (uint64_t)(h >> (s - 64));
+        r.hi = (uint64_t)(h >> 63);
+    }
+    return r;
+}
+static inline uint64_t fx_u128_lo(fx_u128 v) { return v.lo; }
+static inline uint64_t fx_u128_hi(fx_u128 v) { return v.hi; }
+static inline int64_t fx_i128_lo(fx_i128 v) { return (int64_t)v.lo; }
+static inline int64_t fx_i128_hi(fx_i128 v) { return (int64_t)v.hi; }
+static inline int fx_u128_lt(fx_u128 a, fx_u128 b)
+{
+    return a.hi < b.hi || (a.hi == b.hi && a.lo < b.lo);
+}
+static inline int fx_i128_lt(fx_i128 a, fx_i128 b)
+{
+    return (int64_t)a.hi < (int64_t)b.hi || (a.hi == b.hi && a.lo < b.lo);
+}
+#endif
+
+/* Derived operations, the same code on both paths. */
+static inline int fx_i128_neg_p(fx_i128 v) { return fx_i128_hi(v) < 0; }
+static inline int fx_u128_nz(fx_u128 v) { return (fx_u128_lo(v) | fx_u128_hi(v)) != 0; }
+static inline fx_i128 fx_i128_add64(fx_i128 a, int64_t b) { return fx_i128_add(a, fx_i128_of(b)); }
+static inline fx_u128 fx_u128_add64(fx_u128 a, uint64_t b) { return fx_u128_add(a, fx_u128_of(b)); }
+/* low 64 bits of v >> s (arithmetic) and of v >> s (logical) */
+static inline int64_t fx_i128_sar64(fx_i128 v, int s) { return fx_i128_lo(fx_i128_sar(v, s)); }
+static inline uint64_t fx_u128_shr64(fx_u128 v, int s) { return fx_u128_lo(fx_u128_shr(v, s)); }
+
+/* --- wide products (on the 128-bit layer; no 128-bit division) ------------- */
 
 /* a * b >> s rounded to nearest (ties up), 0 <= s <= 126.  The caller
  * guarantees the result fits int64.  Error <= 0.5 unit. */
 static inline int64_t fx_mulq(int64_t a, int64_t b, int s)
 {
-    __int128 p = (__int128)a * b;
+    fx_i128 p = fx_smul128(a, b);
     if (s > 0)
-        p += (__int128)1 << (s - 1);
-    return (int64_t)(p >> s);
+        p = fx_i128_add(p, fx_i128_pow2(s - 1));
+    return fx_i128_sar64(p, s);
 }
 #define FX_Q60_ONE ((int64_t)1 << 60)
 static inline int64_t fx_mul60(int64_t a, int64_t b) { return fx_mulq(a, b, 60); }

@@ -244,9 +244,9 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
      * the same key shift, so is every pixel between (the exact end value,
      * in 128 bits, is below 2^63, so no partial sum overflows), and the
      * key is (zv >> sh) + (sh << 26) throughout */
-    __int128 zend = (__int128)zv + (__int128)step * (i1 - i0);
-    if (zv > 0 && zend > 0 && zend < ((__int128)1 << 63) &&
-        hsr_key_shift(zv) == hsr_key_shift((int64_t)zend)) {
+    fx_i128 zend = fx_i128_add64(fx_smul128(step, i1 - i0), zv);
+    if (zv > 0 && fx_i128_lt(fx_i128_of(0), zend) && fx_i128_lt(zend, fx_i128_pow2(63)) &&
+        hsr_key_shift(zv) == hsr_key_shift(fx_i128_lo(zend))) {
         int sh = hsr_key_shift(zv);
         uint32_t kb = (uint32_t)sh << 26;
         for (int64_t i = i0; i <= i1; i++, zv += step) {

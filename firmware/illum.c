@@ -96,8 +96,7 @@ FL_INLINE struct lum_fl fl_make(int64_t m, int32_t e)
  * so its normalisation is at most a one-bit left shift: exact, no rounding. */
 FL_INLINE struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
 {
-    __int128 p = (__int128)a.m * b.m;
-    int64_t q = (int64_t)(p >> 62);
+    int64_t q = fx_i128_sar64(fx_smul128(a.m, b.m), 62);
     uint64_t aq = q < 0 ? (uint64_t)0 - (uint64_t)q : (uint64_t)q;
     int sh = (int)(aq >> 61) ^ 1; /* 1 when the top bit is at 60 */
     struct lum_fl r;
@@ -111,8 +110,7 @@ FL_INLINE struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
  * fl_neg, fl_sign, fl_mul, fl_to_fixed) looks at m == 0 before e. */
 FL_INLINE struct lum_fl fl_mul_z(struct lum_fl a, struct lum_fl b)
 {
-    __int128 p = (__int128)a.m * b.m;
-    int64_t q = (int64_t)(p >> 62);
+    int64_t q = fx_i128_sar64(fx_smul128(a.m, b.m), 62);
     uint64_t aq = q < 0 ? (uint64_t)0 - (uint64_t)q : (uint64_t)q;
     int sh = (int)(aq >> 61) ^ 1;
     struct lum_fl r;
@@ -125,7 +123,7 @@ FL_INLINE struct lum_fl fl_mul_z(struct lum_fl a, struct lum_fl b)
  * then positive, so no sign or zero handling is needed. */
 FL_INLINE struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
 {
-    uint64_t q = (uint64_t)(((unsigned __int128)(uint64_t)a.m * (uint64_t)b.m) >> 62);
+    uint64_t q = fx_u128_shr64(fx_umul128((uint64_t)a.m, (uint64_t)b.m), 62);
     int sh = (int)(q >> 61) ^ 1;
     struct lum_fl r;
     r.m = (int64_t)(q << sh);
@@ -166,7 +164,7 @@ FL_INLINE struct lum_fl fl_add_0p(struct lum_fl a, struct lum_fl b)
 /* fl_mul(a, a): the product is >= 0, so its floor needs no sign handling */
 FL_INLINE struct lum_fl fl_sq(struct lum_fl a)
 {
-    uint64_t q = (uint64_t)(((__int128)a.m * a.m) >> 62);
+    uint64_t q = (uint64_t)fx_i128_sar64(fx_smul128(a.m, a.m), 62);
     int sh = (int)(q >> 61) ^ 1;
     struct lum_fl r;
     r.m = (int64_t)(q << sh);
@@ -191,9 +189,9 @@ FL_INLINE struct lum_fl fl_recip_pp(struct lum_fl a)
 {
     uint64_t d = (uint64_t)a.m << 1;
     uint64_t r = (((uint64_t)1 << 63) / (d >> 31)) << 30;
-    __int128 diff = ((__int128)1 << 124) - (__int128)((unsigned __int128)d * r);
-    int64_t e = (int64_t)(diff >> 62); /* Q62 of 1 - d r / 2^124, |e| < 2^33 */
-    r += (uint64_t)(((__int128)(int64_t)r * e + ((__int128)1 << 61)) >> 62);
+    fx_i128 diff = fx_u128_as_i(fx_u128_sub(fx_u128_pow2(124), fx_umul128(d, r)));
+    int64_t e = fx_i128_sar64(diff, 62); /* Q62 of 1 - d r / 2^124, |e| < 2^33 */
+    r += (uint64_t)fx_i128_sar64(fx_i128_add(fx_smul128((int64_t)r, e), fx_i128_pow2(61)), 62);
     return fl_make((int64_t)r, -123 - a.e); /* r <= 2^62 */
 }
 
@@ -342,12 +340,12 @@ FL_INLINE struct lum_fl fl_rsqrt(struct lum_fl a)
     uint64_t b = (uint64_t)((y1 + ((int64_t)1 << 30)) >> 31); /* Q31, ~<= 2^31 */
     /* step 2: b^2 exact in Q62 (< 2^62.1), M b^2 in Q62 from one 128-bit product */
     uint64_t s2 = b * b;
-    uint64_t p62 = (uint64_t)(((unsigned __int128)M * s2) >> 60);
+    uint64_t p62 = fx_u128_shr64(fx_umul128(M, s2), 60);
     int64_t e1 = (int64_t)(((uint64_t)1 << 62) - p62) >> 2; /* Q60, |e1| < 2^31 */
     uint64_t y2 = (b << 30) + (uint64_t)(((int64_t)b * e1) >> 31); /* Q61, (0.707, 1] */
     int32_t ey = -61 - (E >> 1);
     if (odd) { /* times 1/sqrt 2 (Q62): (0.5, 0.708] in Q61 */
-        y2 = (uint64_t)(((unsigned __int128)y2 * LUM_RSQRT1_2_Q62) >> 62);
+        y2 = fx_u128_shr64(fx_umul128(y2, LUM_RSQRT1_2_Q62), 62);
     }
     int k = __builtin_clzll(y2) - 2; /* y2 in (2^59, 2^61 + 2^32): k in [0, 3] */
     struct lum_fl r;
@@ -430,14 +428,14 @@ void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_
 
 /* An exact non-negative 128-bit value v * 2^e as a lum_fl, rounded to
  * nearest (ties up) on its 62-bit mantissa: relative error <= 2^-62. */
-FL_INLINE struct lum_fl fl_make_u128(unsigned __int128 v, int32_t e)
+FL_INLINE struct lum_fl fl_make_u128(fx_u128 v, int32_t e)
 {
-    uint64_t hi = (uint64_t)(v >> 64), lo = (uint64_t)v;
+    uint64_t hi = fx_u128_hi(v), lo = fx_u128_lo(v);
     int bits = hi ? 128 - __builtin_clzll(hi) : 64 - __builtin_clzll(lo); /* v != 0 */
     if (bits <= 62)
         return fl_make((int64_t)lo, e); /* an exact left shift */
     int s = bits - 62;
-    uint64_t m = (uint64_t)((v + ((unsigned __int128)1 << (s - 1))) >> s);
+    uint64_t m = fx_u128_shr64(fx_u128_add(v, fx_u128_pow2(s - 1)), s);
     uint64_t c = m >> 62; /* rounded up to 2^62 */
     struct lum_fl r;
     r.m = (int64_t)(m >> c);
@@ -497,19 +495,20 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     }
     /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (Q92, < 2^112), one
      * rounding (2^-62), times iL2 (2^-58.4 from iq, 2^-61 each product) */
-    unsigned __int128 cc = (unsigned __int128)((__int128)c[0] * c[0]) +
-                           (unsigned __int128)((__int128)c[1] * c[1]) +
-                           (unsigned __int128)((__int128)c[2] * c[2]);
+    fx_u128 cc = fx_u128_add(fx_u128_add(fx_i128_as_u(fx_smul128(c[0], c[0])),
+                                         fx_i128_as_u(fx_smul128(c[1], c[1]))),
+                             fx_i128_as_u(fx_smul128(c[2], c[2])));
     struct lum_fl rho2 = fl_mul_pp(fl_make_u128(cc, -92), iL2); /* > 0: c != 0 */
     struct lum_fl irho = fl_rsqrt_call(rho2);
     struct lum_fl rho = fl_mul_pp(rho2, irho);
     /* h = -c.m / |L|^2: 128-bit sum of exact products (Q106, < 2^117) */
-    __int128 hm = (__int128)c[0] * m[0] + (__int128)c[1] * m[1] + (__int128)c[2] * m[2];
-    unsigned __int128 ah = (unsigned __int128)(hm < 0 ? -hm : hm);
-    uint64_t hi = (uint64_t)(ah >> 64), lo = (uint64_t)ah;
+    fx_i128 hm = fx_i128_add(fx_i128_add(fx_smul128(c[0], m[0]), fx_smul128(c[1], m[1])),
+                             fx_smul128(c[2], m[2]));
+    fx_u128 ah = fx_i128_as_u(fx_i128_neg_p(hm) ? fx_i128_neg(hm) : hm);
+    uint64_t hi = fx_u128_hi(ah), lo = fx_u128_lo(ah);
     int bits = hi ? 128 - __builtin_clzll(hi) : lo ? 64 - __builtin_clzll(lo) : 0;
     int sh = bits > 62 ? bits - 62 : 0;
-    struct lum_fl h = fl_mul(fl_make((int64_t)(-(hm >> sh)), sh - 106), iL2);
+    struct lum_fl h = fl_mul(fl_make(-fx_i128_sar64(hm, sh), sh - 106), iL2);
     /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
     struct lum_fl etaf = fl_mul(h, irho); /* h = 0 gives m = 0, e = 0 */
     int64_t eta = fl_to_fixed(etaf, 60, 2 * FX_Q60_ONE);
@@ -681,8 +680,8 @@ static inline int64_t lum_angle(int64_t s, int64_t c)
     if (j > 181) /* only for inputs off the unit circle */
         j = 181;
     /* Q122 products: |S| cos a_j < 2^122, C j/256 < 2^60 181 2^54 < 2^122 */
-    __int128 pr = (__int128)aS * lum_cosa_tab[j] - (__int128)C * ((int64_t)j << 54);
-    int64_t r = (int64_t)((pr + ((__int128)1 << 61)) >> 62); /* Q60 */
+    fx_i128 pr = fx_i128_sub(fx_smul128(aS, lum_cosa_tab[j]), fx_smul128(C, (int64_t)j << 54));
+    int64_t r = fx_i128_sar64(fx_i128_add(pr, fx_i128_pow2(61)), 62); /* Q60 */
     int64_t t = fx_mul60(r, r); /* <= 2^-16.9 */
     int64_t p = (int64_t)(FX_Q60_ONE / 6) + fx_mul60(t, (int64_t)(3 * (FX_Q60_ONE / 40)));
     int64_t phi = lum_asin_tab[j] + r + fx_mul60(fx_mul60(r, t), p);

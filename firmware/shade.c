@@ -464,7 +464,7 @@ static inline int64_t shade_div(int64_t v, int d, uint64_t r)
     if (!r || v >= ((int64_t)1 << 54) || v <= -((int64_t)1 << 54))
         return v / d;
     uint64_t a = v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
-    uint64_t q = (uint64_t)(((unsigned __int128)a * r) >> 64);
+    uint64_t q = fx_u128_hi(fx_umul128(a, r));
     return v < 0 ? -(int64_t)q : (int64_t)q;
 }
 

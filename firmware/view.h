@@ -90,11 +90,13 @@ void vw_scan_plane(const struct vw_view *v, int j, struct fx_vec *n);
  * no 128-bit division). */
 static inline int64_t vw_mul_shr(int64_t a, int64_t b, int s)
 {
-    __int128 p = (__int128)a * b;
+    fx_i128 p = fx_smul128(a, b);
     if (s <= 0)
-        return (int64_t)p;
-    __int128 half = (__int128)1 << (s - 1);
-    return (int64_t)(p >= 0 ? (p + half) >> s : -((-p + half) >> s));
+        return fx_i128_lo(p);
+    fx_i128 half = fx_i128_pow2(s - 1);
+    if (!fx_i128_neg_p(p))
+        return fx_i128_sar64(fx_i128_add(p, half), s);
+    return (int64_t)(0 - (uint64_t)fx_i128_sar64(fx_i128_add(fx_i128_neg(p), half), s));
 }
 
 

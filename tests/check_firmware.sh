@@ -3,7 +3,9 @@
 #  1. every undefined symbol is a firmware symbol or a hw_* call of hw.h;
 #  2. no object has writable data (.data, .bss): the only mutable state is
 #     the machine-state struct in core;
-#  3. no floating-point or SIMD register appears in the code.
+#  3. no floating-point or SIMD register appears in the code;
+#  4. no source but fixed.h names __int128 (m68k gcc has none: the rest of
+#     the firmware uses fixed.h's 128-bit layer).
 # Prints "check_firmware: N passed, M failed".
 set -u
 B=${1:-build}
@@ -27,5 +29,7 @@ done
 if objdump -d $objs | grep -qE '%[xyz]mm[0-9]|%st\(|\bf(ld|st)[a-z]* '; then
     bad "floating-point or SIMD registers in firmware code"
 else ok; fi
+w=$(grep -l '__int128' firmware/*.c firmware/*.h | grep -v '^firmware/fixed\.h$')
+if [ -n "$w" ]; then bad "__int128 outside fixed.h's 128-bit layer: $w"; else ok; fi
 echo "check_firmware: $pass passed, $fail failed"
 [ "$fail" = 0 ]

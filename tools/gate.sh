@@ -15,6 +15,7 @@ cmd=${1:-}
 case "$cmd" in
 render)
     B=$2; D=$3; shift 3
+    [ -x "$B/senko-emu" ] || { echo "gate: $B/senko-emu is not built" >&2; exit 1; }
     mkdir -p "$D/scenes"
     S=$D/scenes
     cp scenes/*.scn "$S/"
