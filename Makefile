@@ -28,9 +28,12 @@ BASE_CFLAGS := -std=c11 $(OPT) -g $(WARN) -MMD -MP -Ifirmware -Iemu -Ihost
 FW_OPT ?= -O3
 FW_CFLAGS := $(FW_OPT) -ffreestanding -fno-builtin -mgeneral-regs-only -fno-stack-protector \
 	-fno-strict-aliasing -fno-tree-loop-distribute-patterns -fno-common
-HOST_CFLAGS := -D_GNU_SOURCE $(shell pkg-config --cflags libpng libusb-1.0 sdl2 2>/dev/null)
+HOST_CFLAGS := -D_GNU_SOURCE $(shell pkg-config --cflags libpng libusb-1.0 sdl2 unicorn 2>/dev/null)
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
-LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lpng -lusb-1.0 -lSDL2) -lutil -lpthread -lm
+# (libunicorn is not linked: the 68020 opens it when it is first built, emu/cpu_m68k.c)
+LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lpng -lusb-1.0 -lSDL2) -lutil -lpthread -lm -ldl \
+	-Wl,--export-dynamic-symbol=page_collection_lock_m68k \
+	-Wl,--export-dynamic-symbol=page_collection_unlock_m68k
 TEST_LIBS := -lcmocka $(LIBS)
 
 FW_SRC := $(wildcard firmware/*.c)
@@ -41,8 +44,36 @@ PROGS := $(patsubst %.c,$(BUILD)/%,$(notdir $(PROG_SRC)))
 TEST_SRC := $(wildcard tests/test_*.c)
 TESTS := $(patsubst tests/%.c,$(BUILD)/san/%,$(TEST_SRC))
 
+# ---- the 68020 image ----------------------------------------------------------
+# The same firmware sources, built for the 68020 (freestanding, soft-float so
+# that any floating point fails to link, each function and table in its own
+# section so tools/fw_overlays.py can cut the code into overlays), plus the
+# board layer (firmware/m68k/: reset vectors, hw.h on the memory-mapped
+# devices, memcpy/memset).  FW68_OPT: -Os, the code is memory here.
+M68K_CC ?= m68k-linux-gnu-gcc
+FW68_OPT ?= -Os
+M68K_CFLAGS := -m68020 $(FW68_OPT) -g -std=c11 $(WARN) -ffreestanding -fno-builtin -msoft-float \
+	-fno-pic -fno-delete-null-pointer-checks -ffunction-sections -fdata-sections \
+	-fno-tree-loop-distribute-patterns -fno-strict-aliasing -fno-common -DFW_SMALL -Ifirmware
+M68K_OBJS := $(BUILD)/m68k/crt0.o $(patsubst firmware/%.c,$(BUILD)/m68k/%.o,$(FW_SRC)) \
+	$(BUILD)/m68k/hw68k.o $(BUILD)/m68k/mem68k.o $(BUILD)/m68k/shift68k.o
+$(BUILD)/m68k/%.o: firmware/%.c Makefile
+	@mkdir -p $(@D)
+	$(M68K_CC) $(M68K_CFLAGS) -MMD -MP -c $< -o $@
+$(BUILD)/m68k/%.o: firmware/m68k/%.c Makefile
+	@mkdir -p $(@D)
+	$(M68K_CC) $(M68K_CFLAGS) -MMD -MP -c $< -o $@
+$(BUILD)/m68k/%.o: firmware/m68k/%.S Makefile
+	@mkdir -p $(@D)
+	$(M68K_CC) -m68020 -c $< -o $@
+$(BUILD)/m68k/senko-fw.ld: $(M68K_OBJS) tools/fw_overlays.py
+	python3 tools/fw_overlays.py $@ $(M68K_OBJS)
+$(BUILD)/senko-fw.elf: $(BUILD)/m68k/senko-fw.ld $(M68K_OBJS)
+	$(M68K_CC) -m68020 -nostdlib -static -Wl,--gc-sections -Wl,--build-id=none \
+		-T $(BUILD)/m68k/senko-fw.ld -o $@ $(M68K_OBJS) -lgcc
+
 .PHONY: all deps test demo bench fuzz clean check-firmware san
-all: $(PROGS)
+all: $(PROGS) $(BUILD)/senko-fw.elf
 
 # ---- objects: normal and sanitized -------------------------------------------
 # (every object depends on the Makefile: a change of flags rebuilds it)

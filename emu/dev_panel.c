@@ -23,6 +23,7 @@ static const struct mach_reg pnl_regs[] = {
     MREGA("MEASURE", pnl.measure, MREG_RO),
     MREGA("PHASE_NS", pnl.phase_ns, MREG_RO),
     MREGA("PHASE_EVENTS", pnl.phase_events, MREG_RO),
+    MREGA("PHASE_INSNS", pnl.phase_insns, MREG_RO),
     MREGA("PHASE_ENTRIES", pnl.phase_entries, MREG_RO),
     MREG_END};
 
@@ -31,8 +32,11 @@ static void pnl_close_phase(struct machine *m, uint64_t now)
     struct pnl_state *p = &m->pnl;
     p->phase_ns[p->phase] += now - p->phase_t0_ns;
     p->phase_events[p->phase] += m->clk.events - p->phase_e0;
+    uint64_t insns = mach_insns(m);
+    p->phase_insns[p->phase] += insns - p->phase_i0;
     p->phase_t0_ns = now;
     p->phase_e0 = m->clk.events;
+    p->phase_i0 = insns;
 }
 
 static int pnl_reset(struct machine *m)

@@ -1,29 +1,25 @@
 /*
- * machine.c -- core memory, the device list, the run loop, faults, and the
- * hw_* calls of firmware/hw.h.
+ * machine.c -- core memory, the device list, port accesses and DMA, faults,
+ * the run and its measurements: everything of the machine that is the
+ * same whichever CPU runs the firmware (cpu_host.c, cpu_m68k.c).
  *
  * Invariants:
  *  - Core is one mapping: [low guard][core words, rounded up to a page]
- *    [high guard].  Both guards are PROT_NONE; word 0 sits right above the
- *    low guard, so a stack that runs past word 0 faults at once.  The
- *    stack is words [0, S); the firmware runs on it through a ucontext.
- *  - A SIGSEGV inside the low guard while the firmware runs is a stack
- *    overflow; inside the high guard, an access beyond core.  Either way the
- *    handler (on its own sigaltstack) jumps back to mach_run.  Any other
- *    SIGSEGV is not ours: the previous handler is put back and the access
- *    faults again (so ASan still reports real bugs).
- *  - Device routines never run on the firmware's stack: each hw_in/hw_out/
- *    hw_dma switches to the machine's device stack first (mach_on_stack), so
- *    the stack measurement is the firmware's own and observers of the
- *    display may use as much stack as they like.
- *  - Exactly one machine runs at a time (mach_cur); the firmware has no
- *    pointer to it.
- *  - Under ASan every stack switch is announced (__sanitizer_*_switch_fiber)
- *    and core is unpoisoned after the run, since the firmware's frames are
- *    abandoned at halt.
+ *    [high guard], both guards PROT_NONE, word 0 right above the low one.
+ *    Words [0, image_words) hold the 68020's image (none on the host),
+ *    [stack_lo, data_base) the stack (stack_lo = image_words), [data_base,
+ *    core_words) the firmware's data.  On the 68020 core words are
+ *    big-endian (core_be); the devices see host-order words (mach_core_get,
+ *    mach_dma converts).
+ *  - Every port access and every DMA word is one event, counted before the
+ *    access (mach_tick), whichever CPU makes it.
+ *  - Before the run every core word is painted (MACH_STACK_PAINT); after
+ *    it, the lowest word of the stack that lost its paint gives the stack
+ *    peak and the highest word of data that lost it heap_words_touched.
+ *  - Exactly one machine runs at a time (mach_cur, for the host CPU's hw_*
+ *    calls and signal handler); the firmware has no pointer to it.
  */
 #include <errno.h>
-#include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,6 +27,7 @@
 #include <sys/mman.h>
 #include <time.h>
 #include <unistd.h>
+
 
 #include "machine.h"
 #include "link.h"
@@ -44,26 +41,9 @@
 #endif
 #ifdef MACH_ASAN
 #include <sanitizer/asan_interface.h>
-#include <sanitizer/common_interface_defs.h>
-/* Called through a pointer (bound at load time): a first call through the
- * PLT would run the dynamic linker's lazy binding, which saves the vector
- * registers, on the firmware's small stack. */
-static void (*const volatile mach_asan_finish)(void *, const void **, size_t *) =
-    __sanitizer_finish_switch_fiber;
-#endif
-
-/* Valgrind, when present, is told of the two stacks (a no-op otherwise). */
-#if defined(__has_include)
-#if __has_include(<valgrind/valgrind.h>)
-#include <valgrind/memcheck.h>
-#include <valgrind/valgrind.h>
-#define MACH_VALGRIND 1
-#endif
 #endif
 
 #define MACH_GUARD_BYTES (256u * 1024u) /* below word 0: deeper than any frame */
-#define MACH_DEVSTACK_BYTES (1024u * 1024u)
-#define MACH_ALTSTACK_BYTES (256u * 1024u)
 
 /* --- the device list --------------------------------------------------------
  * The serial line (dev_serial.c, the link engineer's) has no ports the
@@ -89,10 +69,7 @@ const struct mach_dev *const mach_devices[] = {
     &dev_console, &dev_reader, &dev_printer, &dev_panel,
     &dev_clock, &dev_display, &dev_serial_line, NULL};
 
-static struct machine *mach_cur;
-static struct sigaction mach_old_segv;
-static stack_t mach_old_alt;
-static void *mach_altstack;
+struct machine *mach_cur;
 
 /* --- small helpers ------------------------------------------------------------ */
 
@@ -169,7 +146,7 @@ static inline int mach_tick(struct machine *m)
     return MST_OK;
 }
 
-static int mach_port_in(struct machine *m, uint16_t port, uint16_t *val)
+int mach_port_in(struct machine *m, uint16_t port, uint16_t *val)
 {
     unsigned d = m->devport[port >> 3];
     const struct mach_dev *dev;
@@ -189,7 +166,7 @@ static int mach_port_in(struct machine *m, uint16_t port, uint16_t *val)
     return st;
 }
 
-static int mach_port_out(struct machine *m, uint16_t port, uint16_t val)
+int mach_port_out(struct machine *m, uint16_t port, uint16_t val)
 {
     unsigned d = m->devport[port >> 3];
     const struct mach_dev *dev;
@@ -209,222 +186,73 @@ static int mach_port_out(struct machine *m, uint16_t port, uint16_t val)
     return st;
 }
 
-enum mach_op { MACH_IN, MACH_OUT, MACH_DMA };
-struct mach_io {
-    struct machine *m;
-    enum mach_op op;
-    uint16_t port, val, ix, count;
-    int dir, st;
-};
-
 /* dev_display.c's DMA fast path (its only caller is here) */
 uint32_t dsp_dma_run(struct machine *m, int out, uint16_t *w, uint32_t n);
 
-static void mach_io_run(void *p)
+/* A run of DMA words in host order: through the display's fast path when
+ * the port is its data port, the rest word by word. */
+static int mach_dma_words(struct machine *m, uint16_t port, int out, uint16_t *w, uint32_t n)
 {
-    struct mach_io *io = p;
-    struct machine *m = io->m;
-    uint32_t i;
-    int fast;
-    switch (io->op) {
-    case MACH_IN:
-        io->st = mach_port_in(m, io->port, &io->val);
-        break;
-    case MACH_OUT:
-        io->st = mach_port_out(m, io->port, io->val);
-        break;
-    case MACH_DMA:
-        if (io->dir != HW_DMA_OUT && io->dir != HW_DMA_IN) {
-            mach_fault(m, MACH_FAULT_DMA, "machine fault: DMA direction %d (0 out, 1 in)",
-                       io->dir);
-            io->st = MST_FAULT;
-            break;
+    int fast = port == HW_DSP_DATA && m->devport[port >> 3] &&
+               mach_devices[m->devport[port >> 3] - 1] == &dev_display;
+    uint32_t i = 0;
+    int st = MST_OK;
+    while (i < n && st == MST_OK) {
+        if (fast) {
+            i += dsp_dma_run(m, out, w + i, n - i);
+            if (i >= n)
+                break;
         }
-        if ((uint32_t)io->ix + io->count > m->cfg.core_words) {
-            mach_fault(m, MACH_FAULT_DMA,
-                       "machine fault: DMA of %u words at core word %u runs past the end "
-                       "of core (%u words)", io->count, io->ix, m->cfg.core_words);
-            io->st = MST_FAULT;
-            break;
-        }
-        io->st = MST_OK;
-        /* the display's data port moves whole runs itself (dsp_dma_run:
-         * the same accesses, counters, events and notifications as word by
-         * word); whatever it leaves goes word by word */
-        fast = io->port == HW_DSP_DATA && m->devport[io->port >> 3] &&
-               mach_devices[m->devport[io->port >> 3] - 1] == &dev_display;
-        for (i = 0; i < io->count && io->st == MST_OK;) {
-            uint16_t *w = &m->core[io->ix + i];
-            if (fast) {
-                uint32_t k = dsp_dma_run(m, io->dir == HW_DMA_OUT, w, io->count - i);
-                i += k;
-                if (i >= io->count)
-                    break;
-                w = &m->core[io->ix + i];
-            }
-            if (io->dir == HW_DMA_OUT)
-                io->st = mach_port_out(m, io->port, *w);
-            else
-                io->st = mach_port_in(m, io->port, w);
-            i++;
-        }
-        break;
+        st = out ? mach_port_out(m, port, w[i]) : mach_port_in(m, port, &w[i]);
+        i++;
     }
+    return st;
 }
 
-/* Run fn(arg) with the stack pointer at top (16-byte aligned). */
-#if defined(__x86_64__)
-void mach_call_on(void *top, void (*fn)(void *), void *arg);
-__asm__(".text\n"
-        ".p2align 4\n"
-        ".globl mach_call_on\n"
-        ".hidden mach_call_on\n"
-        ".type mach_call_on,@function\n"
-        "mach_call_on:\n"
-        "\tpush %rbp\n"
-        "\tmov %rsp, %rbp\n"
-        "\tmov %rdi, %rsp\n"
-        "\tmov %rdx, %rdi\n"
-        "\tcall *%rsi\n"
-        "\tmov %rbp, %rsp\n"
-        "\tpop %rbp\n"
-        "\tret\n"
-        ".size mach_call_on, .-mach_call_on\n");
-#define MACH_SWITCH_STACK 1
-#endif
-
-static void mach_on_stack(struct machine *m, struct mach_io *io)
+int mach_dma(struct machine *m, uint16_t port, int dir, uint16_t core_index, uint16_t count)
 {
-#ifdef MACH_SWITCH_STACK
-    void *top = m->devstack + m->devstack_len;
-    mach_call_on(top, mach_io_run, io);
-#else
-    (void)m;
-    mach_io_run(io);
-#endif
+    if (dir != HW_DMA_OUT && dir != HW_DMA_IN) {
+        mach_fault(m, MACH_FAULT_DMA, "machine fault: DMA direction %d (0 out, 1 in)", dir);
+        return MST_FAULT;
+    }
+    if ((uint32_t)core_index + count > m->cfg.core_words) {
+        mach_fault(m, MACH_FAULT_DMA,
+                   "machine fault: DMA of %u words at core word %u runs past the end "
+                   "of core (%u words)", count, core_index, m->cfg.core_words);
+        return MST_FAULT;
+    }
+    if (!m->core_be)
+        return mach_dma_words(m, port, dir == HW_DMA_OUT, &m->core[core_index], count);
+    /* the 68020's big-endian words: through a host-order copy, in pieces */
+    uint16_t tmp[1024];
+    int st = MST_OK;
+    for (uint32_t done = 0; done < count && st == MST_OK;) {
+        uint32_t k = count - done < 1024 ? count - done : 1024, i;
+        if (dir == HW_DMA_OUT)
+            for (i = 0; i < k; i++)
+                tmp[i] = mach_core_get(m, core_index + done + i);
+        st = mach_dma_words(m, port, dir == HW_DMA_OUT, tmp, k);
+        if (dir == HW_DMA_IN) /* the words that were read, also when it faulted */
+            for (i = 0; i < k; i++)
+                mach_core_set(m, core_index + done + i, tmp[i]);
+        done += k;
+    }
+    return st;
 }
 
-/* Leave the firmware's context for good (halt or fault). */
-__attribute__((noreturn)) static void mach_leave(struct machine *m)
+uint64_t mach_insns(const struct machine *m)
 {
-#ifdef MACH_ASAN
-    __sanitizer_start_switch_fiber(NULL, m->main_bottom, m->main_size);
-#endif
-    swapcontext(&m->fw_uc, &m->main_uc);
-    abort(); /* never resumed */
+    return m->cpu && m->cpu->insns ? m->cpu->insns(m) : 0;
 }
 
-/* --- hw.h: what the firmware calls ------------------------------------------ */
-
-uint16_t *hw_core(void)
+void mach_cpu_info(const struct machine *m, struct mach_cpu_info *out)
 {
-    return mach_cur->core;
-}
-
-uint32_t hw_core_words(void)
-{
-    return mach_cur->cfg.core_words;
-}
-
-uint32_t hw_stack_words(void)
-{
-    return mach_cur->cfg.stack_words;
-}
-
-uint16_t hw_in(uint16_t port)
-{
-    struct mach_io io = {mach_cur, MACH_IN, port, 0, 0, 0, 0, 0};
-    mach_on_stack(mach_cur, &io);
-    if (io.st != MST_OK)
-        mach_leave(mach_cur);
-    return io.val;
-}
-
-void hw_out(uint16_t port, uint16_t value)
-{
-    struct mach_io io = {mach_cur, MACH_OUT, port, value, 0, 0, 0, 0};
-    mach_on_stack(mach_cur, &io);
-    if (io.st != MST_OK)
-        mach_leave(mach_cur);
-}
-
-void hw_dma(uint16_t port, int direction, uint16_t core_index, uint16_t count)
-{
-    struct mach_io io = {mach_cur, MACH_DMA, port, 0, core_index, count, direction, 0};
-    mach_on_stack(mach_cur, &io);
-    if (io.st != MST_OK)
-        mach_leave(mach_cur);
-}
-
-void hw_halt(int code)
-{
-    mach_cur->halt_code = code;
-    mach_leave(mach_cur);
+    memset(out, 0, sizeof *out);
+    if (m->cpu && m->cpu->info)
+        m->cpu->info(m, out);
 }
 
 /* --- the run ------------------------------------------------------------------ */
-
-static void mach_fiber(void)
-{
-    struct machine *m = mach_cur;
-#ifdef MACH_ASAN
-    mach_asan_finish(NULL, &m->main_bottom, &m->main_size);
-#endif
-    m->fw_entered = 1;
-    m->cfg.entry();
-    m->fault = MACH_FAULT_RETURN; /* the message is written in mach_run */
-    mach_leave(m);
-}
-
-static void mach_segv(int sig, siginfo_t *si, void *uc)
-{
-    struct machine *m = mach_cur;
-    uint8_t *a = si->si_addr;
-    (void)sig;
-    (void)uc;
-    if (m && m->running && a >= m->map && a < m->map + m->map_len &&
-        (a < (uint8_t *)m->core || a >= (uint8_t *)m->core + m->core_len)) {
-        m->fault = a < (uint8_t *)m->core ? MACH_FAULT_STACK : MACH_FAULT_BOUNDS;
-#ifdef MACH_ASAN
-        if (!m->fw_entered) /* overflowed before mach_fiber finished the switch */
-            mach_asan_finish(NULL, &m->main_bottom, &m->main_size);
-        __sanitizer_start_switch_fiber(NULL, m->main_bottom, m->main_size);
-#endif
-        siglongjmp(m->fault_jb, 1);
-    }
-    /* Not ours: the previous handler takes it when the access faults again. */
-    sigaction(SIGSEGV, &mach_old_segv, NULL);
-}
-
-static int mach_trap_on(void)
-{
-    struct sigaction sa;
-    stack_t ss;
-    if (!mach_altstack) {
-        mach_altstack = mmap(NULL, MACH_ALTSTACK_BYTES, PROT_READ | PROT_WRITE,
-                             MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (mach_altstack == MAP_FAILED) {
-            mach_altstack = NULL;
-            return -1;
-        }
-    }
-    ss.ss_sp = mach_altstack;
-    ss.ss_size = MACH_ALTSTACK_BYTES;
-    ss.ss_flags = 0;
-    if (sigaltstack(&ss, &mach_old_alt) != 0)
-        return -1;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_sigaction = mach_segv;
-    sa.sa_flags = SA_SIGINFO | SA_ONSTACK;
-    sigemptyset(&sa.sa_mask);
-    return sigaction(SIGSEGV, &sa, &mach_old_segv);
-}
-
-static void mach_trap_off(void)
-{
-    sigaction(SIGSEGV, &mach_old_segv, NULL);
-    sigaltstack(&mach_old_alt, NULL);
-}
 
 static int mach_exit_code(struct machine *m)
 {
@@ -452,6 +280,10 @@ static int mach_exit_code(struct machine *m)
                      "machine fault: stack overflow: firmware stack needs more than %u "
                      "words (--stack-words)", m->cfg.stack_words);
             break;
+        case MACH_FAULT_HALT:
+            snprintf(m->fault_msg, sizeof m->fault_msg,
+                     "machine fault: the CPU stopped without halting the machine");
+            break;
         case MACH_FAULT_BOUNDS:
             snprintf(m->fault_msg, sizeof m->fault_msg,
                      "machine fault: core access beyond word %u (the end of core)",
@@ -472,7 +304,7 @@ static int mach_exit_code(struct machine *m)
 
 int mach_run(struct machine *m)
 {
-    uint32_t s = m->cfg.stack_words, i;
+    uint32_t i;
     const struct mach_dev *const *d;
 
     if (m->ran) {
@@ -487,58 +319,27 @@ int mach_run(struct machine *m)
     for (i = 0; i < m->cfg.core_words; i++)
         m->core[i] = MACH_STACK_PAINT;
 
-    if (getcontext(&m->fw_uc) != 0)
-        goto nosys;
-    m->fw_uc.uc_stack.ss_sp = m->core;
-    m->fw_uc.uc_stack.ss_size = (size_t)s * 2;
-    m->fw_uc.uc_link = NULL;
-    makecontext(&m->fw_uc, mach_fiber, 0);
-    if (mach_trap_on() != 0)
-        goto nosys;
-
     mach_cur = m;
     m->t0_ns = mach_now_ns();
     m->pnl.phase_t0_ns = m->t0_ns;
     m->running = 1;
-#ifdef MACH_ASAN
-    /* bind it now, on this stack: instrumented code calls it before hw_halt */
-    __asan_handle_no_return();
-#endif
-    if (sigsetjmp(m->fault_jb, 1) == 0) {
-#ifdef MACH_ASAN
-        __sanitizer_start_switch_fiber(&m->asan_fake, m->core, (size_t)s * 2);
-#endif
-        swapcontext(&m->main_uc, &m->fw_uc);
-    }
-#ifdef MACH_ASAN
-    __sanitizer_finish_switch_fiber(m->asan_fake, NULL, NULL);
-#endif
+    m->cpu->run(m);
     m->running = 0;
     m->run_ns = mach_now_ns() - m->t0_ns;
-    mach_trap_off();
-#ifdef MACH_ASAN
-    __asan_unpoison_memory_region(m->core, (size_t)s * 2);
-#endif
-#ifdef MACH_VALGRIND
-    VALGRIND_MAKE_MEM_DEFINED(m->core, (size_t)s * 2); /* the abandoned frames */
-#endif
-    for (i = 0; i < s && m->core[i] == MACH_STACK_PAINT; i++)
+    if (m->halt_code < 0 && m->fault == MACH_FAULT_NONE)
+        m->fault = MACH_FAULT_HALT; /* stopped, neither halted nor faulted */
+
+    for (i = m->stack_lo; i < m->data_base && m->core[i] == MACH_STACK_PAINT; i++)
         ;
-    m->stack_peak = m->fault == MACH_FAULT_STACK ? s : s - i;
-    for (i = m->cfg.core_words; i > s && m->core[i - 1] == MACH_STACK_PAINT; i--)
+    m->stack_peak = m->fault == MACH_FAULT_STACK ? m->cfg.stack_words : m->data_base - i;
+    for (i = m->cfg.core_words; i > m->data_base && m->core[i - 1] == MACH_STACK_PAINT; i--)
         ;
-    m->heap_touched = i - s;
+    m->heap_touched = i - m->data_base;
 
     m->exit_code = mach_exit_code(m);
     for (d = mach_devices; *d; d++)
         if ((*d)->halt)
             (*d)->halt(m);
-    return m->exit_code;
-
-nosys:
-    mach_fault(m, MACH_FAULT_HALT, "machine fault: cannot start the firmware: %s",
-               strerror(errno));
-    m->exit_code = MACH_EXIT_FAULT;
     return m->exit_code;
 }
 
@@ -576,16 +377,16 @@ int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, siz
                  MACH_STACK_MIN, MACH_STACK_MAX);
         return MACH_EXIT_USAGE;
     }
-    if (cfg->stack_words >= cfg->core_words) {
+    if (cfg->cpu != MACH_CPU_HOST && cfg->cpu != MACH_CPU_M68020) {
+        snprintf(why, whylen, "no such CPU (%d)", (int)cfg->cpu);
+        return MACH_EXIT_USAGE;
+    }
+    if (cfg->cpu == MACH_CPU_HOST && cfg->stack_words >= cfg->core_words) {
         /* the SPEC's exhaustion message: the stack is the first thing in core */
         snprintf(why, whylen, "core exhausted: stack needs %u words, %u available "
                  "(core %u words; see --stack-words)", cfg->stack_words,
                  cfg->core_words ? cfg->core_words - 1 : 0, cfg->core_words);
         return MACH_EXIT_FAULT;
-    }
-    if (!cfg->entry) {
-        snprintf(why, whylen, "no firmware entry point");
-        return MACH_EXIT_USAGE;
     }
     m = calloc(1, sizeof *m);
     if (!m)
@@ -610,19 +411,16 @@ int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, siz
     __asan_poison_memory_region((uint8_t *)m->core + (size_t)cfg->core_words * 2,
                                 m->core_len - (size_t)cfg->core_words * 2);
 #endif
-    m->devstack_len = MACH_DEVSTACK_BYTES;
-    m->devstack = mmap(NULL, m->devstack_len, PROT_READ | PROT_WRITE,
-                       MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
-    if (m->devstack == MAP_FAILED) {
-        m->devstack = NULL;
-        goto nomem;
+    m->cpu = cfg->cpu == MACH_CPU_M68020 ? &mach_cpu_m68020 : &mach_cpu_host;
+    {
+        int rc = m->cpu->create(m, why, whylen);
+        if (rc != MACH_EXIT_OK) {
+            mach_destroy(m);
+            return rc;
+        }
     }
-#ifdef MACH_VALGRIND
-    m->vg_dev = VALGRIND_STACK_REGISTER(m->devstack, m->devstack + m->devstack_len);
-    m->vg_core = VALGRIND_STACK_REGISTER(m->core, (uint8_t *)m->core +
-                                                      (size_t)cfg->stack_words * 2);
-    m->vg_registered = 1;
-#endif
+    m->stack_lo = m->image_words;
+    m->data_base = m->stack_lo + cfg->stack_words;
     m->dsp.fb = calloc((size_t)HW_DSP_WIDTH * HW_DSP_HEIGHT, 3);
     if (!m->dsp.fb)
         goto nomem;
@@ -662,20 +460,14 @@ void mach_destroy(struct machine *m)
     for (d = mach_devices; *d; d++)
         if ((*d)->close)
             (*d)->close(m);
-#ifdef MACH_VALGRIND
-    if (m->vg_registered) {
-        VALGRIND_STACK_DEREGISTER(m->vg_dev);
-        VALGRIND_STACK_DEREGISTER(m->vg_core);
-    }
-#endif
+    if (m->cpu && m->cpu->destroy)
+        m->cpu->destroy(m);
     if (m->map) {
 #ifdef MACH_ASAN
         __asan_unpoison_memory_region(m->core, m->core_len);
 #endif
         munmap(m->map, m->map_len);
     }
-    if (m->devstack)
-        munmap(m->devstack, m->devstack_len);
     free(m->dsp.fb);
     if (mach_cur == m)
         mach_cur = NULL;
@@ -759,5 +551,5 @@ uint32_t mach_heap_peak(const struct machine *m)
 
 uint32_t mach_core_peak(const struct machine *m)
 {
-    return m->stack_peak + mach_heap_peak(m);
+    return m->image_words + m->stack_peak + mach_heap_peak(m);
 }

@@ -5,12 +5,19 @@
  * registers are not public, so the machine offers the port map of
  * firmware/hw.h, in the manner of SIMH.
  *
+ * Two CPUs run the firmware (cfg.cpu): the emulated Motorola 68020
+ * (cpu_m68k.c, Unicorn) runs the image build/senko-fw.elf out of core, its
+ * devices memory-mapped; the host CPU (cpu_host.c) runs the same sources
+ * compiled for the host, calling the hw_* functions directly.  The devices,
+ * core, faults and measurements are this file's and the same for both.
+ *
  * Life of a machine (who calls what, and when):
  *   mach_cfg_default(&cfg); ... set fields ...     senko-emu or a test
- *   mach_create(&m, &cfg, why, sizeof why)        once; allocates core, reads tapes
+ *   mach_create(&m, &cfg, why, sizeof why)        once; allocates core, loads
+ *                                                 the image, reads tapes
  *   serial_open(m, ...) / dsp_listen(m, ...)       optional: attach observers
- *   mach_run(m)                                   once; runs cfg.entry on the
- *                                                 core stack until hw_halt or a fault
+ *   mach_run(m)                                   once; runs the firmware until
+ *                                                 it halts or faults
  *   mach_finish(m)                                after the run: devices that serve
  *                                                 (the serial line) do so
  *   mach_destroy(m)
@@ -25,9 +32,11 @@
  *
  * Faults: an access to a port no device decodes, a direction a register
  * does not support, a DMA beyond core, the firmware running its stack past
- * word 0 (a PROT_NONE guard lies below core), the firmware returning from its
- * entry, or halting with HW_HALT_BUG: the run stops, mach_run returns
- * MACH_EXIT_FAULT (3) and mach_fault_msg() says what happened.
+ * its end, the firmware returning from its entry, halting with HW_HALT_BUG,
+ * and on the 68020 a bus error, an illegal instruction, an address error,
+ * a divide by zero or the instruction limit: the run stops, mach_run returns
+ * MACH_EXIT_FAULT (3) and mach_fault_msg() says what happened (on the 68020
+ * naming the PC).
  */
 #ifndef SENKO_MACHINE_H
 #define SENKO_MACHINE_H
@@ -35,8 +44,6 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
-#include <ucontext.h>
-#include <setjmp.h>
 
 #include "hw.h"
 #include "dev_display.h"
@@ -52,10 +59,21 @@
 #define MACH_STACK_PAINT 0x5AA5u  /* core words are painted with this before the run */
 #define MACH_TAPES 2              /* reader units */
 
+enum mach_cpu_kind {
+    MACH_CPU_HOST = 0,            /* cfg.entry, compiled for the host */
+    MACH_CPU_M68020 = 1           /* cfg.image, run by the emulated 68020 */
+};
+
 struct mach_cfg {
     uint32_t core_words;          /* MACH_CORE_MIN..MACH_CORE_MAX */
-    uint32_t stack_words;         /* MACH_STACK_MIN..MACH_STACK_MAX, < core_words */
-    void (*entry)(void);          /* run on the core stack: fw_main, or a test's */
+    uint32_t stack_words;         /* MACH_STACK_MIN..MACH_STACK_MAX; with the image
+                                     (68020) it must fit in core_words */
+    enum mach_cpu_kind cpu;       /* default MACH_CPU_HOST (senko-emu: 68020) */
+    void (*entry)(void);          /* host CPU: run on the core stack: fw_main, or a test's */
+    const char *image;            /* 68020: the ELF image file ... */
+    const void *image_mem;        /* ... or its bytes (then image is only its name) */
+    size_t image_len;
+    uint64_t max_insns;           /* 68020: > 0: a fault after this many instructions */
     uint16_t switches;            /* front panel, HW_SW_* */
     const char *tape[MACH_TAPES]; /* reader units: file names (NULL: no tape) */
     const void *tape_mem[MACH_TAPES]; /* ...or the tape's bytes (then tape[]
@@ -82,7 +100,11 @@ enum mach_fault {
     MACH_FAULT_RETURN,      /* the entry function returned */
     MACH_FAULT_BUG,         /* halt HW_HALT_BUG */
     MACH_FAULT_HALT,        /* halt with a code hw.h does not define */
-    MACH_FAULT_EVENTS       /* more events than cfg.max_events */
+    MACH_FAULT_EVENTS,      /* more events than cfg.max_events */
+    MACH_FAULT_BUS,         /* 68020: an access outside core and the device windows */
+    MACH_FAULT_CPU,         /* 68020: an exception (illegal instruction, address
+                               error, divide by zero, ...) */
+    MACH_FAULT_INSNS        /* 68020: more instructions than cfg.max_insns */
 };
 
 /* --- devices -------------------------------------------------------------- */
@@ -161,6 +183,8 @@ struct pnl_state {            /* dev_panel.c */
     uint64_t phase_e0;        /* event count then */
     uint64_t phase_ns[HW_PH_COUNT];     /* wall time spent in each phase */
     uint64_t phase_events[HW_PH_COUNT]; /* events in each phase */
+    uint64_t phase_i0;        /* instruction count when the current phase began */
+    uint64_t phase_insns[HW_PH_COUNT];  /* instructions in each phase (68020) */
     uint32_t phase_entries[HW_PH_COUNT];
 };
 
@@ -188,11 +212,19 @@ struct dsp_state {            /* dev_display.c */
 
 /* --- the machine ---------------------------------------------------------- */
 
+struct mach_cpu;
+
 struct machine {
     struct mach_cfg cfg;
+    const struct mach_cpu *cpu;  /* cpu_host.c or cpu_m68k.c */
+    void *cpu_state;             /* the CPU's own (owned by it) */
     uint16_t *core;           /* word 0; a PROT_NONE guard lies below it */
     uint8_t *map;             /* the whole mapping (guard + core + slack) */
     size_t map_len, guard_len, core_len;
+    int core_be;              /* core words are big-endian (the 68020's) */
+    uint32_t image_words;     /* words [0, image_words): the firmware image (68020) */
+    uint32_t stack_lo;        /* the stack: words [stack_lo, data_base) */
+    uint32_t data_base;       /* first word of the firmware's data (hw_data_base) */
     uint8_t devport[8192];    /* port >> 3 -> 1 + index in mach_devices, 0: none */
 
     struct con_state con;
@@ -210,26 +242,47 @@ struct machine {
     uint64_t tick_next;       /* events count at which the service or limit is due */
 
     /* the run */
-    int ran, running, fw_entered, halt_code, exit_code;
+    int ran, running, halt_code, exit_code;
     enum mach_fault fault;
     char fault_msg[256];
     uint32_t stack_peak;      /* words of the stack ever touched */
-    uint32_t heap_touched;    /* words from the stack's top to the highest word
-                                 of data written (painted core, see mach_run) */
+    uint32_t heap_touched;    /* words from data_base to the highest word of data
+                                 written (painted core, see mach_run) */
     uint64_t run_ns;          /* reset to halt, wall clock */
     uint64_t t0_ns;
-
-    /* contexts: the machine's own, the firmware's (on core), the device stack */
-    ucontext_t main_uc, fw_uc;
-    sigjmp_buf fault_jb;
-    uint8_t *devstack;
-    size_t devstack_len;
-    void *asan_fake;          /* sanitizer fiber bookkeeping */
-    unsigned vg_dev, vg_core; /* valgrind's stack ids */
-    int vg_registered;
-    const void *main_bottom;
-    size_t main_size;
 };
+
+/* The image, for --stats: words of core it takes, of which code (resident
+ * code and the overlay region's code), the overlays and their loads. */
+#define MACH_MAX_OVERLAYS 8
+struct mach_cpu_info {
+    uint32_t image_words, code_words, resident_code_words;
+    uint32_t overlay_words;       /* the overlay region (the largest overlay) */
+    uint32_t drum_words;          /* every overlay, as stored on the drum */
+    unsigned noverlays;
+    struct {
+        char name[16];
+        uint32_t words, code_words;
+        uint64_t loads;
+    } ovl[MACH_MAX_OVERLAYS];
+    uint64_t overlay_loads, overlay_words_loaded;
+};
+
+/* A CPU (cpu_host.c, cpu_m68k.c): what the machine asks of it. */
+struct mach_cpu {
+    const char *name;         /* "host", "m68020" (--stats "cpu") */
+    /* after core is mapped and before the devices reset: load what runs,
+     * set image_words; MACH_EXIT_* with a one-line reason */
+    int (*create)(struct machine *m, char *why, size_t whylen);
+    /* core is painted: run until halt or fault (sets halt_code / fault) */
+    void (*run)(struct machine *m);
+    /* instructions executed so far (0 where not counted) */
+    uint64_t (*insns)(const struct machine *m);
+    /* what the image holds and did (NULL on the host: nothing in core) */
+    void (*info)(const struct machine *m, struct mach_cpu_info *out);
+    void (*destroy)(struct machine *m);
+};
+extern const struct mach_cpu mach_cpu_host, mach_cpu_m68020;
 
 /* --- API -------------------------------------------------------------------- */
 
@@ -279,6 +332,34 @@ void mach_set_service(struct machine *m, void (*fn)(void *ctx), void *ctx, uint6
 
 /* Wall clock for measurements (CLOCK_MONOTONIC, ns). */
 uint64_t mach_now_ns(void);
+
+/* Instructions the CPU executed so far (0 on the host CPU). */
+uint64_t mach_insns(const struct machine *m);
+/* 68020 only (cpu_m68k.c): count instructions per function for a profile
+ * written after the run; -1 on the host CPU. */
+int m68_profile_enable(struct machine *m);
+int m68_profile_write(const struct machine *m, FILE *f);
+int m68_unicorn_stock(void);
+/* The image's figures (all 0 on the host CPU). */
+void mach_cpu_info(const struct machine *m, struct mach_cpu_info *out);
+
+/* --- for the CPUs: the firmware's accesses ------------------------------------
+ * One port access (one machine event); a block transfer (one event per
+ * word, exactly as word by word); each returns MST_OK, or MST_FAULT with the
+ * fault recorded.  Core words are given and taken in host order. */
+int mach_port_in(struct machine *m, uint16_t port, uint16_t *val);
+int mach_port_out(struct machine *m, uint16_t port, uint16_t val);
+int mach_dma(struct machine *m, uint16_t port, int dir, uint16_t core_index, uint16_t count);
+/* core word i in host order, whatever the CPU's byte order */
+static inline uint16_t mach_core_get(const struct machine *m, uint32_t i)
+{
+    uint16_t v = m->core[i];
+    return m->core_be ? (uint16_t)(v << 8 | v >> 8) : v;
+}
+static inline void mach_core_set(struct machine *m, uint32_t i, uint16_t v)
+{
+    m->core[i] = m->core_be ? (uint16_t)(v << 8 | v >> 8) : v;
+}
 
 /* Device-to-device hooks (called by the panel when the firmware enters a
  * phase, and by the machine at halt). */

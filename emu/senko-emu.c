@@ -24,12 +24,15 @@
 #include "link.h"
 #include "machine.h"
 
+/* the 68020's default stack: its measured need (docs/machine.md) and room
+ * to grow; the host's is MACH_STACK_DEFAULT */
+#define EMU_STACK_M68020 2048u
 #define EMU_VERSION "senko-emu 1.0 (senko 1; machine: OKITAC System 50/40 + Graphica M508R, reconstructed)"
 
 struct emu_opts {
-    const char *scene, *out, *stats, *probe;
-    int paper, no_shadows, per_pixel, regs;
-    unsigned long core_words, stack_words, max_events;
+    const char *scene, *out, *stats, *probe, *image, *profile;
+    int paper, no_shadows, per_pixel, regs, cpu, stack_set;
+    unsigned long core_words, stack_words, max_events, max_insns;
     struct serial_cfg ser;
 };
 
@@ -44,8 +47,13 @@ static void emu_usage(FILE *f)
 "  --probe FILE         lux-meter mode: FILE has lines \"x y z nx ny nz\"; print\n"
 "                       the direct illuminance E (lux) at each, one per line\n"
 "  --shading exact|paper  exact closed form (default) or the paper's method\n"
+"  --cpu m68020|host    run the firmware image on the emulated 68020 (default)\n"
+"                       or the same sources compiled for this host (fast)\n"
+"  --image FILE         the 68020 firmware image (default: senko-fw.elf beside\n"
+"                       senko-emu, or $(PREFIX)/lib/senko/senko-fw.elf)\n"
 "  --core-words N       core size in 16-bit words (default %u, at most %u)\n"
-"  --stack-words N      words of core reserved for the stack (default %u)\n"
+"  --stack-words N      words of core reserved for the stack (default %u on the\n"
+"                       68020, %u on the host)\n"
 "  --link SPEC          serve frames over a link: stdio, pty, tcp:ADDR:PORT,\n"
 "                       unix:PATH, tty:PATH[@BAUD]\n"
 "  --baud N             emulated line speed (default: unthrottled)\n"
@@ -53,12 +61,14 @@ static void emu_usage(FILE *f)
 "  --link-timeout S     after the run, wait at most S seconds for a host\n"
 "                       to attach (default 60; 0 = for ever)\n"
 "  --max-events N       stop the machine (fault, exit 3) after N port accesses\n"
+"  --max-insns N        stop the 68020 (fault, exit 3) after N instructions\n"
+"  --profile FILE       68020: instructions per function, written after the run\n"
 "  --regs               print every device register at halt (stderr)\n"
 "  --help, --version\n"
 "\n"
 "Exit codes: 0 done, 1 usage, 2 bad scene, 3 core exhausted or machine fault,\n"
 "4 link failure.\n",
-            MACH_CORE_DEFAULT, MACH_CORE_MAX, MACH_STACK_DEFAULT);
+            MACH_CORE_DEFAULT, MACH_CORE_MAX, EMU_STACK_M68020, MACH_STACK_DEFAULT);
 }
 
 static int emu_bad(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -97,7 +107,7 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
     memset(o, 0, sizeof *o);
     o->ser.timeout_s = -1;
     o->core_words = MACH_CORE_DEFAULT;
-    o->stack_words = MACH_STACK_DEFAULT;
+    o->cpu = MACH_CPU_M68020;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *val = NULL, *eq;
         char name[32];
@@ -134,7 +144,9 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
                 !strcmp(name, "--shading") || !strcmp(name, "--core-words") ||
                 !strcmp(name, "--stack-words") || !strcmp(name, "--link") ||
                 !strcmp(name, "--baud") || !strcmp(name, "--line-noise") ||
-                !strcmp(name, "--link-timeout") ||
+                !strcmp(name, "--link-timeout") || !strcmp(name, "--cpu") ||
+                !strcmp(name, "--image") || !strcmp(name, "--max-insns") ||
+                !strcmp(name, "--profile") ||
                 !strcmp(name, "--output") || !strcmp(name, "--max-events");
         if (takes) {
             if (eq)
@@ -169,6 +181,21 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
         } else if (!strcmp(name, "--stack-words")) {
             if (emu_number(name, val, MACH_STACK_MIN, MACH_STACK_MAX, &o->stack_words))
                 return 1;
+            o->stack_set = 1;
+        } else if (!strcmp(name, "--cpu")) {
+            if (!strcmp(val, "m68020"))
+                o->cpu = MACH_CPU_M68020;
+            else if (!strcmp(val, "host"))
+                o->cpu = MACH_CPU_HOST;
+            else
+                return emu_bad("--cpu %s: must be m68020 or host", val);
+        } else if (!strcmp(name, "--image")) {
+            o->image = val;
+        } else if (!strcmp(name, "--profile")) {
+            o->profile = val;
+        } else if (!strcmp(name, "--max-insns")) {
+            if (emu_number(name, val, 1, (unsigned long)-1, &o->max_insns))
+                return 1;
         } else if (!strcmp(name, "--max-events")) {
             if (emu_number(name, val, 1, (unsigned long)-1, &o->max_events))
                 return 1;
@@ -202,6 +229,11 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
     }
     if (!o->scene)
         return emu_bad("no scene file given");
+    if (!o->stack_set)
+        o->stack_words = o->cpu == MACH_CPU_M68020 ? EMU_STACK_M68020 : MACH_STACK_DEFAULT;
+    if (o->cpu == MACH_CPU_HOST && (o->image || o->max_insns || o->profile))
+        return emu_bad("%s: only with --cpu m68020",
+                       o->image ? "--image" : o->max_insns ? "--max-insns" : "--profile");
     if (o->ser.spec && strcmp(o->ser.spec, "stdio") == 0 && o->stats &&
         strcmp(o->stats, "-") == 0)
         return emu_bad("--stats -: standard output is the link (--link stdio)");
@@ -234,9 +266,67 @@ static int emu_write_picture(const struct machine *m, const char *path)
     return 0;
 }
 
+/* --- the 68020 image: --image, $SENKO_FW_IMAGE, beside the program, or the
+ * installed copy in ../lib/senko/ -------------------------------------------- */
+
+static int emu_exists(const char *p)
+{
+    return access(p, R_OK) == 0;
+}
+
+static const char *emu_find_image(const struct emu_opts *o, char *buf, size_t n)
+{
+    const char *env = getenv("SENKO_FW_IMAGE");
+    char exe[4096];
+    ssize_t k;
+    if (o->image)
+        return o->image;
+    if (env && *env)
+        return env;
+    k = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (k > 0) {
+        exe[k] = 0;
+        char *slash = strrchr(exe, '/');
+        if (slash) {
+            *slash = 0;
+            snprintf(buf, n, "%s/senko-fw.elf", exe);
+            if (emu_exists(buf))
+                return buf;
+            snprintf(buf, n, "%s/../lib/senko/senko-fw.elf", exe);
+            if (emu_exists(buf))
+                return buf;
+        }
+    }
+    return NULL;
+}
+
+static void emu_json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"' || *s == '\\')
+            fputc('\\', f);
+        if ((unsigned char)*s >= 0x20)
+            fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
 static double emu_ms(uint64_t ns)
 {
     return (double)ns / 1e6;
+}
+
+/* The estimate of a real 68020's time: instructions x cycles per
+ * instruction / clock.  EMU_M68020_MHZ: the 68020's 16.67 MHz part (1984);
+ * EMU_M68020_CPI: Motorola's own figure for typical code on it (docs/
+ * machine.md says where both come from, and why senko's code, rich in
+ * 32 x 32 -> 64-bit multiplies, runs slower than that). */
+#define EMU_M68020_MHZ 16.67
+#define EMU_M68020_CPI 6.0
+static double emu_m68020_ms(uint64_t insns)
+{
+    return (double)insns * EMU_M68020_CPI / (EMU_M68020_MHZ * 1e3);
 }
 
 static uint32_t emu_measure(const struct machine *m, unsigned key)
@@ -270,12 +360,52 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     }
     fprintf(f, "\",\n");
     fprintf(f, "  \"shading\": \"%s\",\n", o->paper ? "paper" : "exact");
+    fprintf(f, "  \"cpu\": \"%s\",\n", m->cpu->name);
+    {
+        struct mach_cpu_info ci;
+        mach_cpu_info(m, &ci);
+        if (m->cfg.cpu == MACH_CPU_M68020) {
+            fprintf(f, "  \"image\": ");
+            emu_json_str(f, m->cfg.image ? m->cfg.image : "");
+            fprintf(f, ",\n");
+            fprintf(f, "  \"image_words\": %u,\n", ci.image_words);
+            fprintf(f, "  \"code_words\": %u,\n", ci.code_words);
+            fprintf(f, "  \"resident_code_words\": %u,\n", ci.resident_code_words);
+            fprintf(f, "  \"overlay_words\": %u,\n", ci.overlay_words);
+            fprintf(f, "  \"drum_words\": %u,\n", ci.drum_words);
+            fprintf(f, "  \"overlay_loads\": %llu,\n", (unsigned long long)ci.overlay_loads);
+            fprintf(f, "  \"overlay_words_loaded\": %llu,\n",
+                    (unsigned long long)ci.overlay_words_loaded);
+            fprintf(f, "  \"overlays\": {");
+            for (k = 0; k < ci.noverlays; k++)
+                fprintf(f, "%s\"%s\": {\"words\": %u, \"code_words\": %u, \"loads\": %llu}",
+                        k ? ", " : "", ci.ovl[k].name, ci.ovl[k].words, ci.ovl[k].code_words,
+                        (unsigned long long)ci.ovl[k].loads);
+            fprintf(f, "},\n");
+            fprintf(f, "  \"insns\": %llu,\n", (unsigned long long)mach_insns(m));
+            fprintf(f, "  \"phase_insns\": {");
+            for (k = 0; k < HW_PH_COUNT; k++)
+                fprintf(f, "%s\"%s\": %llu", k ? ", " : "", phase[k],
+                        (unsigned long long)p->phase_insns[k]);
+            fprintf(f, "},\n");
+            /* a 1984-class 68020: docs/machine.md gives the clock and the
+             * instruction rate these figures assume */
+            fprintf(f, "  \"m68020_clock_mhz\": %.2f,\n", EMU_M68020_MHZ);
+            fprintf(f, "  \"m68020_cycles_per_insn\": %.1f,\n", EMU_M68020_CPI);
+            fprintf(f, "  \"m68020_est_ms\": %.1f,\n", emu_m68020_ms(mach_insns(m)));
+            fprintf(f, "  \"m68020_est_phase_ms\": {");
+            for (k = 0; k < HW_PH_COUNT; k++)
+                fprintf(f, "%s\"%s\": %.1f", k ? ", " : "", phase[k],
+                        emu_m68020_ms(p->phase_insns[k]));
+            fprintf(f, "},\n");
+        }
+    }
     fprintf(f, "  \"probe\": %s,\n", o->probe ? "true" : "false");
     fprintf(f, "  \"core_words_limit\": %u,\n", m->cfg.core_words);
     fprintf(f, "  \"core_words_peak\": %u,\n", mach_core_peak(m));
     fprintf(f, "  \"stack_words_limit\": %u,\n", m->cfg.stack_words);
     fprintf(f, "  \"stack_words_peak\": %u,\n", m->stack_peak);
-    fprintf(f, "  \"heap_words_limit\": %u,\n", m->cfg.core_words - m->cfg.stack_words);
+    fprintf(f, "  \"heap_words_limit\": %u,\n", m->cfg.core_words - m->data_base);
     fprintf(f, "  \"heap_words_peak\": %u,\n", mach_heap_peak(m));
     fprintf(f, "  \"heap_words_touched\": %u,\n", m->heap_touched);
     fprintf(f, "  \"core_scene_words\": %u,\n", emu_measure(m, HW_MK_CORE_SCENE));
@@ -356,7 +486,19 @@ int main(int argc, char **argv)
         return 1;
 
     mach_cfg_default(&cfg);
+    cfg.cpu = (enum mach_cpu_kind)o.cpu;
     cfg.entry = fw_main;
+    cfg.max_insns = o.max_insns;
+    if (cfg.cpu == MACH_CPU_M68020) {
+        static char found[4200];
+        cfg.image = emu_find_image(&o, found, sizeof found);
+        if (!cfg.image) {
+            fprintf(stderr, "senko-emu: cannot find the 68020 firmware image senko-fw.elf "
+                    "(beside senko-emu, in ../lib/senko/, $SENKO_FW_IMAGE or --image FILE); "
+                    "build it with make, or use --cpu host\n");
+            return 1;
+        }
+    }
     cfg.core_words = (uint32_t)o.core_words;
     cfg.stack_words = (uint32_t)o.stack_words;
     cfg.max_events = o.max_events;
@@ -380,7 +522,20 @@ int main(int argc, char **argv)
         return 4;
     }
 
+    if (o.profile && m68_profile_enable(m) != 0) {
+        fprintf(stderr, "senko-emu: --profile: out of memory\n");
+        mach_destroy(m);
+        return 1;
+    }
     rc = mach_run(m);
+    if (o.profile) {
+        FILE *pf = strcmp(o.profile, "-") == 0 ? stderr : fopen(o.profile, "w");
+        if (!pf || m68_profile_write(m, pf) != 0 || (pf != stderr && fclose(pf) != 0)) {
+            fprintf(stderr, "senko-emu: cannot write %s: %s\n", o.profile, strerror(errno));
+            if (rc == MACH_EXIT_OK)
+                rc = MACH_EXIT_USAGE;
+        }
+    }
     if (m->fault != MACH_FAULT_NONE)
         fprintf(stderr, "senko-emu: %s\n", mach_fault_msg(m));
     if (o.regs)

@@ -84,19 +84,19 @@ static void core_moved(struct core *c, unsigned life)
         c->life_peak[life] = held;
 }
 
-void core_init(struct core *c, uint16_t *mem, uint32_t words, uint32_t stack_words)
+void core_init(struct core *c, uint16_t *mem, uint32_t words, uint32_t data_base)
 {
-    if (stack_words < CORE_STACK_MIN || words > CORE_ADDR_LIMIT || stack_words > words) {
+    if (data_base < CORE_STACK_MIN || words > CORE_ADDR_LIMIT || data_base > words) {
         io_puts(IO_CONSOLE, "core: bad machine settings: core ");
         io_putu(IO_CONSOLE, words);
-        io_puts(IO_CONSOLE, " words, stack ");
-        io_putu(IO_CONSOLE, stack_words);
-        io_puts(IO_CONSOLE, " words\n");
+        io_puts(IO_CONSOLE, " words, data from word ");
+        io_putu(IO_CONSOLE, data_base);
+        io_putc(IO_CONSOLE, '\n');
         hw_halt(HW_HALT_USAGE);
     }
     c->mem = mem;
     c->words = words;
-    c->base = core_even(stack_words);
+    c->base = core_even(data_base);
     if (c->base > words)
         c->base = words & ~1u;
     c->top = c->base;

@@ -1,6 +1,6 @@
 /*
  * core.h -- the core allocator.  One allocator on the block of core the
- * machine hands over (words [hw_stack_words(), hw_core_words())), in the
+ * machine hands over (words [hw_data_base(), hw_core_words())), in the
  * manner of a zone with lifetime tags.
  *
  * Lifetimes nest: SCENE (the whole run) outlives LAMP (eye-independent
@@ -17,7 +17,7 @@
  * the layout and the invariants it verifies.  A block holds at most
  * CORE_BLOCK_MAX words.
  *
- * Word index 0 is never a block (it is in the stack reservation), so 0 is
+ * Word index 0 is never a block (it lies below hw_data_base()), so 0 is
  * the null index (CORE_NIL).
  *
  * Exhaustion is a machine-level fault: the allocator prints
@@ -44,7 +44,7 @@ enum core_life {
 struct core {
     uint16_t *mem;       /* base of core (hw_core()) */
     uint32_t words;      /* total core words */
-    uint32_t base;       /* first word above the stack reservation */
+    uint32_t base;       /* first word of data: hw_data_base(), made even */
     uint32_t top;        /* first free word */
     uint32_t life_start[CORE_NLIFE]; /* where each lifetime's blocks begin */
     uint32_t peak;       /* high-water mark of top - base */
@@ -55,7 +55,7 @@ struct core {
 
 #define CORE_HDR_WORDS 2       /* header words before every block */
 #define CORE_BLOCK_MAX 65532u  /* largest block (16-bit size, 16-bit space) */
-#define CORE_STACK_MIN 2       /* least stack reservation: word 0 is never a block */
+#define CORE_STACK_MIN 2       /* least data base: word 0 is never a block */
 
 /* core_check() results: 0, or the first broken invariant. */
 enum core_err {
@@ -70,8 +70,9 @@ enum core_err {
     CORE_ERR_PEAK = -7      /* peak or a lifetime peak below what is held */
 };
 
-/* Who: fw_main, once.  Takes over core above the stack reservation. */
-void core_init(struct core *c, uint16_t *mem, uint32_t words, uint32_t stack_words);
+/* Who: fw_main, once.  Takes over core words [data_base, words): above the
+ * stack (and, on the 68020, the image) -- hw_data_base(). */
+void core_init(struct core *c, uint16_t *mem, uint32_t words, uint32_t data_base);
 
 /* Take `words` words of lifetime `life`; `what` names the use for the
  * exhaustion message.  Returns the block's first word index (even), its

@@ -167,10 +167,7 @@ int fx_normalize64(int64_t x, int64_t y, int64_t z, struct fx_vec *out)
  * floor((a b + 2^59) / 2^60), in unsigned arithmetic */
 static inline uint64_t fx_umul60(uint64_t a, uint64_t b)
 {
-    fx_u128 p = fx_u128_add64(fx_umul128(a, b), (uint64_t)1 << 59);
-    /* bits 60..123 of p, assembled from its halves so that the compiler
-     * treats the result as a 64-bit value */
-    return fx_u128_hi(p) << 4 | fx_u128_lo(p) >> 60;
+    return fx_umul_shr_rnd(a, b, 60);
 }
 
 uint64_t fx_recip_norm(uint64_t d)
@@ -182,7 +179,7 @@ uint64_t fx_recip_norm(uint64_t d)
     for (int i = 0; i < 2; i++) {
         fx_i128 diff = fx_u128_as_i(fx_u128_sub(fx_u128_pow2(124), fx_umul128(d, r)));
         int64_t e = fx_i128_sar64(diff, 62); /* Q62 of 1 - d r / 2^124 */
-        r += (uint64_t)fx_i128_sar64(fx_i128_add(fx_smul128((int64_t)r, e), fx_i128_pow2(61)), 62);
+        r += (uint64_t)fx_mulq((int64_t)r, e, 62);
     }
     return r;
 }
@@ -206,7 +203,7 @@ uint64_t fx_ratio60(uint64_t num, uint64_t den)
     }
     /* n/d * 2^60 = n * (2^124/d) / 2^64, rounded */
     uint64_t r = fx_recip_norm(d);
-    return fx_u128_hi(fx_u128_add64(fx_umul128(n, r), (uint64_t)1 << 63));
+    return fx_umul_shr_rnd(n, r, 64);
 }
 
 int64_t fx_recip(int64_t b, int s)
@@ -261,7 +258,7 @@ int64_t fx_atan_q60(int64_t z)
         /* t = (z - c) / (1 + z c), |t| <= 1/64 */
         int64_t den = FX_Q60_ONE + (int64_t)fx_umul60((uint64_t)z, (uint64_t)c); /* in [2^60, 2^61) */
         uint64_t r = fx_recip_norm((uint64_t)den << 2); /* 2^122 / den */
-        t = fx_i128_sar64(fx_i128_add(fx_smul128(num, (int64_t)r), fx_i128_pow2(61)), 62);
+        t = fx_mulq(num, (int64_t)r, 62);
     }
     /* atan t = t (1 - t^2/3 + t^4/5 - t^6/7 + t^8/9); next term < 2^-66.
      * t^2 and every partial p are >= 0 (p >= 1/7 - 2^-12/9), so these
@@ -370,7 +367,7 @@ void fx_sincos(fx_ang a, int32_t *s, int32_t *c)
 /* d degrees (Q16.16, 0 <= d <= 45 deg) in radians Q60, rounded */
 static int64_t fx_deg_q60(int32_t d)
 {
-    return fx_i128_sar64(fx_i128_add(fx_smul128(d, FX_PI_180_Q64), fx_i128_pow2(19)), 20);
+    return fx_mulq(d, FX_PI_180_Q64, 20);
 }
 
 int64_t fx_tan_deg(int32_t deg)

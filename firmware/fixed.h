@@ -46,14 +46,64 @@ struct fx_vec {
     int32_t x, y, z;
 };
 
+/* 64-bit shifts by a variable count s, 0 <= s <= 63: v << s, v >> s
+ * (logical) and v >> s (arithmetic).  A 32-bit CPU has no 64-bit shift, and
+ * the compiler's call for one (libgcc's __ashldi3 and kin) costs more than
+ * the shift; on such a CPU (no __int128: the 68020) these are the shift on
+ * the two halves, inline, elsewhere the plain operator.  Exact. */
+#if defined(__SIZEOF_INT128__) && !defined(FX_NO_INT128)
+static inline uint64_t fx_shl64(uint64_t v, int s) { return v << s; }
+static inline uint64_t fx_shr64(uint64_t v, int s) { return v >> s; }
+static inline int64_t fx_sar64(int64_t v, int s) { return v >> s; }
+#else
+static inline uint64_t fx_shl64(uint64_t v, int s)
+{
+    uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
+    if (s >= 32) {
+        hi = lo << (s - 32);
+        lo = 0;
+    } else if (s > 0) {
+        hi = hi << s | lo >> (32 - s);
+        lo <<= s;
+    }
+    return (uint64_t)hi << 32 | lo;
+}
+static inline uint64_t fx_shr64(uint64_t v, int s)
+{
+    uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
+    if (s >= 32) {
+        lo = hi >> (s - 32);
+        hi = 0;
+    } else if (s > 0) {
+        lo = lo >> s | hi << (32 - s);
+        hi >>= s;
+    }
+    return (uint64_t)hi << 32 | lo;
+}
+static inline int64_t fx_sar64(int64_t v, int s)
+{
+    int32_t hi = (int32_t)(v >> 32);
+    uint32_t lo = (uint32_t)v;
+    if (s >= 32) {
+        lo = (uint32_t)(hi >> (s - 32));
+        hi >>= 31;
+    } else if (s > 0) {
+        lo = lo >> s | (uint32_t)hi << (32 - s);
+        hi >>= s;
+    }
+    return (int64_t)((uint64_t)(uint32_t)hi << 32 | lo);
+}
+#endif
+
 /* Round-to-nearest arithmetic shift right of a signed 64-bit value by s
  * (0 <= s <= 62).  Exact to 0.5 unit of the result; ties away from zero.  */
 static inline int64_t fx_shr_round(int64_t v, int s)
 {
     if (s <= 0)
         return v;
-    int64_t half = (int64_t)1 << (s - 1);
-    return v >= 0 ? (v + half) >> s : -((-v + half) >> s);
+    uint64_t half = (uint64_t)1 << (s - 1);
+    return v >= 0 ? (int64_t)fx_shr64((uint64_t)v + half, s)
+                  : -(int64_t)fx_shr64((uint64_t)0 - (uint64_t)v + half, s);
 }
 
 /* a * b >> s, rounded to nearest.  The caller guarantees |a*b| < 2^63
@@ -276,6 +326,46 @@ static inline int fx_i128_lt(fx_i128 a, fx_i128 b)
 }
 #endif
 
+/* The hot shapes of a wide product, as scalars (no 128-bit value passed
+ * around: on the 68020 these are one call each to fixed128.c):
+ *   fx_umul_shr(a, b, s)      (a b) >> s                   unsigned
+ *   fx_umul_shr_rnd(a, b, s)  (a b + 2^(s-1)) >> s         unsigned, s >= 1
+ *   fx_smul_sar(a, b, s)      floor(a b / 2^s)             signed
+ *   fx_mulq(a, b, s)          floor((a b + 2^(s-1)) / 2^s) signed (below)
+ * each the low 64 bits of the exact 128-bit value, 0 <= s <= 127.  The
+ * fx_p128_* functions (fixed128.c) are the portable path's. */
+uint64_t fx_p128_umul_shr(uint64_t a, uint64_t b, int s);
+uint64_t fx_p128_umul_shr_rnd(uint64_t a, uint64_t b, int s);
+int64_t fx_p128_smul_sar(int64_t a, int64_t b, int s);
+int64_t fx_p128_mulq(int64_t a, int64_t b, int s);
+#ifdef FX_INT128_NATIVE
+static inline uint64_t fx_umul_shr(uint64_t a, uint64_t b, int s)
+{
+    return (uint64_t)(((fx_u128)a * b) >> s);
+}
+static inline uint64_t fx_umul_shr_rnd(uint64_t a, uint64_t b, int s)
+{
+    return (uint64_t)(((fx_u128)a * b + ((fx_u128)1 << (s - 1))) >> s);
+}
+static inline int64_t fx_smul_sar(int64_t a, int64_t b, int s)
+{
+    return (int64_t)(uint64_t)(fx_u128)(((fx_i128)a * b) >> s);
+}
+#else
+static inline uint64_t fx_umul_shr(uint64_t a, uint64_t b, int s)
+{
+    return fx_p128_umul_shr(a, b, s);
+}
+static inline uint64_t fx_umul_shr_rnd(uint64_t a, uint64_t b, int s)
+{
+    return fx_p128_umul_shr_rnd(a, b, s);
+}
+static inline int64_t fx_smul_sar(int64_t a, int64_t b, int s)
+{
+    return fx_p128_smul_sar(a, b, s);
+}
+#endif
+
 /* Derived operations, the same code on both paths. */
 static inline int fx_i128_neg_p(fx_i128 v) { return fx_i128_hi(v) < 0; }
 static inline int fx_u128_nz(fx_u128 v) { return (fx_u128_lo(v) | fx_u128_hi(v)) != 0; }
@@ -291,10 +381,14 @@ static inline uint64_t fx_u128_shr64(fx_u128 v, int s) { return fx_u128_lo(fx_u1
  * guarantees the result fits int64.  Error <= 0.5 unit. */
 static inline int64_t fx_mulq(int64_t a, int64_t b, int s)
 {
+#ifdef FX_INT128_NATIVE
     fx_i128 p = fx_smul128(a, b);
     if (s > 0)
         p = fx_i128_add(p, fx_i128_pow2(s - 1));
     return fx_i128_sar64(p, s);
+#else
+    return fx_p128_mulq(a, b, s);
+#endif
 }
 #define FX_Q60_ONE ((int64_t)1 << 60)
 static inline int64_t fx_mul60(int64_t a, int64_t b) { return fx_mulq(a, b, 60); }

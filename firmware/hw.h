@@ -10,12 +10,13 @@
  * model of frame buffers and minicomputers of the era (IKONAS, Grinnell,
  * PDP-11 peripherals), not the originals.
  *
- * Core memory is an array of 16-bit words.  Words [0, hw_stack_words()) are
- * the firmware's stack (it grows down from hw_stack_words() towards word 0;
- * below word 0 there is no memory, and running off the end is a machine
- * fault).  Words [hw_stack_words(), hw_core_words()) are free for the
- * firmware's data.  Program code and constant tables are not in core (they
- * are the machine's ROM, as the paper counted only its data).
+ * Core memory is an array of 16-bit words, word 0 first.  The words below
+ * hw_data_base() are the machine's: on the host build the firmware's stack
+ * (growing down from hw_data_base() towards word 0, below which there is no
+ * memory), on the 68020 the firmware image (vectors, code, tables, and the
+ * code overlay region) and then the stack.  Words [hw_data_base(),
+ * hw_core_words()) are free for the firmware's data.  Running the stack
+ * past its end is a machine fault.
  *
  * Implemented by emu/ (the real machine) and, in unit tests, by test doubles.
  */
@@ -41,9 +42,10 @@ uint16_t *hw_core(void);
  * address space).  Called once at start-up. */
 uint32_t hw_core_words(void);
 
-/* Words at the bottom of core reserved for the stack (--stack-words).  The
- * firmware's allocator starts above them.  Called once at start-up. */
-uint32_t hw_stack_words(void);
+/* The first core word free for the firmware's data: the words below hold
+ * the stack (--stack-words) and, on the 68020, the image below it.  The
+ * firmware's allocator starts here.  Called once at start-up. */
+uint32_t hw_data_base(void);
 
 /* --- I/O ports ------------------------------------------------------------- */
 
@@ -58,6 +60,18 @@ void hw_out(uint16_t port, uint16_t value);
 #define HW_DMA_OUT 0
 #define HW_DMA_IN 1
 void hw_dma(uint16_t port, int direction, uint16_t core_index, uint16_t count);
+
+/* Overlays.  On the 68020 the firmware's code does not fit in core beside
+ * its data all at once; each phase's code is an overlay kept on the drum,
+ * and fw_main asks for the one the next phase needs (HW_OV_*) before it
+ * enters it.  The call returns when the overlay is in core (loading is a
+ * no-op when it is there already).  Where all code is resident (the host
+ * build) it does nothing. */
+#define HW_OV_READ 0   /* reading the scene and preparing (READ, PREPARE) */
+#define HW_OV_PASS1 1  /* hidden surfaces (PASS1) */
+#define HW_OV_PASS2 2  /* shading and the lux meter (PASS2, PROBE) */
+#define HW_OV_COUNT 3
+void hw_overlay(int n);
 
 /* Stop the machine.  `code` is the run's result: HW_HALT_*.  Never returns. */
 #define HW_HALT_OK 0
@@ -161,5 +175,38 @@ enum hw_measure {
 
 #define HW_DSP_WIDTH 512
 #define HW_DSP_HEIGHT 512
+
+/* --- the 68020 board ------------------------------------------------------
+ * On the emulated Motorola 68020 (senko-emu --cpu m68020, the default) the
+ * firmware is an image in core (build/senko-fw.elf): byte address 2w is
+ * core word w, big-endian, from address 0 (the reset vectors) up.  The
+ * devices answer as memory (docs/machine.md has the whole address map):
+ *   - port p (16-bit accesses only) at HW68_PORT(p): ports 0..0x3FFF lie
+ *     at 0xFFFF8000 + 2p, in reach of the 68k's short absolute mode;
+ *   - the system control unit (SCU) at HW68_SCU: halt, the machine's
+ *     settings, the DMA channel and the drum that holds the overlays.
+ * Everything else outside core is a bus error.  firmware/m68k/ implements
+ * this header's calls on these registers; on the host build the machine
+ * implements them directly (emu/), and none of this is used. */
+#define HW68_PORT(p) (0xFFFE0000u + 2u * (uint16_t)((uint16_t)(p) + 0xC000u))
+#define HW68_IO_BASE 0xFFFE0000u      /* the port window: 128 KiB */
+#define HW68_IO_SIZE 0x20000u
+#define HW68_SCU 0xFFFD0000u          /* the SCU: one 4 KiB page */
+#define HW68_SCU_SIZE 0x1000u
+#define HW68_SCU_HALT 0x00       /* W: halt with this code (HW_HALT_*) */
+#define HW68_SCU_CORE 0x02       /* R: core words - 1 */
+#define HW68_SCU_HEAP 0x04       /* R: first core word above image and stack */
+#define HW68_SCU_STACK 0x06      /* R: stack words (--stack-words) */
+#define HW68_SCU_SPTOP 0x08      /* R, 32 bits: the stack's top (byte address) */
+#define HW68_SCU_DMA_PORT 0x0C   /* W: the device port of the next DMA */
+#define HW68_SCU_DMA_ADDR 0x0E   /* W: its first core word */
+#define HW68_SCU_DMA_COUNT 0x10  /* W: its length in words */
+#define HW68_SCU_DMA_GO 0x12     /* W: HW_DMA_OUT or HW_DMA_IN: run it (hw_dma) */
+#define HW68_SCU_DRUM_HI 0x14    /* W: drum word address, high 16 bits */
+#define HW68_SCU_DRUM_LO 0x16    /* W: ... low 16 bits */
+#define HW68_SCU_DRUM_CORE 0x18  /* W: the core word the block goes to */
+#define HW68_SCU_DRUM_COUNT 0x1A /* W: words */
+#define HW68_SCU_DRUM_GO 0x1C    /* W: overlay number: copy drum -> core */
+#define HW68_HALT_RETURNED 0xFFFF /* start-up's halt when fw_main returns */
 
 #endif

@@ -58,7 +58,16 @@ struct lum_fl {
     int32_t e;
 };
 
-#define FL_INLINE static inline __attribute__((always_inline))
+/* FL_INLINE: always inline on the host (the lamp kernel's speed); in the
+ * 68020 image (FW_SMALL) only the small, hot operations are (FL_INLINE_S),
+ * the rest are one routine each: code is core there, and the 68k passes a
+ * struct argument by copying it, so inlining the small ones saves both. */
+#define FL_INLINE_S static inline __attribute__((always_inline))
+#ifdef FW_SMALL
+#define FL_INLINE static
+#else
+#define FL_INLINE FL_INLINE_S
+#endif
 
 /* Any int64 m (also INT64_MIN): the top bit goes to 61, rounding to nearest
  * (ties away from zero) on the magnitude when m has to be shifted right. */
@@ -74,12 +83,12 @@ FL_INLINE struct lum_fl fl_make(int64_t m, int32_t e)
     int k = __builtin_clzll(a) - 2; /* bring the top bit to 61 */
     if (__builtin_expect(k >= 0, 1)) {
         /* a left shift of m is the shift of its magnitude, negated */
-        r.m = (int64_t)((uint64_t)m << k);
+        r.m = (int64_t)fx_shl64((uint64_t)m, k);
         r.e = e - k;
         return r;
     }
     int s = -k;
-    a = (a >> s) + ((a >> (s - 1)) & 1);
+    a = fx_shr64(a, s) + (fx_shr64(a, s - 1) & 1);
     if (a >> 62) {
         a >>= 1;
         s++;
@@ -94,13 +103,13 @@ FL_INLINE struct lum_fl fl_make(int64_t m, int32_t e)
  * has magnitude in [2^60, 2^62) (|a.m b.m| in [2^122, 2^124), and the floor
  * of a negative one is at most 2^62 - 1 in magnitude since |m| <= 2^62 - 1),
  * so its normalisation is at most a one-bit left shift: exact, no rounding. */
-FL_INLINE struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
+FL_INLINE_S struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
 {
-    int64_t q = fx_i128_sar64(fx_smul128(a.m, b.m), 62);
+    int64_t q = fx_smul_sar(a.m, b.m, 62);
     uint64_t aq = q < 0 ? (uint64_t)0 - (uint64_t)q : (uint64_t)q;
     int sh = (int)(aq >> 61) ^ 1; /* 1 when the top bit is at 60 */
     struct lum_fl r;
-    r.m = (int64_t)((uint64_t)q << sh);
+    r.m = (int64_t)(sh ? (uint64_t)q << 1 : (uint64_t)q);
     r.e = q == 0 ? 0 : a.e + b.e + 62 - sh;
     return r;
 }
@@ -108,25 +117,25 @@ FL_INLINE struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
 /* fl_mul whose zero result keeps an arbitrary exponent: for lum_exact,
  * where every consumer of a possibly zero product (fl_add, fl_add_0p,
  * fl_neg, fl_sign, fl_mul, fl_to_fixed) looks at m == 0 before e. */
-FL_INLINE struct lum_fl fl_mul_z(struct lum_fl a, struct lum_fl b)
+FL_INLINE_S struct lum_fl fl_mul_z(struct lum_fl a, struct lum_fl b)
 {
-    int64_t q = fx_i128_sar64(fx_smul128(a.m, b.m), 62);
+    int64_t q = fx_smul_sar(a.m, b.m, 62);
     uint64_t aq = q < 0 ? (uint64_t)0 - (uint64_t)q : (uint64_t)q;
     int sh = (int)(aq >> 61) ^ 1;
     struct lum_fl r;
-    r.m = (int64_t)((uint64_t)q << sh);
+    r.m = (int64_t)(sh ? (uint64_t)q << 1 : (uint64_t)q);
     r.e = a.e + b.e + 62 - sh;
     return r;
 }
 
 /* fl_mul for a, b > 0 (both normalised): the same floored product, which is
  * then positive, so no sign or zero handling is needed. */
-FL_INLINE struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
+FL_INLINE_S struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
 {
-    uint64_t q = fx_u128_shr64(fx_umul128((uint64_t)a.m, (uint64_t)b.m), 62);
+    uint64_t q = fx_umul_shr((uint64_t)a.m, (uint64_t)b.m, 62);
     int sh = (int)(q >> 61) ^ 1;
     struct lum_fl r;
-    r.m = (int64_t)(q << sh);
+    r.m = (int64_t)(sh ? q << 1 : q);
     r.e = a.e + b.e + 62 - sh;
     return r;
 }
@@ -135,7 +144,7 @@ FL_INLINE struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
  * a the operand of larger exponent.  The sum lies in [2^61, 2^63), so
  * fl_make either keeps it or shifts it right one bit with rounding (ties up),
  * where only 2^63 - 1 rounds up to 2^62 and needs the second shift. */
-FL_INLINE struct lum_fl fl_add_pp(struct lum_fl a, struct lum_fl b)
+FL_INLINE_S struct lum_fl fl_add_pp(struct lum_fl a, struct lum_fl b)
 {
     if (a.e < b.e) {
         struct lum_fl t = a;
@@ -145,7 +154,7 @@ FL_INLINE struct lum_fl fl_add_pp(struct lum_fl a, struct lum_fl b)
     int d = a.e - b.e;
     if (d > 62)
         return a;
-    uint64_t sum = (uint64_t)a.m + ((uint64_t)b.m >> d);
+    uint64_t sum = (uint64_t)a.m + fx_shr64((uint64_t)b.m, d);
     uint64_t hi = sum >> 62; /* 0 or 1 */
     sum = (sum >> hi) + (sum & hi);
     uint64_t c = sum >> 62; /* carry: sum was 2^63 - 1 */
@@ -156,18 +165,18 @@ FL_INLINE struct lum_fl fl_add_pp(struct lum_fl a, struct lum_fl b)
 }
 
 /* fl_add for a >= 0 (normalised or zero) and b > 0 (normalised) */
-FL_INLINE struct lum_fl fl_add_0p(struct lum_fl a, struct lum_fl b)
+FL_INLINE_S struct lum_fl fl_add_0p(struct lum_fl a, struct lum_fl b)
 {
     return a.m == 0 ? b : fl_add_pp(a, b);
 }
 
 /* fl_mul(a, a): the product is >= 0, so its floor needs no sign handling */
-FL_INLINE struct lum_fl fl_sq(struct lum_fl a)
+FL_INLINE_S struct lum_fl fl_sq(struct lum_fl a)
 {
-    uint64_t q = (uint64_t)fx_i128_sar64(fx_smul128(a.m, a.m), 62);
+    uint64_t q = (uint64_t)fx_smul_sar(a.m, a.m, 62);
     int sh = (int)(q >> 61) ^ 1;
     struct lum_fl r;
-    r.m = (int64_t)(q << sh);
+    r.m = (int64_t)(sh ? q << 1 : q);
     r.e = q == 0 ? 0 : a.e + a.e + 62 - sh;
     return r;
 }
@@ -191,7 +200,7 @@ FL_INLINE struct lum_fl fl_recip_pp(struct lum_fl a)
     uint64_t r = (((uint64_t)1 << 63) / (d >> 31)) << 30;
     fx_i128 diff = fx_u128_as_i(fx_u128_sub(fx_u128_pow2(124), fx_umul128(d, r)));
     int64_t e = fx_i128_sar64(diff, 62); /* Q62 of 1 - d r / 2^124, |e| < 2^33 */
-    r += (uint64_t)fx_i128_sar64(fx_i128_add(fx_smul128((int64_t)r, e), fx_i128_pow2(61)), 62);
+    r += (uint64_t)fx_mulq((int64_t)r, e, 62);
     return fl_make((int64_t)r, -123 - a.e); /* r <= 2^62 */
 }
 
@@ -214,7 +223,7 @@ FL_INLINE struct lum_fl fl_add(struct lum_fl a, struct lum_fl b)
     int d = a.e - b.e;
     if (d > 62)
         return a;
-    return fl_make(a.m + (b.m >> d), a.e); /* |sum| < 2^63 */
+    return fl_make(a.m + fx_sar64(b.m, d), a.e); /* |sum| < 2^63 */
 }
 
 static inline struct lum_fl fl_neg(struct lum_fl a)
@@ -340,16 +349,16 @@ FL_INLINE struct lum_fl fl_rsqrt(struct lum_fl a)
     uint64_t b = (uint64_t)((y1 + ((int64_t)1 << 30)) >> 31); /* Q31, ~<= 2^31 */
     /* step 2: b^2 exact in Q62 (< 2^62.1), M b^2 in Q62 from one 128-bit product */
     uint64_t s2 = b * b;
-    uint64_t p62 = fx_u128_shr64(fx_umul128(M, s2), 60);
+    uint64_t p62 = fx_umul_shr(M, s2, 60);
     int64_t e1 = (int64_t)(((uint64_t)1 << 62) - p62) >> 2; /* Q60, |e1| < 2^31 */
     uint64_t y2 = (b << 30) + (uint64_t)(((int64_t)b * e1) >> 31); /* Q61, (0.707, 1] */
     int32_t ey = -61 - (E >> 1);
     if (odd) { /* times 1/sqrt 2 (Q62): (0.5, 0.708] in Q61 */
-        y2 = fx_u128_shr64(fx_umul128(y2, LUM_RSQRT1_2_Q62), 62);
+        y2 = fx_umul_shr(y2, LUM_RSQRT1_2_Q62, 62);
     }
     int k = __builtin_clzll(y2) - 2; /* y2 in (2^59, 2^61 + 2^32): k in [0, 3] */
     struct lum_fl r;
-    r.m = (int64_t)(y2 << k);
+    r.m = (int64_t)fx_shl64(y2, k);
     r.e = ey - k;
     return r;
 }
@@ -392,12 +401,12 @@ FL_INLINE int64_t fl_to_fixed_pos(struct lum_fl a, int frac, int64_t lim)
     else if (s < -63)
         v = 0;
     else
-        v = (a.m + ((int64_t)1 << (-s - 1))) >> -s;
+        v = (int64_t)fx_shr64((uint64_t)a.m + ((uint64_t)1 << (-s - 1)), -s);
     return v > lim ? lim : v;
 }
 
 /* a <= b for a, b >= 0 */
-FL_INLINE int fl_le_pos(struct lum_fl a, struct lum_fl b)
+FL_INLINE_S int fl_le_pos(struct lum_fl a, struct lum_fl b)
 {
     if (a.m == 0)
         return 1;

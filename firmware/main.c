@@ -7,7 +7,10 @@
  *   PASS1    hidden surfaces into frame memory (hsr.c),
  *   PASS2    shading over it (shade.c);
  *   DONE     after the measurements and the core check.
- * The one machine-state struct lives in this function's frame, in core.
+ * Before each phase it asks the machine for that phase's code overlay
+ * (hw_overlay: the 68020 image keeps READ/PREPARE, PASS1 and PASS2/PROBE
+ * code on the drum; on the host it is a no-op).  The one machine-state
+ * struct lives in this function's frame, in core.
  */
 #include "classify.h"
 #include "core.h"
@@ -27,9 +30,10 @@ void fw_main(void)
     uint16_t *p = (uint16_t *)(void *)&fw;
     for (unsigned i = 0; i < sizeof fw / 2; i++)
         p[i] = 0;
-    core_init(&fw.core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&fw.core, hw_core(), hw_core_words(), hw_data_base());
     fw.switches = hw_in(HW_PNL_SWITCHES);
 
+    hw_overlay(HW_OV_READ);
     io_phase(HW_PH_READ);
     fw.scene = scn_read(&fw);
     vw_setup(&fw);
@@ -43,11 +47,14 @@ void fw_main(void)
     shd_prepare(&fw);
 
     if (fw.switches & HW_SW_PROBE) {
+        hw_overlay(HW_OV_PASS2);
         io_phase(HW_PH_PROBE);
         prb_run(&fw);
     } else {
+        hw_overlay(HW_OV_PASS1);
         io_phase(HW_PH_PASS1);
         hsr_pass1(&fw);
+        hw_overlay(HW_OV_PASS2);
         io_phase(HW_PH_PASS2);
         shade_pass2(&fw);
         io_measure(HW_MK_PIXELS_LIT, fw.pixels_lit);

@@ -405,7 +405,9 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
                       const fx_lux e[3])
 {
     int lv[3];
+#ifndef FW_SMALL /* -Os ignores it, with a warning */
 #pragma GCC unroll 3
+#endif
     for (int c = 0; c < 3; c++) {
         /* shade_level's answer: the channel hint's when x = rho e is in
          * its range (|e| < 2^50, so |x| < 2^62), else by its search */
@@ -464,7 +466,7 @@ static inline int64_t shade_div(int64_t v, int d, uint64_t r)
     if (!r || v >= ((int64_t)1 << 54) || v <= -((int64_t)1 << 54))
         return v / d;
     uint64_t a = v < 0 ? (uint64_t)0 - (uint64_t)v : (uint64_t)v;
-    uint64_t q = fx_u128_hi(fx_umul128(a, r));
+    uint64_t q = fx_umul_shr(a, r, 64);
     return v < 0 ? -(int64_t)q : (int64_t)q;
 }
 
@@ -484,7 +486,9 @@ static int shade_newton(const int *a, const fx_lux (*y)[3], int nk, int64_t (*c)
             den[lev * SHADE_NK + k] = d;
             rec[lev * SHADE_NK + k] = d >= 2 && d <= 63 ? shade_recip[d] : 0;
         }
+#ifndef FW_SMALL /* -Os ignores it, with a warning */
 #pragma GCC unroll 3
+#endif
     for (int ch = 0; ch < 3; ch++) {
         c[ch][0] = y[0][ch];
         int64_t v[SHADE_NK];
@@ -629,14 +633,18 @@ static void shade_fill(const struct shade_ctx *cx, const struct shade_face *sf, 
     for (int x = a1 + 1; x < b1; x++) {
         fx_lux e[3];
         int lv[3], ok = 1;
+#ifndef FW_SMALL /* -Os ignores it, with a warning */
 #pragma GCC unroll 3
+#endif
         for (int ch = 0; ch < 3; ch++) {
             e[ch] = c[ch][0] + fx_shr_round((int64_t)fd[ch].p, SHADE_NF);
             shade_fd_step(&fd[ch]);
         }
         if (x == xm)
             continue;
+#ifndef FW_SMALL /* -Os ignores it, with a warning */
 #pragma GCC unroll 3
+#endif
         for (int ch = 0; ch < 3 && ok; ch++) {
             struct shade_hint *h = &hint[ch];
             if ((uint64_t)(e[ch] + ((int64_t)1 << 50)) < ((uint64_t)1 << 51)) {

@@ -90,13 +90,13 @@ void vw_scan_plane(const struct vw_view *v, int j, struct fx_vec *n);
  * no 128-bit division). */
 static inline int64_t vw_mul_shr(int64_t a, int64_t b, int s)
 {
-    fx_i128 p = fx_smul128(a, b);
     if (s <= 0)
-        return fx_i128_lo(p);
-    fx_i128 half = fx_i128_pow2(s - 1);
-    if (!fx_i128_neg_p(p))
-        return fx_i128_sar64(fx_i128_add(p, half), s);
-    return (int64_t)(0 - (uint64_t)fx_i128_sar64(fx_i128_add(fx_i128_neg(p), half), s));
+        return (int64_t)((uint64_t)a * (uint64_t)b);
+    /* |a b| = |a| |b|, rounded, then the sign */
+    uint64_t ua = a < 0 ? (uint64_t)0 - (uint64_t)a : (uint64_t)a;
+    uint64_t ub = b < 0 ? (uint64_t)0 - (uint64_t)b : (uint64_t)b;
+    uint64_t q = fx_umul_shr_rnd(ua, ub, s);
+    return (a < 0) != (b < 0) ? (int64_t)(0 - q) : (int64_t)q;
 }
 
 

@@ -92,7 +92,7 @@ core_ix rf_plane_table;
 void rf_build(struct fw *fw, const struct rf_scene *s)
 {
     memset(fw, 0, sizeof *fw);
-    core_init(&fw->core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&fw->core, hw_core(), hw_core_words(), hw_data_base());
     core_ix hix = take(fw, sizeof(struct scn_scene) / 2);
     fw->scene = hix;
     unsigned nfaces = 0;

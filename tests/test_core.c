@@ -22,7 +22,7 @@ static struct core C;
 static void boot(uint32_t words, uint32_t stack)
 {
     hwd_reset(words, stack);
-    core_init(&C, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&C, hw_core(), hw_core_words(), hw_data_base());
 }
 
 static void test_core_lifetimes_nest_and_release(void **state)

@@ -1,4 +1,4 @@
-/* test-objs: emu/machine emu/dev_console emu/dev_reader emu/dev_printer emu/dev_panel emu/dev_clock emu/dev_display */
+/* test-objs: emu/machine emu/cpu_host emu/cpu_m68k emu/fwimage emu/dev_console emu/dev_reader emu/dev_printer emu/dev_panel emu/dev_clock emu/dev_display */
 /*
  * test_display.c -- the display device (emu/dev_display.c) through its
  * ports, as the firmware drives it: every register, the three formats,
@@ -242,7 +242,7 @@ static void e_no_such_register(void)
 static void e_frame(void)
 {
     uint16_t *core = hw_core();
-    uint16_t b = (uint16_t)hw_stack_words();
+    uint16_t b = (uint16_t)hw_data_base();
     hw_out(HW_PNL_PHASE, HW_PH_PASS1);
     hw_out(HW_DSP_CSR, HW_DSP_FMT_RG16 | HW_DSP_CSR_AUTOINC);
     at(0, 0);
@@ -400,7 +400,7 @@ static void dma_set(uint16_t csr, uint16_t mask, uint16_t x, uint16_t y)
 
 static void e_dma_script(void)
 {
-    dma_ix = (uint16_t)hw_stack_words();
+    dma_ix = (uint16_t)hw_data_base();
     dma_rng = 12345;
     /* RG16 writes: a whole row, first change at pixel 300, off its end */
     dma_set(RG16A, 7, 0, 40);

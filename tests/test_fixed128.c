@@ -1,4 +1,4 @@
-/* test-objs: fw/fixed */
+/* test-objs: fw/fixed128 */
 /*
  * test_fixed128.c -- fixed.h's portable 128-bit layer (the two-halves path
  * the 68020 build uses, forced here with FX_NO_INT128) against the host
@@ -130,6 +130,24 @@ static void test_fixed128_compare_and_parts(void **st)
     assert_int_equal(fx_u128_nz(fx_u128_of(0)), 0);
 }
 
+/* the scalar shapes (fixed128.c on the portable path) */
+static void test_fixed128_scalar_shapes(void **st)
+{
+    (void)st;
+    for (int k = 0; k < N; k++) {
+        uint64_t a = rnd64(), b = rnd64();
+        int s = (int)(rnd() % 128), s1 = 1 + (int)(rnd() % 127);
+        u128 p = (u128)a * b;
+        i128 q = (i128)(int64_t)a * (int64_t)b;
+        assert_true(fx_umul_shr(a, b, s) == (uint64_t)(p >> s));
+        assert_true(fx_umul_shr_rnd(a, b, s1) == (uint64_t)((p + ((u128)1 << (s1 - 1))) >> s1));
+        assert_true(fx_smul_sar((int64_t)a, (int64_t)b, s) == (int64_t)(uint64_t)(u128)(q >> s));
+        assert_true(fx_mulq((int64_t)a, (int64_t)b, s1) ==
+                    (int64_t)(uint64_t)(u128)((i128)((u128)q + ((u128)1 << (s1 - 1))) >> s1));
+        assert_true(fx_mulq((int64_t)a, (int64_t)b, 0) == (int64_t)(uint64_t)(u128)q);
+    }
+}
+
 /* fx_mulq, the one inline user in fixed.h: its rounding on both paths */
 static void test_fixed128_mulq_rounding(void **st)
 {
@@ -150,6 +168,7 @@ int main(void)
         cmocka_unit_test(test_fixed128_shifts),
         cmocka_unit_test(test_fixed128_compare_and_parts),
         cmocka_unit_test(test_fixed128_mulq_rounding),
+        cmocka_unit_test(test_fixed128_scalar_shapes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

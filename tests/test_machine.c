@@ -1,4 +1,4 @@
-/* test-objs: emu/machine emu/dev_console emu/dev_reader emu/dev_printer emu/dev_panel emu/dev_clock emu/dev_display */
+/* test-objs: emu/machine emu/cpu_host emu/cpu_m68k emu/fwimage emu/dev_console emu/dev_reader emu/dev_printer emu/dev_panel emu/dev_clock emu/dev_display */
 /*
  * test_machine.c -- the machine (emu/machine.c and the small devices): core
  * limits, the stack and its guard, halts and faults, the reader, console,
@@ -105,9 +105,9 @@ static void e_sizes(void)
 {
     uint16_t *core = hw_core();
     seen[0] = hw_core_words();
-    seen[1] = hw_stack_words();
+    seen[1] = hw_data_base();
     /* every heap word is usable, the last one included */
-    for (uint32_t i = hw_stack_words(); i < hw_core_words(); i++)
+    for (uint32_t i = hw_data_base(); i < hw_core_words(); i++)
         core[i] = (uint16_t)i;
     seen[2] = core[hw_core_words() - 1];
     hw_halt(0);
@@ -229,7 +229,7 @@ static void e_panel(void)
 static void e_dma(void)
 {
     uint16_t *core = hw_core();
-    uint16_t at = (uint16_t)hw_stack_words();
+    uint16_t at = (uint16_t)hw_data_base();
     const char *s = "dma!\n";
     for (int i = 0; s[i]; i++)
         core[at + i] = (uint16_t)s[i];
@@ -243,7 +243,7 @@ static void e_dma(void)
 
 static void e_dma_direction(void)
 {
-    hw_dma(HW_LPT_DATA, 2, (uint16_t)hw_stack_words(), 1);
+    hw_dma(HW_LPT_DATA, 2, (uint16_t)hw_data_base(), 1);
     hw_halt(0);
 }
 

@@ -31,7 +31,7 @@ static void t_run(void *arg)
 {
     (void)arg;
     memset(&F, 0, sizeof F);
-    core_init(&F.core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&F.core, hw_core(), hw_core_words(), hw_data_base());
     F.switches = hw_in(HW_PNL_SWITCHES);
     F.scene = scn_read(&F);
     vw_setup(&F);

@@ -27,7 +27,7 @@ static void read_scene(void *arg)
 {
     (void)arg;
     memset(&FW, 0, sizeof FW);
-    core_init(&FW.core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&FW.core, hw_core(), hw_core_words(), hw_data_base());
     scn_read(&FW);
 }
 

@@ -23,7 +23,7 @@
 static core_ix t_build(unsigned l, uint32_t *words)
 {
     hwd_reset(49152, 2048);
-    core_init(&T_fw.core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&T_fw.core, hw_core(), hw_core_words(), hw_data_base());
     return vol_build(&T_fw, l, words);
 }
 

@@ -7,7 +7,9 @@
 #
 # The set: the shipped scenes, `mkscenes.py hard`, random scenes 1-4, grids
 # of 64 and 256 boxes; each in both shadings, span and --per-pixel (76
-# frames).  EMU-OPTIONS go to every run (e.g. --cpu host).  GATE_QUICK=1
+# frames).  EMU-OPTIONS go to every run; without a --cpu among them the
+# host CPU renders (--cpu host, where senko-emu has the option), so the
+# gate takes seconds; pass --cpu m68020 to gate the 68020 image.  GATE_QUICK=1
 # takes the shipped scenes only (24 frames).  compare prints one line per
 # differing frame and "gate: N identical, M differ"; exit 1 when any differ.
 set -u
@@ -16,6 +18,10 @@ case "$cmd" in
 render)
     B=$2; D=$3; shift 3
     [ -x "$B/senko-emu" ] || { echo "gate: $B/senko-emu is not built" >&2; exit 1; }
+    case " $* " in
+    *" --cpu"*) ;;
+    *) if "$B/senko-emu" --help 2>/dev/null | grep -q -- "--cpu"; then set -- --cpu host "$@"; fi ;;
+    esac
     mkdir -p "$D/scenes"
     S=$D/scenes
     cp scenes/*.scn "$S/"
