@@ -72,6 +72,14 @@ $(BUILD)/senko-fw.elf: $(BUILD)/m68k/senko-fw.ld $(M68K_OBJS)
 	$(M68K_CC) -m68020 -nostdlib -static -Wl,--gc-sections -Wl,--build-id=none \
 		-T $(BUILD)/m68k/senko-fw.ld -o $@ $(M68K_OBJS) -lgcc
 
+# A small 68020 image for the CPU binding's unit test (tests/test_cpu68k.c).
+$(BUILD)/m68k-tests/cputest.elf: tests/m68k/cputest.S tests/m68k/cputest.ld Makefile
+	@mkdir -p $(@D)
+	$(M68K_CC) -m68020 -c tests/m68k/cputest.S -o $(@D)/cputest.o
+	$(M68K_CC) -m68020 -nostdlib -static -Wl,--build-id=none -T tests/m68k/cputest.ld \
+		-o $@ $(@D)/cputest.o
+$(BUILD)/san/test_cpu68k: $(BUILD)/m68k-tests/cputest.elf
+
 .PHONY: all deps test demo bench fuzz clean check-firmware san
 all: $(PROGS) $(BUILD)/senko-fw.elf
 

@@ -4,9 +4,9 @@
  * instruction by instruction; the machine's devices answer as memory.
  *
  * The address map (docs/machine.md; constants in firmware/hw.h):
- *   0 .. 2N-1                 core, N = --core-words: the image from 0
- *                             (read-only to the CPU up to its last whole
- *                             page), then the stack, then the data
+ *   0 .. 2N-1                 core, N = --core-words: the image from 0,
+ *                             then the stack, then the data; all of it
+ *                             writable, as a 68020 without an MMU has it
  *   HW68_IO_BASE, 128 KiB     the I/O window: port p's 16-bit register
  *   HW68_SCU, 4 KiB           the system control unit: halt, settings,
  *                             the DMA channel, the overlay drum
@@ -14,7 +14,9 @@
  *
  * Invariants:
  *  - Unicorn maps core straight onto the machine's own core words
- *    (uc_mem_map_ptr), big-endian as the 68020 sees them (m->core_be); a
+ *    (uc_mem_map_ptr), big-endian as the 68020 sees them (m->core_be), as
+ *    one region, the first of the map: Unicorn's store path looks that one
+ *    up first (a protected image below the stack cost 8% of the run).  A
  *    core whose size is not a whole number of 4 KiB pages has its last
  *    partial page behind an MMIO window that checks every access.
  *  - Every instruction executed is counted: a block hook adds the
@@ -36,6 +38,12 @@
 #include <string.h>
 
 #include <unicorn/unicorn.h>
+
+/* unicorn.h shifts a signed 3 by 30 to make a read-write control code
+ * (undefined behaviour, and UBSan says so): the same code, unsigned */
+#undef UC_CTL
+#define UC_CTL(type, nr, rw) \
+    (uc_control_type)((unsigned)(type) | ((unsigned)(nr) << 26) | ((unsigned)(rw) << 30))
 
 #include "fwimage.h"
 #include "machine.h"
@@ -114,13 +122,12 @@ static int m68_load_unicorn(char *why, size_t whylen)
 
 struct m68k {
     uc_engine *uc;
-    uc_hook h_block, h_unmapped, h_prot, h_intr;
+    uc_hook h_block, h_unmapped, h_intr;
     struct fwi img;
     uint8_t *drum;                /* the overlays, as the drum holds them */
     uint32_t drum_bytes;
     uint64_t insns, insn_limit;
     uint32_t stack_bottom;        /* byte address: below it the stack has overflowed */
-    uint32_t ro_end;              /* [0, ro_end): read-only to the CPU */
     uint32_t core_bytes, mapped;  /* core's bytes; of which in whole pages */
     uint16_t *blk_icount;         /* per word address: instructions of the block
                                      starting there (0: not known) */
@@ -251,6 +258,11 @@ static void m68_block(uc_engine *uc, uint64_t addr, uint32_t size, void *ud)
     struct m68k *c = m68_of(m);
     uint32_t w = (uint32_t)addr >> 1;
     unsigned n;
+    if (addr & 1) { /* the 68020 fetches instructions from even addresses only */
+        m68_fault(m, MACH_FAULT_CPU, (uint32_t)addr,
+                  "address error: an instruction at an odd address (exception vector 3)");
+        return;
+    }
     if (w < m->cfg.core_words && c->blk_size[w] == size && c->blk_icount[w]) {
         n = c->blk_icount[w];
     } else {
@@ -335,27 +347,6 @@ static bool m68_unmapped(uc_engine *uc, uc_mem_type type, uint64_t addr, int siz
              : type == UC_MEM_WRITE_UNMAPPED ? "write" : "read",
              size, (uint32_t)addr);
     m68_fault(m, MACH_FAULT_BUS, m68_pc(m68_of(m)), what);
-    return false;
-}
-
-static bool m68_prot(uc_engine *uc, uc_mem_type type, uint64_t addr, int size,
-                     int64_t value, void *ud)
-{
-    struct machine *m = ud;
-    struct m68k *c = m68_of(m);
-    uint32_t sp;
-    char what[128];
-    (void)value;
-    uc_reg_read(uc, UC_M68K_REG_A7, &sp);
-    if (type == UC_MEM_WRITE_PROT && sp < c->stack_bottom) {
-        m->fault = MACH_FAULT_STACK;
-        m68_stop(m);
-        return false;
-    }
-    snprintf(what, sizeof what, "bus error: %s of %d bytes at 0x%08X, inside the "
-             "read-only image", type == UC_MEM_WRITE_PROT ? "write" : "access", size,
-             (uint32_t)addr);
-    m68_fault(m, MACH_FAULT_BUS, m68_pc(c), what);
     return false;
 }
 
@@ -609,7 +600,6 @@ static int m68_create(struct machine *m, char *why, size_t whylen)
     c->stack_bottom = iw * 2;
     c->core_bytes = m->cfg.core_words * 2;
     c->mapped = c->core_bytes / M68_PAGE * M68_PAGE;
-    c->ro_end = c->img.image_end / M68_PAGE * M68_PAGE;
     c->insn_limit = m->cfg.max_insns ? m->cfg.max_insns : UINT64_MAX;
     c->blk_icount = calloc(m->cfg.core_words, sizeof *c->blk_icount);
     c->blk_size = calloc(m->cfg.core_words, sizeof *c->blk_size);
@@ -630,11 +620,8 @@ static int m68_create(struct machine *m, char *why, size_t whylen)
         return MACH_EXIT_FAULT;
     c->uc = uc;
     if (m68_uc(m, uc_ctl_set_cpu_model(uc, UC_CPU_M68K_M68020), "CPU model", why, whylen) ||
-        (c->ro_end && m68_uc(m, uc_mem_map_ptr(uc, 0, c->ro_end, UC_PROT_READ | UC_PROT_EXEC,
-                                               m->core), "core", why, whylen)) ||
-        (c->mapped > c->ro_end &&
-         m68_uc(m, uc_mem_map_ptr(uc, c->ro_end, c->mapped - c->ro_end, UC_PROT_ALL,
-                                  (uint8_t *)m->core + c->ro_end), "core", why, whylen)) ||
+        m68_uc(m, uc_mem_map_ptr(uc, 0, c->mapped, UC_PROT_ALL, m->core), "core", why,
+               whylen) ||
         (c->core_bytes > c->mapped &&
          m68_uc(m, uc_mmio_map(uc, c->mapped, M68_PAGE, m68_tail_read, m, m68_tail_write, m),
                 "core", why, whylen)) ||
@@ -646,8 +633,6 @@ static int m68_create(struct machine *m, char *why, size_t whylen)
                "hooks", why, whylen) ||
         m68_uc(m, uc_hook_add(uc, &c->h_unmapped, UC_HOOK_MEM_UNMAPPED, (void *)m68_unmapped, m,
                               1, 0), "hooks", why, whylen) ||
-        m68_uc(m, uc_hook_add(uc, &c->h_prot, UC_HOOK_MEM_PROT, (void *)m68_prot, m, 1, 0),
-               "hooks", why, whylen) ||
         m68_uc(m, uc_hook_add(uc, &c->h_intr, UC_HOOK_INTR, (void *)m68_intr, m, 1, 0),
                "hooks", why, whylen))
         return MACH_EXIT_FAULT;
@@ -692,6 +677,28 @@ int m68_profile_write(const struct machine *m, FILE *f)
     struct m68k *c = m68_of(m);
     if (!c || !c->prof_blk)
         return -1;
+    /* the hottest blocks of the code now in core (before they are folded) */
+    {
+        uint32_t top[24] = {0};
+        for (uint32_t w = 0; w < m->cfg.core_words; w++) {
+            uint64_t v = c->prof_blk[w];
+            if (!v || v < c->prof_blk[top[23]])
+                continue;
+            int k = 23;
+            while (k > 0 && c->prof_blk[top[k - 1]] < v) {
+                top[k] = top[k - 1];
+                k--;
+            }
+            top[k] = w;
+        }
+        fprintf(f, "# hottest blocks of the overlay in core: instructions  address\n");
+        for (int k = 0; k < 24 && c->prof_blk[top[k]]; k++) {
+            char where[96];
+            fwi_where(&c->img, top[k] * 2u, c->ovl_cur == M68_NO_OVL ? -1 : c->ovl_cur, where,
+                      sizeof where);
+            fprintf(f, "# %14llu  %s\n", (unsigned long long)c->prof_blk[top[k]], where);
+        }
+    }
     m68_prof_fold((struct machine *)m);
     uint64_t (*row)[2] = calloc(c->img.nsym + 1, sizeof *row);
     if (!row)

@@ -47,8 +47,9 @@ static void emu_usage(FILE *f)
 "  --probe FILE         lux-meter mode: FILE has lines \"x y z nx ny nz\"; print\n"
 "                       the direct illuminance E (lux) at each, one per line\n"
 "  --shading exact|paper  exact closed form (default) or the paper's method\n"
-"  --cpu m68020|host    run the firmware image on the emulated 68020 (default)\n"
-"                       or the same sources compiled for this host (fast)\n"
+"  --cpu m68020|host    run the firmware image on the emulated 68020 (default;\n"
+"                       $SENKO_CPU changes it) or the same sources compiled\n"
+"                       for this host (fast)\n"
 "  --image FILE         the 68020 firmware image (default: senko-fw.elf beside\n"
 "                       senko-emu, or $(PREFIX)/lib/senko/senko-fw.elf)\n"
 "  --core-words N       core size in 16-bit words (default %u, at most %u)\n"
@@ -107,7 +108,12 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
     memset(o, 0, sizeof *o);
     o->ser.timeout_s = -1;
     o->core_words = MACH_CORE_DEFAULT;
-    o->cpu = MACH_CPU_M68020;
+    /* the default CPU: the 68020, or $SENKO_CPU (host or m68020), which the
+     * test suite sets to host for the runs that are not about the CPU */
+    {
+        const char *env = getenv("SENKO_CPU");
+        o->cpu = env && !strcmp(env, "host") ? MACH_CPU_HOST : MACH_CPU_M68020;
+    }
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *val = NULL, *eq;
         char name[32];

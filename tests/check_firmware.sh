@@ -5,7 +5,15 @@
 #     the machine-state struct in core;
 #  3. no floating-point or SIMD register appears in the code;
 #  4. no source but fixed.h names __int128 (m68k gcc has none: the rest of
-#     the firmware uses fixed.h's 128-bit layer).
+#     the firmware uses fixed.h's 128-bit layer);
+# and on the 68020 image (BUILD/senko-fw.elf):
+#  5. no floating-point routine is linked in (the objects are soft-float, so
+#     any float or double arithmetic would pull libgcc's __addsf3 and kin);
+#  6. the objects of firmware/*.c reference only firmware symbols, hw_*
+#     and the helpers the board layer and libgcc give (memcpy, memset, the
+#     64-bit division, shifts and multiply);
+#  7. the image has no writable data (.data, .bss all empty), starts with
+#     its reset vectors at 0, and ends with __image_end.
 # Prints "check_firmware: N passed, M failed".
 set -u
 B=${1:-build}
@@ -29,7 +37,32 @@ done
 if objdump -d $objs | grep -qE '%[xyz]mm[0-9]|%st\(|\bf(ld|st)[a-z]* '; then
     bad "floating-point or SIMD registers in firmware code"
 else ok; fi
-w=$(grep -l '__int128' firmware/*.c firmware/*.h | grep -v '^firmware/fixed\.h$')
+w=$(grep -nE '__int128' firmware/*.c firmware/*.h | grep -vE '^[^:]+:[0-9]+:[[:space:]]*(/?\*|//)' |
+    grep -v '^firmware/fixed\.h:' | cut -d: -f1 | sort -u)
 if [ -n "$w" ]; then bad "__int128 outside fixed.h's 128-bit layer: $w"; else ok; fi
+E=$B/senko-fw.elf
+NM68=${M68K_NM:-m68k-linux-gnu-nm}
+if [ ! -f "$E" ]; then
+    bad "$E is not built"
+else
+    f=$($NM68 "$E" | awk '{print $NF}' | grep -E '^__(add|sub|mul|div|neg|cmp|eq|ne|lt|le|gt|ge|unord|fix|fixuns|float|floatun|extend|trunc|pow|powi)[a-z]*[sdtx]f[0-9]?$' | head -3)
+    if [ -n "$f" ]; then bad "floating-point routines in the 68020 image: $f"; else ok; fi
+    libs='^(memcpy|memset|__(u?divdi3|u?moddi3|muldi3|ashldi3|lshrdi3|ashrdi3|clzdi2|clzsi2|mulsi3|u?divsi3|u?modsi3))$'
+    u=$(for o in "$B"/m68k/*.o; do case "$o" in */crt0.o|*/hw68k.o|*/mem68k.o|*/shift68k.o) continue;; esac
+        $NM68 -u "$o" | awk '{print $2}'; done | sort -u)
+    d=$(for o in "$B"/m68k/*.o; do $NM68 -g --defined-only "$o" | awk '{print $3}'; done | sort -u)
+    badsym=""
+    for s in $u; do
+        echo "$d" | grep -qx "$s" || echo "$allowed" | grep -qx "$s" || echo "$s" | grep -qE "$libs" ||
+            badsym="$badsym $s"
+    done
+    if [ -n "$badsym" ]; then bad "68020 objects reference$badsym"; else ok; fi
+    w=$(${M68K_SIZE:-m68k-linux-gnu-size} -A "$E" | awk '$1 ~ /^\.(data|bss)/ && $2 > 0 {print $1}')
+    if [ -n "$w" ]; then bad "the 68020 image has writable data: $w"; else ok; fi
+    v=$($NM68 "$E" | awk '$3 == "__image_end" || $3 == "_start" {print $3}' | sort | tr '\n' ' ')
+    vec=$(${M68K_READELF:-m68k-linux-gnu-readelf} -SW "$E" | sed -n 's/.*\] \.vectors *PROGBITS *\([0-9a-f]*\) .*/\1/p')
+    if [ "$v" = "__image_end _start " ] && [ "$vec" = 00000000 ]; then ok; else
+        bad "the image's layout: symbols '$v', vectors at '$vec'"; fi
+fi
 echo "check_firmware: $pass passed, $fail failed"
 [ "$fail" = 0 ]

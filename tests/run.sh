@@ -10,6 +10,9 @@ LOG=$B/test-logs
 mkdir -p "$LOG"
 total_pass=0; total_fail=0
 add() { total_pass=$((total_pass + $1)); total_fail=$((total_fail + $2)); }
+# the runs that are not about the CPU use the host one (seconds, not minutes);
+# e2e_cpu and test_cpu68k test the 68020 and its equality with the host
+export SENKO_CPU=${SENKO_CPU:-host}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 for t in "$B"/san/test_*; do
