@@ -24,6 +24,11 @@
 
 #include <stdint.h>
 
+/* The small helpers below are inlined even where the firmware is built for
+ * size (the 68020 image, -Os): with a constant count they fold to a few
+ * instructions, where a call would pass 64-bit values through memory. */
+#define FX_INLINE static inline __attribute__((always_inline))
+
 #define FX_LEN_FRAC 16
 #define FX_LEN_ONE ((int32_t)1 << FX_LEN_FRAC)
 #define FX_UNIT_FRAC 30
@@ -56,7 +61,7 @@ static inline uint64_t fx_shl64(uint64_t v, int s) { return v << s; }
 static inline uint64_t fx_shr64(uint64_t v, int s) { return v >> s; }
 static inline int64_t fx_sar64(int64_t v, int s) { return v >> s; }
 #else
-static inline uint64_t fx_shl64(uint64_t v, int s)
+FX_INLINE uint64_t fx_shl64(uint64_t v, int s)
 {
     uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
     if (s >= 32) {
@@ -68,7 +73,7 @@ static inline uint64_t fx_shl64(uint64_t v, int s)
     }
     return (uint64_t)hi << 32 | lo;
 }
-static inline uint64_t fx_shr64(uint64_t v, int s)
+FX_INLINE uint64_t fx_shr64(uint64_t v, int s)
 {
     uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
     if (s >= 32) {
@@ -80,7 +85,7 @@ static inline uint64_t fx_shr64(uint64_t v, int s)
     }
     return (uint64_t)hi << 32 | lo;
 }
-static inline int64_t fx_sar64(int64_t v, int s)
+FX_INLINE int64_t fx_sar64(int64_t v, int s)
 {
     int32_t hi = (int32_t)(v >> 32);
     uint32_t lo = (uint32_t)v;
@@ -97,7 +102,7 @@ static inline int64_t fx_sar64(int64_t v, int s)
 
 /* Round-to-nearest arithmetic shift right of a signed 64-bit value by s
  * (0 <= s <= 62).  Exact to 0.5 unit of the result; ties away from zero.  */
-static inline int64_t fx_shr_round(int64_t v, int s)
+FX_INLINE int64_t fx_shr_round(int64_t v, int s)
 {
     if (s <= 0)
         return v;
