@@ -79,6 +79,18 @@ static void img_png_warning(png_structp png, png_const_charp msg)
     (void)msg;
 }
 
+/* How frames are compressed (measured on the 20 gate scenes' frames, 512x512,
+ * docs/benchmarks.md "PNG writing"): no row filter, zlib level 2, memLevel 7,
+ * default strategy.  libpng's default (every filter tried per row, zlib level
+ * 6) took 25 ms a frame for files a third smaller (63.7 KB against 92.6 KB on
+ * average); these settings take 3.8 ms (fig7d 2.5 ms).  A row filter (SUB,
+ * UP, Paeth) costs more time in libpng than it saves in zlib here, and
+ * zlib's run-length and Huffman-only strategies are slower on these frames
+ * than its level 1-2 matcher.  Lossless whatever the settings. */
+#define IMG_PNG_FILTER PNG_FILTER_NONE
+#define IMG_PNG_LEVEL 2
+#define IMG_PNG_MEMLEVEL 7
+
 /* The part under setjmp: nothing it changes is read after a longjmp. */
 static int img_png_body(png_structp png, png_infop info, int w, int h, const uint8_t *rgb,
                         size_t stride)
@@ -86,6 +98,9 @@ static int img_png_body(png_structp png, png_infop info, int w, int h, const uin
     int y;
     if (setjmp(png_jmpbuf(png)))
         return -1;
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, IMG_PNG_FILTER);
+    png_set_compression_level(png, IMG_PNG_LEVEL);
+    png_set_compression_mem_level(png, IMG_PNG_MEMLEVEL);
     png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
