@@ -4,6 +4,7 @@ benchmark grids, so every coordinate in them is reproducible.
 
   python3 tools/mkscenes.py scenes            # the shipped scenes
   python3 tools/mkscenes.py grid N OUT.scn    # N boxes on a floor, two lamps
+  python3 tools/mkscenes.py dense N OUT.scn   # N boxes in many penumbrae, two long low lamps
 
 All lengths are whole millimetres (the machine's resolution for solids).
 Faces of every polyhedron are oriented clockwise seen from outside (the
@@ -248,6 +249,41 @@ def grid(n, path):
     s.write(path)
 
 
+def dense(n, path):
+    """n boxes at a 0.5 m pitch on a floor (heights 0.1-0.55 m) under two
+    lamps 5 m long hung low (2.2-2.7 m), crossing over the grid's centre:
+    every box stands in several penumbrae (the penumbra of a 0.5 m box
+    reaches about 1.3 m along a lamp), whatever n is.  The lamps keep their
+    length for every n, so the density of penumbrae around a box is the
+    same from 16 boxes to 256 (make bench's grid-dense family)."""
+    side = max(1, math.ceil(math.sqrt(n)))
+    pitch, foot = 0.5, 0.3
+    span = side * pitch
+    c = span / 2
+    s = Scene("A dense grid of %d boxes under two long, low lamps crossing over it\n"
+              "(tools/mkscenes.py dense): every box stands in several penumbrae." % n)
+    s.camera((c + span * 0.45 + 0.8, c - span * 0.6 - 1.0, span * 0.4 + 1.8), (c, c - span * 0.05, 0), 50)
+    s.add("exposure 220")
+    s.add("gamma 2.2")
+    s.add("ambient 4")
+    a = math.radians(25)
+    dx, dy = 2.5 * math.cos(a), 2.5 * math.sin(a)
+    s.lamp("lamp1", (c - dx, c - dy, 2.2), (c + dx, c + dy, 2.45), 253)
+    s.lamp("lamp2", (c - dy, c + dx, 2.7), (c + dy, c - dx, 2.45), 253, (0.9, 0.95, 1.0))
+    s.box("floor", (-0.5, -0.5, -0.04), (span + 0.5, span + 0.5, 0), FLOOR)
+    k = 0
+    for j in range(side):
+        for i in range(side):
+            if k == n:
+                break
+            x, y = i * pitch + (pitch - foot) / 2, j * pitch + (pitch - foot) / 2
+            hgt = 0.1 + 0.05 * ((i * 7 + j * 3) % 10)
+            s.box("b%d" % k, (x, y, 0), (x + foot, y + foot, hgt),
+                  (0.3 + 0.1 * (i % 5), 0.4 + 0.1 * (j % 4), 0.6))
+            k += 1
+    s.write(path)
+
+
 def random_scene(seed, path):
     """A random scene for accuracy tests: 2-7 solids (boxes, prisms,
     pyramids, wedges, some resting on others or floating) on a floor by a
@@ -369,6 +405,9 @@ def main():
         return
     if len(sys.argv) >= 2 and sys.argv[1] == "grid":
         grid(int(sys.argv[2]), sys.argv[3])
+        return
+    if len(sys.argv) >= 2 and sys.argv[1] == "dense":
+        dense(int(sys.argv[2]), sys.argv[3])
         return
     if len(sys.argv) >= 2 and sys.argv[1] == "random":
         random_scene(int(sys.argv[2]), sys.argv[3])
