@@ -267,6 +267,11 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
     }
 }
 
+int hsr_face_rows(struct fw *fw, unsigned f, int *y0, int *y1)
+{
+    return hsr_rows(fw, vw_get(fw), f, y0, y1);
+}
+
 void hsr_pass1(struct fw *fw)
 {
     struct scn_scene *sc = scn_get(fw);
@@ -321,4 +326,6 @@ void hsr_pass1(struct fw *fw)
         dsp_write_faces(j, lix);
     }
     core_release(&fw->core, CORE_LINE);
+    /* the row list is the newest block again: pass 2 gets its words */
+    core_shrink(&fw->core, rix, 0);
 }

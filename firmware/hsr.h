@@ -20,7 +20,8 @@
  * Core: one CORE_FRAME block of 3 words per front face in view (face
  * number, first and last row), two CORE_LINE blocks for the pass (the
  * 512-word face line and the 1024-word depth line of 32-bit keys),
- * released at its end.
+ * released at its end; the row list's words are given back then too (it
+ * is the newest block: core_shrink), so pass 2 has them.
  */
 #ifndef SENKO_HSR_H
 #define SENKO_HSR_H
@@ -29,5 +30,10 @@ struct fw;
 
 /* Who: fw_main, in phase HW_PH_PASS1, after vw_setup and shd_prepare. */
 void hsr_pass1(struct fw *fw);
+
+/* Who: the shadow code (loops.c), any time after vw_setup.  The rows face f
+ * may cover, as pass 1 finds them (one row of margin): 0 and [*y0, *y1],
+ * or -1 when pass 1 draws none of it (a back face, or out of view). */
+int hsr_face_rows(struct fw *fw, unsigned f, int *y0, int *y1);
 
 #endif

@@ -3,73 +3,71 @@
  *
  * Invariants:
  *  - a face's list holds every object that can shadow any point of it from
- *    lamp l (the tests only ever drop objects that cannot): the lists are
- *    conservative, the exact test in penumbra.c decides;
- *  - a penumbra loop contains the face's true penumbra and umbra on its
- *    plane (it is the hull of C1' and C2'); an umbra loop is used only
- *    where it is exact (all of V between the face's plane and both lamp
- *    ends);
- *  - the block is built front to back with core_grow (it is the most recent
- *    block throughout) and never changed afterwards.
+ *    lamp l (the tests only ever drop objects that cannot); an entry is
+ *    marked empty only when its penumbra loop is (vol_clip found no part of
+ *    the face in the widened polyhedron), and a band list leaves out only
+ *    entries whose loops miss the band's rows: the lists are conservative,
+ *    the exact test in penumbra.c decides;
+ *  - a penumbra loop holds every point of the face's plane, on the face and
+ *    in view, that lies in the penumbra polyhedron widened by LOOP_TOL less
+ *    the cuts' rounding (< 1 unit per coordinate per cut); an umbra loop
+ *    holds only such points of the umbra polyhedron narrowed by LOOP_TOL
+ *    (less the same): sections.c's margins then make pixels conservative;
+ *  - the rows word of an entry, once known, bounds the rows its loops
+ *    reach (they depend on the face, the object and the view only), so a
+ *    later band may skip the entry without making its loops;
+ *  - the lists block is built front to back with core_grow (the most
+ *    recent block throughout) and its shape never changes afterwards (the
+ *    entries' state and rows words and the faces' band offsets do); the
+ *    band block is the newest block while it is made.
+ *
+ * Lists block (words): struct loop_lists, nfaces face record offsets (0:
+ * none), then per face with a record: its rows word, its band record
+ * offset (0: none in the current band), nlamps counts, then each lamp's
+ * entries, two words each (object and state, rows).
+ *
+ * Band block: struct loop_band, then face records: face, record words,
+ * per lamp (count, offset of its entries from the record), the entries
+ * (struct loop_entry), then their loop data (struct loop_head and points).
  */
 #include "loops.h"
 #include "classify.h"
 #include "fw.h"
+#include "hsr.h"
+#include "hw.h"
 #include "scene.h"
 #include "view.h"
 #include "volume.h"
 
-#define LOOP_MAXPTS 256 /* coordinates of one entry's loops on the stack (int16) */
+#define LOOP_MAXV 32       /* vertices of a face or a cut polygon */
+#define LOOP_E_OBJ 0x3FFFu /* entry word 0: the object */
+#define LOOP_E_KNOWN 0x4000u /* its rows word is set */
+#define LOOP_E_EMPTY 0x8000u /* its penumbra loop is empty: never a candidate */
 
-static int64_t loop_fplane(const struct scn_plane *pl, const struct fx_vec *x)
+struct loop_lists {
+    uint16_t nlamps, nfaces;
+    core_ix band;       /* the current band block, or CORE_NIL */
+    uint16_t maxlist;   /* longest list */
+    uint16_t bandh;     /* rows the next band tries (0: all that are left) */
+    uint16_t pad[3];
+};
+
+#define LOOP_LHDR ((uint32_t)(sizeof(struct loop_lists) / 2))
+#define LOOP_BHDR ((uint32_t)(sizeof(struct loop_band) / 2))
+
+/* rows r0..r1 (0..511) as one word: r0 / 2 and r1 / 2 in bytes (so the
+ * word stands for rows 2 (r0 / 2) .. 2 (r1 / 2) + 1, a superset) */
+static uint16_t loop_rows_pack(int r0, int r1)
 {
-    int64_t d = (int64_t)pl->n.x * x->x + (int64_t)pl->n.y * x->y + (int64_t)pl->n.z * x->z;
-    return fx_shr_round(d, FX_UNIT_FRAC) - pl->d;
+    r0 = r0 < 0 ? 0 : r0 > 511 ? 511 : r0;
+    r1 = r1 < 0 ? 0 : r1 > 511 ? 511 : r1;
+    return (uint16_t)((unsigned)(r0 >> 1) | (unsigned)(r1 >> 1) << 8);
 }
 
-/* Project vertex x from lamp end q onto the plane (app. 3-4):
- * x' = q + (x - q) F(q) / (F(q) - F(x)); then onto the picture, 1/8 px.
- * Returns -1 when it cannot (q not farther from the plane than x, behind
- * the eye, off the int16 range). */
-static int loop_project(struct fw *fw, const struct vw_view *v, const struct scn_plane *pl,
-                        const struct fx_vec *q, const struct fx_vec *x, int16_t *out)
+static int loop_rows_meet(uint16_t w, int j0, int j1)
 {
-    int64_t fq = loop_fplane(pl, q), fx = loop_fplane(pl, x);
-    (void)fw;
-    if (fq - fx <= 16 || fq <= 0)
-        return -1;
-    int64_t t = (fq << 30) / (fq - fx); /* Q30, in (0, 1] for fx >= 0 */
-    struct fx_vec d, y;
-    fx_sub(x, q, &d);
-    y.x = q->x + (int32_t)fx_shr_round((int64_t)d.x * t, 30);
-    y.y = q->y + (int32_t)fx_shr_round((int64_t)d.y * t, 30);
-    y.z = q->z + (int32_t)fx_shr_round((int64_t)d.z * t, 30);
-    int32_t X, Y;
-    if (vw_project(v, &y, &X, &Y) != 0)
-        return -1;
-    int32_t xs = (int32_t)fx_shr_round(X, 16 - 3), ys = (int32_t)fx_shr_round(Y, 16 - 3);
-    if (xs < -32000 || xs > 32000 || ys < -32000 || ys > 32000)
-        return -1;
-    out[0] = (int16_t)xs;
-    out[1] = (int16_t)ys;
-    return 0;
-}
-
-/* Project all n vertices of the silhouette at offset off in the record from
- * q, into pts (x, y pairs). */
-static int loop_sil(struct fw *fw, const struct vw_view *v, const struct scn_plane *pl,
-                    const struct vol_rec *r, const struct scn_object *ob, const struct fx_vec *q,
-                    unsigned off, unsigned n, int16_t *pts, int *behind)
-{
-    for (unsigned k = 0; k < n; k++) {
-        struct fx_vec x;
-        scn_vertex_m(fw, ob, vol_vertex(r, off + k), &x);
-        if (loop_fplane(pl, &x) < -16)
-            *behind = 1;
-        if (loop_project(fw, v, pl, q, &x, pts + 2 * k) != 0)
-            return -1;
-    }
-    return 0;
+    int r0 = 2 * (w & 0xFF), r1 = 2 * (w >> 8) + 1;
+    return r1 >= j0 && r0 < j1;
 }
 
 /* z of (b - a) x (c - a) */
@@ -83,6 +81,8 @@ static int64_t loop_turn(const int16_t *a, const int16_t *b, const int16_t *c)
 static unsigned loop_hull(const int16_t *p, unsigned n, int16_t *out)
 {
     unsigned start = 0, m = 0;
+    if (n < 3)
+        return 0;
     for (unsigned k = 1; k < n; k++)
         if (p[2 * k] < p[2 * start] || (p[2 * k] == p[2 * start] && p[2 * k + 1] < p[2 * start + 1]))
             start = k;
@@ -206,175 +206,394 @@ static int loop_candidate(struct fw *fw, unsigned l, core_ix vblk, unsigned f, u
     return vol_face_may_meet(fw, l, vblk, o, f);
 }
 
-/* Whether face f needs shadows from lamp l: front to the eye, class a/b. */
-static int loop_face_needed(struct fw *fw, const struct vw_view *v, unsigned l, unsigned f)
+/* --- the lists -------------------------------------------------------------- */
+
+static struct loop_lists *loop_hdr(struct fw *fw, core_ix lists)
 {
-    struct scn_plane pl;
-    int32_t s0, s1;
-    scn_plane(fw, f, &pl);
-    if (loop_fplane(&pl, &v->eye) <= 0)
-        return 0;
-    return cls_face(fw, l, f, &s0, &s1) != CLS_C && s1 > s0;
+    return (struct loop_lists *)core_ptr(&fw->core, lists);
 }
 
-/* Loops of entry (l, f, o) appended at the block's end; returns the flags.
- * The penumbra loop is stored as the convex hull of C1' and C2' (for a face
- * beyond V it is the paper's loop C1'[P_L..P_R] + C2'[P_R..P_L]; the hull
- * stays a superset of the face's shadow also when V reaches behind the
- * face's plane, where the paper's loop does not).  The umbra loop is the
- * paper's virtual umbra loop. */
-static uint16_t loop_make(struct fw *fw, const struct vw_view *v, unsigned l, core_ix vblk,
-                          unsigned f, unsigned o, core_ix blk, uint32_t *top)
+/* Face f's record in the lists, or 0. */
+static uint16_t *loop_frec(struct fw *fw, core_ix lists, unsigned f)
 {
-    const struct vol_rec *r = vol_get(fw, vblk, o);
-    if (r->vcase != VOL_A && r->vcase != VOL_B)
-        return LOOP_3D;
-    unsigned n1 = r->n1, n2 = r->n2;
-    if (4 * (n1 + n2) + 8 > LOOP_MAXPTS)
-        return LOOP_3D;
-    struct scn_plane pl;
-    scn_plane(fw, f, &pl);
-    struct scn_object *ob = scn_object(fw, o);
-    struct scn_lamp *la = scn_lamp(fw, l);
-    const struct fx_vec *q1 = r->swap ? &la->q2 : &la->q1, *q2 = r->swap ? &la->q1 : &la->q2;
-    int16_t all[LOOP_MAXPTS / 2], pts[LOOP_MAXPTS / 2];
-    int behind = 0;
-    if (loop_sil(fw, v, &pl, r, ob, q1, 0, n1, all, &behind) != 0 ||
-        loop_sil(fw, v, &pl, r, ob, q2, n1, n2, all + 2 * n1, &behind) != 0)
-        return LOOP_3D;
-    unsigned np = loop_hull(all, n1 + n2, pts), nu = 0;
-    if (np == 0)
-        return LOOP_3D;
-    uint16_t flags = 0;
-    if (loop_area2(pts, np) < 0)
-        flags |= LOOP_CCW; /* y down: a clockwise loop has positive area */
-    if (loop_area2(all, n1) < 0)
-        flags |= LOOP_UCCW;
-    if (behind) {
-        flags |= LOOP_NO_UMBRA;
-    } else if (r->vcase == VOL_A) {
-        /* C1'[P_R..P_L] + C2'[P_L..P_R] */
-        unsigned il1 = r->il1, ir1 = r->ir1, il2 = r->il2, ir2 = r->ir2;
-        int16_t *u = pts + 2 * np;
-        for (unsigned k = 0; k <= (il1 + n1 - ir1) % n1; k++, nu++) {
-            u[2 * nu] = all[2 * ((ir1 + k) % n1)];
-            u[2 * nu + 1] = all[2 * ((ir1 + k) % n1) + 1];
-        }
-        for (unsigned k = 0; k <= (ir2 + n2 - il2) % n2; k++, nu++) {
-            u[2 * nu] = all[2 * (n1 + (il2 + k) % n2)];
-            u[2 * nu + 1] = all[2 * (n1 + (il2 + k) % n2) + 1];
-        }
-    } else {
-        int16_t *u = pts + 2 * np;
-        for (unsigned k = 0; k < 2 * n2; k++)
-            u[k] = all[2 * n1 + k];
-        nu = n2;
-        flags &= (uint16_t)~LOOP_UCCW;
-        if (loop_area2(u, nu) < 0)
-            flags |= LOOP_UCCW;
-    }
-    uint32_t w = (uint32_t)(sizeof(struct loop_head) / 2) + 2 * (np + nu);
-    w = (w + 1) & ~1u;
-    core_grow(&fw->core, blk, w, "shadow loops");
-    uint16_t *base = (uint16_t *)core_ptr(&fw->core, blk);
-    struct loop_head *h = (struct loop_head *)(base + *top);
-    int16_t *dst = (int16_t *)(h + 1);
-    int ymin = INT16_MAX, ymax = INT16_MIN;
-    for (unsigned k = 0; k < 2 * (np + nu); k++) {
-        dst[k] = pts[k];
-        if (k & 1) {
-            if (pts[k] < ymin)
-                ymin = pts[k];
-            if (pts[k] > ymax)
-                ymax = pts[k];
-        }
-    }
-    h->np = (uint16_t)np;
-    h->nu = (uint16_t)nu;
-    h->ymin = (int16_t)ymin;
-    h->ymax = (int16_t)ymax;
-    *top += w;
-    return flags;
+    uint16_t *base = (uint16_t *)core_ptr(&fw->core, lists);
+    uint16_t off = base[LOOP_LHDR + f];
+    return off ? base + off : 0;
 }
 
-core_ix loop_build(struct fw *fw, const core_ix *vol_blk, uint32_t *words)
+core_ix loop_build(struct fw *fw, const core_ix *vol_blk, uint32_t keep, uint32_t *words)
 {
     struct scn_scene *sc = scn_get(fw);
-    const struct vw_view *v = vw_get(fw);
     unsigned nl = sc->nlamps, nf = sc->nfaces, no = sc->nobjects;
-    uint32_t top = (uint32_t)(sizeof(struct loop_block) / 2) + nl * nf;
-    top = (top + 1) & ~1u;
-    /* what passes 1 and 2 will still need: their lines and row list */
-    uint32_t reserve = LOOP_RESERVE + 3 * (uint32_t)nf;
-    if (core_free_words(&fw->core) < reserve + top + 2) {
-        *words = 0;
+    uint32_t top = (LOOP_LHDR + nf + 1u) & ~1u;
+    *words = 0;
+    if (core_free_words(&fw->core) < keep + top + 2 || no > LOOP_E_OBJ + 1u)
         return CORE_NIL; /* no room: the exact test at every pixel */
-    }
-    core_ix blk = core_alloc(&fw->core, CORE_FRAME, top, "shadow loops");
-    struct loop_block *b = (struct loop_block *)core_ptr(&fw->core, blk);
-    b->nlamps = (uint16_t)nl;
-    b->nfaces = (uint16_t)nf;
-    uint16_t npairs = 0, maxlist = 0;
-    for (unsigned l = 0; l < nl; l++) {
-        for (unsigned f = 0; f < nf; f++) {
-            if (!loop_face_needed(fw, v, l, f))
+    core_ix blk = core_alloc(&fw->core, CORE_FRAME, top, "shadow lists");
+    struct loop_lists *h = loop_hdr(fw, blk);
+    h->nlamps = (uint16_t)nl;
+    h->nfaces = (uint16_t)nf;
+    h->band = CORE_NIL;
+    uint16_t maxlist = 0;
+    for (unsigned f = 0; f < nf; f++) {
+        int y0, y1;
+        if (hsr_face_rows(fw, f, &y0, &y1) != 0)
+            continue; /* pass 1 draws none of it */
+        uint32_t rw = 2u + nl, start = top;
+        if (core_free_words(&fw->core) < keep + rw + 2u)
+            break; /* the faces from here on get no list */
+        core_grow(&fw->core, blk, rw, "shadow lists");
+        top += rw;
+        int full = 0;
+        for (unsigned l = 0; l < nl && !full; l++) {
+            int32_t s0, s1;
+            if (cls_face(fw, l, f, &s0, &s1) == CLS_C || s1 <= s0)
                 continue;
-            /* count, then the list, then each entry's loops */
             unsigned cnt = 0;
-            for (unsigned o = 0; o < no; o++)
-                cnt += (unsigned)loop_candidate(fw, l, vol_blk[l], f, o);
-            uint32_t lw = (2 + 4 * cnt + 1) & ~1u;
-            /* room for the list and, per line, its sections (4 words an
-             * entry); else no list: the exact test for this face */
-            if (core_free_words(&fw->core) < reserve + lw + 4 * ((uint32_t)npairs + cnt) +
-                                                 maxlist + cnt)
-                continue;
-            core_grow(&fw->core, blk, lw, "shadow loops");
-            uint16_t *base = (uint16_t *)core_ptr(&fw->core, blk);
-            uint32_t lst = top;
-            base[(sizeof(struct loop_block) / 2) + l * nf + f] = (uint16_t)lst;
-            base[lst] = (uint16_t)cnt;
-            top += lw;
-            if (cnt > maxlist)
-                maxlist = (uint16_t)cnt;
-            unsigned k = 0;
-            for (unsigned o = 0; o < no && k < cnt; o++) {
+            for (unsigned o = 0; o < no; o++) {
                 if (!loop_candidate(fw, l, vol_blk[l], f, o))
                     continue;
-                uint32_t data = top;
-                uint16_t flags = LOOP_3D;
-                if (core_free_words(&fw->core) >= reserve + 4 * ((uint32_t)npairs + 1 + cnt) +
-                                                      maxlist + cnt + 4 * LOOP_MAXPTS)
-                    flags = loop_make(fw, v, l, vol_blk[l], f, o, blk, &top);
-                base = (uint16_t *)core_ptr(&fw->core, blk);
-                struct loop_entry *e = (struct loop_entry *)(base + lst + 2) + k;
-                e->obj = (uint16_t)o;
-                e->flags = flags;
-                e->data = (uint16_t)data;
-                e->pair = 0xFFFF;
-                if (!(flags & LOOP_3D))
-                    e->pair = npairs++;
-                k++;
+                if (core_free_words(&fw->core) < keep + 4u) {
+                    full = 1;
+                    break;
+                }
+                core_grow(&fw->core, blk, 2, "shadow lists");
+                uint16_t *e = (uint16_t *)core_ptr(&fw->core, blk) + top;
+                e[0] = (uint16_t)o;
+                e[1] = 0;
+                top += 2;
+                cnt++;
             }
+            ((uint16_t *)core_ptr(&fw->core, blk))[start + 2 + l] = (uint16_t)cnt;
+            if (cnt > maxlist)
+                maxlist = (uint16_t)cnt;
         }
+        if (full) {
+            core_shrink(&fw->core, blk, start); /* this face gets none */
+            top = start;
+            break;
+        }
+        uint16_t *base = (uint16_t *)core_ptr(&fw->core, blk);
+        base[start] = loop_rows_pack(y0, y1);
+        base[start + 1] = 0;
+        base[LOOP_LHDR + f] = (uint16_t)start;
     }
-    b = (struct loop_block *)core_ptr(&fw->core, blk);
-    b->npairs = npairs;
-    b->maxlist = maxlist;
+    if (top & 1u) {
+        core_grow(&fw->core, blk, 1, "shadow lists");
+        top++;
+    }
+    h = loop_hdr(fw, blk);
+    h->maxlist = maxlist;
     *words = top;
     return blk;
 }
 
-const struct loop_entry *loop_list(struct fw *fw, core_ix blk, unsigned l, unsigned f,
+/* --- the loops of one entry ------------------------------------------------- */
+
+/* Cut pts[0..n) to the view: in front of the eye by 4 times pass 1's near
+ * distance, and within two picture half-widths of the axis (|xr|, |yu| <=
+ * 2 zf): every point pass 2 can ask about is kept, and every kept point
+ * projects within the int16 range of 1/8 px.  Returns the count or -1. */
+static int loop_view_cut(const struct vw_view *v, struct fx_vec *pts, int n, struct fx_vec *tmp)
+{
+    int64_t g[LOOP_MAXV];
+    for (int c = 0; c < 5 && n > 0; c++) {
+        int64_t h = 0;
+        for (int k = 0; k < n; k++) {
+            struct fx_vec d;
+            fx_sub(&pts[k], &v->eye, &d);
+            int64_t zf = fx_dot(&d, &v->fs); /* Q18.46 */
+            int64_t s = c == 0 ? 0 : fx_dot(&d, c < 3 ? &v->rc : &v->uc);
+            g[k] = c == 0 ? zf : 2 * zf + ((c & 1) ? s : -s);
+        }
+        if (c == 0)
+            h = (int64_t)v->near_zf << 10; /* Q26.38 -> Q18.46, times 4 */
+        n = vol_clip_plane(pts, n, g, h, tmp, LOOP_MAXV);
+    }
+    return n;
+}
+
+/* pts[0..n) projected (1/8 px) into out and their hull into hull: returns
+ * the hull's size, 0 when degenerate, -1 when a point does not project. */
+static int loop_project(const struct vw_view *v, const struct fx_vec *pts, int n, int16_t *out,
+                        int16_t *hull)
+{
+    for (int k = 0; k < n; k++) {
+        int32_t X, Y;
+        if (vw_project(v, &pts[k], &X, &Y) != 0)
+            return -1;
+        int32_t xs = (int32_t)fx_shr_round(X, 16 - 3), ys = (int32_t)fx_shr_round(Y, 16 - 3);
+        if (xs < -32000 || xs > 32000 || ys < -32000 || ys > 32000)
+            return -1;
+        out[2 * k] = (int16_t)xs;
+        out[2 * k + 1] = (int16_t)ys;
+    }
+    return (int)loop_hull(out, (unsigned)n, hull);
+}
+
+/* The loops of entry (l, f, o) into pts (penumbra hull, then umbra hull):
+ * returns 1 (*np, *nu, *flags set), 0 when the penumbra loop is empty, -1
+ * when the loops cannot be made (then the face gets no list). */
+static int loop_make(struct fw *fw, const struct vw_view *v, unsigned l, core_ix vblk,
+                     unsigned f, unsigned o, int16_t *pts, unsigned *np, unsigned *nu,
+                     uint16_t *flags)
+{
+    struct scn_face *fc = scn_face(fw, f);
+    struct scn_object *fo = scn_object(fw, fc->object);
+    const uint16_t *fv = scn_face_verts(fc);
+    int nv = fc->nverts;
+    struct fx_vec a[LOOP_MAXV], t[LOOP_MAXV];
+    int16_t proj[2 * LOOP_MAXV];
+    if (nv > LOOP_MAXV)
+        return -1;
+    *flags = 0;
+    for (int umbra = 0; umbra < 2; umbra++) {
+        for (int k = 0; k < nv; k++)
+            scn_vertex_m(fw, fo, fv[k], &a[k]);
+        int n = vol_clip(fw, l, vblk, o, umbra, umbra ? -LOOP_TOL : LOOP_TOL, a, nv, t,
+                         LOOP_MAXV);
+        if (n > 0)
+            n = loop_view_cut(v, a, n, t);
+        if (n < 0)
+            return -1;
+        int16_t *dst = umbra ? pts + 2 * *np : pts;
+        int m = 0;
+        if (n > 0) {
+            m = loop_project(v, a, n, proj, dst);
+            if (m < 0)
+                return -1;
+        }
+        if (!umbra) {
+            if (n == 0)
+                return 0;
+            if (m == 0) {
+                /* a sliver seen edge-on: its box */
+                int16_t x0 = INT16_MAX, x1 = INT16_MIN, y0 = INT16_MAX, y1 = INT16_MIN;
+                for (int k = 0; k < n; k++) {
+                    int16_t x = proj[2 * k], y = proj[2 * k + 1];
+                    x0 = x < x0 ? x : x0;
+                    x1 = x > x1 ? x : x1;
+                    y0 = y < y0 ? y : y0;
+                    y1 = y > y1 ? y : y1;
+                }
+                const int16_t box[8] = {x0, y0, x1, y0, x1, y1, x0, y1};
+                for (int k = 0; k < 8; k++)
+                    dst[k] = box[k];
+                m = 4;
+            }
+            *np = (unsigned)m;
+            if (loop_area2(dst, (unsigned)m) < 0)
+                *flags |= LOOP_CCW; /* y down: a clockwise loop has positive area */
+        } else {
+            *nu = (unsigned)m;
+            if (m == 0)
+                *flags |= LOOP_NO_UMBRA;
+            else if (loop_area2(dst, (unsigned)m) < 0)
+                *flags |= LOOP_UCCW;
+        }
+    }
+    return 1;
+}
+
+/* --- bands ------------------------------------------------------------------- */
+
+/* Words the band's lines need beyond the caller's reserve. */
+static uint32_t loop_line_need(unsigned nl, uint32_t npairs, uint32_t maxlist)
+{
+    return LOOP_LINE_WORDS_PAIR * npairs + (nl + 1u) * maxlist + 8u;
+}
+
+/* Fill band block bb (its header only) for rows [j0, j1).  Returns 1 when
+ * every face on those rows got its record, 0 when core ran short (the
+ * records made so far stay). */
+static int loop_band_fill(struct fw *fw, core_ix lists, const core_ix *vol_blk, core_ix bb,
+                          int j0, int j1, uint32_t reserve)
+{
+    const struct vw_view *v = vw_get(fw);
+    struct loop_lists *lh = loop_hdr(fw, lists);
+    unsigned nl = lh->nlamps, nf = lh->nfaces;
+    uint32_t top = LOOP_BHDR, npairs = 0, maxlist = 0, nrec = 0;
+    int16_t pts[4 * LOOP_MAXV];
+    for (unsigned f = 0; f < nf; f++) {
+        uint16_t *fr = loop_frec(fw, lists, f);
+        if (!fr || !loop_rows_meet(fr[0], j0, j1))
+            continue;
+        /* slots: the entries whose loops may reach the rows */
+        uint32_t slots = 0, ent = 0;
+        for (unsigned l = 0; l < nl; l++) {
+            const uint16_t *e = fr + 2 + nl + 2 * ent;
+            for (unsigned k = 0; k < fr[2 + l]; k++, e += 2)
+                if (!(e[0] & LOOP_E_EMPTY) &&
+                    (!(e[0] & LOOP_E_KNOWN) || loop_rows_meet(e[1], j0, j1)))
+                    slots++;
+            ent += fr[2 + l];
+        }
+        uint32_t start = top, hw = (2u + 2u * nl + 1u) & ~1u;
+        uint32_t rw = hw + 4u * slots;
+        uint32_t save_pairs = npairs, save_max = maxlist;
+        if (core_free_words(&fw->core) <
+            reserve + rw + loop_line_need(nl, npairs + slots, maxlist > slots ? maxlist : slots))
+            return 0;
+        core_grow(&fw->core, bb, rw, "shadow band");
+        top += rw;
+        uint16_t *rec = (uint16_t *)core_ptr(&fw->core, bb) + start;
+        rec[0] = (uint16_t)f;
+        uint32_t slot = hw;
+        int ok = 1;
+        ent = 0;
+        for (unsigned l = 0; l < nl && ok; l++) {
+            unsigned cnt = fr[2 + l], n = 0;
+            rec = (uint16_t *)core_ptr(&fw->core, bb) + start;
+            rec[2 + 2 * l + 1] = (uint16_t)slot;
+            uint32_t first = slot;
+            for (unsigned k = 0; k < cnt && ok; k++) {
+                fr = loop_frec(fw, lists, f);
+                uint16_t *e = fr + 2 + nl + 2 * (ent + k);
+                if ((e[0] & LOOP_E_EMPTY) ||
+                    ((e[0] & LOOP_E_KNOWN) && !loop_rows_meet(e[1], j0, j1)))
+                    continue;
+                unsigned o = e[0] & LOOP_E_OBJ, np = 0, nu = 0;
+                uint16_t flags;
+                int r = loop_make(fw, v, l, vol_blk[l], f, o, pts, &np, &nu, &flags);
+                if (r < 0) {
+                    ok = 0;
+                    break;
+                }
+                fr = loop_frec(fw, lists, f);
+                e = fr + 2 + nl + 2 * (ent + k);
+                if (r == 0) {
+                    e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY;
+                    continue;
+                }
+                int ymin = INT16_MAX, ymax = INT16_MIN;
+                for (unsigned q = 0; q < np + nu; q++) {
+                    int y = pts[2 * q + 1];
+                    ymin = y < ymin ? y : ymin;
+                    ymax = y > ymax ? y : ymax;
+                }
+                /* the rows whose band (centre +- 2/8 px) meets [ymin, ymax] */
+                int r0 = -((-(ymin - 6)) >> 3), r1 = (ymax - 2) >> 3;
+                if (r1 < r0) {
+                    e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY; /* between two rows' bands */
+                    continue;
+                }
+                e[1] = loop_rows_pack(r0, r1);
+                e[0] |= LOOP_E_KNOWN;
+                if (!loop_rows_meet(e[1], j0, j1))
+                    continue;
+                uint32_t dw = ((uint32_t)(sizeof(struct loop_head) / 2) + 2u * (np + nu) + 1u) & ~1u;
+                uint32_t mx = n + 1 > maxlist ? n + 1 : maxlist;
+                if (core_free_words(&fw->core) < reserve + dw + loop_line_need(nl, npairs + 1, mx)) {
+                    ok = -1;
+                    break;
+                }
+                core_grow(&fw->core, bb, dw, "shadow band");
+                uint16_t *bp = (uint16_t *)core_ptr(&fw->core, bb);
+                struct loop_head *hd = (struct loop_head *)(bp + top);
+                hd->np = (uint16_t)np;
+                hd->nu = (uint16_t)nu;
+                hd->ymin = (int16_t)ymin;
+                hd->ymax = (int16_t)ymax;
+                int16_t *dst = (int16_t *)(hd + 1);
+                for (unsigned q = 0; q < 2 * (np + nu); q++)
+                    dst[q] = pts[q];
+                struct loop_entry *le = (struct loop_entry *)(bp + start + slot);
+                le->obj = (uint16_t)o;
+                le->flags = flags;
+                le->pair = (uint16_t)npairs++;
+                le->data = (uint16_t)top;
+                top += dw;
+                slot += 4;
+                n++;
+            }
+            rec = (uint16_t *)core_ptr(&fw->core, bb) + start;
+            rec[2 + 2 * l] = (uint16_t)n;
+            (void)first;
+            if (n > maxlist)
+                maxlist = n;
+            ent += cnt;
+        }
+        if (ok <= 0) {
+            /* this face gets no record in the band */
+            core_shrink(&fw->core, bb, start);
+            top = start;
+            npairs = save_pairs;
+            maxlist = save_max;
+            if (ok < 0)
+                return 0; /* core ran short */
+            continue;     /* its loops cannot be made: the exact test */
+        }
+        rec = (uint16_t *)core_ptr(&fw->core, bb) + start;
+        rec[1] = (uint16_t)(top - start);
+        fr = loop_frec(fw, lists, f);
+        fr[1] = (uint16_t)start;
+        nrec++;
+        struct loop_band *bh = (struct loop_band *)core_ptr(&fw->core, bb);
+        bh->npairs = (uint16_t)npairs;
+        bh->maxlist = (uint16_t)maxlist;
+        bh->nrec = (uint16_t)nrec;
+    }
+    return 1;
+}
+
+core_ix loop_band(struct fw *fw, core_ix lists, const core_ix *vol_blk, core_ix band, int j,
+                  uint32_t reserve)
+{
+    struct loop_lists *lh = loop_hdr(fw, lists);
+    unsigned nf = lh->nfaces;
+    if (band == CORE_NIL) {
+        if (core_free_words(&fw->core) < reserve + LOOP_BHDR + 2u)
+            return CORE_NIL;
+        band = core_alloc(&fw->core, CORE_FRAME, LOOP_BHDR, "shadow band");
+    }
+    lh = loop_hdr(fw, lists);
+    lh->band = band;
+    int h = lh->bandh ? lh->bandh : HW_DSP_HEIGHT - j;
+    for (;;) {
+        int j1 = j + h > HW_DSP_HEIGHT ? HW_DSP_HEIGHT : j + h;
+        for (unsigned f = 0; f < nf; f++) {
+            uint16_t *fr = loop_frec(fw, lists, f);
+            if (fr)
+                fr[1] = 0;
+        }
+        core_shrink(&fw->core, band, LOOP_BHDR);
+        struct loop_band *bh = (struct loop_band *)core_ptr(&fw->core, band);
+        bh->j0 = (int16_t)j;
+        bh->j1 = (int16_t)j1;
+        bh->npairs = 0;
+        bh->maxlist = 0;
+        bh->nrec = 0;
+        int done = loop_band_fill(fw, lists, vol_blk, band, j, j1, reserve);
+        if (done || h == 1) {
+            lh = loop_hdr(fw, lists);
+            /* the next band: as tall, or twice when this one took less
+             * than half of what was free */
+            if (done && j1 < HW_DSP_HEIGHT && h < HW_DSP_HEIGHT &&
+                core_free_words(&fw->core) > core_size(&fw->core, band) + reserve)
+                h *= 2;
+            lh->bandh = (uint16_t)(h > HW_DSP_HEIGHT ? HW_DSP_HEIGHT : h);
+            if (!done)
+                bh->j1 = (int16_t)(j + 1);
+            return band;
+        }
+        h = (h + 1) / 2;
+    }
+}
+
+core_ix loop_band_of(struct fw *fw, core_ix lists)
+{
+    return loop_hdr(fw, lists)->band;
+}
+
+const struct loop_entry *loop_list(struct fw *fw, core_ix lists, unsigned l, unsigned f,
                                    unsigned *n)
 {
-    const uint16_t *base = (const uint16_t *)core_ptr(&fw->core, blk);
-    const struct loop_block *b = (const struct loop_block *)base;
-    uint16_t off = base[(sizeof(struct loop_block) / 2) + l * b->nfaces + f];
-    if (off == 0) {
-        *n = 0;
+    const struct loop_lists *lh = loop_hdr(fw, lists);
+    const uint16_t *fr = loop_frec(fw, lists, f);
+    *n = 0;
+    if (!fr || !fr[1] || lh->band == CORE_NIL)
         return 0;
-    }
-    *n = base[off];
-    return (const struct loop_entry *)(base + off + 2);
+    const uint16_t *rec = (const uint16_t *)core_ptr(&fw->core, lh->band) + fr[1];
+    *n = rec[2 + 2 * l];
+    return (const struct loop_entry *)(rec + rec[2 + 2 * l + 1]);
 }

@@ -14,7 +14,7 @@
  *  - lamp parts given to lum_part lie within [0, len] of the illum.h lamp;
  *  - levels are computed by shade_level only;
  *  - shd_visible is asked for every lamp at every face pixel that the
- *    per-span queries (shd_lit_sections, shd_lit_segment) do not certify
+ *    per-span queries (shd_lit_sections) do not certify
  *    as SHD_LIT with the whole range for every lamp; certified pixels whose
  *    ray does not graze are counted lit and deferred, as those answers
  *    would have made them, without their point (under HW_SW_PER_PIXEL
@@ -258,7 +258,7 @@ static int32_t shade_at(int32_t eye, int64_t d, int64_t tau)
  * none does (den is linear in i), and shade_point's points lie within 0.52
  * units of the segment between the exact intersections of the rays with the
  * plane that the rounded n . fc, n . rs, n . us define (den is exact for
- * it; the rest is t's 2^-29 and P's rounding): shd_lit_segment's premise. */
+ * it; the rest is t's 2^-29 and P's rounding). */
 static int shade_graze(const struct shade_face *sf, int i)
 {
     int64_t k = 2 * i - 511;
@@ -809,41 +809,20 @@ static void shade_defer(const struct shade_ctx *cx, const struct shade_face *sf,
     }
 }
 
-/* The last pixel of i..fend that lamp l certainly lights wholly (SHD_LIT,
- * the whole range) on face sf, from the sections (shd_lit_sections) and,
- * for the list's 3D entries, the segment between the points of i and of a
- * later pixel (shd_lit_segment), halved until it is cleared; i - 1 when
- * not even a short span is (then lamp l holds off its next query for
- * SHADE_HOLD pixels: those pixels take the per-pixel path, as any may).
- * pa: pixel i's point, computed once (*havep). */
-#define SHADE_SEG_MIN 8
-#define SHADE_HOLD 4
+/* The last pixel from i on that lamp l certainly lights wholly (SHD_LIT,
+ * the whole range) on face sf, from the sections (shd_lit_sections); i - 1
+ * when pixel i needs its query (then lamp l holds off its next query until
+ * past the section holding i, or for the row when the face has no
+ * sections on it: those pixels take the per-pixel path, as any may). */
 static int shade_lit_query(const struct shade_ctx *cx, const struct shade_face *sf, unsigned l,
-                           int i, int fend, struct fx_vec *pa, int *havep)
+                           int i)
 {
-    int n3d, resume, e = shd_lit_sections(cx->fw, l, (unsigned)sf->f, i, &n3d, &resume);
-    if (n3d < 0)
+    int nosec, resume, e = shd_lit_sections(cx->fw, l, (unsigned)sf->f, i, &nosec, &resume);
+    if (nosec)
         cx->lamps[l].hold = INT16_MAX; /* not for this face on this row */
     else if (e < i)
         cx->lamps[l].hold = resume;    /* inside a section: not before its end */
-    if (e < i || n3d <= 0)
-        return e;
-    int b = e < fend ? e : fend;
-    if (!*havep) {
-        shade_point(sf, cx->v, i, cx->j, pa);
-        *havep = 1;
-    }
-    for (;;) {
-        struct fx_vec pb;
-        if (!shade_point(sf, cx->v, b, cx->j, &pb) &&
-            shd_lit_segment(cx->fw, l, (unsigned)sf->f, &cx->v->eye, pa, &pb))
-            return b;
-        if (b - i < SHADE_SEG_MIN)
-            break;
-        b = i + (b - i) / 2;
-    }
-    cx->lamps[l].hold = i + SHADE_HOLD;
-    return i - 1;
+    return e;
 }
 
 void shade_pass2(struct fw *fw)
@@ -890,6 +869,10 @@ void shade_pass2(struct fw *fw)
     }
     cx.hint = hint;
     for (int j = 0; j < HW_DSP_HEIGHT; j++) {
+        /* the shadow code first: it may remake its band of loops, which
+         * needs no CORE_LINE block held */
+        if (!noshadows)
+            shd_line(fw, j);
         /* one line of 1024 words: the faces are read into its upper half,
          * pixel i's colour goes to words 2i, 2i+1 -- which only ever
          * overwrites faces of pixels already read (512 + i' <= 2i + 1
@@ -904,9 +887,6 @@ void shade_pass2(struct fw *fw)
         uint16_t *cline = (uint16_t *)core_ptr(&fw->core, cix);
         struct shade_lamp *lamps = (struct shade_lamp *)core_ptr(&fw->core, lix);
         dsp_read_faces(j, fix);
-        if (!noshadows)
-            shd_line(fw, j);
-        /* shd_line may allocate: pointers into core are taken after it */
         fline = (uint16_t *)core_ptr(&fw->core, fix);
         cline = (uint16_t *)core_ptr(&fw->core, cix);
         lamps = (struct shade_lamp *)core_ptr(&fw->core, lix);
@@ -943,15 +923,12 @@ void shade_pass2(struct fw *fw)
              * with the whole range from every lamp: a lit, smooth,
              * deferred pixel), without the point */
             if (!perpix && !shade_graze(&sf, i)) {
-                int lit = 1, havep = 0;
-                struct fx_vec pa;
+                int lit = 1;
                 for (unsigned l = 0; lit && l < nl; l++) {
                     if (!shade_lamp_on(&lamps[l]))
                         continue;
                     if (lamps[l].lit < i && lamps[l].hold <= i)
-                        lamps[l].lit = noshadows ? INT16_MAX
-                                                 : shade_lit_query(&cx, &sf, l, i, fend, &pa,
-                                                                   &havep);
+                        lamps[l].lit = noshadows ? INT16_MAX : shade_lit_query(&cx, &sf, l, i);
                     lit = lamps[l].lit >= i;
                 }
                 if (lit) {

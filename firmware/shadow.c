@@ -13,18 +13,16 @@
  *  - parts are sorted, disjoint, within the lit range, each s0 < s1;
  *  - SHD_DARK iff the lit range is empty; SHD_UMBRA iff it is not but no
  *    part is visible; SHD_LIT iff the one part is the whole lit range;
- *  - shd_lit_until / shd_lit_sections / shd_lit_segment claim a pixel only
- *    where shd_visible would take one of its SHD_LIT exits with the whole
- *    range: outside every active section of the face's list on the line,
- *    and outside the penumbra polyhedron of each of its 3D entries (a
- *    plane, both ends of the segment, with the rounding margin) or that
- *    entry VOL_NONE (tests/test_shadow.c checks every claimed pixel).
+ *  - shd_lit_until / shd_lit_sections claim a pixel only where shd_visible
+ *    would take one of its SHD_LIT exits with the whole range: outside
+ *    every active section of the face's band list on the line
+ *    (tests/test_shadow.c checks every claimed pixel).
  *
- * Core: the state block and the polyhedra are CORE_LAMP, the loops, the
- * plane cache of the 3D fallback (shd_planes) and penumbra.c's scene tables
- * (shd_pen_tables) CORE_FRAME, the sections
- * CORE_LINE (taken by shd_line after the caller's own line blocks; the
- * caller releases CORE_LINE after the line).
+ * Core: the state block and the polyhedra are CORE_LAMP, the lists (loops.h)
+ * and penumbra.c's scene tables (shd_pen_tables) CORE_FRAME, the band of
+ * loops the newest CORE_FRAME block (remade by shd_line when the line is
+ * past it, with no CORE_LINE block held), the sections and run state
+ * CORE_LINE (the caller releases CORE_LINE after the line).
  */
 #include "shadow.h"
 #include "classify.h"
@@ -42,14 +40,14 @@
  * nlamps eq. 7 frames. */
 struct shd_ctl {
     uint16_t nlamps;
-    core_ix loops;     /* CORE_FRAME loop block, or CORE_NIL */
+    core_ix loops;     /* CORE_FRAME lists block (loops.h), or CORE_NIL */
     core_ix line;      /* this line's sections (CORE_LINE), or CORE_NIL */
     int16_t j;         /* the line they are for */
     uint32_t poly_words, loop_words;
-    core_ix planes;    /* CORE_FRAME plane cache (shd_planes), or CORE_NIL */
     core_ix runs;      /* this line's run state (CORE_LINE), or CORE_NIL */
     uint16_t run_words; /* words a lamp in it */
     core_ix pen;       /* CORE_FRAME penumbra tables (penumbra.h), or CORE_NIL */
+    uint16_t pad;
 };
 
 /* Per lamp, in a CORE_LINE block after the sections (when core allows):
@@ -62,7 +60,7 @@ struct shd_ctl {
 struct shd_run {
     int16_t f;          /* the face, -1: none yet */
     uint16_t n;         /* active entries (idx[]) */
-    uint16_t n3d;       /* of which LOOP_3D */
+    uint16_t pad0;
     uint16_t nolist;    /* 1: the face has no list (the exact test) */
     int16_t x0, x1;     /* union of the active sections, 1/8 px (x0 > x1: none) */
     int16_t cls;        /* cls_face of (l, f) */
@@ -107,95 +105,36 @@ static enum shd_state shd_whole(int cls, int32_t s0, int32_t s1, struct shd_part
     return SHD_LIT;
 }
 
-/* Core the optional blocks (penumbra tables, plane cache) leave free: what
- * passes 1 and 2 and the per-line sections and run state need. */
-static uint32_t shd_reserve(struct fw *fw)
+/* Core the lists leave free: what pass 1 needs (its row list and lines),
+ * or pass 2 (its lines, thresholds and the smallest band), whichever is
+ * more. */
+static uint32_t shd_keep_words(struct fw *fw)
 {
-    struct shd_ctl *st = shd_get(fw);
-    uint32_t reserve = LOOP_RESERVE + 3u * scn_get(fw)->nfaces;
-    if (st->loops != CORE_NIL) {
-        const struct loop_block *lb = (const struct loop_block *)core_ptr(&fw->core, st->loops);
-        reserve += 4u * lb->npairs + lb->maxlist + 8u;
-    }
-    return reserve;
+    struct scn_scene *sc = scn_get(fw);
+    uint32_t pass1 = 3u * sc->nfaces + 3u * HW_DSP_WIDTH + 64u;
+    uint32_t pass2 = LOOP_RESERVE + 2048u + 32u * sc->nlamps;
+    return pass1 > pass2 ? pass1 : pass2;
+}
+
+/* What the band leaves free for the caller's line blocks and the run state
+ * (loops.c adds the sections and the lists' share of the runs). */
+static uint32_t shd_line_words(struct fw *fw)
+{
+    return 2u * HW_DSP_WIDTH + 64u +
+           ((uint32_t)(sizeof(struct shd_run) / 2) + 16u) * scn_get(fw)->nlamps;
 }
 
 /* penumbra.c's scene tables (penumbra.h), when core allows (else
  * pen_lamp_init and the plain scan: same answers). */
 static void shd_pen_tables(struct fw *fw)
 {
-    uint32_t fr = core_free_words(&fw->core), res = shd_reserve(fw) + 64u;
+    uint32_t fr = core_free_words(&fw->core), res = shd_keep_words(fw) + 64u;
     uint32_t w = fr > res ? pen_tables_words(fw, fr - res) : 0;
     if (w == 0)
         return;
     core_ix b = core_alloc(&fw->core, CORE_FRAME, w, "penumbra tables");
     pen_tables_fill(fw, core_ptr(&fw->core, b), w);
     shd_get(fw)->pen = b;
-}
-
-/* The plane cache of the 3D fallback (3.5.2): for every (lamp, object) of a
- * LOOP_3D entry, the object's bounding planes precomputed (volume.h,
- * vol_cache_*), so that the per-pixel vol_inside costs a few
- * multiplications a plane instead of rebuilding every plane from
- * millimetre vertices.  Block: nlamps x nobjects word offsets of the
- * records (0: none, the direct vol_inside), then the records, 8-byte
- * aligned.  Built while core stays above what passes 1 and 2 and the
- * per-line sections need; objects past that keep the direct test (same
- * answers, only slower). */
-static void shd_planes(struct fw *fw)
-{
-    struct shd_ctl *st = shd_get(fw);
-    struct scn_scene *sc = scn_get(fw);
-    unsigned nl = sc->nlamps, no = sc->nobjects, nf = sc->nfaces;
-    uint32_t reserve = shd_reserve(fw);
-    uint32_t top = (nl * no + 4u) & ~1u;
-    st->planes = CORE_NIL;
-    if (core_free_words(&fw->core) < reserve + top + 64u)
-        return;
-    core_ix blk = core_alloc(&fw->core, CORE_FRAME, top, "shadow plane cache");
-    uint16_t *tab = (uint16_t *)core_ptr(&fw->core, blk);
-    for (unsigned k = 0; k < nl * no; k++)
-        tab[k] = 0;
-    st = shd_get(fw);
-    st->planes = blk;
-    for (unsigned l = 0; l < nl; l++) {
-        core_ix vb = shd_vol(fw)[l];
-        for (unsigned f = 0; f < nf; f++) {
-            unsigned n;
-            const struct loop_entry *e = loop_list(fw, st->loops, l, f, &n);
-            for (unsigned k = 0; e && k < n; k++) {
-                unsigned o = e[k].obj;
-                tab = (uint16_t *)core_ptr(&fw->core, blk);
-                if (!(e[k].flags & LOOP_3D) || tab[l * no + o])
-                    continue;
-                unsigned slots = vol_cache_slots(fw, l, vb, o);
-                /* 8-byte alignment of the record */
-                uint32_t at = top;
-                if (((uintptr_t)(tab + at)) & 7)
-                    at += (uint32_t)((8 - (((uintptr_t)(tab + at)) & 7)) / 2);
-                uint32_t w = at - top + 4u * slots;
-                if (slots == 0 || at + 4u * slots > 0xFFFFu ||
-                    core_free_words(&fw->core) < reserve + w)
-                    continue;
-                core_grow(&fw->core, blk, w, "shadow plane cache");
-                tab = (uint16_t *)core_ptr(&fw->core, blk);
-                vol_cache_fill(fw, l, vb, o, (int64_t *)(void *)(tab + at));
-                tab[l * no + o] = (uint16_t)at;
-                top = at + 4u * slots;
-            }
-        }
-    }
-}
-
-/* Object o's plane record for lamp l, or 0. */
-static const int64_t *shd_plane_rec(struct fw *fw, const struct shd_ctl *st, unsigned l,
-                                    unsigned o)
-{
-    if (st->planes == CORE_NIL)
-        return 0;
-    const uint16_t *tab = (const uint16_t *)core_ptr(&fw->core, st->planes);
-    uint16_t at = tab[l * scn_get(fw)->nobjects + o];
-    return at ? (const int64_t *)(const void *)(tab + at) : 0;
 }
 
 void shd_prepare(struct fw *fw)
@@ -209,7 +148,6 @@ void shd_prepare(struct fw *fw)
     st->loops = CORE_NIL;
     st->line = CORE_NIL;
     st->j = -1;
-    st->planes = CORE_NIL;
     st->runs = CORE_NIL;
     st->run_words = 0;
     st->pen = CORE_NIL;
@@ -236,11 +174,9 @@ void shd_prepare(struct fw *fw)
     shd_pen_tables(fw);
     st = shd_get(fw);
     if (!(fw->switches & HW_SW_PROBE) && fw->view != CORE_NIL) {
-        core_ix lb = loop_build(fw, shd_vol(fw), &lw);
+        core_ix lb = loop_build(fw, shd_vol(fw), shd_keep_words(fw), &lw);
         st = shd_get(fw);
         st->loops = lb;
-        if (lb != CORE_NIL)
-            shd_planes(fw);
     }
     st = shd_get(fw);
     st->loop_words = lw;
@@ -257,13 +193,30 @@ void shd_line(struct fw *fw, int j)
     st->j = (int16_t)j;
     if (st->loops == CORE_NIL)
         return;
+    /* the band of loops holding row j: remade when j is past it and it can
+     * be (no CORE_LINE block held, the band the newest block); else no
+     * sections on this line (the exact test at every pixel) */
+    core_ix bb = loop_band_of(fw, st->loops);
+    const struct loop_band *bh = bb ? (const struct loop_band *)core_ptr(&fw->core, bb) : 0;
+    if (!bh || j < bh->j0 || j >= bh->j1) {
+        const struct core *c = &fw->core;
+        if (c->life_last[CORE_LINE] != 0 ||
+            (bb != CORE_NIL && c->last + CORE_HDR_WORDS != bb))
+            return;
+        bb = loop_band(fw, st->loops, shd_vol(fw), bb, j, shd_line_words(fw));
+        st = shd_get(fw);
+        if (bb == CORE_NIL)
+            return;
+        bh = (const struct loop_band *)core_ptr(&fw->core, bb);
+        if (j < bh->j0 || j >= bh->j1)
+            return;
+    }
     core_ix sb = sec_line(fw, st->loops, j);
     st = shd_get(fw);
     st->line = sb;
     st->runs = CORE_NIL;
     /* the run state, if core allows (else every pixel walks its list) */
-    const struct loop_block *lb = (const struct loop_block *)core_ptr(&fw->core, st->loops);
-    uint32_t rw = ((uint32_t)(sizeof(struct shd_run) / 2) + lb->maxlist + 1u) & ~1u;
+    uint32_t rw = ((uint32_t)(sizeof(struct shd_run) / 2) + bh->maxlist + 1u) & ~1u;
     uint32_t w = rw * st->nlamps;
     if (w == 0 || rw > 0xFFFFu || core_free_words(&fw->core) < w + 64u)
         return;
@@ -299,13 +252,7 @@ static void shd_run_fill(struct fw *fw, const struct shd_ctl *st, struct shd_run
     run->s1 = s1;
     run->nolist = e == 0;
     run->n = 0;
-    run->n3d = 0;
     for (unsigned k = 0; e && k < n; k++) {
-        if (e[k].flags & LOOP_3D) {
-            run->idx[run->n++] = (uint16_t)k;
-            run->n3d++;
-            continue;
-        }
         /* sections.h: p0, p1, u0, u1; the umbra one is set only with the
          * penumbra one */
         const int16_t *d = sd + 4 * e[k].pair;
@@ -382,30 +329,14 @@ static int shd_keep(void *ctx, unsigned obj)
                                       ga->g);
 }
 
-/* Whether entry e puts the pixel (column i, point p) in penumbra (return)
- * and in umbra (*umbra), lamp l, polyhedra vb. */
-static int shd_entry(struct fw *fw, const struct shd_ctl *st, unsigned l, core_ix vb,
-                     const struct loop_entry *e, int i, const struct fx_vec *p, int *umbra,
-                     struct shd_gam *ga)
+/* Whether entry e puts pixel column i in penumbra (return) and in umbra
+ * (*umbra). */
+static int shd_entry(struct fw *fw, const struct shd_ctl *st, const struct loop_entry *e, int i,
+                     int *umbra)
 {
-    int pen;
-    *umbra = 0;
-    if (e->flags & LOOP_3D) {
-        const int64_t *rec = shd_plane_rec(fw, st, l, e->obj);
-        if (!rec && shd_gam_get(ga, l, p) && !vol_span_holds(fw, vb, e->obj, ga->g))
-            return 0; /* eq. 7: o hides nothing from p, so p is in neither */
-        if (rec) {
-            pen = vol_cache_inside(rec, p, 0, 64);
-            *umbra = pen && vol_cache_inside(rec, p, 1, -64);
-        } else {
-            pen = vol_inside(fw, l, vb, e->obj, p, 0, 64);
-            *umbra = pen && vol_inside(fw, l, vb, e->obj, p, 1, -64);
-        }
-    } else {
-        pen = sec_pixel(fw, st->line, e->pair, i, umbra);
-        if (e->flags & LOOP_NO_UMBRA)
-            *umbra = 0;
-    }
+    int pen = sec_pixel(fw, st->line, e->pair, i, umbra);
+    if (e->flags & LOOP_NO_UMBRA)
+        *umbra = 0;
     return pen;
 }
 
@@ -461,7 +392,7 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
         if (run->nolist)
             return shd_exact_spans(fw, l, own, p, s0, s1, parts, nparts);
         int x = LOOP_SUB * i + LOOP_SUB / 2;
-        if (run->n3d == 0 && (x < run->x0 || x > run->x1))
+        if (x < run->x0 || x > run->x1)
             return shd_whole(c, s0, s1, parts, nparts); /* no section here */
         e = loop_list(fw, st->loops, l, f, &n);
         n = run->n;
@@ -473,16 +404,10 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     /* 3.5.2: the candidates at this pixel, umbra as soon as one says so
      * (in list order: the run's idx[] is ascending) */
     uint16_t *cand = sec_scratch(fw, st->line, st->loops);
-    core_ix vb = shd_vol(fw)[l];
     unsigned nc = 0;
-    struct shd_gam ga;
-    ga.fw = fw;
-    ga.vb = vb;
-    ga.state = 0;
-    ga.vbase = 0;
     for (unsigned k = 0; k < n; k++) {
         const struct loop_entry *ek = run ? e + run->idx[k] : e + k;
-        int umbra, pen = shd_entry(fw, st, l, vb, ek, i, p, &umbra, &ga);
+        int umbra, pen = shd_entry(fw, st, ek, i, &umbra);
         if (umbra) {
             *nparts = 0;
             return SHD_UMBRA;
@@ -523,9 +448,9 @@ static struct shd_run *shd_lit_run(struct fw *fw, unsigned l, unsigned f)
     return run->nolist ? 0 : run;
 }
 
-int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *n3d, int *resume)
+int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *nosec, int *resume)
 {
-    *n3d = 0;
+    *nosec = 0;
     *resume = i + 1;
     if (fw->shadow == CORE_NIL)
         return i - 1;
@@ -539,14 +464,13 @@ int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *n3d, int
 #endif
     struct shd_run *run = shd_lit_run(fw, l, f);
     if (!run) {
-        *n3d = -1; /* not on this line: every pixel of f needs shd_visible */
+        *nosec = 1; /* not on this line: every pixel of f needs shd_visible */
         return i - 1;
     }
-    *n3d = run->n3d;
     /* shd_visible gives the whole range at column x iff no active entry's
      * penumbra or umbra section holds x (outside the union, or no
-     * candidate and no umbra) and no 3D entry holds the point: clear of
-     * the sections up to the next section start */
+     * candidate and no umbra): clear of the sections up to the next
+     * section start */
     int x = LOOP_SUB * i + LOOP_SUB / 2;
     if (x > run->x1)
         return INT16_MAX;
@@ -558,8 +482,6 @@ int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *n3d, int
         const int16_t *sd = (const int16_t *)core_ptr(&fw->core, st->line);
         next = INT16_MAX;
         for (unsigned k = 0; k < run->n; k++) {
-            if (e[run->idx[k]].flags & LOOP_3D)
-                continue;
             const int16_t *d = sd + 4 * e[run->idx[k]].pair;
             if (d[0] <= x && x <= d[1]) {
                 *resume = (d[1] - LOOP_SUB / 2) / LOOP_SUB + 1; /* past this section */
@@ -583,43 +505,8 @@ int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *n3d, int
 
 int shd_lit_until(struct fw *fw, unsigned l, unsigned f, int i)
 {
-    int n3d, resume, e = shd_lit_sections(fw, l, f, i, &n3d, &resume);
-    return n3d != 0 ? i - 1 : e;
-}
-
-int shd_lit_segment(struct fw *fw, unsigned l, unsigned f, const struct fx_vec *eye,
-                    const struct fx_vec *pa, const struct fx_vec *pb)
-{
-    if (fw->shadow == CORE_NIL || (fw->switches & HW_SW_NO_SHADOWS))
-        return 0;
-    struct shd_ctl *st = shd_get(fw);
-    struct shd_run *run = shd_lit_run(fw, l, f);
-    if (!run)
-        return 0;
-    /* pass 2's points are unclamped (within 2^22 units of the eye) */
-    const struct fx_vec *pp[2] = {pa, pb};
-    for (int q = 0; q < 2; q++) {
-        int32_t dv[3] = {pp[q]->x - eye->x, pp[q]->y - eye->y, pp[q]->z - eye->z};
-        for (int c = 0; c < 3; c++)
-            if (dv[c] > (1 << 21) || dv[c] < -(1 << 21))
-                return 0;
-    }
-    unsigned n;
-    const struct loop_entry *e = loop_list(fw, st->loops, l, f, &n);
-    core_ix vb = shd_vol(fw)[l];
-    for (unsigned k = 0; k < run->n; k++) {
-        const struct loop_entry *ek = e + run->idx[k];
-        if (!(ek->flags & LOOP_3D))
-            continue;
-        const int64_t *rec = shd_plane_rec(fw, st, l, ek->obj);
-        if (rec) {
-            if (!vol_cache_segment_outside(rec, pa, pb, 64))
-                return 0;
-        } else if (vb == CORE_NIL || vol_get(fw, vb, ek->obj)->vcase != VOL_NONE) {
-            return 0;
-        }
-    }
-    return 1;
+    int nosec, resume;
+    return shd_lit_sections(fw, l, f, i, &nosec, &resume);
 }
 
 enum shd_state shd_visible_point(struct fw *fw, unsigned l, const struct fx_vec *p,

@@ -33,8 +33,12 @@ struct shd_part {
  * (CORE_FRAME). */
 void shd_prepare(struct fw *fw);
 
-/* Who: pass 2, at the start of scan line j (after the caller took its own
- * CORE_LINE blocks; the caller releases CORE_LINE after the line). */
+/* Who: pass 2, at the start of scan line j, before it takes its own
+ * CORE_LINE blocks (the caller releases CORE_LINE after the line).  Makes
+ * the band of loops holding row j when the last one does not (which needs
+ * no CORE_LINE block held and the band the newest block: otherwise the
+ * line gets no sections, and every pixel the exact test), then the line's
+ * sections and run state. */
 void shd_line(struct fw *fw, int j);
 
 /* Who: pass 2, per pixel i of the current line whose visible face is f and
@@ -45,31 +49,16 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
 /* Who: pass 2, after shd_line(j).  The largest i_end >= i such that every
  * pixel i..i_end of the current line whose visible face is f is certainly
  * SHD_LIT for lamp l with the whole lit range as its one part (no penumbra
- * or umbra section of the face's list on the line covers it, and the list
- * has no 3D entry); i - 1 when pixel i itself needs shd_visible.
- * Conservative: from the line's sections alone (no point needed). */
+ * or umbra section of the face's band list on the line covers it); i - 1
+ * when pixel i itself needs shd_visible.  Conservative: from the line's
+ * sections alone (no point needed). */
 int shd_lit_until(struct fw *fw, unsigned l, unsigned f, int i);
 
-/* The same bound from the sections alone, the 3D entries left aside:
- * *n3d is their number in face f's list (0: the bound is shd_lit_until's),
- * -1 when no pixel of face f on this line can be cleared (no sections for
- * it: no list, no run state, no lit range).  *resume (a hint only): the
- * first pixel worth asking again when i is not cleared (past the section
- * holding it). */
-int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *n3d, int *resume);
-
-/* Who: pass 2, after shd_lit_sections(l, f, ...) on this line.  1 when no
- * 3D entry of face f's list (lamp l) can hold a point of pass 2 between
- * pixels a and b of the current line (a <= b, neither ray grazing the face,
- * pa and pb their points as pass 2 computes them, eye the view's eye): then
- * the pixels a..b that shd_lit_sections clears are certainly SHD_LIT with
- * the whole range.  Conservative: pass 2's points lie within 1 unit per
- * coordinate of one segment, in order (shade.c, shade_graze), and the
- * polyhedra are intersections of half-spaces; an entry is cleared by a
- * plane that both ends are outside of by the tolerance plus twice that
- * rounding (ends farther than 32 m from the eye on an axis: not cleared). */
-int shd_lit_segment(struct fw *fw, unsigned l, unsigned f, const struct fx_vec *eye,
-                    const struct fx_vec *pa, const struct fx_vec *pb);
+/* The same bound, with two hints: *nosec = 1 when no pixel of face f on
+ * this line can be cleared (no sections for it: no list in the band, no
+ * run state, no lit range), else 0; *resume: the first pixel worth asking
+ * again when i is not cleared (past the section holding it). */
+int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *nosec, int *resume);
 
 /* Who: the lux meter.  The same for any point p with unit normal n (Q2.30),
  * with no per-line state (3D tests against every object). */

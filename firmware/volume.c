@@ -460,7 +460,7 @@ const struct vol_rec *vol_get(struct fw *fw, core_ix blk, unsigned o)
 
 /* The bounding planes of the penumbra (umbra = 0) or umbra polyhedron are
  * enumerated once, by vol_enum, for both users: the direct test at a point
- * (vol_inside_slow) and the per-frame plane cache (vol_cache_fill).  A side plane
+ * (vol_inside_slow) and the cut of a polygon (vol_clip).  A side plane
  * is given as apex q, points a, b and the centroid c (vol_side); a face of V
  * by its number.  Each emitter returns nonzero to stop. */
 struct vol_emit {
@@ -589,223 +589,143 @@ int vol_inside(struct fw *fw, unsigned l, core_ix blk, unsigned o, const struct 
     return vol_inside_slow(fw, l, r, o, p, umbra, tol);
 }
 
-/* --- the plane cache ----------------------------------------------------------
- *
- * A record (int64 slots): [0] counts (penumbra side planes, penumbra faces,
- * umbra side planes, umbra faces: 16 bits each), [1] flags, then the
- * penumbra's planes, then the umbra's.  A side plane is 4 slots: M (3) and C
- * with M = s m and C = s m.q (s the centroid's sign of vol_side), so that
- * M.x - C, taken modulo 2^64, is exactly vol_side's signed m.(x - q) (which
- * fits in int64); then its scale |m|_inf.  A face plane is 2 slots: n and d
- * of its scn_plane as int32. */
-#define VOL_C_SIDE 5
-#define VOL_C_FACE 2
-#define VOL_C_DEGEN 1 /* the umbra has a degenerate plane: never inside */
+/* --- clipping a polygon by a polyhedron (the loops of loops.c) ---------------- */
 
-struct vol_fill {
+struct vol_clipper {
     struct vol_emit em; /* first */
     struct fw *fw;
-    int64_t *out;       /* 0: count only */
-    unsigned nside, nface, slots;
-    int umbra, degen;
+    struct fx_vec *pts, *tmp; /* the polygon, scratch (max each) */
+    int n, max;
+    int64_t tol;
+    int umbra, over;
 };
 
-static int vol_fill_side(struct vol_emit *em, const struct fx_vec *q, const struct fx_vec *a,
+int vol_clip_plane(struct fx_vec *pts, int n, const int64_t *g, int64_t h, struct fx_vec *tmp,
+                   int max)
+{
+    int m = 0, in = 0;
+    for (int k = 0; k < n; k++)
+        in += g[k] >= h;
+    if (in == n)
+        return n;
+    if (in == 0)
+        return 0;
+    for (int k = 0; k < n; k++) {
+        int k1 = k + 1 == n ? 0 : k + 1;
+        int ik = g[k] >= h, ik1 = g[k1] >= h;
+        if (ik) {
+            if (m == max)
+                return -1;
+            tmp[m++] = pts[k];
+        }
+        if (ik == ik1)
+            continue;
+        /* the crossing: t = a / (a - b), a and b the end values less h
+         * (their signs differ), scaled to 31 bits, t in Q30 */
+        int64_t a = g[k] - h, b = g[k1] - h;
+        int64_t ma = a < 0 ? -a : a, mb = b < 0 ? -b : b;
+        int64_t big = ma > mb ? ma : mb;
+        int s = 0;
+        while ((big >> s) >= ((int64_t)1 << 31))
+            s++;
+        if (s) {
+            a = a >= 0 ? a >> s : -(-a >> s);
+            b = b >= 0 ? b >> s : -(-b >> s);
+        }
+        int64_t den = a - b; /* nonzero: |a| or |b| is >= 2^30 after a shift */
+        if (den == 0)
+            den = a >= 0 ? 1 : -1;
+        int64_t tq = (a * ((int64_t)1 << 30)) / den; /* in [0, 2^30] */
+        const int32_t *pa = &pts[k].x, *pb = &pts[k1].x;
+        if (m == max)
+            return -1;
+        int32_t *o = &tmp[m++].x;
+        for (int c = 0; c < 3; c++)
+            o[c] = pa[c] + (int32_t)fx_shr_round(((int64_t)pb[c] - pa[c]) * tq, 30);
+    }
+    for (int k = 0; k < m; k++)
+        pts[k] = tmp[k];
+    return m < 3 ? 0 : m;
+}
+
+/* vol_clip_plane on the clipper's polygon; nonzero to stop (nothing left,
+ * or too many vertices). */
+static int vol_clip_by(struct vol_clipper *t, const int64_t *g, int64_t h)
+{
+    int m = vol_clip_plane(t->pts, t->n, g, h, t->tmp, t->max);
+    if (m < 0) {
+        t->over = 1;
+        return 1;
+    }
+    t->n = m;
+    return m == 0;
+}
+
+#define VOL_CLIP_MAXV 32 /* vertex values on the stack */
+
+static int vol_clip_side(struct vol_emit *em, const struct fx_vec *q, const struct fx_vec *a,
                          const struct fx_vec *b, const struct fx_vec *c)
 {
-    struct vol_fill *t = (struct vol_fill *)em;
-    struct fx_vec qa, qb, qc;
+    struct vol_clipper *t = (struct vol_clipper *)em;
+    struct fx_vec qa, qb, qc, qx;
     struct vol_v64 m;
+    int64_t g[VOL_CLIP_MAXV];
     fx_sub(a, q, &qa);
     fx_sub(b, q, &qb);
     fx_sub(c, q, &qc);
     vol_cross(&qa, &qb, &m);
     int64_t scale = vol_absmax(&m);
     if (scale == 0) {
-        /* bounds nothing for the penumbra, everything for the umbra */
+        /* as vol_at_side: bounds nothing for the penumbra, all for the umbra */
         if (t->umbra)
-            t->degen = 1;
-        return 0;
+            t->n = 0;
+        return t->umbra;
     }
-    if (t->out) {
-        int neg = vol_dot(&m, &qc) < 0;
-        uint64_t mx = (uint64_t)m.x, my = (uint64_t)m.y, mz = (uint64_t)m.z;
-        if (neg) {
-            mx = 0 - mx;
-            my = 0 - my;
-            mz = 0 - mz;
-        }
-        uint64_t cq = mx * (uint64_t)(int64_t)q->x + my * (uint64_t)(int64_t)q->y +
-                      mz * (uint64_t)(int64_t)q->z;
-        int64_t *d = t->out + t->slots;
-        d[0] = (int64_t)mx;
-        d[1] = (int64_t)my;
-        d[2] = (int64_t)mz;
-        d[3] = (int64_t)cq;
-        d[4] = scale;
+    int neg = vol_dot(&m, &qc) < 0;
+    for (int k = 0; k < t->n; k++) {
+        fx_sub(&t->pts[k], q, &qx);
+        int64_t v = vol_dot(&m, &qx);
+        g[k] = neg ? -v : v;
     }
-    t->slots += VOL_C_SIDE;
-    t->nside++;
-    return 0;
+    return vol_clip_by(t, g, -t->tol * scale);
 }
 
-/* Side planes first, then faces: two passes of vol_enum per polyhedron. */
-static int vol_fill_face(struct vol_emit *em, unsigned f)
+static int vol_clip_face(struct vol_emit *em, unsigned f)
 {
-    struct vol_fill *t = (struct vol_fill *)em;
-    if (t->out) {
-        struct scn_plane pl;
-        scn_plane(t->fw, f, &pl);
-        int32_t *d = (int32_t *)(t->out + t->slots);
-        d[0] = pl.n.x;
-        d[1] = pl.n.y;
-        d[2] = pl.n.z;
-        d[3] = pl.d;
-    }
-    t->slots += VOL_C_FACE;
-    t->nface++;
-    return 0;
+    struct vol_clipper *t = (struct vol_clipper *)em;
+    struct scn_plane pl;
+    int64_t g[VOL_CLIP_MAXV];
+    scn_plane(t->fw, f, &pl);
+    for (int k = 0; k < t->n; k++)
+        g[k] = -vol_fplane(&pl, &t->pts[k]);
+    return vol_clip_by(t, g, -t->tol);
 }
 
-static int vol_fill_none(struct vol_emit *em, const struct fx_vec *q, const struct fx_vec *a,
-                         const struct fx_vec *b, const struct fx_vec *c)
-{
-    (void)em;
-    (void)q;
-    (void)a;
-    (void)b;
-    (void)c;
-    return 0;
-}
-
-static int vol_fill_noface(struct vol_emit *em, unsigned f)
-{
-    (void)em;
-    (void)f;
-    return 0;
-}
-
-/* Fills (out != 0) or sizes the record; returns its size in int64 slots,
- * 0 when o needs none (VOL_NONE, VOL_THROUGH: vol_inside answers at once). */
-static unsigned vol_cache_do(struct fw *fw, unsigned l, core_ix blk, unsigned o, int64_t *out)
+int vol_clip(struct fw *fw, unsigned l, core_ix blk, unsigned o, int umbra, int32_t tol,
+             struct fx_vec *pts, int n, struct fx_vec *tmp, int max)
 {
     const struct vol_rec *r = vol_get(fw, blk, o);
-    if (r->vcase != VOL_A && r->vcase != VOL_B)
+    if (max > VOL_CLIP_MAXV)
+        max = VOL_CLIP_MAXV;
+    if (r->vcase == VOL_NONE || (r->vcase == VOL_THROUGH && umbra) || n < 3)
         return 0;
-    struct vol_fill t;
-    unsigned cnt[4];
-    int degen = 0;
+    if (n > max)
+        return -1;
+    if (r->vcase == VOL_THROUGH)
+        return n;
+    struct vol_clipper t;
+    t.em.side = vol_clip_side;
+    t.em.face = vol_clip_face;
     t.fw = fw;
-    t.out = out;
-    t.slots = 2;
-    for (int umbra = 0; umbra < 2; umbra++) {
-        t.umbra = umbra;
-        t.degen = 0;
-        t.nside = t.nface = 0;
-        t.em.side = vol_fill_side;
-        t.em.face = vol_fill_noface;
-        vol_enum(fw, l, r, o, umbra, &t.em);
-        t.em.side = vol_fill_none;
-        t.em.face = vol_fill_face;
-        vol_enum(fw, l, r, o, umbra, &t.em);
-        cnt[2 * umbra] = t.nside;
-        cnt[2 * umbra + 1] = t.nface;
-        if (umbra && t.degen)
-            degen = 1;
-    }
-    if (out) {
-        out[0] = (int64_t)((uint64_t)cnt[0] | (uint64_t)cnt[1] << 16 | (uint64_t)cnt[2] << 32 |
-                           (uint64_t)cnt[3] << 48);
-        out[1] = degen ? VOL_C_DEGEN : 0;
-    }
-    return t.slots;
-}
-
-unsigned vol_cache_slots(struct fw *fw, unsigned l, core_ix blk, unsigned o)
-{
-    return vol_cache_do(fw, l, blk, o, 0);
-}
-
-void vol_cache_fill(struct fw *fw, unsigned l, core_ix blk, unsigned o, int64_t *rec)
-{
-    vol_cache_do(fw, l, blk, o, rec);
-}
-
-int vol_cache_inside(const int64_t *rec, const struct fx_vec *p, int umbra, int32_t tol)
-{
-    uint64_t cnt = (uint64_t)rec[0];
-    unsigned ps = (unsigned)(cnt & 0xFFFF), pf = (unsigned)(cnt >> 16 & 0xFFFF);
-    unsigned ns = ps, nf = pf;
-    const int64_t *d = rec + 2;
-    if (umbra) {
-        if (rec[1] & VOL_C_DEGEN)
-            return 0;
-        d += VOL_C_SIDE * ps + VOL_C_FACE * pf;
-        ns = (unsigned)(cnt >> 32 & 0xFFFF);
-        nf = (unsigned)(cnt >> 48 & 0xFFFF);
-    }
-    uint64_t x = (uint64_t)(int64_t)p->x, y = (uint64_t)(int64_t)p->y,
-             z = (uint64_t)(int64_t)p->z;
-    int64_t t = tol;
-    for (unsigned k = 0; k < ns; k++, d += VOL_C_SIDE) {
-        int64_t g = (int64_t)((uint64_t)d[0] * x + (uint64_t)d[1] * y + (uint64_t)d[2] * z -
-                              (uint64_t)d[3]);
-        if (g < -t * d[4])
-            return 0;
-    }
-    for (unsigned k = 0; k < nf; k++, d += VOL_C_FACE) {
-        const int32_t *n = (const int32_t *)d;
-        int64_t v = (int64_t)n[0] * p->x + (int64_t)n[1] * p->y + (int64_t)n[2] * p->z;
-        int64_t fv = fx_shr_round(v, FX_UNIT_FRAC) - n[3];
-        if (-fv < -t)
-            return 0;
-    }
-    return 1;
-}
-
-/* Whether every point of the segment pa..pb is certainly outside (by tol,
- * as vol_cache_inside(rec, ., 0, tol) decides) one of the penumbra
- * polyhedron's planes, allowing each point 1 unit (2^-16 m) per coordinate
- * of rounding.  For shd_lit_segment (pass 2's per-span query). */
-int vol_cache_segment_outside(const int64_t *rec, const struct fx_vec *pa, const struct fx_vec *pb,
-                              int32_t tol)
-{
-    uint64_t cnt = (uint64_t)rec[0];
-    unsigned ns = (unsigned)(cnt & 0xFFFF), nf = (unsigned)(cnt >> 16 & 0xFFFF);
-    const int64_t *d = rec + 2;
-    const struct fx_vec *pp[2] = {pa, pb};
-    int64_t t = tol;
-    for (unsigned k = 0; k < ns; k++, d += VOL_C_SIDE) {
-        int64_t lim = -t * d[4], slack = 0;
-        for (int c = 0; c < 3; c++)
-            slack += 2 * (d[c] < 0 ? -d[c] : d[c]);
-        int out = 1;
-        for (int q = 0; q < 2 && out; q++) {
-            uint64_t x = (uint64_t)(int64_t)pp[q]->x, y = (uint64_t)(int64_t)pp[q]->y,
-                     z = (uint64_t)(int64_t)pp[q]->z;
-            int64_t g = (int64_t)((uint64_t)d[0] * x + (uint64_t)d[1] * y +
-                                  (uint64_t)d[2] * z - (uint64_t)d[3]);
-            int64_t gs;
-            if (__builtin_add_overflow(g, slack, &gs) || gs >= lim)
-                out = 0;
-        }
-        if (out)
-            return 1;
-    }
-    for (unsigned k = 0; k < nf; k++, d += VOL_C_FACE) {
-        const int32_t *n = (const int32_t *)d;
-        int out = 1;
-        for (int q = 0; q < 2 && out; q++) {
-            int64_t v = (int64_t)n[0] * pp[q]->x + (int64_t)n[1] * pp[q]->y +
-                        (int64_t)n[2] * pp[q]->z;
-            int64_t fv = fx_shr_round(v, FX_UNIT_FRAC) - n[3];
-            if (fv <= t + 6)
-                out = 0;
-        }
-        if (out)
-            return 1;
-    }
-    return 0;
+    t.pts = pts;
+    t.tmp = tmp;
+    t.n = n;
+    t.max = max;
+    t.tol = tol;
+    t.umbra = umbra;
+    t.over = 0;
+    vol_enum(fw, l, r, o, umbra, &t.em);
+    return t.over ? -1 : t.n;
 }
 
 int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsigned f)

@@ -71,21 +71,26 @@ unsigned vol_vertex(const struct vol_rec *r, unsigned k);
 int vol_inside(struct fw *fw, unsigned l, core_ix blk, unsigned o, const struct fx_vec *p,
                int umbra, int32_t tol);
 
-/* The plane cache (per frame, for the 3D fallback of 3.5.2): object o's
- * bounding planes for lamp l precomputed as a record of int64 slots, so that
- * vol_cache_inside(rec, p, umbra, tol) == vol_inside(fw, l, blk, o, p,
- * umbra, tol) exactly, at a few multiplications a plane.  vol_cache_slots:
- * the record's size (0: o needs none -- VOL_NONE or VOL_THROUGH, which
- * vol_inside answers at once); vol_cache_fill writes it to rec (8-byte
- * aligned). */
-unsigned vol_cache_slots(struct fw *fw, unsigned l, core_ix blk, unsigned o);
-void vol_cache_fill(struct fw *fw, unsigned l, core_ix blk, unsigned o, int64_t *rec);
-int vol_cache_inside(const int64_t *rec, const struct fx_vec *p, int umbra, int32_t tol);
-/* Whether every point of the segment pa..pb (each within 1 unit per
- * coordinate of rounding) is outside, by tol, one plane of the cached
- * penumbra polyhedron: then vol_cache_inside(rec, p, 0, tol) is 0 all along. */
-int vol_cache_segment_outside(const int64_t *rec, const struct fx_vec *pa, const struct fx_vec *pb,
-                              int32_t tol);
+/* The convex polygon pts[0..n) (metres Q16.16, on one plane) cut down to
+ * the penumbra (umbra = 0) or umbra (umbra = 1) polyhedron of object o for
+ * lamp l, widened (tol > 0) or narrowed (tol < 0, Q16.16) by the planes
+ * vol_inside uses with that tolerance, in place (tmp: scratch of max
+ * points).  Returns the vertex count left (0: nothing), or -1 when the
+ * polygon would have more than max vertices.  VOL_THROUGH: the whole
+ * polygon (penumbra), nothing (umbra); VOL_NONE: nothing.  A cut point is
+ * within 1 unit per coordinate of the exact one, so after k cuts the
+ * polygon's boundary is within about 2k units of the exact cut's: the
+ * caller's tolerance covers it (loops.c, LOOP_TOL). */
+int vol_clip(struct fw *fw, unsigned l, core_ix blk, unsigned o, int umbra, int32_t tol,
+             struct fx_vec *pts, int n, struct fx_vec *tmp, int max);
+
+/* One cut of the convex polygon pts[0..n): keep where the plane's value
+ * (g[k] at vertex k, linear along the polygon's plane) is >= h.  Returns
+ * the count left (0 when fewer than 3), -1 when more than max (tmp:
+ * scratch of max points).  Cut points are within 1 unit per coordinate of
+ * the exact ones (plus 2^-30 of the edge). */
+int vol_clip_plane(struct fx_vec *pts, int n, const int64_t *g, int64_t h, struct fx_vec *tmp,
+                   int max);
 
 /* Whether face f (global) may meet object o's penumbra polyhedron (a
  * conservative separating-plane test: 0 means certainly not). */

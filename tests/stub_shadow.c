@@ -47,23 +47,11 @@ int shd_lit_until(struct fw *fw, unsigned l, unsigned f, int i)
     return c == CLS_C || s1 <= s0 ? i - 1 : 32767;
 }
 
-int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *n3d, int *resume)
+int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *nosec, int *resume)
 {
-    *n3d = 0;
+    *nosec = 0;
     *resume = i + 1;
     return shd_lit_until(fw, l, f, i);
-}
-
-int shd_lit_segment(struct fw *fw, unsigned l, unsigned f, const struct fx_vec *eye,
-                    const struct fx_vec *pa, const struct fx_vec *pb)
-{
-    (void)fw;
-    (void)l;
-    (void)f;
-    (void)eye;
-    (void)pa;
-    (void)pb;
-    return 0;
 }
 
 enum shd_state shd_visible_point(struct fw *fw, unsigned l, const struct fx_vec *p,

@@ -1,4 +1,4 @@
-/* test-objs: fw/shadow fw/volume fw/loops fw/sections fw/penumbra fw/classify fw/view fw/scene fw/lex fw/core fw/io fw/fixed tests/hw_double */
+/* test-objs: fw/shadow fw/volume fw/loops fw/sections fw/penumbra fw/classify fw/view fw/hsr fw/display fw/scene fw/lex fw/core fw/io fw/fixed tests/hw_double */
 /*
  * test_shadow.c -- the accelerations of shadow.c (polyhedra, per-face
  * occluder lists, loops and sections) never change the answer: on real
@@ -113,26 +113,36 @@ static int t_on_face(unsigned f, const struct fx_vec *p)
     return 1;
 }
 
-/* entries of all lists: with loops, 3D fallback, umbra usable */
-static void t_count_entries(long *loops, long *td, long *umb)
+/* Entries of the band lists over the whole frame, band by band (an entry
+ * on several bands counts on each): all, with an umbra loop, and whether
+ * object `obj` is in face f0's list for lamp 0. */
+static void t_count_entries(long *all, long *umb, unsigned f0, unsigned obj, int *found)
 {
     struct scn_scene *sc = scn_get(&F);
-    *loops = *td = *umb = 0;
+    *all = *umb = 0;
+    *found = 0;
     if (shd_loops(&F) == CORE_NIL)
         return;
-    for (unsigned l = 0; l < sc->nlamps; l++)
-        for (unsigned f = 0; f < sc->nfaces; f++) {
-            unsigned n;
-            const struct loop_entry *e = loop_list(&F, shd_loops(&F), l, f, &n);
-            for (unsigned k = 0; e && k < n; k++) {
-                if (e[k].flags & LOOP_3D)
-                    (*td)++;
-                else
-                    (*loops)++;
-                if (!(e[k].flags & (LOOP_3D | LOOP_NO_UMBRA)))
-                    (*umb)++;
+    for (int j = 0; j < 512;) {
+        shd_line(&F, j);
+        core_ix bb = loop_band_of(&F, shd_loops(&F));
+        const struct loop_band *bh = bb ? core_ptr(&F.core, bb) : 0;
+        int j1 = bh && bh->j0 <= j && j < bh->j1 ? bh->j1 : j + 1;
+        for (unsigned l = 0; bh && l < sc->nlamps; l++)
+            for (unsigned f = 0; f < sc->nfaces; f++) {
+                unsigned n;
+                const struct loop_entry *e = loop_list(&F, shd_loops(&F), l, f, &n);
+                for (unsigned k = 0; e && k < n; k++) {
+                    (*all)++;
+                    if (!(e[k].flags & LOOP_NO_UMBRA))
+                        (*umb)++;
+                    if (l == 0 && f == f0 && e[k].obj == obj)
+                        *found = 1;
+                }
             }
-        }
+        core_release(&F.core, CORE_LINE);
+        j = j1;
+    }
 }
 
 struct t_stats {
@@ -209,9 +219,8 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
                         for (unsigned q = 0; le && q < ne; q++) {
                             fprintf(stderr, "  entry obj %u flags %x pair %d\n", le[q].obj,
                                     le[q].flags, le[q].pair);
-                            if (le[q].flags & LOOP_3D)
-                                continue;
-                            const uint16_t *lbk = core_ptr(&F.core, shd_loops(&F));
+                            const uint16_t *lbk =
+                                core_ptr(&F.core, loop_band_of(&F, shd_loops(&F)));
                             const struct loop_head *h = (const void *)(lbk + le[q].data);
                             const int16_t *pt = (const int16_t *)(h + 1);
                             fprintf(stderr, "   np %u nu %u y %d..%d:", h->np, h->nu, h->ymin,
@@ -347,13 +356,13 @@ static long t_lit_claim(const char *name, unsigned l, unsigned f, int j, int i, 
     return n;
 }
 
-/* shd_lit_until (and shd_lit_sections + shd_lit_segment, pass 2's use)
- * never claim a pixel of a face that shd_visible does not find wholly lit:
- * every pixel of every face of the scene, every line, every lamp. */
+/* shd_lit_until (and shd_lit_sections, pass 2's use) never claim a pixel
+ * of a face that shd_visible does not find wholly lit: every pixel of every
+ * face of the scene, every line, every lamp. */
 static void t_check_lit_until(const char *name)
 {
     struct scn_scene *sc = scn_get(&F);
-    long claimed = 0, seg = 0, queries = 0;
+    long claimed = 0, queries = 0;
     for (int j = 0; j < 512; j++) {
         shd_line(&F, j);
         for (unsigned l = 0; l < sc->nlamps; l++)
@@ -367,35 +376,24 @@ static void t_check_lit_until(const char *name)
                     continue;
                 for (int i = i0; i <= i1;) {
                     queries++;
-                    int e = shd_lit_until(&F, l, f, i), n3d, resume;
+                    int e = shd_lit_until(&F, l, f, i), nosec, resume;
                     assert_true(e >= i - 1);
                     if (e >= i) {
                         claimed += t_lit_claim(name, l, f, j, i, e, s0, s1, "shd_lit_until");
                         i = e + 1;
                         continue;
                     }
-                    e = shd_lit_sections(&F, l, f, i, &n3d, &resume);
-                    assert_true(e >= i - 1);
-                    assert_true(e >= i || resume > i);
-                    struct fx_vec pa, pb;
-                    int b = e < i1 ? e : i1;
-                    if (b > i + 63)
-                        b = i + 63;
-                    if (e >= i && n3d > 0 && t_pixel_point(f, i, j, &pa) &&
-                        t_pixel_point(f, b, j, &pb) &&
-                        shd_lit_segment(&F, l, f, &vw_get(&F)->eye, &pa, &pb)) {
-                        seg += t_lit_claim(name, l, f, j, i, b, s0, s1, "shd_lit_segment");
-                        i = b + 1;
-                        continue;
-                    }
+                    e = shd_lit_sections(&F, l, f, i, &nosec, &resume);
+                    assert_true(e == i - 1);
+                    assert_true(nosec || resume > i);
                     i++;
                 }
             }
         core_release(&F.core, CORE_LINE);
     }
-    fprintf(stderr, "%s: %ld queries; %ld face pixels claimed lit by shd_lit_until, %ld by "
-                    "shd_lit_segment, all SHD_LIT\n",
-            name, queries, claimed, seg);
+    fprintf(stderr, "%s: %ld queries; %ld face pixels claimed lit by shd_lit_until, all "
+                    "SHD_LIT\n",
+            name, queries, claimed);
 }
 
 static void test_shadow_lit_until_is_conservative(void **state)
@@ -469,13 +467,16 @@ static void test_shadow_hard_cases_agree_with_exact(void **state)
         struct t_stats st = {0, 0, 0, 0};
         srand(100 + k);
         t_check_scene(name, 300, &st);
-        long nl, n3, nu;
-        t_count_entries(&nl, &n3, &nu);
-        fprintf(stderr, "%s: %ld points (%ld penumbra, %ld umbra) agree; entries %ld with loops "
-                        "(%ld with umbra loops), %ld 3D\n",
-                name, st.points, st.pen, st.umb, nl, nu, n3);
+        long na, nu;
+        int found;
+        /* hard2: the lamp's lower end is nearer the floor than "mid" (object
+         * 2) is; its loop on the floor's top (face 0) is made all the same */
+        t_count_entries(&na, &nu, 0, 2, &found);
+        fprintf(stderr, "%s: %ld points (%ld penumbra, %ld umbra) agree; band entries %ld "
+                        "(%ld with umbra loops)\n",
+                name, st.points, st.pen, st.umb, na, nu);
         if (k == 2)
-            assert_true(n3 > 0); /* the lamp end nearer the floor than "mid" */
+            assert_true(found);
         assert_true(st.points > 100);
     }
 }

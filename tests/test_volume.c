@@ -4,8 +4,10 @@
  * cases A and B, critical vertices, storage, and the polyhedra against the
  * exact computation: every point the object hides part of the lamp from is
  * inside its penumbra polyhedron; every point inside its umbra polyhedron
- * sees none of the lamp; the plane cache (vol_cache_*) answers exactly as
- * vol_inside; an object left out by eq. 7 at a point (vol_span_holds)
+ * sees none of the lamp; a polygon cut down to the widened penumbra
+ * polyhedron (vol_clip) keeps every point vol_inside holds, one cut down
+ * to the narrowed umbra polyhedron only points vol_inside holds; an
+ * object left out by eq. 7 at a point (vol_span_holds)
  * hides nothing from it.  Eq. 7 spans never separate an object from one
  * that shadows it.
  */
@@ -55,6 +57,72 @@ static int t_in_object(unsigned o, const double P[3])
     return 1;
 }
 
+/* vol_clip (loops.c's use, tol 128): a small random triangle around p,
+ * cut down to the penumbra polyhedron widened by 2 mm, still holds p when
+ * vol_inside(p, 0, 64) does; every vertex of it cut down to the umbra
+ * polyhedron narrowed by 2 mm is inside the umbra polyhedron narrowed by
+ * 1 mm. */
+static long t_clip_pen, t_clip_umb;
+static void t_clip_check(unsigned l, core_ix blk, unsigned o, const struct fx_vec *p, int inpen)
+{
+    struct fx_vec tri[3], a[32], tmp[32];
+    for (int k = 0; k < 3; k++) {
+        double ang = 2.0944 * k + (rand() % 1000) / 1000.0, r = 0.01 + (rand() % 100) / 1000.0;
+        double dz = (rand() % 200 - 100) / 2000.0;
+        tri[k].x = p->x + (int32_t)llround(r * cos(ang) * 65536);
+        tri[k].y = p->y + (int32_t)llround(r * sin(ang) * 65536);
+        tri[k].z = p->z + (int32_t)llround(dz * 65536);
+    }
+    /* p itself is the centroid, up to rounding: move it there */
+    struct fx_vec c = {(tri[0].x + tri[1].x + tri[2].x) / 3, (tri[0].y + tri[1].y + tri[2].y) / 3,
+                       (tri[0].z + tri[1].z + tri[2].z) / 3};
+    for (int u = 0; u < 2; u++) {
+        for (int k = 0; k < 3; k++)
+            a[k] = tri[k];
+        int n = vol_clip(&T_fw, l, blk, o, u, u ? -128 : 128, a, 3, tmp, 32);
+        assert_true(n >= 0);
+        if (!u) {
+            if (!vol_inside(&T_fw, l, blk, o, &c, 0, 64))
+                continue;
+            assert_true(n >= 3);
+            /* c inside the cut polygon: on the inner side of each edge, in
+             * the triangle's plane (normal from the triangle) */
+            double e1[3] = {t_q(tri[1].x - tri[0].x), t_q(tri[1].y - tri[0].y), t_q(tri[1].z - tri[0].z)};
+            double e2[3] = {t_q(tri[2].x - tri[0].x), t_q(tri[2].y - tri[0].y), t_q(tri[2].z - tri[0].z)};
+            double nv[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                            e1[0] * e2[1] - e1[1] * e2[0]};
+            int sign = 0, ok = 1;
+            for (int k = 0; k < n; k++) {
+                const struct fx_vec *pa = &a[k], *pb = &a[k + 1 == n ? 0 : k + 1];
+                double d[3] = {t_q(pb->x - pa->x), t_q(pb->y - pa->y), t_q(pb->z - pa->z)};
+                double w[3] = {t_q(c.x - pa->x), t_q(c.y - pa->y), t_q(c.z - pa->z)};
+                double cr[3] = {d[1] * w[2] - d[2] * w[1], d[2] * w[0] - d[0] * w[2],
+                                d[0] * w[1] - d[1] * w[0]};
+                double s = cr[0] * nv[0] + cr[1] * nv[1] + cr[2] * nv[2];
+                double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                if (len < 1e-9)
+                    continue;
+                int sg = s > 0 ? 1 : -1;
+                if (fabs(s) < 1e-12)
+                    continue;
+                if (sign == 0)
+                    sign = sg;
+                else if (sg != sign)
+                    ok = 0;
+            }
+            if (!ok)
+                fprintf(stderr, "vol_clip: obj %u lost the point (n %d)\n", o, n);
+            assert_true(ok);
+            t_clip_pen++;
+        } else {
+            for (int k = 0; k < n; k++)
+                assert_true(vol_inside(&T_fw, l, blk, o, &a[k], 1, -64));
+            t_clip_umb += n > 0;
+        }
+    }
+    (void)inpen;
+}
+
 static int t_exact_umbra;
 static int t_span_dropped;
 
@@ -63,14 +131,6 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
 {
     struct vol_frame fr;
     vol_frame_of_lamp(&T_fw, l, &fr);
-    /* the plane cache of every object: the same answers as vol_inside */
-    int64_t *rec[T_MAXO];
-    for (unsigned o = 0; o < T_sc.nobjects; o++) {
-        unsigned slots = vol_cache_slots(&T_fw, l, blk, o);
-        rec[o] = slots ? malloc(8 * (size_t)slots) : NULL;
-        if (rec[o])
-            vol_cache_fill(&T_fw, l, blk, o, rec[o]);
-    }
     srand(seed);
     for (int t = 0; t < npts; t++) {
         double P[3] = {(rand() % 20001 - 10000) / 10000.0 * span,
@@ -99,13 +159,7 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
             }
             int inpen = vol_inside(&T_fw, l, blk, o, &p, 0, 64);
             int inumb = vol_inside(&T_fw, l, blk, o, &p, 1, -64);
-            if (rec[o]) {
-                static const int32_t tols[3] = {64, 0, -64};
-                for (int k = 0; k < 3; k++)
-                    for (int u = 0; u < 2; u++)
-                        assert_int_equal(vol_cache_inside(rec[o], &p, u, tols[k]),
-                                         vol_inside(&T_fw, l, blk, o, &p, u, tols[k]));
-            }
+            t_clip_check(l, blk, o, &p, inpen);
             if (ex > 0 && !inpen)
                 fprintf(stderr, "P %.4f %.4f %.4f obj %u: exact %d, not in penumbra poly (case %d)\n",
                         P[0], P[1], P[2], o, ex, vol_get(&T_fw, blk, o)->vcase);
@@ -119,8 +173,6 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
             t_exact_umbra += ex == 2;
         }
     }
-    for (unsigned o = 0; o < T_sc.nobjects; o++)
-        free(rec[o]);
 }
 
 static void test_volume_case_a_critical_vertices(void **state)
@@ -142,10 +194,13 @@ static void test_volume_case_a_critical_vertices(void **state)
     assert_true(words <= 2 + 16);
     int pen = 0, umb = 0;
     t_exact_umbra = 0;
+    t_clip_pen = t_clip_umb = 0;
     t_vol_against_exact(0, blk, 3000, 7, 1.0, &pen, &umb);
-    fprintf(stderr, "case A: %d penumbra points, %d in the umbra polyhedron of %d in umbra\n",
-            pen, umb, t_exact_umbra);
+    fprintf(stderr, "case A: %d penumbra points, %d in the umbra polyhedron of %d in umbra; "
+                    "vol_clip kept %ld penumbra points, made %ld umbra polygons\n",
+            pen, umb, t_exact_umbra, t_clip_pen, t_clip_umb);
     assert_true(pen > 50 && umb >= t_exact_umbra / 2);
+    assert_true(t_clip_pen > 50 && t_clip_umb > 10);
 }
 
 static void test_volume_case_b_swap(void **state)
