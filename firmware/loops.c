@@ -48,7 +48,7 @@ struct loop_lists {
     uint16_t nlamps, nfaces;
     core_ix band;       /* the current band block, or CORE_NIL */
     uint16_t maxlist;   /* longest list */
-    uint16_t bandh;     /* rows the next band tries (0: all that are left) */
+    uint16_t avg;       /* loop data words an entry, as seen so far (0: none yet) */
     uint16_t pad[3];
 };
 
@@ -331,11 +331,12 @@ static int loop_project(const struct vw_view *v, const struct fx_vec *pts, int n
     return (int)loop_hull(out, (unsigned)n, hull);
 }
 
-/* The loops of entry (l, f, o) into pts (penumbra hull, then umbra hull):
- * returns 1 (*np, *nu, *flags set), 0 when the penumbra loop is empty, -1
- * when the loops cannot be made (then the face gets no list). */
+/* The loops of entry (l, f, o) into pts (penumbra hull, then umbra hull;
+ * the penumbra's alone when !both): returns 1 (*np, *nu, *flags set), 0
+ * when the penumbra loop is empty, -1 when the loops cannot be made (then
+ * the face gets no list). */
 static int loop_make(struct fw *fw, const struct vw_view *v, unsigned l, core_ix vblk,
-                     unsigned f, unsigned o, int16_t *pts, unsigned *np, unsigned *nu,
+                     unsigned f, unsigned o, int both, int16_t *pts, unsigned *np, unsigned *nu,
                      uint16_t *flags)
 {
     struct scn_face *fc = scn_face(fw, f);
@@ -347,7 +348,8 @@ static int loop_make(struct fw *fw, const struct vw_view *v, unsigned l, core_ix
     if (nv > LOOP_MAXV)
         return -1;
     *flags = 0;
-    for (int umbra = 0; umbra < 2; umbra++) {
+    *nu = 0;
+    for (int umbra = 0; umbra < 1 + both; umbra++) {
         for (int k = 0; k < nv; k++)
             scn_vertex_m(fw, fo, fv[k], &a[k]);
         int n = vol_clip(fw, l, vblk, o, umbra, umbra ? -LOOP_TOL : LOOP_TOL, a, nv, t,
@@ -396,6 +398,58 @@ static int loop_make(struct fw *fw, const struct vw_view *v, unsigned l, core_ix
 }
 
 /* --- bands ------------------------------------------------------------------- */
+
+/* The rows whose band (centre +- 2/8 px) meets the loops' points pts[0..n):
+ * their rows word, or 0xFFFF when there is none (a loop between two rows'
+ * bands); *ymin, *ymax their extent. */
+static uint16_t loop_rows_of(const int16_t *pts, unsigned n, int *ymin, int *ymax)
+{
+    int y0 = INT16_MAX, y1 = INT16_MIN;
+    for (unsigned q = 0; q < n; q++) {
+        int y = pts[2 * q + 1];
+        y0 = y < y0 ? y : y0;
+        y1 = y > y1 ? y : y1;
+    }
+    *ymin = y0;
+    *ymax = y1;
+    int r0 = -((-(y0 - 6)) >> 3), r1 = (y1 - 2) >> 3;
+    return r1 < r0 ? 0xFFFFu : loop_rows_pack(r0, r1);
+}
+
+/* Learn the rows (or emptiness) of every entry not yet known of the faces
+ * on rows [j0, j1): the penumbra loop alone, not kept. */
+static void loop_band_learn(struct fw *fw, core_ix lists, const core_ix *vol_blk, int j0, int j1)
+{
+    const struct vw_view *v = vw_get(fw);
+    const struct loop_lists *lh = loop_hdr(fw, lists);
+    unsigned nl = lh->nlamps, nf = lh->nfaces;
+    int16_t pts[4 * LOOP_MAXV];
+    for (unsigned f = 0; f < nf; f++) {
+        uint16_t *fr = loop_frec(fw, lists, f);
+        if (!fr || !loop_rows_meet(fr[0], j0, j1))
+            continue;
+        uint16_t *e = fr + 2 + nl;
+        for (unsigned l = 0; l < nl; l++)
+            for (unsigned k = 0; k < fr[2 + l]; k++, e += 2) {
+                if (e[0] & LOOP_E_KNOWN)
+                    continue;
+                unsigned np, nu;
+                uint16_t flags;
+                int r = loop_make(fw, v, l, vol_blk[l], f, e[0] & LOOP_E_OBJ, 0, pts, &np, &nu,
+                                  &flags);
+                if (r < 0)
+                    continue; /* the fill finds it so too */
+                int ymin, ymax;
+                uint16_t rows = r ? loop_rows_of(pts, np, &ymin, &ymax) : 0xFFFFu;
+                if (rows == 0xFFFFu) {
+                    e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY;
+                    continue;
+                }
+                e[1] = rows;
+                e[0] |= LOOP_E_KNOWN;
+            }
+    }
+}
 
 /* Words the band's lines need beyond the caller's reserve. */
 static uint32_t loop_line_need(unsigned nl, uint32_t npairs, uint32_t maxlist)
@@ -454,7 +508,7 @@ static int loop_band_fill(struct fw *fw, core_ix lists, const core_ix *vol_blk, 
                     continue;
                 unsigned o = e[0] & LOOP_E_OBJ, np = 0, nu = 0;
                 uint16_t flags;
-                int r = loop_make(fw, v, l, vol_blk[l], f, o, pts, &np, &nu, &flags);
+                int r = loop_make(fw, v, l, vol_blk[l], f, o, 1, pts, &np, &nu, &flags);
                 if (r < 0) {
                     ok = 0;
                     break;
@@ -465,19 +519,13 @@ static int loop_band_fill(struct fw *fw, core_ix lists, const core_ix *vol_blk, 
                     e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY;
                     continue;
                 }
-                int ymin = INT16_MAX, ymax = INT16_MIN;
-                for (unsigned q = 0; q < np + nu; q++) {
-                    int y = pts[2 * q + 1];
-                    ymin = y < ymin ? y : ymin;
-                    ymax = y > ymax ? y : ymax;
-                }
-                /* the rows whose band (centre +- 2/8 px) meets [ymin, ymax] */
-                int r0 = -((-(ymin - 6)) >> 3), r1 = (ymax - 2) >> 3;
-                if (r1 < r0) {
+                int ymin, ymax;
+                uint16_t rows = loop_rows_of(pts, np + nu, &ymin, &ymax);
+                if (rows == 0xFFFFu) {
                     e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY; /* between two rows' bands */
                     continue;
                 }
-                e[1] = loop_rows_pack(r0, r1);
+                e[1] = rows;
                 e[0] |= LOOP_E_KNOWN;
                 if (!loop_rows_meet(e[1], j0, j1))
                     continue;
@@ -536,6 +584,66 @@ static int loop_band_fill(struct fw *fw, core_ix lists, const core_ix *vol_blk, 
     return 1;
 }
 
+/* The words a band of rows [j, j + 2^k) would take, for k = 0..9 at once
+ * (est[k]), from what the lists know: an entry whose rows are known counts
+ * where they meet the band, one not yet made wherever its face does; each
+ * with its slot, the average loop seen so far and its sections, and the
+ * longest list its share of the run state. */
+#define LOOP_NK 10
+#define LOOP_LEARN 32 /* rows ahead whose entries' rows are learnt first */
+static int loop_bucket(int d)
+{
+    int k = 0;
+    while (k < LOOP_NK - 1 && (1 << k) <= d)
+        k++;
+    return k;
+}
+
+static void loop_band_estimate(struct fw *fw, core_ix lists, int j, uint32_t *est)
+{
+    const struct loop_lists *lh = loop_hdr(fw, lists);
+    unsigned nl = lh->nlamps, nf = lh->nfaces;
+    uint32_t avg = lh->avg ? lh->avg : 24u, per = 4u + avg + LOOP_LINE_WORDS_PAIR;
+    uint32_t mx[LOOP_NK];
+    for (int k = 0; k < LOOP_NK; k++)
+        est[k] = mx[k] = 0;
+    for (unsigned f = 0; f < nf; f++) {
+        const uint16_t *fr = loop_frec(fw, lists, f);
+        if (!fr || 2 * (fr[0] >> 8) + 1 < j)
+            continue;
+        int df = 2 * (fr[0] & 0xFF) - j;
+        est[loop_bucket(df)] += 2u + 2u * nl + 1u;
+        const uint16_t *e = fr + 2 + nl;
+        for (unsigned l = 0; l < nl; l++) {
+            uint32_t c[LOOP_NK];
+            for (int k = 0; k < LOOP_NK; k++)
+                c[k] = 0;
+            for (unsigned q = 0; q < fr[2 + l]; q++, e += 2) {
+                int d = df;
+                if (e[0] & LOOP_E_EMPTY)
+                    continue;
+                if (e[0] & LOOP_E_KNOWN) {
+                    if (2 * (e[1] >> 8) + 1 < j)
+                        continue;
+                    d = 2 * (e[1] & 0xFF) - j;
+                }
+                c[loop_bucket(d)]++;
+            }
+            for (int k = 0; k < LOOP_NK; k++) {
+                if (k)
+                    c[k] += c[k - 1];
+                est[k] += c[k] * per - (k ? c[k - 1] * per : 0);
+                if (c[k] > mx[k])
+                    mx[k] = c[k];
+            }
+        }
+    }
+    for (int k = 1; k < LOOP_NK; k++)
+        est[k] += est[k - 1];
+    for (int k = 0; k < LOOP_NK; k++)
+        est[k] += (nl + 1u) * mx[k] + 8u;
+}
+
 core_ix loop_band(struct fw *fw, core_ix lists, const core_ix *vol_blk, core_ix band, int j,
                   uint32_t reserve)
 {
@@ -548,7 +656,19 @@ core_ix loop_band(struct fw *fw, core_ix lists, const core_ix *vol_blk, core_ix 
     }
     lh = loop_hdr(fw, lists);
     lh->band = band;
-    int h = lh->bandh ? lh->bandh : HW_DSP_HEIGHT - j;
+    /* the tallest band the estimate lets fit (then halved until it does),
+     * the rows of the entries met first learnt */
+    core_shrink(&fw->core, band, LOOP_BHDR);
+    uint32_t est[LOOP_NK], fr0 = core_free_words(&fw->core);
+    uint32_t avail = fr0 > reserve ? fr0 - reserve : 0;
+    loop_band_learn(fw, lists, vol_blk, j, j + LOOP_LEARN);
+    loop_band_estimate(fw, lists, j, est);
+    int k = 0;
+    while (k + 1 < LOOP_NK && est[k + 1] <= avail && (1 << k) < HW_DSP_HEIGHT - j)
+        k++;
+    int h = 1 << k;
+    if (h > HW_DSP_HEIGHT - j || est[LOOP_NK - 1] <= avail)
+        h = HW_DSP_HEIGHT - j;
     for (;;) {
         int j1 = j + h > HW_DSP_HEIGHT ? HW_DSP_HEIGHT : j + h;
         for (unsigned f = 0; f < nf; f++) {
@@ -566,12 +686,14 @@ core_ix loop_band(struct fw *fw, core_ix lists, const core_ix *vol_blk, core_ix 
         int done = loop_band_fill(fw, lists, vol_blk, band, j, j1, reserve);
         if (done || h == 1) {
             lh = loop_hdr(fw, lists);
-            /* the next band: as tall, or twice when this one took less
-             * than half of what was free */
-            if (done && j1 < HW_DSP_HEIGHT && h < HW_DSP_HEIGHT &&
-                core_free_words(&fw->core) > core_size(&fw->core, band) + reserve)
-                h *= 2;
-            lh->bandh = (uint16_t)(h > HW_DSP_HEIGHT ? HW_DSP_HEIGHT : h);
+            bh = (struct loop_band *)core_ptr(&fw->core, band);
+            /* the loops' average size, for the next estimate */
+            uint32_t words = core_size(&fw->core, band), npairs = bh->npairs;
+            if (npairs) {
+                uint32_t fixed = LOOP_BHDR + (2u + 2u * lh->nlamps + 1u) * bh->nrec + 4u * npairs;
+                uint32_t a = words > fixed ? (words - fixed + npairs - 1) / npairs : 4u;
+                lh->avg = (uint16_t)(lh->avg ? (3u * lh->avg + a + 3u) / 4u : a);
+            }
             if (!done)
                 bh->j1 = (int16_t)(j + 1);
             return band;

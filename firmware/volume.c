@@ -667,7 +667,7 @@ static int vol_clip_side(struct vol_emit *em, const struct fx_vec *q, const stru
                          const struct fx_vec *b, const struct fx_vec *c)
 {
     struct vol_clipper *t = (struct vol_clipper *)em;
-    struct fx_vec qa, qb, qc, qx;
+    struct fx_vec qa, qb, qc;
     struct vol_v64 m;
     int64_t g[VOL_CLIP_MAXV];
     fx_sub(a, q, &qa);
@@ -681,12 +681,16 @@ static int vol_clip_side(struct vol_emit *em, const struct fx_vec *q, const stru
             t->n = 0;
         return t->umbra;
     }
-    int neg = vol_dot(&m, &qc) < 0;
-    for (int k = 0; k < t->n; k++) {
-        fx_sub(&t->pts[k], q, &qx);
-        int64_t v = vol_dot(&m, &qx);
-        g[k] = neg ? -v : v;
+    /* vol_side's oriented m . (x - q) as m . x - m . q: the same integers
+     * (|m| < 2^37, coordinates and differences < 2^22: no overflow) */
+    if (vol_dot(&m, &qc) < 0) {
+        m.x = -m.x;
+        m.y = -m.y;
+        m.z = -m.z;
     }
+    int64_t mq = vol_dot(&m, q);
+    for (int k = 0; k < t->n; k++)
+        g[k] = vol_dot(&m, &t->pts[k]) - mq;
     return vol_clip_by(t, g, -t->tol * scale);
 }
 
@@ -728,19 +732,39 @@ int vol_clip(struct fw *fw, unsigned l, core_ix blk, unsigned o, int umbra, int3
     return t.over ? -1 : t.n;
 }
 
+/* mm to Q16.16 as scn_vertex_m rounds it */
+static int32_t vol_mm_q16(int32_t mm)
+{
+    int64_t v = (int64_t)mm * 8192;
+    return (int32_t)(v >= 0 ? (v + 62) / 125 : -((-v + 62) / 125));
+}
+
+#define VOL_MEET_V 16 /* face vertices kept on the stack */
+
 int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsigned f)
 {
     struct scn_face *fc = scn_face(fw, f);
     struct scn_object *ob = scn_object(fw, o), *fo = scn_object(fw, fc->object);
     const uint16_t *fv = scn_face_verts(fc);
     struct fx_vec a;
-    /* V must reach in front of the face's plane */
+    /* V must reach in front of the face's plane: for a plane normal to an
+     * axis, V's extreme vertex on it is its bounding box's bound there */
     struct scn_plane pl;
     scn_plane(fw, f, &pl);
     int front = 0;
-    for (unsigned v = 0; v < ob->nverts && !front; v++) {
-        scn_vertex_m(fw, ob, v, &a);
-        front = vol_fplane(&pl, &a) > 2;
+    const int32_t *n = &pl.n.x;
+    int ax = -1;
+    for (int k = 0; k < 3; k++)
+        if (n[k] == FX_UNIT_ONE || n[k] == -FX_UNIT_ONE)
+            ax = k;
+    if (ax >= 0 && n[(ax + 1) % 3] == 0 && n[(ax + 2) % 3] == 0) {
+        int64_t x = n[ax] > 0 ? vol_mm_q16((&ob->bmax.x)[ax]) : -(int64_t)vol_mm_q16((&ob->bmin.x)[ax]);
+        front = x - pl.d > 2;
+    } else {
+        for (unsigned v = 0; v < ob->nverts && !front; v++) {
+            scn_vertex_m(fw, ob, v, &a);
+            front = vol_fplane(&pl, &a) > 2;
+        }
     }
     if (!front)
         return 0;
@@ -750,34 +774,60 @@ int vol_face_may_meet(struct fw *fw, unsigned l, core_ix blk, unsigned o, unsign
     if (r->vcase == VOL_THROUGH)
         return 1;
     /* some plane of the penumbra polyhedron with every face vertex outside
-     * it (by a millimetre) separates them */
-    struct fx_vec q1, q2, c, pa, pb;
+     * it (by a millimetre) separates them; vol_side's value m . (x - q),
+     * oriented, as m . x - m . q (the same integers) */
+    struct fx_vec q1, q2, c, pa, pb, fx[VOL_MEET_V];
+    unsigned nfv = fc->nverts;
+    int fast = nfv <= VOL_MEET_V;
+    for (unsigned v = 0; fast && v < nfv; v++)
+        scn_vertex_m(fw, fo, fv[v], &fx[v]);
     vol_ends(fw, l, r, &q1, &q2);
     vol_centroid(fw, ob, &c);
     unsigned n1 = r->n1, n2 = r->n2;
     for (int part = 0; part < 2; part++) {
-        unsigned n = part ? n2 : n1, off = part ? n1 : 0, from, cnt;
+        unsigned nn = part ? n2 : n1, off = part ? n1 : 0, from, cnt;
         const struct fx_vec *q = part ? &q2 : &q1;
         if (r->vcase == VOL_B) {
             if (part)
                 continue;
             from = 0;
-            cnt = n;
+            cnt = nn;
         } else {
             unsigned il = part ? r->il2 : r->il1, ir = part ? r->ir2 : r->ir1;
             from = part ? ir : il;
-            cnt = ((part ? il : ir) + n - from) % n;
+            cnt = ((part ? il : ir) + nn - from) % nn;
         }
         for (unsigned k = 0; k < cnt; k++) {
-            scn_vertex_m(fw, ob, vol_vertex(r, off + (from + k) % n), &pa);
-            scn_vertex_m(fw, ob, vol_vertex(r, off + (from + k + 1) % n), &pb);
+            scn_vertex_m(fw, ob, vol_vertex(r, off + (from + k) % nn), &pa);
+            scn_vertex_m(fw, ob, vol_vertex(r, off + (from + k + 1) % nn), &pb);
             int all_out = 1;
-            for (unsigned v = 0; v < fc->nverts && all_out; v++) {
-                int64_t g;
-                scn_vertex_m(fw, fo, fv[v], &a);
-                int64_t sc = vol_side(q, &pa, &pb, &c, &a, &g);
-                if (!sc || g >= -64 * sc)
-                    all_out = 0;
+            if (fast) {
+                struct fx_vec qa, qb, qc;
+                struct vol_v64 m;
+                fx_sub(&pa, q, &qa);
+                fx_sub(&pb, q, &qb);
+                fx_sub(&c, q, &qc);
+                vol_cross(&qa, &qb, &m);
+                int64_t sc = vol_absmax(&m);
+                if (!sc)
+                    continue; /* degenerate: separates nothing */
+                if (vol_dot(&m, &qc) < 0) {
+                    m.x = -m.x;
+                    m.y = -m.y;
+                    m.z = -m.z;
+                }
+                int64_t lim = vol_dot(&m, q) - 64 * sc;
+                for (unsigned v = 0; v < nfv && all_out; v++)
+                    if (vol_dot(&m, &fx[v]) >= lim)
+                        all_out = 0;
+            } else {
+                for (unsigned v = 0; v < nfv && all_out; v++) {
+                    int64_t g;
+                    scn_vertex_m(fw, fo, fv[v], &a);
+                    int64_t sc = vol_side(q, &pa, &pb, &c, &a, &g);
+                    if (!sc || g >= -64 * sc)
+                        all_out = 0;
+                }
             }
             if (all_out)
                 return 0;
