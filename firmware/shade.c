@@ -917,6 +917,8 @@ void shade_pass2(struct fw *fw)
                 fend = i;
                 while (fend + 1 < HW_DSP_WIDTH && fline[fend + 1] == fn)
                     fend++;
+                if (!noshadows)
+                    shd_run_range(fw, (unsigned)f, i, fend);
             }
             /* inside a span that every lamp certainly lights wholly
              * (shade_lit_query): what the loop below would find (SHD_LIT

@@ -47,24 +47,27 @@ struct shd_ctl {
     core_ix runs;      /* this line's run state (CORE_LINE), or CORE_NIL */
     uint16_t run_words; /* words a lamp in it */
     core_ix pen;       /* CORE_FRAME penumbra tables (penumbra.h), or CORE_NIL */
-    uint16_t pad;
+    int16_t rf, ri0, ri1; /* pass 2's run of face rf on this line: pixels ri0..ri1 */
+    uint16_t pad[3];
 };
 
 /* Per lamp, in a CORE_LINE block after the sections (when core allows):
  * the face of the current run of pixels on this line and what holds for
- * every pixel of that face on this line -- its lit range, and which of its
- * list's entries have a section on the line (the others can neither put a
- * pixel of the line in penumbra nor in umbra), with the union of those
- * sections.  A pixel outside the union, with no 3D entry active, is lit at
- * the cost of a comparison: the paper's point of per-line sections. */
+ * every pixel of that face between columns w0 and w1 -- its lit range, and
+ * which of its list's entries have a section there (the others can
+ * neither put such a pixel in penumbra nor in umbra), with the union of
+ * those sections.  A pixel outside the union is lit at the cost of a
+ * comparison: the paper's point of per-line sections.  The columns are
+ * pass 2's run of the face when it told them (shd_run_range), else the
+ * whole line. */
 struct shd_run {
     int16_t f;          /* the face, -1: none yet */
     uint16_t n;         /* active entries (idx[]) */
-    uint16_t pad0;
+    int16_t w0;         /* the columns (1/8 px) it holds for */
     uint16_t nolist;    /* 1: the face has no list (the exact test) */
     int16_t x0, x1;     /* union of the active sections, 1/8 px (x0 > x1: none) */
     int16_t cls;        /* cls_face of (l, f) */
-    uint16_t pad;
+    int16_t w1;
     int32_t s0, s1;     /* its lit range */
     uint16_t idx[];     /* positions in the list, ascending (maxlist) */
 };
@@ -151,6 +154,7 @@ void shd_prepare(struct fw *fw)
     st->runs = CORE_NIL;
     st->run_words = 0;
     st->pen = CORE_NIL;
+    st->rf = -1;
     uint32_t poly = (w + 1) & ~1u;
     if (fw->switches & HW_SW_NO_SHADOWS) {
         io_measure(HW_MK_CORE_POLY, 0);
@@ -191,6 +195,7 @@ void shd_line(struct fw *fw, int j)
     struct shd_ctl *st = shd_get(fw);
     st->line = CORE_NIL;
     st->j = (int16_t)j;
+    st->rf = -1;
     if (st->loops == CORE_NIL)
         return;
     /* the band of loops holding row j: remade when j is past it and it can
@@ -229,6 +234,16 @@ void shd_line(struct fw *fw, int j)
         ((struct shd_run *)(void *)(r + l * rw))->f = -1;
 }
 
+void shd_run_range(struct fw *fw, unsigned f, int i0, int i1)
+{
+    if (fw->shadow == CORE_NIL)
+        return;
+    struct shd_ctl *st = shd_get(fw);
+    st->rf = (int16_t)f;
+    st->ri0 = (int16_t)i0;
+    st->ri1 = (int16_t)i1;
+}
+
 /* Lamp l's run state, or 0. */
 static struct shd_run *shd_run_of(struct fw *fw, const struct shd_ctl *st, unsigned l)
 {
@@ -238,15 +253,29 @@ static struct shd_run *shd_run_of(struct fw *fw, const struct shd_ctl *st, unsig
                                       l * st->run_words);
 }
 
-/* Start a run of face f (class c, lit range s0..s1, not empty). */
+/* Whether the run state holds for face f at column x (1/8 px). */
+static int shd_run_holds(const struct shd_run *run, unsigned f, int x)
+{
+    return run->f == (int)f && run->w0 <= x && x <= run->w1;
+}
+
+/* Start a run of face f (class c, lit range s0..s1, not empty) at pixel i:
+ * for pass 2's run of f when it holds i, else for the whole line. */
 static void shd_run_fill(struct fw *fw, const struct shd_ctl *st, struct shd_run *run,
-                         unsigned l, unsigned f, enum cls_class c, int32_t s0, int32_t s1)
+                         unsigned l, unsigned f, int i, enum cls_class c, int32_t s0,
+                         int32_t s1)
 {
     unsigned n;
     const struct loop_entry *e = loop_list(fw, st->loops, l, f, &n);
     const int16_t *sd = (const int16_t *)core_ptr(&fw->core, st->line);
-    int x0 = INT16_MAX, x1 = INT16_MIN;
+    int x0 = INT16_MAX, x1 = INT16_MIN, w0 = INT16_MIN, w1 = INT16_MAX;
+    if (st->rf == (int)f && st->ri0 <= i && i <= st->ri1) {
+        w0 = LOOP_SUB * st->ri0 + LOOP_SUB / 2;
+        w1 = LOOP_SUB * st->ri1 + LOOP_SUB / 2;
+    }
     run->f = (int16_t)f;
+    run->w0 = (int16_t)w0;
+    run->w1 = (int16_t)w1;
     run->cls = (int16_t)c;
     run->s0 = s0;
     run->s1 = s1;
@@ -254,9 +283,9 @@ static void shd_run_fill(struct fw *fw, const struct shd_ctl *st, struct shd_run
     run->n = 0;
     for (unsigned k = 0; e && k < n; k++) {
         /* sections.h: p0, p1, u0, u1; the umbra one is set only with the
-         * penumbra one */
+         * penumbra one, and within it (so the penumbra one decides) */
         const int16_t *d = sd + 4 * e[k].pair;
-        if (d[0] > d[1])
+        if (d[0] > d[1] || d[1] < w0 || d[0] > w1)
             continue;
         run->idx[run->n++] = (uint16_t)k;
         if (d[0] < x0)
@@ -329,17 +358,6 @@ static int shd_keep(void *ctx, unsigned obj)
                                       ga->g);
 }
 
-/* Whether entry e puts pixel column i in penumbra (return) and in umbra
- * (*umbra). */
-static int shd_entry(struct fw *fw, const struct shd_ctl *st, const struct loop_entry *e, int i,
-                     int *umbra)
-{
-    int pen = sec_pixel(fw, st->line, e->pair, i, umbra);
-    if (e->flags & LOOP_NO_UMBRA)
-        *umbra = 0;
-    return pen;
-}
-
 /* A face without a list: the exact test against every object, less those
  * whose eq. 7 span does not hold p's angle (they hide nothing from p). */
 static enum shd_state shd_exact_spans(struct fw *fw, unsigned l, unsigned skip,
@@ -368,6 +386,7 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     struct shd_ctl *st = fw->shadow ? shd_get(fw) : 0;
     struct shd_run *run = shd_run_of(fw, st, l);
     enum cls_class c;
+    int x = LOOP_SUB * i + LOOP_SUB / 2;
     if (run && run->f == (int)f) {
         c = (enum cls_class)run->cls;
         s0 = run->s0;
@@ -387,11 +406,10 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     unsigned n;
     const struct loop_entry *e;
     if (run) {
-        if (run->f != (int)f)
-            shd_run_fill(fw, st, run, l, f, c, s0, s1);
+        if (!shd_run_holds(run, f, x))
+            shd_run_fill(fw, st, run, l, f, i, c, s0, s1);
         if (run->nolist)
             return shd_exact_spans(fw, l, own, p, s0, s1, parts, nparts);
-        int x = LOOP_SUB * i + LOOP_SUB / 2;
         if (x < run->x0 || x > run->x1)
             return shd_whole(c, s0, s1, parts, nparts); /* no section here */
         e = loop_list(fw, st->loops, l, f, &n);
@@ -404,16 +422,19 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     /* 3.5.2: the candidates at this pixel, umbra as soon as one says so
      * (in list order: the run's idx[] is ascending) */
     uint16_t *cand = sec_scratch(fw, st->line, st->loops);
+    const int16_t *sd = (const int16_t *)core_ptr(&fw->core, st->line);
     unsigned nc = 0;
     for (unsigned k = 0; k < n; k++) {
         const struct loop_entry *ek = run ? e + run->idx[k] : e + k;
-        int umbra, pen = shd_entry(fw, st, ek, i, &umbra);
-        if (umbra) {
+        /* sections.h: p0, p1, u0, u1 (no umbra section for LOOP_NO_UMBRA) */
+        const int16_t *d = sd + 4 * ek->pair;
+        if (x < d[0] || x > d[1])
+            continue;
+        if (d[2] <= x && x <= d[3]) {
             *nparts = 0;
             return SHD_UMBRA;
         }
-        if (pen)
-            cand[nc++] = ek->obj;
+        cand[nc++] = ek->obj;
     }
     if (nc == 0)
         return shd_whole(c, s0, s1, parts, nparts);
@@ -428,7 +449,7 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
 /* The run state of face f on this line for lamp l, filled as shd_visible
  * would fill it; 0 when shd_visible would not use sections for f (no loop
  * block, no line, no run state, no lit range, no list). */
-static struct shd_run *shd_lit_run(struct fw *fw, unsigned l, unsigned f)
+static struct shd_run *shd_lit_run(struct fw *fw, unsigned l, unsigned f, int i)
 {
     struct shd_ctl *st = shd_get(fw);
     if (l >= st->nlamps || st->loops == CORE_NIL || st->line == CORE_NIL)
@@ -436,12 +457,12 @@ static struct shd_run *shd_lit_run(struct fw *fw, unsigned l, unsigned f)
     struct shd_run *run = shd_run_of(fw, st, l);
     if (!run)
         return 0;
-    if (run->f != (int)f) {
+    if (!shd_run_holds(run, f, LOOP_SUB * i + LOOP_SUB / 2)) {
         int32_t s0, s1;
         enum cls_class c = cls_face(fw, l, f, &s0, &s1);
         if (c == CLS_C || s1 <= s0)
             return 0;
-        shd_run_fill(fw, st, run, l, f, c, s0, s1);
+        shd_run_fill(fw, st, run, l, f, i, c, s0, s1);
     } else if (run->cls == CLS_C || run->s1 <= run->s0) {
         return 0;
     }
@@ -462,7 +483,7 @@ int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *nosec, i
 #ifdef SHD_BRUTE_FORCE
     return i - 1;
 #endif
-    struct shd_run *run = shd_lit_run(fw, l, f);
+    struct shd_run *run = shd_lit_run(fw, l, f, i);
     if (!run) {
         *nosec = 1; /* not on this line: every pixel of f needs shd_visible */
         return i - 1;
@@ -473,7 +494,7 @@ int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *nosec, i
      * section start */
     int x = LOOP_SUB * i + LOOP_SUB / 2;
     if (x > run->x1)
-        return INT16_MAX;
+        return run->w1 == INT16_MAX ? INT16_MAX : (run->w1 - LOOP_SUB / 2) / LOOP_SUB;
     int next = run->x0;
     if (x >= run->x0) {
         struct shd_ctl *st = shd_get(fw);
@@ -499,8 +520,12 @@ int shd_lit_sections(struct fw *fw, unsigned l, unsigned f, int i, int *nosec, i
             }
         }
     }
-    /* the last column whose centre is below next (next > x >= 4) */
-    return (next - LOOP_SUB / 2 - 1) / LOOP_SUB;
+    /* the last column whose centre is below next (next > x >= 4), and not
+     * past the columns the run state holds for */
+    int last = (next - LOOP_SUB / 2 - 1) / LOOP_SUB;
+    if (run->w1 != INT16_MAX && last > (run->w1 - LOOP_SUB / 2) / LOOP_SUB)
+        last = (run->w1 - LOOP_SUB / 2) / LOOP_SUB;
+    return last;
 }
 
 int shd_lit_until(struct fw *fw, unsigned l, unsigned f, int i)

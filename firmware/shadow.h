@@ -41,6 +41,11 @@ void shd_prepare(struct fw *fw);
  * sections and run state. */
 void shd_line(struct fw *fw, int j);
 
+/* Who: pass 2, when a run of pixels i0..i1 of face f starts on the current
+ * line (a hint: the queries about f that follow concern those pixels, until
+ * the next call; a query outside them is answered as well, only slower). */
+void shd_run_range(struct fw *fw, unsigned f, int i0, int i1);
+
 /* Who: pass 2, per pixel i of the current line whose visible face is f and
  * whose point on it is p (metres Q16.16): the visible parts of lamp l. */
 enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,

@@ -30,6 +30,14 @@ void shd_line(struct fw *fw, int j)
     (void)j;
 }
 
+void shd_run_range(struct fw *fw, unsigned f, int i0, int i1)
+{
+    (void)fw;
+    (void)f;
+    (void)i0;
+    (void)i1;
+}
+
 enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,
                            struct shd_part *parts, int *nparts)
 {

@@ -358,8 +358,10 @@ static long t_lit_claim(const char *name, unsigned l, unsigned f, int j, int i, 
 
 /* shd_lit_until (and shd_lit_sections, pass 2's use) never claim a pixel
  * of a face that shd_visible does not find wholly lit: every pixel of every
- * face of the scene, every line, every lamp. */
-static void t_check_lit_until(const char *name)
+ * face of the scene, every line, every lamp; with hint, each face's pixel
+ * box told as runs of 16 pixels, as pass 2 tells its runs (shd_run_range):
+ * no claim goes past the run told. */
+static void t_check_lit_until(const char *name, int hint)
 {
     struct scn_scene *sc = scn_get(&F);
     long claimed = 0, queries = 0;
@@ -374,10 +376,17 @@ static void t_check_lit_until(const char *name)
                 t_face_box(f, &i0, &i1, &j0, &j1);
                 if (j < j0 || j > j1)
                     continue;
+                int wend = -1;
                 for (int i = i0; i <= i1;) {
+                    if (hint && i > wend) {
+                        wend = i + 15 < i1 ? i + 15 : i1;
+                        shd_run_range(&F, f, i, wend);
+                    }
                     queries++;
                     int e = shd_lit_until(&F, l, f, i), nosec, resume;
                     assert_true(e >= i - 1);
+                    if (hint)
+                        assert_true(e <= wend);
                     if (e >= i) {
                         claimed += t_lit_claim(name, l, f, j, i, e, s0, s1, "shd_lit_until");
                         i = e + 1;
@@ -391,9 +400,9 @@ static void t_check_lit_until(const char *name)
             }
         core_release(&F.core, CORE_LINE);
     }
-    fprintf(stderr, "%s: %ld queries; %ld face pixels claimed lit by shd_lit_until, all "
+    fprintf(stderr, "%s%s: %ld queries; %ld face pixels claimed lit by shd_lit_until, all "
                     "SHD_LIT\n",
-            name, queries, claimed);
+            name, hint ? " (runs told)" : "", queries, claimed);
 }
 
 static void test_shadow_lit_until_is_conservative(void **state)
@@ -410,7 +419,8 @@ static void test_shadow_lit_until_is_conservative(void **state)
         int rc = t_load_text(scenes[k], text);
         free(text);
         assert_int_equal(rc, -1);
-        t_check_lit_until(scenes[k]);
+        t_check_lit_until(scenes[k], 0);
+        t_check_lit_until(scenes[k], 1);
     }
 }
 
@@ -488,7 +498,8 @@ static void test_shadow_lit_until_is_conservative_on_hard_cases(void **state)
         char name[32];
         snprintf(name, sizeof name, "hard%u.scn", k);
         assert_int_equal(t_load_text(name, t_hard[k]), -1);
-        t_check_lit_until(name);
+        t_check_lit_until(name, 0);
+        t_check_lit_until(name, 1);
     }
 }
 
