@@ -35,6 +35,8 @@
 #include "machine.h"
 #include "link.h"
 
+#define MACH_FB_BYTES ((size_t)HW_DSP_WIDTH * HW_DSP_HEIGHT * 3)
+
 #if defined(__SANITIZE_ADDRESS__)
 #define MACH_ASAN 1
 #elif defined(__has_feature)
@@ -623,9 +625,15 @@ int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, siz
                                                       (size_t)cfg->stack_words * 2);
     m->vg_registered = 1;
 #endif
-    m->dsp.fb = calloc((size_t)HW_DSP_WIDTH * HW_DSP_HEIGHT, 3);
-    if (!m->dsp.fb)
+    /* the display's frame memory, its pages taken at once (MAP_POPULATE):
+     * every one is written in a frame, and faulting them in one by one cost
+     * about 0.5 ms a run (docs/benchmarks.md) */
+    m->dsp.fb = mmap(NULL, MACH_FB_BYTES, PROT_READ | PROT_WRITE,
+                     MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+    if (m->dsp.fb == MAP_FAILED) {
+        m->dsp.fb = NULL;
         goto nomem;
+    }
     if (!m->cfg.console)
         m->cfg.console = stderr;
     if (!m->cfg.printer)
@@ -676,7 +684,8 @@ void mach_destroy(struct machine *m)
     }
     if (m->devstack)
         munmap(m->devstack, m->devstack_len);
-    free(m->dsp.fb);
+    if (m->dsp.fb)
+        munmap(m->dsp.fb, MACH_FB_BYTES);
     if (mach_cur == m)
         mach_cur = NULL;
     free(m);
