@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "hw.h"
@@ -28,6 +29,7 @@
 
 struct emu_opts {
     const char *scene, *out, *stats, *probe;
+    double out_ms, out_cpu_ms; /* writing -o: wall and CPU time (for --stats) */
     int paper, no_shadows, per_pixel, regs;
     unsigned long core_words, stack_words, max_events;
     struct serial_cfg ser;
@@ -239,6 +241,16 @@ static double emu_ms(uint64_t ns)
     return (double)ns / 1e6;
 }
 
+/* CPU time of the process, ns (for output_cpu_ms: a loaded host stretches
+ * wall time, not this) */
+static uint64_t emu_cpu_ns(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0)
+        return 0;
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
 static uint32_t emu_measure(const struct machine *m, unsigned key)
 {
     return (m->pnl.measured & (1u << key)) ? m->pnl.measure[key] : 0;
@@ -290,6 +302,8 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     fprintf(f, "  \"pass1_ms\": %.3f,\n", emu_ms(p->phase_ns[HW_PH_PASS1]));
     fprintf(f, "  \"pass2_ms\": %.3f,\n", emu_ms(p->phase_ns[HW_PH_PASS2]));
     fprintf(f, "  \"probe_ms\": %.3f,\n", emu_ms(p->phase_ns[HW_PH_PROBE]));
+    fprintf(f, "  \"output_ms\": %.3f,\n", o->out_ms);
+    fprintf(f, "  \"output_cpu_ms\": %.3f,\n", o->out_cpu_ms);
     fprintf(f, "  \"objects\": %u,\n", emu_measure(m, HW_MK_OBJECTS));
     fprintf(f, "  \"faces\": %u,\n", emu_measure(m, HW_MK_FACES));
     fprintf(f, "  \"lamps\": %u,\n", emu_measure(m, HW_MK_LAMPS));
@@ -385,8 +399,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "senko-emu: %s\n", mach_fault_msg(m));
     if (o.regs)
         mach_dump_regs(m, stderr);
-    if (rc == MACH_EXIT_OK && o.out && emu_write_picture(m, o.out) != 0)
-        rc = MACH_EXIT_USAGE; /* the file named by -o cannot be written */
+    if (rc == MACH_EXIT_OK && o.out) {
+        uint64_t t0 = mach_now_ns(), c0 = emu_cpu_ns();
+        if (emu_write_picture(m, o.out) != 0)
+            rc = MACH_EXIT_USAGE; /* the file named by -o cannot be written */
+        o.out_ms = emu_ms(mach_now_ns() - t0);
+        o.out_cpu_ms = emu_ms(emu_cpu_ns() - c0);
+    }
     if (o.stats && emu_write_stats(m, &o, rc) != 0 && rc == MACH_EXIT_OK)
         rc = MACH_EXIT_USAGE;
     link_rc = mach_finish(m);

@@ -64,10 +64,26 @@ static int64_t vol_face_at(struct fw *fw, unsigned f, const struct fx_vec *x)
     return vol_fplane(&pl, x);
 }
 
+/* mm to Q16.16 as scn_vertex_m rounds it */
+static int32_t vol_mm_q16(int32_t mm)
+{
+    int64_t v = (int64_t)mm * 8192;
+    return (int32_t)(v >= 0 ? (v + 62) / 125 : -((-v + 62) / 125));
+}
+
 static void vol_centroid(struct fw *fw, const struct scn_object *o, struct fx_vec *c)
 {
     int64_t s[3] = {0, 0, 0};
     struct fx_vec a;
+    if (o->flags & SCN_OBJ_BOX) {
+        /* its 8 corners: each coordinate 4 times at either bound (the same
+         * sum and quotient) */
+        const int16_t *lo = &o->bmin.x, *hi = &o->bmax.x;
+        int32_t *out = &c->x;
+        for (int k = 0; k < 3; k++)
+            out[k] = (int32_t)((4 * (int64_t)vol_mm_q16(lo[k]) + 4 * (int64_t)vol_mm_q16(hi[k])) / 8);
+        return;
+    }
     for (unsigned v = 0; v < o->nverts; v++) {
         scn_vertex_m(fw, o, v, &a);
         s[0] += a.x;
@@ -730,13 +746,6 @@ int vol_clip(struct fw *fw, unsigned l, core_ix blk, unsigned o, int umbra, int3
     t.over = 0;
     vol_enum(fw, l, r, o, umbra, &t.em);
     return t.over ? -1 : t.n;
-}
-
-/* mm to Q16.16 as scn_vertex_m rounds it */
-static int32_t vol_mm_q16(int32_t mm)
-{
-    int64_t v = (int64_t)mm * 8192;
-    return (int32_t)(v >= 0 ? (v + 62) / 125 : -((-v + 62) / 125));
 }
 
 #define VOL_MEET_V 16 /* face vertices kept on the stack */
