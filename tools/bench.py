@@ -11,6 +11,14 @@ Measures, on this machine, in one run (so figures compare as ratios):
            that fits in 48 kW;
   speed    frame time per scene (median of several runs, pass 1 and pass 2
            apart) beside build/senko-ref on the same scene, as a ratio;
+  whole    the command as a user runs it (senko-emu SCENE -o x.png: start-up,
+           reading, both passes, the PNG, exit; tools/bench_proc.py), CPU time
+           median, beside senko-ref's whole run in the same run: fig7d and the
+           grid-dense family (mkscenes.py dense N: boxes in many penumbrae);
+  png      writing a 512x512 frame as PNG (senko-emu's output_cpu_ms);
+  profile  where a whole run's instructions (callgrind) and time (perf
+           cpu-clock) go, fig7d and grid-dense 256 (when valgrind / perf are
+           there; BENCH_PROFILE=0 skips it);
   link     the link's figures, from tools/bench_link.sh when it exists.
 Writes BUILD/bench.json, BUILD/bench.md (tables for docs/benchmarks.md) and
 docs/bench-scaling.png (time and memory against N).
@@ -26,11 +34,16 @@ import tempfile
 import time
 import zlib
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import bench_proc  # noqa: E402
+
 BUILD = sys.argv[1] if len(sys.argv) > 1 else "build"
 EMU = os.path.join(BUILD, "senko-emu")
 REF = os.path.join(BUILD, "senko-ref")
 LIMIT = 49152
 RUNS = int(os.environ.get("BENCH_RUNS", "5"))
+WHOLE_RUNS = int(os.environ.get("BENCH_WHOLE_RUNS", "9"))
+DENSE_NS = (1, 4, 16, 64, 144, 256)
 TMP = tempfile.mkdtemp(prefix="senko-bench-")
 T0 = time.time()
 
@@ -41,7 +54,8 @@ def log(msg):
 
 def run_emu(scene, core=LIMIT, out=None, extra=()):
     stats = os.path.join(TMP, "stats.json")
-    cmd = [EMU, scene, "--core-words", str(core), "--stats", stats] + list(extra)
+    cmd = [EMU, scene] + list(bench_proc.EMU_CPU or []) + ["--core-words", str(core), "--stats", stats] + \
+        list(extra)
     if out:
         cmd += ["-o", out]
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -243,6 +257,87 @@ def bench_speed():
     return rows
 
 
+# ---------------------------------------------------------------- whole process
+def dense_scene(n):
+    path = os.path.join(TMP, "dense%d.scn" % n)
+    if not os.path.exists(path):
+        subprocess.run([sys.executable, "tools/mkscenes.py", "dense", str(n), path], check=True)
+    return path
+
+
+def whole_row(name, scene, runs, ref_runs=True):
+    """scene to PNG, senko-emu against senko-ref, paired."""
+    a = bench_proc.emu_cmd(EMU, scene, os.path.join(TMP, "whole.png"))
+    b = [REF, scene, "-o", os.path.join(TMP, "whole-ref.png")] if ref_runs and os.path.exists(REF) else None
+    r = bench_proc.paired(a, b, runs)
+    r["scene"] = name
+    rc, st, _ = run_emu(scene, LIMIT, None)
+    if st:
+        r["core_words_peak"] = st.get("core_words_peak")
+        r["render_ms"] = st.get("render_ms")
+        r["pixels_penumbra"] = st.get("pixels_penumbra")
+    log("  %-14s whole process %7.1f ms cpu (wall %7.1f, min %7.1f)  senko-ref %s  ratio %s  core %s" % (
+        name, r["cpu_ms"], r["wall_ms"], r["cpu_ms_min"],
+        "%.0f ms" % r["ref_cpu_ms"] if "ref_cpu_ms" in r else "-",
+        "%.1fx" % r["ratio"] if "ratio" in r else "-", r.get("core_words_peak")))
+    return r
+
+
+def bench_whole():
+    rows = [whole_row("fig7d", "scenes/fig7d.scn", WHOLE_RUNS)]
+    for n in DENSE_NS:
+        rows.append(whole_row("dense%d" % n, dense_scene(n), WHOLE_RUNS if n < 144 else max(5, WHOLE_RUNS // 2)))
+    return rows
+
+
+def bench_png():
+    """PNG writing of 512x512 frames, CPU time inside senko-emu (median)."""
+    rows = []
+    for name, scene in (("fig7d", "scenes/fig7d.scn"), ("office30", "scenes/office30.scn"),
+                        ("dense256", dense_scene(256))):
+        cpu, wall, size = [], [], 0
+        out = os.path.join(TMP, "png.png")
+        for _ in range(RUNS):
+            rc, st, _ = run_emu(scene, LIMIT, out)
+            if st:
+                cpu.append(st.get("output_cpu_ms", 0))
+                wall.append(st.get("output_ms", 0))
+                size = os.path.getsize(out)
+        if not cpu:
+            continue
+        row = {"scene": name, "cpu_ms": statistics.median(cpu), "wall_ms": statistics.median(wall),
+               "bytes": size, "raw_bytes": 512 * 512 * 3}
+        rows.append(row)
+        log("  %-10s PNG %6.2f ms cpu (wall %6.2f)  %7d bytes (raw %d, %.1fx)" % (
+            name, row["cpu_ms"], row["wall_ms"], size, row["raw_bytes"], row["raw_bytes"] / max(size, 1)))
+    return rows
+
+
+def bench_profile():
+    if os.environ.get("BENCH_PROFILE", "1") == "0":
+        return None
+    have_vg = subprocess.run(["sh", "-c", "command -v valgrind && command -v callgrind_annotate"],
+                             capture_output=True).returncode == 0
+    have_perf = subprocess.run(["sh", "-c", "command -v perf"], capture_output=True).returncode == 0
+    res = {}
+    wd = bench_proc.tmpdir()
+    for name, scene, prun in (("fig7d", "scenes/fig7d.scn", 20), ("dense256", dense_scene(256), 4)):
+        cmd = bench_proc.emu_cmd(EMU, scene, os.path.join(TMP, "prof.png"))
+        ent = {}
+        if have_vg:
+            cg = bench_proc.profile_callgrind(cmd, wd)
+            if cg:
+                ent["callgrind_total"], ent["callgrind"] = cg
+                log("  %-9s callgrind: %.1f M instructions, whole process" % (name, cg[0] / 1e6))
+        if have_perf:
+            pf = bench_proc.profile_perf(cmd, prun, wd)
+            if pf:
+                ent["perf_samples"], ent["perf"] = pf
+                log("  %-9s perf cpu-clock: %d sampled symbols over %d runs" % (name, pf[0], prun))
+        res[name] = ent
+    return res
+
+
 # ---------------------------------------------------------------- link
 def bench_link():
     sh = "tools/bench_link.sh"
@@ -432,6 +527,59 @@ def markdown(report):
     return "\n".join(L) + "\n"
 
 
+def target_verdict(v, bound, op):
+    if v is None:
+        return "not measured"
+    return "met" if (v <= bound if op == "<=" else v >= bound) else "not met"
+
+
+def markdown_whole(report):
+    L = []
+    L.append("\n### Whole process, scene to PNG (CPU time, median of %d; senko-ref paired)\n" % WHOLE_RUNS)
+    L.append("Command: `senko-emu SCENE%s -o x.png` against `senko-ref SCENE -o y.png`, run in turn; "
+             "CPU time is user + system of the whole process (start-up, reading, both passes, "
+             "the PNG, exit).\n" % ((" " + " ".join(bench_proc.EMU_CPU)) if bench_proc.EMU_CPU else ""))
+    L.append("| scene | senko ms | wall ms | senko-ref ms | senko-ref / senko | render wall ms (in the machine) | core peak | penumbra pixels |")
+    L.append("|---|---:|---:|---:|---:|---:|---:|---:|")
+    for r in report["whole"]:
+        L.append("| %s | %.1f | %.1f | %s | %s | %s | %s | %s |" % (
+            r["scene"], r["cpu_ms"], r["wall_ms"],
+            "%.0f" % r["ref_cpu_ms"] if "ref_cpu_ms" in r else "-",
+            "%.1fx" % r["ratio"] if "ratio" in r else "-",
+            "%.1f" % r["render_ms"] if r.get("render_ms") is not None else "-",
+            r.get("core_words_peak", "-"), r.get("pixels_penumbra", "-")))
+    L.append("\n### PNG writing (512x512 RGB, inside senko-emu, CPU time median of %d)\n" % RUNS)
+    L.append("| frame | ms | wall ms | bytes | raw / PNG |")
+    L.append("|---|---:|---:|---:|---:|")
+    for r in report["png"]:
+        L.append("| %s | %.2f | %.2f | %d | %.1fx |" % (r["scene"], r["cpu_ms"], r["wall_ms"], r["bytes"],
+                                                    r["raw_bytes"] / max(r["bytes"], 1)))
+    prof = report.get("profile") or {}
+    for name, ent in prof.items():
+        if ent.get("callgrind"):
+            L.append("\n### %s, whole process: instructions by part (callgrind, %.1f M)\n" % (
+                name, ent["callgrind_total"] / 1e6))
+            L.append("| part | M instructions | share |")
+            L.append("|---|---:|---:|")
+            for k, v in ent["callgrind"]:
+                if v >= ent["callgrind_total"] * 0.002:
+                    L.append("| %s | %.1f | %.1f%% |" % (k, v / 1e6, 100.0 * v / ent["callgrind_total"]))
+        if ent.get("perf"):
+            L.append("\n### %s, whole process: time by part (perf cpu-clock samples)\n" % name)
+            L.append("| part | share of the time |")
+            L.append("|---|---:|")
+            for k, v in ent["perf"]:
+                if v >= 0.2:
+                    L.append("| %s | %.1f%% |" % (k, v))
+    L.append("\n### Targets (issue \"Speed as users run it\")\n")
+    L.append("| target | measured | bound | |")
+    L.append("|---|---:|---:|---|")
+    for name, v, bound, op in report["targets_whole"]:
+        L.append("| %s | %s | %s %s | %s |" % (name, ("%.2f" % v) if isinstance(v, float) else v, op, bound,
+                                            target_verdict(v, bound, op)))
+    return "\n".join(L) + "\n"
+
+
 def main():
     if not os.path.exists(EMU):
         sys.exit("bench: %s is missing; run make first" % EMU)
@@ -439,6 +587,7 @@ def main():
                           "cpu": next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo")
                                        if l.startswith("model name")), "?")},
               "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+    bench_proc.init(EMU)
     log("senko benchmarks on %s (%d cores)" % (report["machine"]["cpu"], report["machine"]["nproc"]))
     log("\nMemory against the 48 kW limit (words of 16 bits, stack included):")
     report["memory"] = bench_memory()
@@ -446,6 +595,13 @@ def main():
     report["scaling"], report["largest_grid_in_48kw"] = bench_scaling()
     log("\nSpeed (median of %d runs; senko-ref median of 3, single-threaded both):" % RUNS)
     report["speed"] = bench_speed()
+    log("\nWhole process, scene to PNG (CPU time median%s; senko-ref's whole run paired):" % (
+        ", " + " ".join(bench_proc.EMU_CPU) if bench_proc.EMU_CPU else ""))
+    report["whole"] = bench_whole()
+    log("\nPNG writing (512x512, inside senko-emu):")
+    report["png"] = bench_png()
+    log("\nWhere whole runs go (callgrind, perf cpu-clock):")
+    report["profile"] = bench_profile()
     log("\nLink:")
     report["link"] = bench_link()
     sc = report["scaling"]
@@ -460,15 +616,33 @@ def main():
         "fig7d_ms": next((r["render_ms"] for r in report["speed"] if r["scene"] == "fig7d.scn"), None),
         "fig7d_speedup_vs_ref": next((r["speedup_vs_ref"] for r in report["speed"] if r["scene"] == "fig7d.scn"), None),
     }
+    wh = {r["scene"]: r for r in report["whole"]}
+    png = {r["scene"]: r for r in report["png"]}
+    d16, d256 = wh.get("dense16"), wh.get("dense256")
+    report["targets_whole"] = [
+        # (name, measured, bound, "<=" or ">=")
+        ("fig7d, scene to PNG, ms", wh["fig7d"]["cpu_ms"], 20, "<="),
+        ("grid-dense 256, scene to PNG, ms", d256["cpu_ms"] if d256 else None, 150, "<="),
+        ("grid-dense time(256) / time(16)", d256["cpu_ms"] / d16["cpu_ms"] if d16 and d256 else None, 10, "<="),
+        ("grid-dense 256, core peak words (48 kW = 49152)", d256.get("core_words_peak") if d256 else None, LIMIT, "<="),
+        ("PNG writing of a 512x512 frame (fig7d), ms", png["fig7d"]["cpu_ms"] if "fig7d" in png else None, 3, "<="),
+        ("fig7d, senko-ref / senko, whole process", wh["fig7d"].get("ratio"), 15, ">="),
+        ("grid-dense 256, senko-ref / senko, whole process", d256.get("ratio") if d256 else None, 15, ">="),
+    ]
     log("\nTargets:")
     for k, v in report["targets"].items():
         log("  %-28s %s" % (k, ("%.2f" % v) if isinstance(v, float) else v))
+    log("\nTargets (issue \"Speed as users run it\", whole process, CPU time medians):")
+    for name, v, bound, op in report["targets_whole"]:
+        log("  %-52s %10s   %s %s   %s" % (name, ("%.2f" % v) if isinstance(v, float) else v, op, bound,
+                                          target_verdict(v, bound, op)))
     report["bench_seconds"] = round(time.time() - T0, 1)
     with open(os.path.join(BUILD, "bench.json"), "w") as f:
         json.dump(report, f, indent=1)
     plot(report["scaling"], "docs/bench-scaling.png")
     with open(os.path.join(BUILD, "bench.md"), "w") as f:
         f.write(markdown(report))
+        f.write(markdown_whole(report))
     log("\nwrote %s/bench.json, %s/bench.md and docs/bench-scaling.png in %.0f s" % (BUILD, BUILD, time.time() - T0))
 
 
