@@ -79,17 +79,27 @@ static void img_png_warning(png_structp png, png_const_charp msg)
     (void)msg;
 }
 
-/* How frames are compressed (measured on the 20 gate scenes' frames, 512x512,
- * docs/benchmarks.md "PNG writing"): no row filter, zlib level 2, memLevel 7,
- * default strategy.  libpng's default (every filter tried per row, zlib level
- * 6) took 25 ms a frame for files a third smaller (63.7 KB against 92.6 KB on
- * average); these settings take 3.8 ms (fig7d 2.5 ms).  A row filter (SUB,
- * UP, Paeth) costs more time in libpng than it saves in zlib here, and
- * zlib's run-length and Huffman-only strategies are slower on these frames
- * than its level 1-2 matcher.  Lossless whatever the settings. */
+/* How frames are compressed (docs/benchmarks.md, "PNG writing"): no row
+ * filter and zlib's stored blocks (level 0) unless SENKO_PNG_LEVEL (1-9)
+ * asks for compression, then with memLevel 7.  Measured on 512x512 frames
+ * in a fresh senko-emu process, where a run writes one picture: stored,
+ * 2.7 ms for fig7d's frame (788 KB, the pixels and 4 bytes a row); level
+ * 2, 4.4 ms (72 KB; 2.5 ms when the same process encodes again and again,
+ * its caches warm); libpng's default (every filter tried on every row,
+ * level 6) 20 ms (51 KB).  A row filter (SUB, UP, Paeth) costs more time
+ * in libpng than it saves in zlib on these frames, and zlib's run-length
+ * and Huffman-only strategies are slower than its level 1-2 matcher.
+ * Lossless whatever the setting. */
 #define IMG_PNG_FILTER PNG_FILTER_NONE
-#define IMG_PNG_LEVEL 2
 #define IMG_PNG_MEMLEVEL 7
+
+static int img_png_level(void)
+{
+    const char *e = getenv("SENKO_PNG_LEVEL");
+    if (e && e[0] >= '0' && e[0] <= '9' && !e[1])
+        return e[0] - '0';
+    return 0;
+}
 
 /* The part under setjmp: nothing it changes is read after a longjmp. */
 static int img_png_body(png_structp png, png_infop info, int w, int h, const uint8_t *rgb,
@@ -99,7 +109,7 @@ static int img_png_body(png_structp png, png_infop info, int w, int h, const uin
     if (setjmp(png_jmpbuf(png)))
         return -1;
     png_set_filter(png, PNG_FILTER_TYPE_BASE, IMG_PNG_FILTER);
-    png_set_compression_level(png, IMG_PNG_LEVEL);
+    png_set_compression_level(png, img_png_level());
     png_set_compression_mem_level(png, IMG_PNG_MEMLEVEL);
     png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);

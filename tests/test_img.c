@@ -75,6 +75,44 @@ static void test_img_png_round_trip_in_memory(void **state)
     free(src);
 }
 
+/* Stored blocks by default; SENKO_PNG_LEVEL 1-9 compresses (a flat picture
+ * then shrinks a hundredfold), anything else keeps the default; the pixels
+ * come back the same every way. */
+static void test_img_png_level_from_the_environment(void **state)
+{
+    (void)state;
+    const int w = 256, h = 64;
+    uint8_t *src = calloc((size_t)w * h, 3), *out;
+    for (int k = 0; k < w * h * 3; k++)
+        src[k] = (uint8_t)(k / (w * 3 * 8));
+    static const char *const lv[] = {NULL, "2", "9", "x", "10", ""};
+    size_t len[6];
+    for (int t = 0; t < 6; t++) {
+        struct membuf b = {NULL, 0, 0, -1};
+        int rw, rh;
+        if (lv[t])
+            setenv("SENKO_PNG_LEVEL", lv[t], 1);
+        else
+            unsetenv("SENKO_PNG_LEVEL");
+        assert_int_equal(img_write_png_to(mem_sink, &b, w, h, src, 0), 0);
+        assert_int_equal(img_read_mem(b.p, b.len, &rw, &rh, &out), 0);
+        assert_int_equal(rw, w);
+        assert_int_equal(rh, h);
+        same(src, (size_t)w * 3, out, w, h);
+        len[t] = b.len;
+        free(out);
+        free(b.p);
+    }
+    unsetenv("SENKO_PNG_LEVEL");
+    assert_true(len[0] > (size_t)w * h * 3);      /* stored: the raw rows and more */
+    assert_true(len[1] * 100 < len[0]);          /* level 2 */
+    assert_true(len[2] <= len[1]);               /* level 9 */
+    assert_int_equal(len[3], len[0]);            /* not a level: the default */
+    assert_int_equal(len[4], len[0]);
+    assert_int_equal(len[5], len[0]);
+    free(src);
+}
+
 static void test_img_ppm_round_trip_with_stride(void **state)
 {
     (void)state;
@@ -164,6 +202,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_img_png_round_trip_in_memory),
+        cmocka_unit_test(test_img_png_level_from_the_environment),
         cmocka_unit_test(test_img_ppm_round_trip_with_stride),
         cmocka_unit_test(test_img_files_round_trip_by_name),
         cmocka_unit_test(test_img_ppm_header_comments_read),
