@@ -73,6 +73,16 @@ endef
 $(eval $(call objrules,,))
 $(eval $(call objrules,san/,$(SAN_FLAGS)))
 
+# senko-emu as users run it links statically (EMU_LDFLAGS): no dynamic
+# loader, no relocations at start-up -- about 1.6 ms of fig7d's whole run,
+# scene to PNG (docs/benchmarks.md).  `make EMU_LDFLAGS=` links it like the
+# other programs.  It needs only libpng, zlib and libc (libpng-dev brings
+# their archives); its sanitized build (san/) stays dynamic.
+EMU_LDFLAGS ?= -static
+EMU_LIBS := $(shell pkg-config --libs --static libpng 2>/dev/null || echo -lpng16 -lz -lm) -lutil -lpthread -lm
+$(BUILD)/senko-emu: $(BUILD)/emu/senko-emu.o $(BUILD)/libemu.a $(BUILD)/libhost.a $(BUILD)/libfw.a
+	$(CC) $(EMU_LDFLAGS) -o $@ $^ $(if $(EMU_LDFLAGS),$(EMU_LIBS),$(LIBS))
+
 san: $(patsubst %.c,$(BUILD)/san/%,$(notdir $(PROG_SRC)))
 
 # ---- tests -------------------------------------------------------------------
