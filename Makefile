@@ -112,6 +112,15 @@ endef
 $(eval $(call objrules,,))
 $(eval $(call objrules,san/,$(SAN_FLAGS)))
 
+# senko-emu links only the libraries it uses (--as-needed drops SDL2, which
+# only senko-host's window needs), and not Unicorn: the 68020 opens it at
+# run time (emu/cpu_m68k.c), so a --cpu host run pays none of its start-up.
+# (A static link saved a little more, but a static program cannot dlopen
+# the emulator.)  EMU_LDFLAGS adds flags.
+EMU_LDFLAGS ?=
+$(BUILD)/senko-emu: $(BUILD)/emu/senko-emu.o $(BUILD)/libemu.a $(BUILD)/libhost.a $(BUILD)/libfw.a
+	$(CC) $(EMU_LDFLAGS) -Wl,--as-needed -o $@ $^ $(LIBS)
+
 san: $(patsubst %.c,$(BUILD)/san/%,$(notdir $(PROG_SRC)))
 
 # ---- tests -------------------------------------------------------------------
