@@ -806,9 +806,23 @@ static void rd_lamp(struct scn_rd *rd)
     la->intensity = rd_q16(rd, "intensity", 1, SCN_INTENSITY_MAX,
                            "> 0 and at most 30000 (candela per metre)");
     la->rgb[0] = la->rgb[1] = la->rgb[2] = SCN_RGB_ONE;
-    if (lex_is(lx, "color")) {
-        lex_next(lx);
-        rd_rgb(rd, la->rgb, SCN_RGB_LAMP_MAX, "a lamp colour", "between 0 and 15.99");
+    la->diam_mm = SCN_LAMP_DIAM_MM;
+    /* [color R G B] [diameter D], each at most once, in either order */
+    for (unsigned had = 0;;) {
+        if (!(had & 1) && lex_is(lx, "color")) {
+            lex_next(lx);
+            rd_rgb(rd, la->rgb, SCN_RGB_LAMP_MAX, "a lamp colour", "between 0 and 15.99");
+            had |= 1;
+        } else if (!(had & 2) && lex_is(lx, "diameter")) {
+            lex_next(lx);
+            int64_t d = rd_num(rd, 0, 3, "a diameter");
+            if (d < 0 || d > SCN_LAMP_DIAM_MAX)
+                rd_range(rd, "diameter", "0 to 1 m (0: the tube is not drawn)");
+            la->diam_mm = (uint16_t)d;
+            had |= 2;
+        } else {
+            break;
+        }
     }
     rd_eol(rd, "lamp");
     if (la->q1.x == la->q2.x && la->q1.y == la->q2.y && la->q1.z == la->q2.z) {

@@ -58,11 +58,15 @@
  * Object colours are limited to [0, 1]; lamp colours to [0, 15.99]. */
 #define SCN_RGB_ONE 4096
 
+#define SCN_LAMP_DIAM_MM 26 /* a T8 tube, when the scene gives no diameter */
+#define SCN_LAMP_DIAM_MAX 1000
+
 struct scn_lamp {
     struct fx_vec q1, q2;  /* ends, metres Q16.16 ("from", "to") */
     int32_t intensity;     /* candela per metre, Q16.16 (0 < I <= 30000) */
     uint16_t rgb[3];       /* colour, Q4.12 */
-    uint16_t pad;
+    uint16_t diam_mm;      /* the tube's diameter, whole millimetres (0: not
+                              drawn); only the picture sees it (tube.h) */
 };
 
 struct scn_vtx {

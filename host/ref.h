@@ -65,11 +65,15 @@ struct ref_object {
     double radius;
 };
 
+#define REF_LAMP_DIAMETER 0.026 /* metres: a T8 tube, when the scene gives none */
+
 struct ref_lamp {
     char name[REF_NAME_MAX + 1];
     ref_vec q1, q2;   /* "from", "to" */
     double intensity; /* cd per metre */
     double rgb[3];
+    double diameter;  /* metres, whole millimetres (0: not drawn); the
+                         picture shows the tube, the maths a line */
 };
 
 struct ref_scene {

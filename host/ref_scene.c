@@ -753,11 +753,30 @@ static void rd_scene(struct rd *r, const char *text, size_t len)
             rd_kw(r, "intensity");
             l->intensity = rd_range(r, "intensity", 0, 30000, 1, 0);
             l->rgb[0] = l->rgb[1] = l->rgb[2] = 1;
-            if (r->i < r->nt) {
-                rd_kw(r, "color");
-                rd_rgb01(r, l->rgb, 15.99, "a lamp colour");
+            l->diameter = REF_LAMP_DIAMETER;
+            /* [color R G B] and [diameter D], each at most once, either order */
+            int had_color = 0, had_diam = 0;
+            while (r->i < r->nt) {
+                const struct tok *t = &r->t[r->i];
+                if (tok_is(t, "color") && !had_color) {
+                    r->i++;
+                    rd_rgb01(r, l->rgb, 15.99, "a lamp colour");
+                    had_color = 1;
+                } else if (tok_is(t, "diameter") && !had_diam) {
+                    r->i++;
+                    const struct tok *dt;
+                    rd_num(r, "a diameter", &dt);
+                    long mm;
+                    if (ref_round_mm(dt->s, dt->n, &mm) != 0 || mm < 0 || mm > 1000)
+                        rd_fail(r, dt->col, "diameter %.*s out of range (0 .. 1 m; 0: the tube is not drawn)",
+                                (int)dt->n, dt->s);
+                    l->diameter = (double)mm / 1000.0;
+                    had_diam = 1;
+                } else {
+                    rd_fail(r, t->col, "expected 'color', 'diameter' or the end of the line, found '%.*s'",
+                            (int)t->n, t->s);
+                }
             }
-            rd_end(r);
             if (ref_len(ref_sub(l->q2, l->q1)) == 0)
                 rd_fail(r, kw->col, "lamp %s has zero length ('from' and 'to' are the same point)", l->name);
             s->nlamps++;

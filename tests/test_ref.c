@@ -724,6 +724,31 @@ static void test_ref_scene_errors_name_line_and_column(void **state)
                  "bad.scn:", "not convex");
 }
 
+/* The lamp's diameter: 26 mm by default, to the millimetre, either side of
+ * the colour, 0 .. 1 m. */
+static void test_ref_scene_lamp_diameter(void **state)
+{
+    (void)state;
+    struct ref_scene s;
+    char err[512];
+    const char *t = "senko 1\nlamp a from 0 0 3 to 1 0 3 intensity 5\n"
+                    "lamp b from 0 0 3 to 1 0 3 intensity 5 diameter 0.0384 color 1 0 0\n"
+                    "lamp c from 0 0 3 to 1 0 3 intensity 5 color 0 1 0 diameter 0\nend\n";
+    int rc = ref_scene_parse("t.scn", t, strlen(t), &s, err, sizeof err);
+    if (rc)
+        fprintf(stderr, "%s\n", err);
+    assert_int_equal(rc, 0);
+    assert_true(s.lamps[0].diameter == 0.026);
+    assert_true(s.lamps[1].diameter == 0.038 && s.lamps[1].rgb[1] == 0);
+    assert_true(s.lamps[2].diameter == 0 && s.lamps[2].rgb[1] == 1);
+    ref_scene_free(&s);
+    expect_error("senko 1\nlamp a from 0 0 3 to 1 0 3 intensity 5 diameter 2\n", "bad.scn:2:49:", "out of range");
+    expect_error("senko 1\nlamp a from 0 0 3 to 1 0 3 intensity 5 diameter -1\n", "bad.scn:2:49:", "out of range");
+    expect_error("senko 1\nlamp a from 0 0 3 to 1 0 3 intensity 5 diameter 1 diameter 1\n", "bad.scn:2:51:",
+                 "found 'diameter'");
+    expect_error("senko 1\nlamp a from 0 0 3 to 1 0 3 intensity 5 width 1\n", "bad.scn:2:40:", "found 'width'");
+}
+
 /* ---- pictures ------------------------------------------------------------- */
 
 static void test_ref_render_floor_pixel_matches_formula(void **state)
@@ -920,6 +945,7 @@ int main(void)
         cmocka_unit_test(test_ref_round_mm_on_decimal_digits),
         cmocka_unit_test(test_ref_scene_reads_statements_and_boxes),
         cmocka_unit_test(test_ref_scene_errors_name_line_and_column),
+        cmocka_unit_test(test_ref_scene_lamp_diameter),
         cmocka_unit_test(test_ref_render_floor_pixel_matches_formula),
         cmocka_unit_test(test_ref_edge_mask_marks_coplanar_ties),
         cmocka_unit_test(test_ref_edge_mask_marks_zero_width_penumbra),

@@ -141,6 +141,34 @@ static void test_scene_all_statements(void **state)
     assert_int_equal(scn_get(&FW)->fov, 40 << 16);
 }
 
+/* The lamp's optional diameter: 26 mm by default, held to the millimetre,
+ * 0 to 1 m, before or after the colour, once. */
+static void test_scene_lamp_diameter(void **state)
+{
+    (void)state;
+    parse_ok(HDR LAMP "end\n");
+    assert_int_equal(scn_lamp(&FW, 0)->diam_mm, SCN_LAMP_DIAM_MM);
+    assert_int_equal(SCN_LAMP_DIAM_MM, 26);
+    parse_ok(HDR "lamp a from 0 0 3 to 1 0 3 intensity 100 diameter 0.0384\n"
+                 "lamp b from 0 0 3 to 1 0 3 intensity 100 color 1 0.5 0 diameter 0\n"
+                 "lamp c from 0 0 3 to 1 0 3 intensity 100 diameter 1 color 0 1 0\nend\n");
+    assert_int_equal(scn_lamp(&FW, 0)->diam_mm, 38);
+    assert_int_equal(scn_lamp(&FW, 1)->diam_mm, 0);
+    assert_int_equal(scn_lamp(&FW, 1)->rgb[1], 2048);
+    assert_int_equal(scn_lamp(&FW, 2)->diam_mm, 1000);
+    assert_int_equal(scn_lamp(&FW, 2)->rgb[0], 0);
+    expect_err_at(HDR "lamp a from 0 0 3 to 1 0 3 intensity 100 diameter 1.001\nend\n", 2, 51,
+                  "diameter must be 0 to 1 m");
+    expect_err_at(HDR "lamp a from 0 0 3 to 1 0 3 intensity 100 diameter -0.01\nend\n", 2, 51,
+                  "diameter must be 0 to 1 m");
+    expect_err_at(HDR "lamp a from 0 0 3 to 1 0 3 intensity 100 diameter\nend\n", 2, 50,
+                  "expected a diameter");
+    expect_err_at(HDR "lamp a from 0 0 3 to 1 0 3 intensity 100 diameter 0.02 diameter 0.03\nend\n", 2,
+                  56, "expected the end of the 'lamp' statement, found 'diameter'");
+    expect_err_at(HDR "lamp a from 0 0 3 to 1 0 3 intensity 100 color 1 1 1 color 1 1 1\nend\n", 2, 54,
+                  "expected the end of the 'lamp' statement, found 'color'");
+}
+
 static void test_scene_box_expansion(void **state)
 {
     (void)state;
@@ -1155,6 +1183,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_scene_defaults),
         cmocka_unit_test(test_scene_all_statements),
+        cmocka_unit_test(test_scene_lamp_diameter),
         cmocka_unit_test(test_scene_box_expansion),
         cmocka_unit_test(test_scene_polyhedron_planes),
         cmocka_unit_test(test_scene_rounding_note_once),
