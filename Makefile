@@ -41,8 +41,14 @@ PROGS := $(patsubst %.c,$(BUILD)/%,$(notdir $(PROG_SRC)))
 TEST_SRC := $(wildcard tests/test_*.c)
 TESTS := $(patsubst tests/%.c,$(BUILD)/san/%,$(TEST_SRC))
 
-.PHONY: all deps test demo bench fuzz clean check-firmware san
-all: $(PROGS)
+.PHONY: all progs deps build-deps test demo bench fuzz clean check-firmware san \
+	install uninstall install-udev uninstall-udev
+# A plain `make` first checks the Debian packages the build needs (and, as
+# root, installs them), so a fresh machine says what is missing instead of
+# failing on SDL.h; SENKO_NO_DEPS=1 skips the check.
+all: build-deps
+	@$(MAKE) --no-print-directory progs
+progs: $(PROGS)
 
 # ---- objects: normal and sanitized -------------------------------------------
 # (every object depends on the Makefile: a change of flags rebuilds it)
@@ -88,21 +94,23 @@ $(foreach t,$(TEST_SRC),$(eval $(call testrule,$(basename $(notdir $(t))))))
 
 deps:
 	@sh tools/deps.sh
+build-deps:
+	@[ "$(SENKO_NO_DEPS)" = 1 ] || sh tools/deps.sh build
 
 test: deps
-	@$(MAKE) --no-print-directory all san $(TESTS)
+	@$(MAKE) --no-print-directory progs san $(TESTS)
 	@BUILD=$(BUILD) sh tests/run.sh
 
 check-firmware: $(BUILD)/libfw.a
 	@sh tests/check_firmware.sh $(BUILD)
 
 demo: deps
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory progs
 	@mkdir -p out
 	@sh tools/demo.sh $(BUILD)
 
 bench: deps
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory progs
 	@sh tools/bench.sh $(BUILD)
 
 fuzz: deps
@@ -116,6 +124,51 @@ $(BUILD)/fuzz: $(FUZZ_SRC) host/proto.h
 	@mkdir -p $(@D)
 	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -Ihost -fsanitize=fuzzer,address,undefined \
 		-fno-sanitize-recover=undefined -o $@ $(FUZZ_SRC) -lpthread
+
+# ---- install -------------------------------------------------------------------
+# make install [PREFIX=/usr/local] [DESTDIR=staging]: the programs, the
+# 68020 image where senko-emu looks for it ($(PREFIX)/lib/senko), the man
+# pages.  make install-udev: docs/usb.md's udev rule (tools/70-senko.rules)
+# under $(PREFIX)/lib/udev/rules.d -- udev reads /usr/lib/udev/rules.d, so
+# use PREFIX=/usr there (or copy the rule to /etc/udev/rules.d).
+PREFIX ?= /usr/local
+DESTDIR ?=
+BINDIR := $(PREFIX)/bin
+FWDIR := $(PREFIX)/lib/senko
+MAN1DIR := $(PREFIX)/share/man/man1
+MAN5DIR := $(PREFIX)/share/man/man5
+UDEVDIR := $(PREFIX)/lib/udev/rules.d
+MAN1 := docs/man/senko-emu.1 docs/man/senko-host.1 docs/man/senko-obj2scn.1
+MAN5 := docs/man/senko-scene.5
+FW_IMAGE := $(BUILD)/senko-fw.elf
+
+install: all
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MAN1DIR) $(DESTDIR)$(MAN5DIR)
+	install -m 755 $(PROGS) $(DESTDIR)$(BINDIR)/
+	install -m 644 $(MAN1) $(DESTDIR)$(MAN1DIR)/
+	install -m 644 $(MAN5) $(DESTDIR)$(MAN5DIR)/
+	@if [ -f $(FW_IMAGE) ]; then \
+		echo "install -d $(DESTDIR)$(FWDIR); install -m 644 $(FW_IMAGE) $(DESTDIR)$(FWDIR)/"; \
+		install -d $(DESTDIR)$(FWDIR) && install -m 644 $(FW_IMAGE) $(DESTDIR)$(FWDIR)/; \
+	else \
+		echo "install: no $(FW_IMAGE) in this build: the 68020 image is not installed"; \
+	fi
+
+uninstall:
+	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(PROGS)))
+	rm -f $(addprefix $(DESTDIR)$(MAN1DIR)/,$(notdir $(MAN1)))
+	rm -f $(addprefix $(DESTDIR)$(MAN5DIR)/,$(notdir $(MAN5)))
+	rm -f $(DESTDIR)$(FWDIR)/senko-fw.elf
+	-rmdir $(DESTDIR)$(FWDIR) 2>/dev/null
+	rm -f $(DESTDIR)$(UDEVDIR)/70-senko.rules
+
+install-udev:
+	install -d $(DESTDIR)$(UDEVDIR)
+	install -m 644 tools/70-senko.rules $(DESTDIR)$(UDEVDIR)/70-senko.rules
+	@echo "install-udev: now run: udevadm control --reload-rules && udevadm trigger (and replug)"
+
+uninstall-udev:
+	rm -f $(DESTDIR)$(UDEVDIR)/70-senko.rules
 
 clean:
 	rm -rf $(BUILD) out

@@ -8,7 +8,8 @@
 # usage errors exit 1.  Prints "e2e_obj2scn: N passed, M failed" last.
 set -u
 B=${1:-build}
-O2S=$B/senko-obj2scn
+O2S=$B/san/senko-obj2scn   # sanitized (make test builds it)
+[ -x "$O2S" ] || O2S=$B/senko-obj2scn
 EMU=$B/senko-emu
 T=$(mktemp -d "${TMPDIR:-/tmp}/e2e_obj2scn.XXXXXX")
 trap 'rm -rf "$T"' EXIT

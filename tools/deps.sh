@@ -1,9 +1,16 @@
 #!/bin/sh
-# deps.sh -- make sure the Debian packages senko builds and tests with are
-# installed.  As root it installs what is missing; otherwise it prints the
-# exact apt-get line and fails.  (SENKO_PKGS overrides the list, for tests.)
+# deps.sh [build] -- make sure the Debian packages senko builds and tests
+# with are installed (with "build": only those a plain `make` needs).  As
+# root it installs what is missing; otherwise it prints the exact apt-get
+# line and fails.  (SENKO_PKGS overrides the list, for tests.)  Without
+# dpkg (not Debian) it says nothing and succeeds: the compiler will tell.
 set -u
-PKGS=${SENKO_PKGS:-"build-essential pkg-config libcmocka-dev libpng-dev libusb-1.0-0-dev libsdl2-dev clang xvfb xauth x11-apps valgrind python3"}
+if [ "${1:-}" = build ]; then
+    PKGS=${SENKO_PKGS:-"build-essential pkg-config libpng-dev libusb-1.0-0-dev libsdl2-dev"}
+else
+    PKGS=${SENKO_PKGS:-"build-essential pkg-config libcmocka-dev libpng-dev libusb-1.0-0-dev libsdl2-dev clang xvfb xauth x11-apps valgrind python3"}
+fi
+command -v dpkg-query >/dev/null 2>&1 || exit 0
 missing=""
 for p in $PKGS; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
