@@ -4,7 +4,9 @@
  * (HW_PNL_PHASE: the machine timestamps each phase with CLOCK_MONOTONIC and
  * counts its events; the display hears of it, for frame begin/end) and the
  * measurement lamps (VAL_LO, VAL_HI, then KEY records HI<<16|LO under a
- * HW_MK_* key, for --stats).
+ * HW_MK_* key, for --stats) and the thumbwheel dials (set from the command
+ * line: DIAL_SEL selects one, DIAL reads it; a dial out of range is a
+ * machine fault).
  *
  * Invariants: phase < HW_PH_COUNT; phase_ns/phase_events hold the closed
  * stretches of each phase, the open one runs from phase_t0_ns/phase_e0 and
@@ -19,6 +21,8 @@ static const struct mach_reg pnl_regs[] = {
     MREG("PHASE", pnl.phase, MREG_RO),
     MREG("VAL_LO", pnl.val_lo, 0),
     MREG("VAL_HI", pnl.val_hi, 0),
+    MREG("DIAL_SEL", pnl.dial_sel, 0),
+    MREGA("DIAL", pnl.dial, 0),
     MREG("MEASURED", pnl.measured, MREG_RO),
     MREGA("MEASURE", pnl.measure, MREG_RO),
     MREGA("PHASE_NS", pnl.phase_ns, MREG_RO),
@@ -39,6 +43,7 @@ static int pnl_reset(struct machine *m)
 {
     memset(&m->pnl, 0, sizeof m->pnl);
     m->pnl.switches = m->cfg.switches;
+    memcpy(m->pnl.dial, m->cfg.dials, sizeof m->pnl.dial);
     m->pnl.phase = HW_PH_BOOT;
     m->pnl.phase_entries[HW_PH_BOOT] = 1;
     return MST_OK;
@@ -51,6 +56,8 @@ static int pnl_in(struct machine *m, uint16_t port, uint16_t *val)
     case HW_PNL_PHASE: *val = m->pnl.phase; return MST_OK;
     case HW_PNL_VAL_LO: *val = m->pnl.val_lo; return MST_OK;
     case HW_PNL_VAL_HI: *val = m->pnl.val_hi; return MST_OK;
+    case HW_PNL_DIAL_SEL: *val = m->pnl.dial_sel; return MST_OK;
+    case HW_PNL_DIAL: *val = m->pnl.dial[m->pnl.dial_sel]; return MST_OK;
     default: return MST_NXP;
     }
 }
@@ -68,6 +75,14 @@ static int pnl_out(struct machine *m, uint16_t port, uint16_t val)
         p->phase = val;
         p->phase_entries[val]++;
         dsp_phase(m, val);
+        return MST_OK;
+    case HW_PNL_DIAL_SEL:
+        if (val >= HW_DIALS) {
+            mach_fault(m, MACH_FAULT_DEVICE, "machine fault: panel: no dial %u (0..%u)", val,
+                       HW_DIALS - 1);
+            return MST_FAULT;
+        }
+        p->dial_sel = val;
         return MST_OK;
     case HW_PNL_VAL_LO: p->val_lo = val; return MST_OK;
     case HW_PNL_VAL_HI: p->val_hi = val; return MST_OK;

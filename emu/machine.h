@@ -57,6 +57,7 @@ struct mach_cfg {
     uint32_t stack_words;         /* MACH_STACK_MIN..MACH_STACK_MAX, < core_words */
     void (*entry)(void);          /* run on the core stack: fw_main, or a test's */
     uint16_t switches;            /* front panel, HW_SW_* */
+    uint16_t dials[HW_DIALS];     /* front panel thumbwheels, HW_DIAL_* */
     const char *tape[MACH_TAPES]; /* reader units: file names (NULL: no tape) */
     const void *tape_mem[MACH_TAPES]; /* ...or the tape's bytes (then tape[]
                                          is only its label) */
@@ -153,6 +154,8 @@ struct lpt_state {            /* dev_printer.c */
 
 struct pnl_state {            /* dev_panel.c */
     uint16_t switches;
+    uint16_t dial_sel;        /* the dial HW_PNL_DIAL reads */
+    uint16_t dial[HW_DIALS];
     uint16_t phase;
     uint16_t val_lo, val_hi;
     uint32_t measure[HW_MK_COUNT];

@@ -13,6 +13,7 @@
  * fault, 4 link failure.
  */
 #include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,8 +28,11 @@
 #define EMU_VERSION "senko-emu 1.0 (senko 1; machine: OKITAC System 50/40 + Graphica M508R, reconstructed)"
 
 struct emu_opts {
-    const char *scene, *out, *stats, *probe;
+    const char *scene, *out, *stats, *probe, *grid_spec;
     int paper, no_shadows, per_pixel, regs;
+    int grid, falsecolor, view_given, scale_given, contours_given;
+    int32_t grid_mm[6];          /* x0 y0 x1 y1 z step, millimetres */
+    uint32_t scale_q16, contours;
     unsigned long core_words, stack_words, max_events;
     struct serial_cfg ser;
 };
@@ -44,6 +48,14 @@ static void emu_usage(FILE *f)
 "  --probe FILE         lux-meter mode: FILE has lines \"x y z nx ny nz\"; print\n"
 "                       the direct illuminance E (lux) at each, one per line\n"
 "  --shading exact|paper  exact closed form (default) or the paper's method\n"
+"  --grid X0,Y0,X1,Y1,Z,STEP  work-plane grid (metres, whole mm): CSV\n"
+"                       \"x,y,z,lux\" on stdout, y outer, x inner, normal up;\n"
+"                       Em, Emin, Emax, U0 on stderr (and --stats)\n"
+"  --view normal|falsecolor   falsecolor: illuminance on a colour ramp, with\n"
+"                       isolux lines and a legend\n"
+"  --scale LUX          false colour: lux at the top of the ramp (default:\n"
+"                       the scene's exposure)\n"
+"  --contours N         false colour: N isolux lines, 0 to 20 (default 8)\n"
 "  --core-words N       core size in 16-bit words (default %u, at most %u)\n"
 "  --stack-words N      words of core reserved for the stack (default %u)\n"
 "  --link SPEC          serve frames over a link: stdio, pty, tcp:ADDR:PORT,\n"
@@ -59,6 +71,53 @@ static void emu_usage(FILE *f)
 "Exit codes: 0 done, 1 usage, 2 bad scene, 3 core exhausted or machine fault,\n"
 "4 link failure.\n",
             MACH_CORE_DEFAULT, MACH_CORE_MAX, MACH_STACK_DEFAULT);
+}
+
+/* A one-line usage error (exit 1). */
+static int emu_bad1(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int emu_bad1(const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "senko-emu: ");
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\n");
+    return 1;
+}
+
+/* --grid X0,Y0,X1,Y1,Z,STEP: six numbers, metres, whole millimetres within
+ * +-32.767 m; X1 >= X0, Y1 >= Y0, STEP > 0, at most EMU_GRID_MAX points. */
+#define EMU_GRID_MAX 100000L
+static int emu_grid(const char *spec, int32_t mm[6])
+{
+    static const char *const what[6] = {"X0", "Y0", "X1", "Y1", "Z", "STEP"};
+    const char *p = spec;
+    for (int k = 0; k < 6; k++) {
+        char *end;
+        errno = 0;
+        double v = strtod(p, &end);
+        if (end == p || errno || !(v - v == 0) || (k < 5 && *end != ',') || (k == 5 && *end))
+            return emu_bad1("--grid %s: expected X0,Y0,X1,Y1,Z,STEP (six numbers, metres)", spec);
+        double m = v * 1000;
+        if (fabs(m) > 32767.0001)
+            return emu_bad1("--grid %s: %s %g is beyond +-32.767 m", spec, what[k], v);
+        if (fabs(m - floor(m + 0.5)) > 1e-6)
+            return emu_bad1("--grid %s: %s %g is not a whole millimetre", spec, what[k], v);
+        mm[k] = (int32_t)floor(m + 0.5);
+        p = end + 1;
+    }
+    if (mm[2] < mm[0])
+        return emu_bad1("--grid %s: X1 is less than X0", spec);
+    if (mm[3] < mm[1])
+        return emu_bad1("--grid %s: Y1 is less than Y0", spec);
+    if (mm[5] <= 0)
+        return emu_bad1("--grid %s: STEP must be above 0", spec);
+    long nx = (mm[2] - mm[0]) / mm[5] + 1, ny = (mm[3] - mm[1]) / mm[5] + 1;
+    if (nx * ny > EMU_GRID_MAX)
+        return emu_bad1("--grid %s: %ld x %ld = %ld points; at most %ld", spec, nx, ny, nx * ny,
+                        EMU_GRID_MAX);
+    return 0;
 }
 
 static int emu_bad(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -135,7 +194,9 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
                 !strcmp(name, "--stack-words") || !strcmp(name, "--link") ||
                 !strcmp(name, "--baud") || !strcmp(name, "--line-noise") ||
                 !strcmp(name, "--link-timeout") ||
-                !strcmp(name, "--output") || !strcmp(name, "--max-events");
+                !strcmp(name, "--output") || !strcmp(name, "--max-events") ||
+                !strcmp(name, "--grid") || !strcmp(name, "--view") || !strcmp(name, "--scale") ||
+                !strcmp(name, "--contours");
         if (takes) {
             if (eq)
                 val = eq + 1;
@@ -156,6 +217,36 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
             o->stats = val;
         } else if (!strcmp(name, "--probe")) {
             o->probe = val;
+        } else if (!strcmp(name, "--grid")) {
+            if (emu_grid(val, o->grid_mm) != 0)
+                return 1;
+            o->grid = 1;
+            o->grid_spec = val;
+        } else if (!strcmp(name, "--view")) {
+            if (!strcmp(val, "normal"))
+                o->falsecolor = 0;
+            else if (!strcmp(val, "falsecolor"))
+                o->falsecolor = 1;
+            else
+                return emu_bad1("--view %s: must be normal or falsecolor", val);
+            o->view_given = 1;
+        } else if (!strcmp(name, "--scale")) {
+            char *end;
+            errno = 0;
+            double v = strtod(val, &end);
+            if (end == val || *end || errno || !(v > 0 && v < 32768))
+                return emu_bad1("--scale %s: must be a number of lux above 0 and below 32768", val);
+            double q = floor(v * 65536 + 0.5);
+            o->scale_q16 = (uint32_t)(q < 1 ? 1 : q > 2147483647.0 ? 2147483647.0 : q);
+            o->scale_given = 1;
+        } else if (!strcmp(name, "--contours")) {
+            char *end;
+            errno = 0;
+            unsigned long n = strtoul(val, &end, 10);
+            if (val[0] < '0' || val[0] > '9' || *end || errno || n > 20)
+                return emu_bad1("--contours %s: must be a whole number 0 to 20", val);
+            o->contours = (uint32_t)n;
+            o->contours_given = 1;
         } else if (!strcmp(name, "--shading")) {
             if (!strcmp(val, "exact"))
                 o->paper = 0;
@@ -202,6 +293,14 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
     }
     if (!o->scene)
         return emu_bad("no scene file given");
+    if (o->grid && o->probe)
+        return emu_bad1("--grid and --probe: one lux-meter run at a time");
+    if (o->falsecolor && o->probe)
+        return emu_bad1("--view falsecolor makes a picture; --probe makes none");
+    if ((o->scale_given || o->contours_given) && !o->falsecolor)
+        return emu_bad1("%s: only with --view falsecolor", o->scale_given ? "--scale" : "--contours");
+    if (!o->contours_given)
+        o->contours = 8;
     if (o->ser.spec && strcmp(o->ser.spec, "stdio") == 0 && o->stats &&
         strcmp(o->stats, "-") == 0)
         return emu_bad("--stats -: standard output is the link (--link stdio)");
@@ -242,6 +341,13 @@ static double emu_ms(uint64_t ns)
 static uint32_t emu_measure(const struct machine *m, unsigned key)
 {
     return (m->pnl.measured & (1u << key)) ? m->pnl.measure[key] : 0;
+}
+
+/* A lux value (Q40.24) measured as two halves, keys lo and lo + 1. */
+static double emu_lux(const struct machine *m, unsigned lo)
+{
+    uint64_t v = (uint64_t)emu_measure(m, lo + 1) << 32 | emu_measure(m, lo);
+    return (double)(int64_t)v / 16777216.0;
 }
 
 static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o, int rc)
@@ -296,6 +402,16 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     fprintf(f, "  \"pixels_lit\": %u,\n", emu_measure(m, HW_MK_PIXELS_LIT));
     fprintf(f, "  \"pixels_penumbra\": %u,\n", emu_measure(m, HW_MK_PIXELS_PENUMBRA));
     fprintf(f, "  \"pixels_umbra\": %u,\n", emu_measure(m, HW_MK_PIXELS_UMBRA));
+    fprintf(f, "  \"view\": \"%s\",\n", o->falsecolor ? "falsecolor" : "normal");
+    if (o->grid && (p->measured & (1u << HW_MK_GRID_POINTS))) {
+        double em = emu_lux(m, HW_MK_GRID_EM_LO), lo = emu_lux(m, HW_MK_GRID_EMIN_LO),
+               hi = emu_lux(m, HW_MK_GRID_EMAX_LO);
+        fprintf(f, "  \"grid_points\": %u,\n", emu_measure(m, HW_MK_GRID_POINTS));
+        fprintf(f, "  \"grid_em\": %.9g,\n", em);
+        fprintf(f, "  \"grid_emin\": %.9g,\n", lo);
+        fprintf(f, "  \"grid_emax\": %.9g,\n", hi);
+        fprintf(f, "  \"grid_u0\": %.9g,\n", em > 0 ? lo / em : 0);
+    }
     fprintf(f, "  \"fb_reads\": %llu,\n", (unsigned long long)m->dsp.reads);
     fprintf(f, "  \"fb_writes\": %llu,\n", (unsigned long long)m->dsp.writes);
     fprintf(f, "  \"fb_erases\": %llu,\n", (unsigned long long)m->dsp.erases);
@@ -360,10 +476,20 @@ int main(int argc, char **argv)
     cfg.core_words = (uint32_t)o.core_words;
     cfg.stack_words = (uint32_t)o.stack_words;
     cfg.max_events = o.max_events;
+    /* --grid alone is a lux-meter run (no picture); with -o, --link or
+     * --view the picture follows it */
+    int picture = !o.probe && (!o.grid || o.out || o.ser.spec || o.view_given);
     cfg.switches = (uint16_t)((o.paper ? HW_SW_SHADING_PAPER : 0) |
-                              (o.probe ? HW_SW_PROBE : 0) |
+                              (picture ? 0 : HW_SW_PROBE) |
+                              (o.grid ? HW_SW_GRID : 0) |
+                              (o.falsecolor ? HW_SW_FALSECOLOR : 0) |
                               (o.no_shadows ? HW_SW_NO_SHADOWS : 0) |
                               (o.per_pixel ? HW_SW_PER_PIXEL : 0));
+    for (int k = 0; k < 6; k++)
+        cfg.dials[HW_DIAL_GRID_X0 + k] = (uint16_t)o.grid_mm[k];
+    cfg.dials[HW_DIAL_FC_SCALE_LO] = (uint16_t)o.scale_q16;
+    cfg.dials[HW_DIAL_FC_SCALE_HI] = (uint16_t)(o.scale_q16 >> 16);
+    cfg.dials[HW_DIAL_FC_CONTOURS] = (uint16_t)o.contours;
     cfg.tape[0] = o.scene;
     cfg.tape[1] = o.probe;
     /* --link stdio: standard output is the line, so the printer goes to

@@ -75,7 +75,8 @@ void hw_halt(int code) __attribute__((noreturn));
 #define HW_CON_DATA 0x00   /* write: one character (low byte) */
 
 /* Scene input device: a paper-tape reader with two units (tapes).
- * Unit 0 holds the scene file, unit 1 the probe list (lux-meter mode). */
+ * Unit 0 holds the scene file, unit 1 the probe list (lux-meter mode; it
+ * may be empty or not mounted: then it reads HW_RDR_EOF at once). */
 #define HW_RDR_UNIT 0x08   /* write: select unit (0 or 1) and rewind its name */
 #define HW_RDR_DATA 0x09   /* read: next byte of the tape, or HW_RDR_EOF */
 #define HW_RDR_NAME 0x0A   /* read: next character of the tape's label (the file
@@ -94,12 +95,38 @@ void hw_halt(int code) __attribute__((noreturn));
 #define HW_PNL_VAL_HI 0x1B   /* write: high 16 bits of a measurement */
 #define HW_PNL_KEY 0x1C      /* write: HW_MK_* -- records (HI<<16 | LO) under
                                 that key; the machine's --stats reports it */
+#define HW_PNL_DIAL_SEL 0x1D /* write: select thumbwheel dial HW_DIAL_* */
+#define HW_PNL_DIAL 0x1E     /* read: the selected dial's 16-bit setting */
 
 #define HW_SW_SHADING_PAPER 0x0001 /* --shading paper (else exact) */
-#define HW_SW_PROBE 0x0002         /* lux-meter mode: read unit 1, print E */
+#define HW_SW_PROBE 0x0002         /* lux-meter run: the probe list on unit 1
+                                      (after the grid, when HW_SW_GRID), E
+                                      printed; no picture */
 #define HW_SW_NO_SHADOWS 0x0004    /* diagnostic: unshadowed illuminance */
 #define HW_SW_PER_PIXEL 0x0008     /* diagnostic: pass 2 evaluates every lit
                                       pixel exactly (no span interpolation) */
+#define HW_SW_GRID 0x0010          /* work-plane grid (dials HW_DIAL_GRID_*):
+                                      "x,y,z,lux" lines on the printer, the
+                                      summary on the console and the panel,
+                                      before anything else */
+#define HW_SW_FALSECOLOR 0x0020    /* pass 2 shows illuminance in false colour
+                                      (dials HW_DIAL_FC_*), isolux lines, a
+                                      legend */
+
+/* The operator's thumbwheel dials: numbers a run needs beyond the switches.
+ * A dial reads 0 unless the operator set it. */
+enum hw_dial {
+    HW_DIAL_GRID_X0 = 0,  /* millimetres, int16 (two's complement) */
+    HW_DIAL_GRID_Y0 = 1,
+    HW_DIAL_GRID_X1 = 2,
+    HW_DIAL_GRID_Y1 = 3,
+    HW_DIAL_GRID_Z = 4,
+    HW_DIAL_GRID_STEP = 5, /* millimetres, 1 .. 32767 */
+    HW_DIAL_FC_SCALE_LO = 6, /* the ramp's top, lux Q16.16 (0: the scene's */
+    HW_DIAL_FC_SCALE_HI = 7, /*   exposure) */
+    HW_DIAL_FC_CONTOURS = 8, /* isolux lines, 0 .. 20 */
+    HW_DIALS = 16
+};
 
 enum hw_phase {
     HW_PH_BOOT = 0,     /* set by the machine at reset */
@@ -129,6 +156,13 @@ enum hw_measure {
     HW_MK_CORE_LINE = 11,
     HW_MK_CORE_POLY = 12,      /* shadow polyhedra (part of LAMP) */
     HW_MK_CORE_LOOPS = 13,     /* shadow loops (part of FRAME) */
+    HW_MK_GRID_POINTS = 14,    /* work-plane grid: points, and Em, Emin, */
+    HW_MK_GRID_EM_LO = 15,     /*   Emax as lux Q40.24 in two halves (low */
+    HW_MK_GRID_EM_HI = 16,     /*   32 bits, then high 32 bits) */
+    HW_MK_GRID_EMIN_LO = 17,
+    HW_MK_GRID_EMIN_HI = 18,
+    HW_MK_GRID_EMAX_LO = 19,
+    HW_MK_GRID_EMAX_HI = 20,
     HW_MK_COUNT = 32
 };
 

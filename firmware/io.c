@@ -48,3 +48,15 @@ void io_phase(uint16_t phase)
 {
     hw_out(HW_PNL_PHASE, phase);
 }
+
+uint16_t io_dial(uint16_t dial)
+{
+    hw_out(HW_PNL_DIAL_SEL, dial);
+    return hw_in(HW_PNL_DIAL);
+}
+
+void io_measure64(uint16_t key_lo, uint16_t key_hi, int64_t value)
+{
+    io_measure(key_lo, (uint32_t)(uint64_t)value);
+    io_measure(key_hi, (uint32_t)((uint64_t)value >> 32));
+}

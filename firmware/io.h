@@ -19,5 +19,9 @@ void io_puti(enum io_dev d, int32_t v);    /* signed decimal */
 void io_measure(uint16_t key, uint32_t value);
 /* Enter a phase (HW_PH_*); the machine timestamps it. */
 void io_phase(uint16_t phase);
+/* The setting of front-panel dial HW_DIAL_*. */
+uint16_t io_dial(uint16_t dial);
+/* A 64-bit measurement under two keys: low half, then high half. */
+void io_measure64(uint16_t key_lo, uint16_t key_hi, int64_t value);
 
 #endif

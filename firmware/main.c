@@ -3,7 +3,8 @@
  *
  *   READ     scn_read: the scene into core (CORE_SCENE), the view;
  *   PREPARE  face classes (CORE_LAMP), shadow polyhedra and loops;
- *   PROBE    the lux meter instead of a picture, when HW_SW_PROBE; else
+ *   PROBE    the work-plane grid, when HW_SW_GRID; then
+ *            the lux meter instead of a picture, when HW_SW_PROBE; else
  *   PASS1    hidden surfaces into frame memory (hsr.c),
  *   PASS2    shading over it (shade.c);
  *   DONE     after the measurements and the core check.
@@ -42,8 +43,11 @@ void fw_main(void)
     cls_prepare(&fw);
     shd_prepare(&fw);
 
-    if (fw.switches & HW_SW_PROBE) {
+    if (fw.switches & (HW_SW_PROBE | HW_SW_GRID))
         io_phase(HW_PH_PROBE);
+    if (fw.switches & HW_SW_GRID)
+        prb_grid(&fw);
+    if (fw.switches & HW_SW_PROBE) {
         prb_run(&fw);
     } else {
         io_phase(HW_PH_PASS1);

@@ -114,3 +114,100 @@ void prb_run(struct fw *fw)
         prb_print_lux(prb_reading(fw, &p, &n));
     }
 }
+
+/* --- the work-plane grid ---------------------------------------------------- */
+
+/* A millimetre value as "-X.YYY" on the printer. */
+static void prb_print_mm(int32_t mm)
+{
+    uint32_t a = mm < 0 ? (uint32_t)-mm : (uint32_t)mm;
+    if (mm < 0)
+        io_putc(IO_PRINTER, '-');
+    io_putu(IO_PRINTER, a / 1000);
+    io_putc(IO_PRINTER, '.');
+    a %= 1000;
+    io_putc(IO_PRINTER, (char)('0' + a / 100));
+    io_putc(IO_PRINTER, (char)('0' + a / 10 % 10));
+    io_putc(IO_PRINTER, (char)('0' + a % 10));
+}
+
+/* round(mm 65536 / 1000), ties away from zero (there are none: 8192 mm /
+ * 125 never ends in .5), as lex converts the decimal "X.YYY" */
+static int32_t prb_mm_q16(int32_t mm)
+{
+    int64_t a = (int64_t)(mm < 0 ? -mm : mm) * 8192;
+    int32_t q = (int32_t)((a + 62) / 125);
+    return mm < 0 ? -q : q;
+}
+
+static void prb_con_lux(const char *label, fx_lux v)
+{
+    char buf[32];
+    io_puts(IO_CONSOLE, label);
+    if (fx_format_lux(v, buf, (int)sizeof buf) < 0)
+        hw_halt(HW_HALT_BUG);
+    io_puts(IO_CONSOLE, buf);
+}
+
+void prb_grid(struct fw *fw)
+{
+    int32_t g[6];
+    for (int k = 0; k < 6; k++)
+        g[k] = (int16_t)io_dial((uint16_t)(HW_DIAL_GRID_X0 + k));
+    int32_t step = g[5];
+    uint32_t nx = 0, ny = 0;
+    if (step >= 1 && g[2] >= g[0] && g[3] >= g[1]) {
+        nx = (uint32_t)(g[2] - g[0]) / (uint32_t)step + 1;
+        ny = (uint32_t)(g[3] - g[1]) / (uint32_t)step + 1;
+    }
+    if (nx == 0 || (uint64_t)nx * ny > PRB_GRID_MAX) {
+        io_puts(IO_CONSOLE, "grid: the dials make no grid (step >= 1 mm, x1 >= x0, y1 >= y0, at most ");
+        io_putu(IO_CONSOLE, PRB_GRID_MAX);
+        io_puts(IO_CONSOLE, " points)\n");
+        hw_halt(HW_HALT_USAGE);
+    }
+    io_puts(IO_PRINTER, "x,y,z,lux\n");
+    struct fx_vec p, n = {0, 0, FX_UNIT_ONE};
+    p.z = prb_mm_q16(g[4]);
+    fx_lux sum = 0, lo = 0, hi = 0;
+    for (uint32_t j = 0; j < ny; j++) {
+        int32_t y = g[1] + (int32_t)j * step;
+        p.y = prb_mm_q16(y);
+        for (uint32_t i = 0; i < nx; i++) {
+            int32_t x = g[0] + (int32_t)i * step;
+            p.x = prb_mm_q16(x);
+            fx_lux e = prb_reading(fw, &p, &n);
+            prb_print_mm(x);
+            io_putc(IO_PRINTER, ',');
+            prb_print_mm(y);
+            io_putc(IO_PRINTER, ',');
+            prb_print_mm(g[4]);
+            io_putc(IO_PRINTER, ',');
+            prb_print_lux(e);
+            /* the sum saturates (never wraps): E < 2^46 lux is 2^70 Q24 */
+            sum = e > INT64_MAX - sum ? INT64_MAX : sum + e;
+            if ((i | j) == 0 || e < lo)
+                lo = e;
+            if ((i | j) == 0 || e > hi)
+                hi = e;
+        }
+    }
+    uint32_t np = nx * ny;
+    fx_lux em = (fx_lux)(((uint64_t)sum + np / 2) / np);
+    io_measure(HW_MK_GRID_POINTS, np);
+    io_measure64(HW_MK_GRID_EM_LO, HW_MK_GRID_EM_HI, em);
+    io_measure64(HW_MK_GRID_EMIN_LO, HW_MK_GRID_EMIN_HI, lo);
+    io_measure64(HW_MK_GRID_EMAX_LO, HW_MK_GRID_EMAX_HI, hi);
+    io_puts(IO_CONSOLE, "grid: ");
+    io_putu(IO_CONSOLE, np);
+    io_puts(IO_CONSOLE, " points (");
+    io_putu(IO_CONSOLE, nx);
+    io_puts(IO_CONSOLE, " x ");
+    io_putu(IO_CONSOLE, ny);
+    prb_con_lux("), Em ", em);
+    prb_con_lux(" lx, Emin ", lo);
+    prb_con_lux(" lx, Emax ", hi);
+    /* U0 = Emin / Em in Q24, Emin <= Em */
+    prb_con_lux(" lx, U0 ", em > 0 ? fx_div_shl(lo, em, FX_LUX_FRAC) : 0);
+    io_putc(IO_CONSOLE, '\n');
+}

@@ -1,14 +1,17 @@
 /*
  * senko-ref -- the double-precision reference renderer (see ref.h).
  *
- *   senko-ref SCENE [-o FILE.png|.ppm] [--probe FILE] [--no-shadows]
- *                   [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]
+ *   senko-ref SCENE [-o FILE.png|.ppm] [--probe FILE | --grid X0,Y0,X1,Y1,Z,STEP]
+ *                   [--no-shadows] [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]
  *
  * Renders SCENE's 512x512 picture by SPEC.md's conventions (ray casting,
  * exact shadows, closed-form illuminance) when -o, --edge-mask or --stats
  * asks for it; --probe prints the direct illuminance (lux, all lamps,
  * shadows included unless --no-shadows, ambient excluded) at each line
- * "x y z nx ny nz" of FILE, one %.9g a line on stdout.  --edge-mask writes
+ * "x y z nx ny nz" of FILE, one %.9g a line on stdout; --grid the same at
+ * senko-emu --grid's points (whole millimetres, held to 2^-16 m as the
+ * machine holds them, normal up) as "x,y,z,lux" CSV, the summary line (Em,
+ * Emin, Emax, U0 = Emin/Em) on stderr.  --edge-mask writes
  * 255 where the pixel centre is within D pixels (default 0.02) of a change
  * of the visible face (definition in ref_render.c), 0 elsewhere.
  * Exit codes: 0 done, 1 usage (or unreadable probe file, failed write),
@@ -25,8 +28,8 @@
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: senko-ref SCENE [-o FILE.png|.ppm] [--probe FILE] [--no-shadows]\n"
-                    "                 [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]\n");
+    fprintf(stderr, "usage: senko-ref SCENE [-o FILE.png|.ppm] [--probe FILE | --grid X0,Y0,X1,Y1,Z,STEP]\n"
+                    "                 [--no-shadows] [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]\n");
 }
 
 static int probe(const struct ref_scene *s, const char *path, int shadows)
@@ -73,9 +76,59 @@ static int probe(const struct ref_scene *s, const char *path, int shadows)
     return rc;
 }
 
+/* --grid X0,Y0,X1,Y1,Z,STEP (metres, whole millimetres): the firmware's
+ * points, at the machine's 2^-16 m, upward normal; "x,y,z,lux" CSV on
+ * stdout (%.9g lux), the summary on stderr. */
+static int grid(const struct ref_scene *s, const char *spec, int shadows)
+{
+    long mm[6];
+    const char *p = spec;
+    for (int k = 0; k < 6; k++) {
+        char *end;
+        double v = strtod(p, &end);
+        double m = v * 1000;
+        if (end == p || (k < 5 && *end != ',') || (k == 5 && *end) || !(fabs(m) <= 32767.0001) ||
+            fabs(m - floor(m + 0.5)) > 1e-6) {
+            fprintf(stderr, "senko-ref: --grid %s: expected X0,Y0,X1,Y1,Z,STEP (metres, whole mm)\n", spec);
+            return 1;
+        }
+        mm[k] = (long)floor(m + 0.5);
+        p = end + 1;
+    }
+    if (mm[2] < mm[0] || mm[3] < mm[1] || mm[5] <= 0) {
+        fprintf(stderr, "senko-ref: --grid %s: needs X1 >= X0, Y1 >= Y0, STEP > 0\n", spec);
+        return 1;
+    }
+    long nx = (mm[2] - mm[0]) / mm[5] + 1, ny = (mm[3] - mm[1]) / mm[5] + 1;
+    if (nx * ny > 100000) {
+        fprintf(stderr, "senko-ref: --grid %s: more than 100000 points\n", spec);
+        return 1;
+    }
+    double sum = 0, lo = 0, hi = 0;
+    printf("x,y,z,lux\n");
+    for (long j = 0; j < ny; j++)
+        for (long i = 0; i < nx; i++) {
+            long x = mm[0] + i * mm[5], y = mm[1] + j * mm[5];
+            ref_vec pt = ref_v(round(x * 65.536) / 65536, round(y * 65.536) / 65536, round(mm[4] * 65.536) / 65536);
+            double e = 0;
+            for (int l = 0; l < s->nlamps; l++)
+                e += ref_lamp_lux(s, &s->lamps[l], pt, ref_v(0, 0, 1), -1, shadows, NULL);
+            printf("%.3f,%.3f,%.3f,%.9g\n", x / 1000.0, y / 1000.0, mm[4] / 1000.0, e);
+            sum += e;
+            if ((i | j) == 0 || e < lo)
+                lo = e;
+            if ((i | j) == 0 || e > hi)
+                hi = e;
+        }
+    double em = sum / (double)(nx * ny);
+    fprintf(stderr, "grid: %ld points (%ld x %ld), Em %.9g lx, Emin %.9g lx, Emax %.9g lx, U0 %.9g\n", nx * ny, nx, ny,
+            em, lo, hi, em > 0 ? lo / em : 0);
+    return fflush(stdout) == 0 ? 0 : 1;
+}
+
 int main(int argc, char **argv)
 {
-    const char *scene = NULL, *out = NULL, *probe_file = NULL, *mask = NULL, *stats = NULL;
+    const char *scene = NULL, *out = NULL, *probe_file = NULL, *mask = NULL, *stats = NULL, *grid_spec = NULL;
     int shadows = 1;
     double edge_px = REF_EDGE_PX;
     for (int i = 1; i < argc; i++) {
@@ -85,6 +138,8 @@ int main(int argc, char **argv)
             out = argv[++i];
         else if (strcmp(a, "--probe") == 0 && more)
             probe_file = argv[++i];
+        else if (strcmp(a, "--grid") == 0 && more)
+            grid_spec = argv[++i];
         else if (strcmp(a, "--edge-mask") == 0 && more)
             mask = argv[++i];
         else if (strcmp(a, "--stats") == 0 && more)
@@ -113,9 +168,9 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    if (!scene || (!out && !probe_file && !mask && !stats)) {
+    if (!scene || (!out && !probe_file && !mask && !stats && !grid_spec)) {
         if (scene)
-            fprintf(stderr, "senko-ref: nothing to do (give -o, --probe, --edge-mask or --stats)\n");
+            fprintf(stderr, "senko-ref: nothing to do (give -o, --probe, --grid, --edge-mask or --stats)\n");
         usage();
         return 1;
     }
@@ -133,8 +188,15 @@ int main(int argc, char **argv)
         return 2;
     }
     int rc = 0;
+    if (probe_file && grid_spec) {
+        fprintf(stderr, "senko-ref: --probe and --grid: one at a time\n");
+        ref_scene_free(&s);
+        return 1;
+    }
     if (probe_file)
         rc = probe(&s, probe_file, shadows);
+    if (grid_spec)
+        rc = grid(&s, grid_spec, shadows);
     if (rc == 0 && (out || mask || stats)) {
         unsigned char *rgb = malloc(3 * REF_W * REF_H);
         unsigned char *edge = mask ? malloc(REF_W * REF_H) : NULL;

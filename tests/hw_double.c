@@ -29,6 +29,7 @@ static struct {
     struct hwd_tape tape[2];
     int unit;
     uint16_t switches;
+    uint16_t dial[HW_DIALS], dial_sel;
     struct hwd_buf con, lpt;
     uint16_t val_lo, val_hi;
     uint32_t measure[HW_MK_COUNT];
@@ -100,6 +101,11 @@ void hwd_set_tape_text(int unit, const char *name, const char *text)
 }
 
 void hwd_set_switches(uint16_t sw) { hwd.switches = sw; }
+void hwd_set_dial(unsigned dial, uint16_t value)
+{
+    if (dial < HW_DIALS)
+        hwd.dial[dial] = value;
+}
 const char *hwd_console(void) { return hwd.con.s ? hwd.con.s : ""; }
 const char *hwd_printer(void) { return hwd.lpt.s ? hwd.lpt.s : ""; }
 
@@ -239,6 +245,8 @@ uint16_t hw_in(uint16_t port)
         return t->name && t->name[t->name_pos] ? (uint8_t)t->name[t->name_pos++] : 0;
     case HW_PNL_SWITCHES:
         return hwd.switches;
+    case HW_PNL_DIAL:
+        return hwd.dial[hwd.dial_sel];
     case HW_CLK_LO:
         hwd.clk_hi = (uint16_t)(hwd.clock >> 16);
         return (uint16_t)hwd.clock;
@@ -281,6 +289,9 @@ void hw_out(uint16_t port, uint16_t value)
             hwd.phase_count[value]++;
             hwd.phase_clock[value] = hwd.clock;
         }
+        break;
+    case HW_PNL_DIAL_SEL:
+        hwd.dial_sel = value < HW_DIALS ? value : 0;
         break;
     case HW_PNL_VAL_LO:
         hwd.val_lo = value;

@@ -6,7 +6,8 @@
  *             that forgets to zero what it takes is caught);
  *   reader    two tapes (units 0 and 1) set with hwd_set_tape();
  *   console   and printer captured into NUL-terminated buffers;
- *   panel     switches (hwd_set_switches), phases and measurements recorded;
+ *   panel     switches (hwd_set_switches), dials (hwd_set_dial), phases
+ *             and measurements recorded;
  *   clock     one event per port access or DMA word, as in the machine;
  *   display   a 512x512 RGB frame memory with the HW_DSP_* registers
  *             (formats RG16, RGB2, PLANE, plane mask, autoincrement, erase);
@@ -34,6 +35,8 @@ void hwd_set_tape(int unit, const char *name, const void *data, size_t len);
 void hwd_set_tape_text(int unit, const char *name, const char *text);
 
 void hwd_set_switches(uint16_t sw);
+/* Set front-panel dial HW_DIAL_* (all 0 after hwd_reset). */
+void hwd_set_dial(unsigned dial, uint16_t value);
 
 /* What the firmware wrote to the console / printer since the last clear. */
 const char *hwd_console(void);

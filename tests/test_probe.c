@@ -159,6 +159,120 @@ static void test_probe_empty_list_prints_nothing(void **state)
     assert_string_equal(hwd_printer(), "");
 }
 
+/* ---- the work-plane grid ---------------------------------------------- */
+
+static void g_run(void *arg)
+{
+    (void)arg;
+    memset(&F, 0, sizeof F);
+    core_init(&F.core, hw_core(), hw_core_words(), hw_stack_words());
+    F.switches = hw_in(HW_PNL_SWITCHES);
+    F.scene = scn_read(&F);
+    vw_setup(&F);
+    cls_prepare(&F);
+    shd_prepare(&F);
+    prb_grid(&F);
+}
+
+/* x0 y0 x1 y1 z step in millimetres */
+static int t_grid(const char *scene, int x0, int y0, int x1, int y1, int z, int step)
+{
+    hwd_reset(49152, 4096);
+    hwd_set_switches(HW_SW_GRID);
+    hwd_set_tape_text(0, "room.scn", scene);
+    int g[6] = {x0, y0, x1, y1, z, step};
+    for (int k = 0; k < 6; k++)
+        hwd_set_dial(HW_DIAL_GRID_X0 + (unsigned)k, (uint16_t)g[k]);
+    return hwd_run(g_run, NULL);
+}
+
+static double g_lux(uint16_t lo)
+{
+    uint64_t v = (uint64_t)hwd_measure((uint16_t)(lo + 1)) << 32 | hwd_measure(lo);
+    return (double)(int64_t)v / 16777216.0;
+}
+
+/* The CSV: header, then y outer and x inner, coordinates with 3 decimals
+ * (negative ones too), E exactly as the lux meter prints it at the same
+ * point (normal up); the summary on the console and the panel. */
+static void test_probe_grid_csv_matches_probe_and_summary(void **state)
+{
+    (void)state;
+    /* x -1.2 .. 1.2 by 0.6 (the last point short of x1 = 1.25), y -0.6 ..
+     * 0.6, on the floor: some points in the block's shadow */
+    assert_int_equal(t_grid(t_room, -1200, -600, 1250, 600, 0, 600), -1);
+    char *csv = strdup(hwd_printer());
+    char con[256];
+    snprintf(con, sizeof con, "%s", hwd_console());
+    assert_true(strncmp(csv, "x,y,z,lux\n", 10) == 0);
+    char probes[2048] = "", *w = probes, text[64][32];
+    double sum = 0, lo = 1e99, hi = -1;
+    int n = 0;
+    for (char *line = strchr(csv, '\n') + 1; *line && n < 64; line = strchr(line, '\n') + 1) {
+        double x, y, z, e;
+        assert_int_equal(sscanf(line, "%lf,%lf,%lf,%lf", &x, &y, &z, &e), 4);
+        assert_int_equal(sscanf(line, "%*[^,],%*[^,],%*[^,],%31s", text[n]), 1);
+        assert_true(fabs(x - (-1.2 + 0.6 * (n % 5))) < 1e-9);
+        assert_true(fabs(y - (-0.6 + 0.6 * (n / 5))) < 1e-9);
+        assert_true(z == 0);
+        w += sprintf(w, "%.3f %.3f %.3f 0 0 1\n", x, y, z);
+        n++;
+        sum += e;
+        lo = e < lo ? e : lo;
+        hi = e > hi ? e : hi;
+    }
+    assert_int_equal(n, 15);
+    assert_non_null(strstr(csv, "\n-1.200,-0.600,0.000,"));
+    assert_non_null(strstr(csv, "\n1.200,0.600,0.000,"));
+    assert_true(lo < 0.9 * hi); /* the shadow is on it */
+    /* the summary */
+    assert_int_equal(hwd_measure(HW_MK_GRID_POINTS), 15);
+    double em = g_lux(HW_MK_GRID_EM_LO);
+    assert_true(fabs(em - sum / 15) < 1e-5 * em);
+    assert_true(fabs(g_lux(HW_MK_GRID_EMIN_LO) - lo) <= 1e-6 * lo);
+    assert_true(fabs(g_lux(HW_MK_GRID_EMAX_LO) - hi) <= 1e-6 * hi);
+    assert_non_null(strstr(con, "grid: 15 points (5 x 3), Em "));
+    const char *u = strstr(con, ", U0 ");
+    assert_non_null(u);
+    assert_true(fabs(atof(u + 5) - g_lux(HW_MK_GRID_EMIN_LO) / em) < 1e-6);
+    assert_true(strchr(con, '\n') == con + strlen(con) - 1); /* one line */
+    /* the lux meter at the same points: the same text */
+    assert_int_equal(t_probe(t_room, probes), -1);
+    const char *pr = hwd_printer();
+    for (int k = 0; k < n; k++) {
+        char v[32];
+        assert_int_equal(sscanf(pr, "%31s", v), 1);
+        assert_string_equal(v, text[k]);
+        pr = strchr(pr, '\n') + 1;
+    }
+    assert_string_equal(pr, "");
+    free(csv);
+}
+
+static void test_probe_grid_single_point_and_zero(void **state)
+{
+    (void)state;
+    /* x0 = x1, y0 = y1: one point; under the block: E = 0, U0 = 0 */
+    assert_int_equal(t_grid(t_room, 1000, 0, 1000, 0, 390, 5), -1);
+    assert_string_equal(hwd_printer(), "x,y,z,lux\n1.000,0.000,0.390,0\n");
+    assert_int_equal(hwd_measure(HW_MK_GRID_POINTS), 1);
+    assert_non_null(strstr(hwd_console(), "Em 0 lx, Emin 0 lx, Emax 0 lx, U0 0\n"));
+}
+
+static void test_probe_grid_bad_dials_halt_usage(void **state)
+{
+    (void)state;
+    assert_int_equal(t_grid(t_room, 0, 0, 1000, 1000, 750, 0), HW_HALT_USAGE);
+    assert_non_null(strstr(hwd_console(), "grid: the dials make no grid"));
+    assert_string_equal(hwd_printer(), "");
+    assert_int_equal(t_grid(t_room, 0, 0, 1000, 1000, 750, -5), HW_HALT_USAGE);
+    assert_int_equal(t_grid(t_room, 1000, 0, 0, 1000, 750, 100), HW_HALT_USAGE);
+    assert_int_equal(t_grid(t_room, 0, 1000, 1000, 0, 750, 100), HW_HALT_USAGE);
+    /* 334 x 334 = 111556 points (316 x 316 = 99856 with a 19 mm step fit) */
+    assert_int_equal(t_grid(t_room, -3000, -3000, 3000, 3000, 0, 18), HW_HALT_USAGE);
+    assert_non_null(strstr(hwd_console(), "at most 100000 points"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -167,6 +281,9 @@ int main(void)
         cmocka_unit_test(test_probe_two_lamps_add),
         cmocka_unit_test(test_probe_errors_name_file_line_column),
         cmocka_unit_test(test_probe_empty_list_prints_nothing),
+        cmocka_unit_test(test_probe_grid_csv_matches_probe_and_summary),
+        cmocka_unit_test(test_probe_grid_single_point_and_zero),
+        cmocka_unit_test(test_probe_grid_bad_dials_halt_usage),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
