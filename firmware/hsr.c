@@ -21,6 +21,7 @@
 #include "fw.h"
 #include "hw.h"
 #include "scene.h"
+#include "tube.h"
 #include "view.h"
 
 #define HSR_SIDE 520 /* sides of the view, in units of k (pixel = 2) */
@@ -139,25 +140,6 @@ static int hsr_rows(struct fw *fw, const struct vw_view *v, unsigned f, int *y0,
     return 0;
 }
 
-/* The depth key of 1/z: a monotone (non-decreasing) 32-bit code of the
- * positive value v < 2^63, 6 bits of exponent and 26 of mantissa, so
- * relative resolution 2^-26 (1.5e-8: 75 nm at 5 m).  0 for v <= 0.
- * For v in [2^b, 2^(b+1)), b >= 26, it is (b - 25) << 26 | the 26 bits
- * below v's top one, which is (v >> sh) + (sh << 26) with sh = b - 26 (v >>
- * sh holds the top one as 2^26); v itself for b < 26 (sh = 0). */
-static inline int hsr_key_shift(int64_t v)
-{
-    int sh = 37 - __builtin_clzll((uint64_t)v); /* b - 26, for v > 0 */
-    return sh < 0 ? 0 : sh;
-}
-
-static inline uint32_t hsr_key(int64_t v)
-{
-    if (v <= 0)
-        return 0;
-    int sh = hsr_key_shift(v);
-    return (uint32_t)((uint64_t)v >> sh) + ((uint32_t)sh << 26);
-}
 
 /* Draw face f into row j's lines (m = 511 - 2j). */
 static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t m,
@@ -302,6 +284,7 @@ void hsr_pass1(struct fw *fw)
             }
             rows[b] = t;
         }
+    core_ix tubes = tube_setup(fw, v);
     core_ix lix = core_alloc(&fw->core, CORE_LINE, HW_DSP_WIDTH, "pass 1 face line");
     core_ix dix = core_alloc(&fw->core, CORE_LINE, 2 * HW_DSP_WIDTH, "pass 1 depth line");
     uint16_t *fline = (uint16_t *)core_ptr(&fw->core, lix);
@@ -318,6 +301,8 @@ void hsr_pass1(struct fw *fw)
         for (unsigned r = 0; r < n && rows[r].y0 <= j; r++)
             if (rows[r].y1 >= j)
                 hsr_span(fw, v, rows[r].face, m, fline, depth);
+        if (tubes)
+            tube_row(fw, v, tubes, j, fline, depth);
         dsp_write_faces(j, lix);
     }
     core_release(&fw->core, CORE_LINE);

@@ -17,17 +17,43 @@
  * 1.5e-8 of each other) go to the lower face number; only front faces
  * are drawn, so a coplanar back face never competes.
  *
+ * After the faces of a row, the lamps' tubes (tube.h) where they are
+ * nearer: those pixels hold TUBE_PIXEL.
+ *
  * Core: one CORE_FRAME block of 3 words per front face in view (face
- * number, first and last row), two CORE_LINE blocks for the pass (the
- * 512-word face line and the 1024-word depth line of 32-bit keys),
- * released at its end.
+ * number, first and last row), the tubes' CORE_FRAME block (tube.h), two
+ * CORE_LINE blocks for the pass (the 512-word face line and the 1024-word
+ * depth line of 32-bit keys), released at its end.
  */
 #ifndef SENKO_HSR_H
 #define SENKO_HSR_H
+
+#include <stdint.h>
 
 struct fw;
 
 /* Who: fw_main, in phase HW_PH_PASS1, after vw_setup and shd_prepare. */
 void hsr_pass1(struct fw *fw);
+
+/* The depth key of 1/z: a monotone (non-decreasing) 32-bit code of the
+ * positive value v < 2^63, 6 bits of exponent and 26 of mantissa, so
+ * relative resolution 2^-26 (1.5e-8: 75 nm at 5 m).  0 for v <= 0.
+ * For v in [2^b, 2^(b+1)), b >= 26, it is (b - 25) << 26 | the 26 bits
+ * below v's top one, which is (v >> sh) + (sh << 26) with sh = b - 26 (v >>
+ * sh holds the top one as 2^26); v itself for b < 26 (sh = 0).  Pass 1
+ * keys v = 2^58 sn / zf (zf Q26.38: view.h). */
+static inline int hsr_key_shift(int64_t v)
+{
+    int sh = 37 - __builtin_clzll((uint64_t)v); /* b - 26, for v > 0 */
+    return sh < 0 ? 0 : sh;
+}
+
+static inline uint32_t hsr_key(int64_t v)
+{
+    if (v <= 0)
+        return 0;
+    int sh = hsr_key_shift(v);
+    return (uint32_t)((uint64_t)v >> sh) + ((uint32_t)sh << 26);
+}
 
 #endif

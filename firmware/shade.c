@@ -72,6 +72,7 @@
 #include "illum.h"
 #include "scene.h"
 #include "shadow.h"
+#include "tube.h"
 #include "view.h"
 
 /* ---- levels -------------------------------------------------------------- */
@@ -925,6 +926,13 @@ void shade_pass2(struct fw *fw)
                 rn = 0;
                 cline[2 * i] = bg0;
                 cline[2 * i + 1] = bg1;
+                if (fn == TUBE_PIXEL) {
+                    /* a lamp's tube (tube.h) shows full white; the face it
+                     * hides part of may go on after it: its run starts anew */
+                    cline[2 * i] = 0xFFFF;
+                    cline[2 * i + 1] = 0xFF;
+                    sf.f = -1;
+                }
                 continue;
             }
             int f = (int)fn - 1;

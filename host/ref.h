@@ -132,6 +132,15 @@ int ref_ray_object(const struct ref_object *ob, ref_vec o, ref_vec d, double *t,
 /* Nearest hit over the scene: returns 1 with *t, *obj, *face (global). */
 int ref_ray_scene(const struct ref_scene *s, ref_vec o, ref_vec d, double *t, int *obj, int *face);
 
+/* The picture's lamps (firmware/tube.h): the ray o + t d (t > 0) enters
+ * the solid cylinder of lamp l's diameter around its segment, flat at the
+ * ends; returns 1 with the entry's *t.  Diameter 0: never. */
+int ref_ray_tube(const struct ref_lamp *l, ref_vec o, ref_vec d, double *t);
+/* What the picture sees along the ray: ref_ray_scene, or lamp l's tube
+ * when it is strictly nearer (then *obj = -1, *face = REF_FACE_LAMP - l). */
+#define REF_FACE_LAMP (-2)
+int ref_ray_view(const struct ref_scene *s, ref_vec o, ref_vec d, double *t, int *obj, int *face);
+
 /* Closed form (PAPER.md 3.5.1) of E = I int sin(theta) cos(beta) / r^2 dl
  * over the segment a-b, for a receiving point p with unit normal n.  The
  * caller guarantees the segment is in front of p's plane.  Lux. */
@@ -174,7 +183,7 @@ void ref_camera_init(const struct ref_scene *s, struct ref_camera *c);
 ref_vec ref_camera_dir(const struct ref_camera *c, double px, double py);
 
 struct ref_stats {
-    long pixels_lit, pixels_penumbra, pixels_umbra, pixels_background;
+    long pixels_lit, pixels_penumbra, pixels_umbra, pixels_background, pixels_lamp;
 };
 
 /* Render the 512x512 picture into rgb (3 bytes a pixel, rows top to

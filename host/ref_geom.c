@@ -52,6 +52,65 @@ int ref_ray_object(const struct ref_object *ob, ref_vec o, ref_vec d, double *t,
     return 1;
 }
 
+int ref_ray_tube(const struct ref_lamp *l, ref_vec o, ref_vec d, double *t)
+{
+    if (!(l->diameter > 0))
+        return 0;
+    double dl = ref_len(d), len = ref_len(ref_sub(l->q2, l->q1)), r = l->diameter / 2;
+    ref_vec a = ref_scale(ref_sub(l->q2, l->q1), 1 / len), u = ref_scale(d, 1 / dl);
+    ref_vec w = ref_sub(o, l->q1);
+    double wa = ref_dot(w, a), da = ref_dot(u, a);
+    ref_vec wp = ref_madd(w, -wa, a), dp = ref_madd(u, -da, a);
+    double tin = -INFINITY, tout = INFINITY;
+    double A = ref_dot(dp, dp), B = ref_dot(wp, dp), C = ref_dot(wp, wp) - r * r;
+    if (A < 1e-24) {
+        if (C > 0)
+            return 0;
+    } else {
+        double disc = B * B - A * C;
+        if (disc < 0)
+            return 0;
+        double sq = sqrt(disc);
+        tin = (-B - sq) / A;
+        tout = (-B + sq) / A;
+    }
+    if (fabs(da) < 1e-24) {
+        if (wa < 0 || wa > len)
+            return 0;
+    } else {
+        double ta = -wa / da, tb = (len - wa) / da;
+        if (ta > tb) {
+            double x = ta;
+            ta = tb;
+            tb = x;
+        }
+        tin = fmax(tin, ta);
+        tout = fmin(tout, tb);
+    }
+    if (!(tin <= tout) || !(tin > 0))
+        return 0;
+    *t = tin / dl;
+    return 1;
+}
+
+int ref_ray_view(const struct ref_scene *s, ref_vec o, ref_vec d, double *t, int *obj, int *face)
+{
+    double ts = INFINITY;
+    int hit = ref_ray_scene(s, o, d, &ts, obj, face);
+    for (int l = 0; l < s->nlamps; l++) {
+        double tt;
+        if (ref_ray_tube(&s->lamps[l], o, d, &tt) && tt < ts) {
+            ts = tt;
+            *obj = -1;
+            *face = REF_FACE_LAMP - l;
+            hit = 1;
+        }
+    }
+    if (hit)
+        *t = ts;
+    return hit;
+}
+
 int ref_ray_scene(const struct ref_scene *s, ref_vec o, ref_vec d, double *t, int *obj, int *face)
 {
     double best = INFINITY;

@@ -308,7 +308,11 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
             double t;
             int obj = -1, face;
             unsigned char *px = rgb + 3 * ix;
-            if (ref_ray_scene(s, cam.eye, d, &t, &obj, &face)) {
+            int hit = ref_ray_view(s, cam.eye, d, &t, &obj, &face);
+            if (hit && face <= REF_FACE_LAMP) {
+                px[0] = px[1] = px[2] = 255; /* a lamp's tube: full white */
+                st->pixels_lamp++;
+            } else if (hit) {
                 enum ref_state ps;
                 ref_shade_point(s, obj, face, ref_madd(cam.eye, t, d), shadows, px, &ps);
                 if (ps == REF_PENUMBRA)
@@ -337,7 +341,7 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
                     ref_vec d2 = ref_camera_dir(&cam, i + 0.5 + off[k][0] * edge_px, j + 0.5 + off[k][1] * edge_px);
                     double t2;
                     int o2, f2;
-                    if (!ref_ray_scene(s, cam.eye, d2, &t2, &o2, &f2))
+                    if (!ref_ray_view(s, cam.eye, d2, &t2, &o2, &f2))
                         f2 = -1;
                     if (f2 != face) {
                         edge[ix] = 255;

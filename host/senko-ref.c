@@ -225,9 +225,9 @@ int main(int argc, char **argv)
                 fprintf(fp,
                         "{\"renderer\": \"senko-ref\", \"render_ms\": %.3f, \"objects\": %d, \"faces\": %d, "
                         "\"lamps\": %d, \"pixels_lit\": %ld, \"pixels_penumbra\": %ld, \"pixels_umbra\": %ld, "
-                        "\"pixels_background\": %ld, \"shadows\": %s, \"shading\": \"exact\"}\n",
+                        "\"pixels_background\": %ld, \"pixels_lamp\": %ld, \"shadows\": %s, \"shading\": \"exact\"}\n",
                         ms, s.nobjects, s.nfaces, s.nlamps, st.pixels_lit, st.pixels_penumbra, st.pixels_umbra,
-                        st.pixels_background, shadows ? "true" : "false");
+                        st.pixels_background, st.pixels_lamp, shadows ? "true" : "false");
                 if (fp != stdout && fclose(fp) != 0)
                     rc = 1;
             }

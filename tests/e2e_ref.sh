@@ -36,7 +36,7 @@ for s in scenes/*.scn; do
     check "$n: renders (exit $rc)" [ "$rc" = 0 ]
     check "$n: picture written" [ -s "$T/$n.png" ]
     check "$n: edge mask is a 512x512 PGM" sh -c "head -c 15 '$T/$n.pgm' | grep -q '^P5'"
-    sum=$(sed 's/[{},]/\n/g' "$T/$n.json" 2>/dev/null | awk -F: '/pixels_(lit|penumbra|umbra|background)/ {s += $2} END {print s + 0}')
+    sum=$(sed 's/[{},]/\n/g' "$T/$n.json" 2>/dev/null | awk -F: '/pixels_(lit|penumbra|umbra|background|lamp)/ {s += $2} END {print s + 0}')
     check "$n: stats count every pixel once ($sum)" [ "$sum" = 262144 ]
 done
 
