@@ -37,7 +37,9 @@ static void prb_print_lux(fx_lux v)
 
 /* --- the readings ------------------------------------------------------- */
 
-static fx_lux prb_reading(struct fw *fw, const struct fx_vec *p, const struct fx_vec *n)
+/* one copy for the lux meter and the grid (it is their whole cost anyway) */
+static __attribute__((noinline)) fx_lux prb_reading(struct fw *fw, const struct fx_vec *p,
+                                                   const struct fx_vec *n)
 {
     struct scn_scene *sc = scn_get(fw);
     enum lum_mode mode = (fw->switches & HW_SW_SHADING_PAPER) ? LUM_PAPER : LUM_EXACT;

@@ -67,6 +67,7 @@
 #include "classify.h"
 #include "core.h"
 #include "display.h"
+#include "falsecolor.h"
 #include "fw.h"
 #include "hw.h"
 #include "illum.h"
@@ -315,6 +316,7 @@ struct shade_ctx {
     enum lum_mode mode;
     int j;
     struct shade_hint *hint; /* [3], the interpolated pixels' last levels */
+    core_ix fc;          /* the false-colour state (falsecolor.h), or CORE_NIL */
 };
 
 static inline void shade_hint_set(const struct shade_ctx *cx, struct shade_hint *h, int lv)
@@ -374,7 +376,9 @@ static fx_lux shade_lamp_lux(const struct shade_ctx *cx, unsigned l, const struc
 
 static void shade_add(const struct shade_ctx *cx, unsigned l, fx_lux el, fx_lux e[3])
 {
-    const uint16_t *lc = scn_lamp(cx->fw, l)->rgb;
+    static const uint16_t white[3] = {SCN_RGB_ONE, SCN_RGB_ONE, SCN_RGB_ONE};
+    /* false colour shows lux: lamp colours left out */
+    const uint16_t *lc = cx->fc ? white : scn_lamp(cx->fw, l)->rgb;
     for (int c = 0; c < 3; c++)
         e[c] += (el * lc[c]) >> 12;
 }
@@ -857,7 +861,9 @@ void shade_pass2(struct fw *fw)
     cx.nl = nl;
     cx.mode = (fw->switches & HW_SW_SHADING_PAPER) ? LUM_PAPER : LUM_EXACT;
     int noshadows = (fw->switches & HW_SW_NO_SHADOWS) != 0;
-    int perpix = (fw->switches & HW_SW_PER_PIXEL) != 0;
+    /* false colour evaluates every pixel (its lines need each pixel's E) */
+    cx.fc = (fw->switches & HW_SW_FALSECOLOR) ? fc_setup(fw) : CORE_NIL;
+    int perpix = (fw->switches & HW_SW_PER_PIXEL) != 0 || cx.fc;
     /* per frame: lamps in illum.h form, thresholds */
     uint32_t lw = (uint32_t)(sizeof(struct lum_lamp) / 2);
     core_ix llix = core_alloc(&fw->core, CORE_FRAME, lw * (nl ? nl : 1), "pass 2 lamps");
@@ -926,6 +932,8 @@ void shade_pass2(struct fw *fw)
                 rn = 0;
                 cline[2 * i] = bg0;
                 cline[2 * i + 1] = bg1;
+                if (cx.fc)
+                    fc_pixel(fw, cx.fc, j, i, FC_FACE_NONE, 0, 0);
                 if (fn == TUBE_PIXEL) {
                     /* a lamp's tube (tube.h) shows full white; the face it
                      * hides part of may go on after it: its run starts anew */
@@ -1036,9 +1044,14 @@ void shade_pass2(struct fw *fw)
             }
             shade_flush(&cx, &sf, r0, rn);
             rn = 0;
-            shade_put(&cx, &sf, i, e);
+            if (cx.fc)
+                fc_pixel(fw, cx.fc, j, i, (unsigned)f, e[0], &cline[2 * i]);
+            else
+                shade_put(&cx, &sf, i, e);
         }
         shade_flush(&cx, &sf, r0, rn);
+        if (cx.fc)
+            fc_legend_row(fw, cx.fc, j, cline);
         dsp_write_rgb(j, cix);
         core_release(&fw->core, CORE_LINE);
     }

@@ -195,6 +195,17 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
 void ref_shade_point(const struct ref_scene *s, int obj, int face, ref_vec p, int shadows,
                      unsigned char out[3], enum ref_state *pixstate);
 
+/* ---- ref_fc.c: false colour ------------------------------------------------- */
+
+/* The false-colour ramp at t = E / S (firmware/falsecolor.h's table). */
+void ref_ramp(double t, unsigned char out[3]);
+/* The false-colour picture (no legend) with n isolux lines (0..20) up to
+ * scale lux; lux (may be NULL) gets each pixel's E (0 off faces), facemap
+ * (may be NULL) the global face seen (-1 none, REF_FACE_LAMP - l a tube).
+ * 0, or -1 out of memory. */
+int ref_falsecolor(const struct ref_scene *s, int shadows, double scale, int n, unsigned char *rgb, double *lux,
+                   int *facemap);
+
 /* ---- ref_img.c: image files ------------------------------------------------- */
 
 /* Write w x h pixels of ch channels (1 gray, 3 RGB) to path by its

@@ -3,6 +3,7 @@
  *
  *   senko-ref SCENE [-o FILE.png|.ppm] [--probe FILE | --grid X0,Y0,X1,Y1,Z,STEP]
  *                   [--no-shadows] [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]
+ *                   [--view normal|falsecolor [--scale LUX] [--contours N]] [--lux-map FILE]
  *
  * Renders SCENE's 512x512 picture by SPEC.md's conventions (ray casting,
  * exact shadows, closed-form illuminance) when -o, --edge-mask or --stats
@@ -11,7 +12,9 @@
  * "x y z nx ny nz" of FILE, one %.9g a line on stdout; --grid the same at
  * senko-emu --grid's points (whole millimetres, held to 2^-16 m as the
  * machine holds them, normal up) as "x,y,z,lux" CSV, the summary line (Em,
- * Emin, Emax, U0 = Emin/Em) on stderr.  --edge-mask writes
+ * Emin, Emax, U0 = Emin/Em) on stderr.  --view falsecolor makes -o the
+ * false-colour picture (ref_fc.c; no legend); --lux-map writes each
+ * pixel's face and E (write_luxmap).  --edge-mask writes
  * 255 where the pixel centre is within D pixels (default 0.02) of a change
  * of the visible face (definition in ref_render.c), 0 elsewhere.
  * Exit codes: 0 done, 1 usage (or unreadable probe file, failed write),
@@ -19,6 +22,7 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,7 +33,8 @@
 static void usage(void)
 {
     fprintf(stderr, "usage: senko-ref SCENE [-o FILE.png|.ppm] [--probe FILE | --grid X0,Y0,X1,Y1,Z,STEP]\n"
-                    "                 [--no-shadows] [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]\n");
+                    "                 [--no-shadows] [--edge-mask FILE.pgm [--edge-px D]] [--stats FILE|-]\n"
+                    "                 [--view normal|falsecolor [--scale LUX] [--contours N]] [--lux-map FILE]\n");
 }
 
 static int probe(const struct ref_scene *s, const char *path, int shadows)
@@ -126,9 +131,42 @@ static int grid(const struct ref_scene *s, const char *spec, int shadows)
     return fflush(stdout) == 0 ? 0 : 1;
 }
 
+/* --lux-map FILE: per pixel (rows top to bottom) the face seen (int32: -1
+ * none, -2 - l lamp l's tube) and E (float64: ambient + the lamps' direct
+ * illuminance on a face, 0 elsewhere), little-endian, after the line
+ * "senko-lux 512 512". */
+static int write_luxmap(const struct ref_scene *s, const char *path, int shadows)
+{
+    unsigned char *rgb = malloc(3 * REF_W * REF_H);
+    double *lux = malloc(sizeof *lux * REF_W * REF_H);
+    int *face = malloc(sizeof *face * REF_W * REF_H);
+    FILE *fp = NULL;
+    int rc = 1;
+    if (rgb && lux && face && ref_falsecolor(s, shadows, 1, 0, rgb, lux, face) == 0 && (fp = fopen(path, "wb"))) {
+        fprintf(fp, "senko-lux %d %d\n", REF_W, REF_H);
+        rc = 0;
+        for (int k = 0; k < REF_W * REF_H && rc == 0; k++) {
+            int32_t f = face[k];
+            if (fwrite(&f, 4, 1, fp) != 1 || fwrite(&lux[k], 8, 1, fp) != 1)
+                rc = 1;
+        }
+        if (fclose(fp) != 0)
+            rc = 1;
+    }
+    if (rc)
+        fprintf(stderr, "senko-ref: cannot write %s\n", path);
+    free(rgb);
+    free(lux);
+    free(face);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     const char *scene = NULL, *out = NULL, *probe_file = NULL, *mask = NULL, *stats = NULL, *grid_spec = NULL;
+    const char *luxmap = NULL;
+    int falsecolor = 0, contours = 8;
+    double scale = 0;
     int shadows = 1;
     double edge_px = REF_EDGE_PX;
     for (int i = 1; i < argc; i++) {
@@ -140,6 +178,31 @@ int main(int argc, char **argv)
             probe_file = argv[++i];
         else if (strcmp(a, "--grid") == 0 && more)
             grid_spec = argv[++i];
+        else if (strcmp(a, "--lux-map") == 0 && more)
+            luxmap = argv[++i];
+        else if (strcmp(a, "--view") == 0 && more) {
+            const char *v = argv[++i];
+            if (strcmp(v, "falsecolor") != 0 && strcmp(v, "normal") != 0) {
+                fprintf(stderr, "senko-ref: --view wants normal or falsecolor\n");
+                return 1;
+            }
+            falsecolor = strcmp(v, "falsecolor") == 0;
+        } else if (strcmp(a, "--scale") == 0 && more) {
+            char *end;
+            scale = strtod(argv[++i], &end);
+            if (*end || !(scale > 0 && scale < 32768)) {
+                fprintf(stderr, "senko-ref: --scale wants lux above 0, below 32768\n");
+                return 1;
+            }
+        } else if (strcmp(a, "--contours") == 0 && more) {
+            char *end;
+            long n = strtol(argv[++i], &end, 10);
+            if (*end || n < 0 || n > 20) {
+                fprintf(stderr, "senko-ref: --contours wants 0 to 20\n");
+                return 1;
+            }
+            contours = (int)n;
+        }
         else if (strcmp(a, "--edge-mask") == 0 && more)
             mask = argv[++i];
         else if (strcmp(a, "--stats") == 0 && more)
@@ -168,7 +231,7 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    if (!scene || (!out && !probe_file && !mask && !stats && !grid_spec)) {
+    if (!scene || (!out && !probe_file && !mask && !stats && !grid_spec && !luxmap)) {
         if (scene)
             fprintf(stderr, "senko-ref: nothing to do (give -o, --probe, --grid, --edge-mask or --stats)\n");
         usage();
@@ -208,6 +271,10 @@ int main(int argc, char **argv)
         struct timespec t0, t1;
         clock_gettime(CLOCK_MONOTONIC, &t0);
         ref_render(&s, shadows, rgb, edge, edge_px, &st);
+        if (falsecolor && ref_falsecolor(&s, shadows, scale > 0 ? scale : s.exposure, contours, rgb, NULL, NULL)) {
+            fprintf(stderr, "senko-ref: out of memory\n");
+            return 1;
+        }
         clock_gettime(CLOCK_MONOTONIC, &t1);
         double ms = (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) / 1e6;
         fprintf(stderr, "senko-ref: %s: %d objects, %d faces, %d lamps, %.0f ms%s\n", scene, s.nobjects, s.nfaces,
@@ -235,6 +302,8 @@ int main(int argc, char **argv)
         free(rgb);
         free(edge);
     }
+    if (rc == 0 && luxmap)
+        rc = write_luxmap(&s, luxmap, shadows);
     ref_scene_free(&s);
     return rc;
 }
