@@ -75,6 +75,7 @@ struct mach_cfg {
     size_t image_len;
     uint64_t max_insns;           /* 68020: > 0: a fault after this many instructions */
     uint16_t switches;            /* front panel, HW_SW_* */
+    uint16_t dials[HW_DIALS];     /* front panel thumbwheels, HW_DIAL_* */
     const char *tape[MACH_TAPES]; /* reader units: file names (NULL: no tape) */
     const void *tape_mem[MACH_TAPES]; /* ...or the tape's bytes (then tape[]
                                          is only its label) */
@@ -175,6 +176,8 @@ struct lpt_state {            /* dev_printer.c */
 
 struct pnl_state {            /* dev_panel.c */
     uint16_t switches;
+    uint16_t dial_sel;        /* the dial HW_PNL_DIAL reads */
+    uint16_t dial[HW_DIALS];
     uint16_t phase;
     uint16_t val_lo, val_hi;
     uint32_t measure[HW_MK_COUNT];

@@ -188,6 +188,22 @@ void shd_prepare(struct fw *fw)
     io_measure(HW_MK_CORE_LOOPS, lw);
 }
 
+/* loop_band, in its own overlay: the band's loops are made once per band,
+ * and their code need not share core with pass 2's.  Resident (tools/
+ * fw_overlays.py keeps it so); its callers are pass 2 and lux-meter code,
+ * so it brings their overlay back before it returns.  On the host both
+ * hw_overlay calls do nothing. */
+core_ix shd_band_load(struct fw *fw, core_ix lists, const core_ix *vol_blk, core_ix band, int j,
+                      uint32_t keep);
+core_ix shd_band_load(struct fw *fw, core_ix lists, const core_ix *vol_blk, core_ix band, int j,
+                      uint32_t keep)
+{
+    hw_overlay(HW_OV_BAND);
+    core_ix bb = loop_band(fw, lists, vol_blk, band, j, keep);
+    hw_overlay(HW_OV_PASS2);
+    return bb;
+}
+
 void shd_line(struct fw *fw, int j)
 {
     if (fw->shadow == CORE_NIL)
@@ -208,7 +224,7 @@ void shd_line(struct fw *fw, int j)
         if (c->life_last[CORE_LINE] != 0 ||
             (bb != CORE_NIL && c->last + CORE_HDR_WORDS != bb))
             return;
-        bb = loop_band(fw, st->loops, shd_vol(fw), bb, j, shd_line_words(fw));
+        bb = shd_band_load(fw, st->loops, shd_vol(fw), bb, j, shd_line_words(fw));
         st = shd_get(fw);
         if (bb == CORE_NIL)
             return;

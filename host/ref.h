@@ -65,11 +65,15 @@ struct ref_object {
     double radius;
 };
 
+#define REF_LAMP_DIAMETER 0.026 /* metres: a T8 tube, when the scene gives none */
+
 struct ref_lamp {
     char name[REF_NAME_MAX + 1];
     ref_vec q1, q2;   /* "from", "to" */
     double intensity; /* cd per metre */
     double rgb[3];
+    double diameter;  /* metres, whole millimetres (0: not drawn); the
+                         picture shows the tube, the maths a line */
 };
 
 struct ref_scene {
@@ -128,6 +132,15 @@ int ref_ray_object(const struct ref_object *ob, ref_vec o, ref_vec d, double *t,
 /* Nearest hit over the scene: returns 1 with *t, *obj, *face (global). */
 int ref_ray_scene(const struct ref_scene *s, ref_vec o, ref_vec d, double *t, int *obj, int *face);
 
+/* The picture's lamps (firmware/tube.h): the ray o + t d (t > 0) enters
+ * the solid cylinder of lamp l's diameter around its segment, flat at the
+ * ends; returns 1 with the entry's *t.  Diameter 0: never. */
+int ref_ray_tube(const struct ref_lamp *l, ref_vec o, ref_vec d, double *t);
+/* What the picture sees along the ray: ref_ray_scene, or lamp l's tube
+ * when it is strictly nearer (then *obj = -1, *face = REF_FACE_LAMP - l). */
+#define REF_FACE_LAMP (-2)
+int ref_ray_view(const struct ref_scene *s, ref_vec o, ref_vec d, double *t, int *obj, int *face);
+
 /* Closed form (PAPER.md 3.5.1) of E = I int sin(theta) cos(beta) / r^2 dl
  * over the segment a-b, for a receiving point p with unit normal n.  The
  * caller guarantees the segment is in front of p's plane.  Lux. */
@@ -170,7 +183,7 @@ void ref_camera_init(const struct ref_scene *s, struct ref_camera *c);
 ref_vec ref_camera_dir(const struct ref_camera *c, double px, double py);
 
 struct ref_stats {
-    long pixels_lit, pixels_penumbra, pixels_umbra, pixels_background;
+    long pixels_lit, pixels_penumbra, pixels_umbra, pixels_background, pixels_lamp;
 };
 
 /* Render the 512x512 picture into rgb (3 bytes a pixel, rows top to
@@ -181,6 +194,17 @@ void ref_render(const struct ref_scene *s, int shadows, unsigned char *rgb, unsi
 /* Shade one picture point: colour bytes and state of the pixel. */
 void ref_shade_point(const struct ref_scene *s, int obj, int face, ref_vec p, int shadows,
                      unsigned char out[3], enum ref_state *pixstate);
+
+/* ---- ref_fc.c: false colour ------------------------------------------------- */
+
+/* The false-colour ramp at t = E / S (firmware/falsecolor.h's table). */
+void ref_ramp(double t, unsigned char out[3]);
+/* The false-colour picture (no legend) with n isolux lines (0..20) up to
+ * scale lux; lux (may be NULL) gets each pixel's E (0 off faces), facemap
+ * (may be NULL) the global face seen (-1 none, REF_FACE_LAMP - l a tube).
+ * 0, or -1 out of memory. */
+int ref_falsecolor(const struct ref_scene *s, int shadows, double scale, int n, unsigned char *rgb, double *lux,
+                   int *facemap);
 
 /* ---- ref_img.c: image files ------------------------------------------------- */
 

@@ -7,7 +7,8 @@ overlays by reachability (docs/machine.md, "The image").
 The objects are the firmware built for the 68020 with -ffunction-sections
 -fdata-sections, so every function and every table is a section of its own.
 The relocations give the graph: section A refers to section B.  Each phase
-of fw_main has roots (the functions fw_main calls for it); every section
+of fw_main has roots (the functions fw_main calls for it, or, for the band
+overlay, the one its manager shd_band_load calls); every section
 reached from exactly one phase's roots goes into that phase's overlay,
 everything reached from the resident roots (start-up, fw_main, the hw_*
 layer) or from more than one phase stays resident.  Traversal from the
@@ -34,9 +35,14 @@ import sys
 OVERLAYS = [
     ("read", ["scn_read", "vw_setup", "cls_prepare", "shd_prepare"]),
     ("pass1", ["hsr_pass1"]),
-    ("pass2", ["shade_pass2", "prb_run"]),
+    ("pass2", ["shade_pass2", "prb_run", "prb_grid"]),
+    ("band", ["loop_band"]),
 ]
-RESIDENT_ROOTS = ["_start", "fw_main"]
+# The overlay managers: resident functions that may call into an overlay,
+# having brought it into core (fw_main for the phases; shd_band_load for the
+# band overlay, which it calls from pass 2 and gives pass 2 back after).
+MANAGERS = ["fw_main", "shd_band_load"]
+RESIDENT_ROOTS = ["_start"] + MANAGERS
 RESIDENT_FILES = ["crt0.o", "hw68k.o", "mem68k.o", "shift68k.o"]  # the board layer: all resident
 DRUM_LMA = 0x10000000  # load addresses of overlays: the drum, not core
 
@@ -160,14 +166,14 @@ def main():
         place[n] = None
     # soundness: sharing made some nodes resident; their references must be
     # resident too (a shared node's children are reached from the same
-    # overlays, so they are shared or resident), and only fw_main may refer
-    # to an overlay root.
-    fw_main = node_of("fw_main")
+    # overlays, so they are shared or resident), and only the managers may
+    # refer to an overlay root.
+    managers = set(node_of(x) for x in MANAGERS)
     errors = []
     for n, p in place.items():
         for t in edges.get(n, ()):
             pt = place.get(t)
-            if p is None and pt is not None and n != fw_main:
+            if p is None and pt is not None and n not in managers:
                 errors.append("resident %s refers to %s in overlay %s" %
                               (label(n), label(t), OVERLAYS[pt][0]))
             if p is not None and pt is not None and p != pt:
