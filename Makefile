@@ -44,6 +44,8 @@ PROGS := $(patsubst %.c,$(BUILD)/%,$(notdir $(PROG_SRC)))
 TEST_SRC := $(wildcard tests/test_*.c)
 TESTS := $(patsubst tests/%.c,$(BUILD)/san/%,$(TEST_SRC))
 
+.DEFAULT_GOAL := all
+
 # ---- the 68020 image ----------------------------------------------------------
 # The same firmware sources, built for the 68020 (freestanding, soft-float so
 # that any floating point fails to link, each function and table in its own

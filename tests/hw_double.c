@@ -145,6 +145,7 @@ int hwd_run(void (*fn)(void *), void *arg)
 uint16_t *hw_core(void) { return hwd.core; }
 uint32_t hw_core_words(void) { return hwd.core_words; }
 uint32_t hw_data_base(void) { return hwd.stack_words; }
+void hw_overlay(int n) { (void)n; } /* all code resident, as on the host */
 
 void hw_halt(int code)
 {

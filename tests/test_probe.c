@@ -1,4 +1,4 @@
-/* test-objs: fw/probe fw/shadow fw/volume fw/loops fw/hsr fw/display fw/sections fw/penumbra fw/classify fw/view fw/scene fw/lex fw/illum fw/core fw/io fw/fixed tests/hw_double */
+/* test-objs: fw/probe fw/shadow fw/volume fw/loops fw/hsr fw/tube fw/display fw/sections fw/penumbra fw/classify fw/view fw/scene fw/lex fw/illum fw/core fw/io fw/fixed tests/hw_double */
 /*
  * test_probe.c -- the lux meter (probe.c): probe text in, one E a line out
  * (7 significant digits), against the closed form of PAPER.md 3.5.1 over
@@ -165,7 +165,7 @@ static void g_run(void *arg)
 {
     (void)arg;
     memset(&F, 0, sizeof F);
-    core_init(&F.core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&F.core, hw_core(), hw_core_words(), hw_data_base());
     F.switches = hw_in(HW_PNL_SWITCHES);
     F.scene = scn_read(&F);
     vw_setup(&F);
