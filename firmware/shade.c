@@ -351,7 +351,9 @@ static inline int shade_hint_level(const struct shade_ctx *cx, struct shade_hint
     shade_hint_set(cx, &t, xlo >= h->xb ? h->lv + 1 : h->lv - 1);
     if (xlo < t.xa || xhi >= t.xb)
         return -2;
-    *h = t;
+    h->lv = t.lv; /* field by field: a struct copy is a memcpy call at -Os */
+    h->xa = t.xa;
+    h->xb = t.xb;
     return t.lv;
 }
 
