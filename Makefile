@@ -197,12 +197,8 @@ install: all
 	install -m 755 $(PROGS) $(DESTDIR)$(BINDIR)/
 	install -m 644 $(MAN1) $(DESTDIR)$(MAN1DIR)/
 	install -m 644 $(MAN5) $(DESTDIR)$(MAN5DIR)/
-	@if [ -f $(FW_IMAGE) ]; then \
-		echo "install -d $(DESTDIR)$(FWDIR); install -m 644 $(FW_IMAGE) $(DESTDIR)$(FWDIR)/"; \
-		install -d $(DESTDIR)$(FWDIR) && install -m 644 $(FW_IMAGE) $(DESTDIR)$(FWDIR)/; \
-	else \
-		echo "install: no $(FW_IMAGE) in this build: the 68020 image is not installed"; \
-	fi
+	install -d $(DESTDIR)$(FWDIR)
+	install -m 644 $(FW_IMAGE) $(DESTDIR)$(FWDIR)/
 
 uninstall:
 	rm -f $(addprefix $(DESTDIR)$(BINDIR)/,$(notdir $(PROGS)))

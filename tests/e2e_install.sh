@@ -35,11 +35,12 @@ for m in man1/senko-emu.1 man1/senko-host.1 man1/senko-obj2scn.1 man5/senko-scen
         [ -s "$T/warn" ] && bad "groff -ww $m warns: $(head -3 "$T/warn")" || ok
     fi
 done
-if [ -f "$B/senko-fw.elf" ]; then
-    cmp -s "$B/senko-fw.elf" "$D$P/lib/senko/senko-fw.elf" && ok || bad "the 68020 image is not in $P/lib/senko"
-else
-    grep -q "the 68020 image is not installed" "$T/out" && ok || bad "no image and no word about it"
-fi
+cmp -s "$B/senko-fw.elf" "$D$P/lib/senko/senko-fw.elf" && ok || bad "the 68020 image is not in $P/lib/senko"
+# the installed senko-emu finds the installed image (../lib/senko from bin/)
+"$D$P/bin/senko-emu" scenes/fig7a.scn --cpu m68020 --max-insns 2000000 --stats "$T/i.json" 2>"$T/err"
+grep -q "\"image\": \"$D$P/bin/../lib/senko/senko-fw.elf\"" "$T/i.json" &&
+    grep -q "instruction limit reached" "$T/err" && ok ||
+    bad "the installed senko-emu does not run the installed image: $(tail -1 "$T/err")"
 [ -e "$D$P/lib/udev" ] && bad "make install put a udev rule in without install-udev" || ok
 "$D$P/bin/senko-emu" scenes/fig7a.scn -o "$T/a.ppm" 2>"$T/err" && ok || bad "installed senko-emu: $(cat "$T/err")"
 "$D$P/bin/senko-obj2scn" --version >/dev/null && ok || bad "installed senko-obj2scn does not run"
