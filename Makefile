@@ -33,7 +33,8 @@ SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-o
 # (libunicorn is not linked: the 68020 opens it when it is first built, emu/cpu_m68k.c)
 LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lpng -lusb-1.0 -lSDL2) -lutil -lpthread -lm -ldl \
 	-Wl,--export-dynamic-symbol=page_collection_lock_m68k \
-	-Wl,--export-dynamic-symbol=page_collection_unlock_m68k
+	-Wl,--export-dynamic-symbol=page_collection_unlock_m68k \
+	-Wl,--export-dynamic-symbol=tb_invalidate_phys_page_fast_m68k
 TEST_LIBS := -lcmocka $(LIBS)
 
 FW_SRC := $(wildcard firmware/*.c)

@@ -191,6 +191,8 @@ static int m68_use_stock(void)
 
 struct page_collection *page_collection_lock_m68k(void *uc, uint64_t start, uint64_t end)
 {
+    if (m68_stock == 0) /* decided by m68_create, before any store */
+        return (struct page_collection *)(void *)&m68_empty_set;
     if (m68_use_stock())
         return m68_real_lock ? m68_real_lock(uc, start, end) : NULL;
     return (struct page_collection *)(void *)&m68_empty_set;
@@ -200,6 +202,31 @@ void page_collection_unlock_m68k(struct page_collection *set)
 {
     if ((void *)set != (void *)&m68_empty_set && m68_real_unlock)
         m68_real_unlock(set);
+}
+
+/* The second half of the same slow path: after the page-lock set, every
+ * store asks tb_invalidate_phys_page_fast() whether it overwrote translated
+ * code (15% of a run).  Code runs only from the image, below m68_code_top
+ * (the stack and the data above it hold none; the drum's loads into the
+ * overlay region forget their code themselves, m68_forget), so with 2.0.1
+ * a store at or above the image's end cannot have (it writes no code byte,
+ * even in the page the image's last code shares); a store below it asks
+ * the library.  (Unicorn's RAM addresses are the 68020's: core is its
+ * first and only RAM block, mapped at 0.) */
+void tb_invalidate_phys_page_fast_m68k(void *uc, struct page_collection *pages, uint64_t start,
+                                       int len, uintptr_t retaddr);
+static uint64_t m68_code_top = UINT64_MAX; /* the image's end */
+static void (*m68_real_tbinv)(void *, struct page_collection *, uint64_t, int, uintptr_t);
+
+void tb_invalidate_phys_page_fast_m68k(void *uc, struct page_collection *pages, uint64_t start,
+                                       int len, uintptr_t retaddr)
+{
+    if (start >= m68_code_top) /* UINT64_MAX unless m68_create found 2.0.1 */
+        return;
+    if (!m68_real_tbinv)
+        *(void **)&m68_real_tbinv = dlsym(m68_api.lib, "tb_invalidate_phys_page_fast_m68k");
+    if (m68_real_tbinv)
+        m68_real_tbinv(uc, pages, start, len, retaddr);
 }
 
 /* The store path in use: for --stats and the bench. */
@@ -441,8 +468,8 @@ static uint64_t m68_scu_read(uc_engine *uc, uint64_t off, unsigned size, void *u
     (void)uc;
     if (c->stop)
         return 0;
-    if (size == 4 && off == HW68_SCU_SPTOP)
-        return (uint64_t)m->data_base * 2;
+    if (size == 4 && off == HW68_SCU_SPTOP) /* a long boundary: pushes stay aligned */
+        return (uint64_t)m->data_base * 2 & ~(uint64_t)3;
     if (size == 2) {
         switch (off) {
         case HW68_SCU_CORE: return m->cfg.core_words - 1;
@@ -598,6 +625,7 @@ static int m68_create(struct machine *m, char *why, size_t whylen)
     }
     m->image_words = iw;
     c->stack_bottom = iw * 2;
+    m68_code_top = m68_use_stock() ? UINT64_MAX : c->img.image_end;
     c->core_bytes = m->cfg.core_words * 2;
     c->mapped = c->core_bytes / M68_PAGE * M68_PAGE;
     c->insn_limit = m->cfg.max_insns ? m->cfg.max_insns : UINT64_MAX;

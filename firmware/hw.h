@@ -234,7 +234,8 @@ enum hw_measure {
 #define HW68_SCU_CORE 0x02       /* R: core words - 1 */
 #define HW68_SCU_HEAP 0x04       /* R: first core word above image and stack */
 #define HW68_SCU_STACK 0x06      /* R: stack words (--stack-words) */
-#define HW68_SCU_SPTOP 0x08      /* R, 32 bits: the stack's top (byte address) */
+#define HW68_SCU_SPTOP 0x08      /* R, 32 bits: the stack's top (byte address, a
+                                    multiple of 4: hw_data_base() * 2 rounded down) */
 #define HW68_SCU_DMA_PORT 0x0C   /* W: the device port of the next DMA */
 #define HW68_SCU_DMA_ADDR 0x0E   /* W: its first core word */
 #define HW68_SCU_DMA_COUNT 0x10  /* W: its length in words */

@@ -255,7 +255,7 @@ SECTIONS
     .bss : AT (ADDR(.bss)) { *(.bss .bss.* COMMON) }
     . = ALIGN(2);
     __code_end = %s;
-    . = (__code_end - 1) / 0x1000 == . / 0x1000 ? ALIGN(0x1000) : .;
+    . = (__code_end - 1) / 0x1000 == . / 0x1000 ? ALIGN(0x1000) : ALIGN(4);
     __image_end = .;
     /DISCARD/ : { *(.comment) *(.note .note.*) *(.eh_frame*) }
 }
