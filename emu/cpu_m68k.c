@@ -21,7 +21,7 @@
  *    partial page behind an MMIO window that checks every access.
  *  - Every instruction executed is counted: a block hook adds the
  *    translated block's instruction count, asked of Unicorn once per block
- *    address and kept in a table by word (blk_icount); overlay loads forget
+ *    address and kept in a table by word (blk); overlay loads forget
  *    what they overwrite, in that table and in Unicorn's translation cache.
  *  - The same hook checks the stack pointer against the stack's bottom: a
  *    stack overflow stops the run before its next block.
@@ -129,9 +129,9 @@ struct m68k {
     uint64_t insns, insn_limit;
     uint32_t stack_bottom;        /* byte address: below it the stack has overflowed */
     uint32_t core_bytes, mapped;  /* core's bytes; of which in whole pages */
-    uint16_t *blk_icount;         /* per word address: instructions of the block
-                                     starting there (0: not known) */
-    uint16_t *blk_size;           /* ... and the block's size in bytes */
+    uint32_t *blk;                /* per word address: the block starting there,
+                                     size << 16 | instructions (0: not known) */
+    uint32_t nblk;                /* its entries: core words */
     /* SCU registers */
     uint16_t dma_port, dma_addr, dma_count;
     uint16_t drum_hi, drum_lo, drum_core, drum_count;
@@ -279,57 +279,81 @@ static void m68_device_fault(struct machine *m)
 
 /* --- counting instructions, watching the stack ------------------------------- */
 
-static void m68_block(uc_engine *uc, uint64_t addr, uint32_t size, void *ud)
+/* The parts of the block hook off its fast path. */
+static __attribute__((noinline)) unsigned m68_block_new(struct machine *m, uc_engine *uc,
+                                                        uint64_t addr, uint32_t size)
 {
-    struct machine *m = ud;
     struct m68k *c = m68_of(m);
     uint32_t w = (uint32_t)addr >> 1;
-    unsigned n;
+    uc_tb tb;
+    unsigned n = uc_ctl_request_cache(uc, addr, &tb) == UC_ERR_OK && tb.icount ? tb.icount : 1;
+    if (w < m->cfg.core_words && size < 0x10000u && n < 0x10000u)
+        c->blk[w] = size << 16 | n;
+    return n;
+}
+
+static __attribute__((noinline)) void m68_block_prof(struct machine *m, uc_engine *uc,
+                                                     uint32_t w, unsigned n)
+{
+    struct m68k *c = m68_of(m);
+    if (w >= m->cfg.core_words)
+        return;
+    c->prof_blk[w] += n;
+    if (c->prof_helper[w]) { /* a helper's entry: whose call is it? */
+        uint32_t sp0, ret;
+        uc_reg_read(uc, UC_M68K_REG_A7, &sp0);
+        if ((uint64_t)sp0 + 4 <= c->core_bytes) {
+            const uint8_t *q = (const uint8_t *)m->core + sp0;
+            ret = (uint32_t)q[0] << 24 | (uint32_t)q[1] << 16 | (uint32_t)q[2] << 8 | q[3];
+            const struct fwi_sym *y = fwi_sym_at(&c->img, ret,
+                                                 c->ovl_cur == M68_NO_OVL ? -1 : c->ovl_cur);
+            if (y)
+                c->prof_calls[(size_t)(c->prof_helper[w] - 1) * c->img.nsym +
+                              (size_t)(y - c->img.sym)]++;
+        }
+    }
+}
+
+static __attribute__((noinline)) void m68_block_stop(struct machine *m, uint64_t addr, uint32_t sp)
+{
+    struct m68k *c = m68_of(m);
     if (addr & 1) { /* the 68020 fetches instructions from even addresses only */
         m68_fault(m, MACH_FAULT_CPU, (uint32_t)addr,
                   "address error: an instruction at an odd address (exception vector 3)");
-        return;
-    }
-    if (w < m->cfg.core_words && c->blk_size[w] == size && c->blk_icount[w]) {
-        n = c->blk_icount[w];
-    } else {
-        uc_tb tb;
-        n = uc_ctl_request_cache(uc, addr, &tb) == UC_ERR_OK && tb.icount ? tb.icount : 1;
-        if (w < m->cfg.core_words) {
-            c->blk_icount[w] = (uint16_t)n;
-            c->blk_size[w] = (uint16_t)size;
-        }
-    }
-    c->insns += n;
-    if (c->prof_blk && w < m->cfg.core_words) {
-        c->prof_blk[w] += n;
-        if (c->prof_helper[w]) { /* a helper's entry: whose call is it? */
-            uint32_t sp0, ret;
-            uc_reg_read(uc, UC_M68K_REG_A7, &sp0);
-            if ((uint64_t)sp0 + 4 <= c->core_bytes) {
-                const uint8_t *q = (const uint8_t *)m->core + sp0;
-                ret = (uint32_t)q[0] << 24 | (uint32_t)q[1] << 16 | (uint32_t)q[2] << 8 | q[3];
-                const struct fwi_sym *y = fwi_sym_at(&c->img, ret,
-                                                     c->ovl_cur == M68_NO_OVL ? -1 : c->ovl_cur);
-                if (y)
-                    c->prof_calls[(size_t)(c->prof_helper[w] - 1) * c->img.nsym +
-                                  (size_t)(y - c->img.sym)]++;
-            }
-        }
-    }
-    uint32_t sp;
-    uc_reg_read(uc, UC_M68K_REG_A7, &sp);
-    if (sp < c->stack_bottom) {
+    } else if (sp < c->stack_bottom) {
         m->fault = MACH_FAULT_STACK; /* the machine writes the message */
         m68_stop(m);
-        return;
-    }
-    if (c->insns > c->insn_limit) {
+    } else {
         char what[96];
         snprintf(what, sizeof what, "instruction limit reached: more than %llu "
                  "instructions (--max-insns)", (unsigned long long)m->cfg.max_insns);
         m68_fault(m, MACH_FAULT_INSNS, (uint32_t)addr, what);
     }
+}
+
+/* Every translated block, as it starts: count its instructions (from the
+ * table, or asked of Unicorn the first time), check the stack pointer and
+ * the instruction limit. */
+static void m68_block(uc_engine *uc, uint64_t addr, uint32_t size, void *ud)
+{
+    struct machine *m = ud;
+    struct m68k *c = m68_of(m);
+    uint32_t w = (uint32_t)addr >> 1, e = w < c->nblk ? c->blk[w] : 0;
+    unsigned n = (e >> 16) == size && (addr & 1) == 0 ? (e & 0xFFFFu) : 0;
+    if (!n) {
+        if (addr & 1) {
+            m68_block_stop(m, addr, 0);
+            return;
+        }
+        n = m68_block_new(m, uc, addr, size);
+    }
+    c->insns += n;
+    if (c->prof_blk)
+        m68_block_prof(m, uc, w, n);
+    uint32_t sp;
+    uc_reg_read(uc, UC_M68K_REG_A7, &sp);
+    if (sp < c->stack_bottom || c->insns > c->insn_limit)
+        m68_block_stop(m, addr, sp);
 }
 
 /* --profile: the blocks' counts into their functions (the overlay in core
@@ -356,7 +380,7 @@ static void m68_prof_fold(struct machine *m)
 static void m68_forget(struct m68k *c, uint32_t a, uint32_t n)
 {
     uc_ctl_remove_cache(c->uc, a, (uint64_t)a + n);
-    memset(c->blk_icount + (a >> 1), 0, (n + 1) / 2 * sizeof *c->blk_icount);
+    memset(c->blk + (a >> 1), 0, (n + 1) / 2 * sizeof *c->blk);
 }
 
 /* --- faults the CPU raises ----------------------------------------------------- */
@@ -629,11 +653,11 @@ static int m68_create(struct machine *m, char *why, size_t whylen)
     c->core_bytes = m->cfg.core_words * 2;
     c->mapped = c->core_bytes / M68_PAGE * M68_PAGE;
     c->insn_limit = m->cfg.max_insns ? m->cfg.max_insns : UINT64_MAX;
-    c->blk_icount = calloc(m->cfg.core_words, sizeof *c->blk_icount);
-    c->blk_size = calloc(m->cfg.core_words, sizeof *c->blk_size);
+    c->blk = calloc(m->cfg.core_words, sizeof *c->blk);
+    c->nblk = m->cfg.core_words;
     c->drum_bytes = c->img.drum_bytes;
     c->drum = calloc(c->drum_bytes ? c->drum_bytes : 1, 1);
-    if (!c->blk_icount || !c->blk_size || !c->drum) {
+    if (!c->blk || !c->drum) {
         snprintf(why, whylen, "cannot allocate the machine: %s", strerror(errno));
         return MACH_EXIT_FAULT;
     }
@@ -826,8 +850,7 @@ static void m68_destroy(struct machine *m)
         uc_close(c->uc);
     fwi_free(&c->img);
     free(c->drum);
-    free(c->blk_icount);
-    free(c->blk_size);
+    free(c->blk);
     free(c->prof_blk);
     free(c->prof_sym);
     free(c->prof_helper);
