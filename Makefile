@@ -59,7 +59,7 @@ M68K_CFLAGS := -m68020 $(FW68_OPT) -g -std=c11 $(WARN) -ffreestanding -fno-built
 	-fno-pic -fno-delete-null-pointer-checks -ffunction-sections -fdata-sections \
 	-fno-tree-loop-distribute-patterns -fno-strict-aliasing -fno-common -DFW_SMALL -Ifirmware
 M68K_OBJS := $(BUILD)/m68k/crt0.o $(patsubst firmware/%.c,$(BUILD)/m68k/%.o,$(FW_SRC)) \
-	$(BUILD)/m68k/hw68k.o $(BUILD)/m68k/mem68k.o $(BUILD)/m68k/shift68k.o
+	$(BUILD)/m68k/hw68k.o $(BUILD)/m68k/mem68k.o
 $(BUILD)/m68k/%.o: firmware/%.c Makefile
 	@mkdir -p $(@D)
 	$(M68K_CC) $(M68K_CFLAGS) -MMD -MP -c $< -o $@
