@@ -163,7 +163,7 @@ struct m68k {
  * checked against they hand out one shared, empty collection (the callers
  * only pass it back to page_collection_unlock); with any other version, or
  * with SENKO_UNICORN_STOCK=1 in the environment, they call the library's
- * own.  The code-modification checks themselves are untouched. */
+ * own (and so does tb_invalidate_phys_page_fast_m68k below). */
 struct page_collection;
 struct page_collection *page_collection_lock_m68k(void *uc, uint64_t start, uint64_t end);
 void page_collection_unlock_m68k(struct page_collection *set);

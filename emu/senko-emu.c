@@ -506,6 +506,7 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
                         k ? ", " : "", ci.ovl[k].name, ci.ovl[k].words, ci.ovl[k].code_words,
                         (unsigned long long)ci.ovl[k].loads);
             fprintf(f, "},\n");
+            fprintf(f, "  \"unicorn_stand_ins\": %s,\n", m68_unicorn_stock() ? "false" : "true");
             fprintf(f, "  \"insns\": %llu,\n", (unsigned long long)mach_insns(m));
             fprintf(f, "  \"phase_insns\": {");
             for (k = 0; k < HW_PH_COUNT; k++)
