@@ -23,6 +23,7 @@
 #include "img.h"
 #include "link.h"
 #include "machine.h"
+#include "xport_spec.h"
 
 #define EMU_VERSION "senko-emu 1.0 (senko 1; machine: OKITAC System 50/40 + Graphica M508R, reconstructed)"
 
@@ -173,6 +174,10 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
             if (emu_number(name, val, 1, (unsigned long)-1, &o->max_events))
                 return 1;
         } else if (!strcmp(name, "--link")) {
+            struct xps spec;
+            char err[400];
+            if (xps_parse(val, XPS_SERVE, &spec, err, sizeof err) != 0)
+                return emu_bad("%s", err);
             o->ser.spec = val;
         } else if (!strcmp(name, "--baud")) {
             unsigned long b;

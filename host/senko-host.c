@@ -24,8 +24,8 @@
 
 #include "proto.h"
 #include "sink.h"
-#include "usb.h"
 #include "xport.h"
+#include "xport_spec.h"
 
 #define HOST_EXIT_OK 0
 #define HOST_EXIT_USAGE 1
@@ -282,11 +282,6 @@ static void host_event(void *ctx, const struct proto_event *ev)
 
 /* ---- the link ---------------------------------------------------------------- */
 
-static int host_is_usb(const char *spec)
-{
-    return strncmp(spec, "usb", 3) == 0 && (spec[3] == 0 || spec[3] == ':');
-}
-
 /* Attach within deadline_ms, retrying (the machine may not be serving yet,
  * the device may be re-enumerating).  0, or -1 with h->why set. */
 static int host_attach(struct host *h, int deadline_ms)
@@ -521,13 +516,10 @@ static int host_parse(struct host *h, int argc, char **argv)
         return host_usage_error("%s", "say where the machine is: --link SPEC, or -- COMMAND...");
     if (h->link && h->cmd)
         return host_usage_error("%s", "--link and -- COMMAND exclude each other");
-    if (h->link && strcmp(h->link, "stdio") == 0)
-        return host_usage_error("%s", "--link stdio is the machine's side; "
-                                "start the machine with: senko-host ... -- COMMAND --link stdio");
-    if (h->link && host_is_usb(h->link)) {
-        struct usb_id id;
-        char err[256];
-        if (usb_parse_spec(h->link, &id, err, sizeof err) < 0)
+    if (h->link) {
+        struct xps spec;
+        char err[400];
+        if (xps_parse(h->link, XPS_ATTACH, &spec, err, sizeof err) < 0)
             return host_usage_error("%s", err);
     }
     return -1;

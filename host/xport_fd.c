@@ -1,6 +1,6 @@
 /*
  * xport_fd.c -- what every fd-based transport shares: SPEC dispatch
- * (xp_serve, xp_attach), the read/write/poll loop, and the common entry
+ * (xp_serve, xp_attach; the SPEC parsed by xport_spec.c), the read/write/poll loop, and the common entry
  * points.  Invariants: no call blocks past its timeout (fds are polled
  * before every read and write, and written in chunks the kernel takes at
  * once); SIGPIPE is ignored, so a vanished peer is XP_EOF, never a signal.
@@ -152,62 +152,37 @@ long xpi_fd_write(struct xport *x, const void *buf, size_t n, int timeout_ms)
 
 /* ---- the public entry points ------------------------------------------- */
 
-static int spec_is(const char *spec, const char *kind)
-{
-    size_t k = strlen(kind);
-    return !strncmp(spec, kind, k) && (spec[k] == 0 || spec[k] == ':');
-}
-
-static void err_out(char *err, size_t errlen, const char *fmt, const char *a)
-{
-    if (err && errlen)
-        snprintf(err, errlen, fmt, a);
-}
-
 struct xport *xp_serve(const char *spec, char *err, size_t errlen)
 {
-    const char *arg = strchr(spec, ':');
-    arg = arg ? arg + 1 : "";
-    if (!strcmp(spec, "stdio"))
-        return xpi_stdio_serve(err, errlen);
-    if (!strcmp(spec, "pty"))
-        return xpi_pty_serve(err, errlen);
-    if (spec_is(spec, "tcp"))
-        return xpi_tcp_serve(arg, err, errlen);
-    if (spec_is(spec, "unix"))
-        return xpi_unix_serve(arg, err, errlen);
-    if (spec_is(spec, "tty"))
-        return xpi_tty_open(arg, err, errlen);
-    if (spec_is(spec, "usb"))
-        err_out(err, errlen, "%s: the machine cannot serve USB; use it on the host side (senko-host --link usb)", spec);
-    else
-        err_out(err, errlen, "%s: unknown link (stdio, pty, tcp:ADDR:PORT, unix:PATH, tty:PATH[@BAUD])", spec);
-    return NULL;
+    struct xps s;
+    if (xps_parse(spec, XPS_SERVE, &s, err, errlen) < 0)
+        return NULL;
+    switch (s.kind) {
+    case XPS_STDIO: return xpi_stdio_serve(err, errlen);
+    case XPS_PTY: return xpi_pty_serve(err, errlen);
+    case XPS_TCP: return xpi_tcp_serve(&s, err, errlen);
+    case XPS_UNIX: return xpi_unix_serve(s.path, err, errlen);
+    default: return xpi_tty_open(s.path, s.baud, err, errlen);
+    }
 }
 
 struct xport *xp_attach(const char *spec, int timeout_ms, char *err, size_t errlen)
 {
-    const char *arg = strchr(spec, ':');
-    arg = arg ? arg + 1 : "";
-    if (spec_is(spec, "tcp"))
-        return xpi_tcp_attach(arg, timeout_ms, err, errlen);
-    if (spec_is(spec, "unix"))
-        return xpi_unix_attach(arg, timeout_ms, err, errlen);
-    if (spec_is(spec, "tty") || (spec_is(spec, "pty") && *arg))
-        return xpi_tty_open(arg, err, errlen);
-    if (spec_is(spec, "usb")) {
+    struct xps s;
+    if (xps_parse(spec, XPS_ATTACH, &s, err, errlen) < 0)
+        return NULL;
+    switch (s.kind) {
+    case XPS_TCP: return xpi_tcp_attach(&s, timeout_ms, err, errlen);
+    case XPS_UNIX: return xpi_unix_attach(s.path, timeout_ms, err, errlen);
+    case XPS_USB:
         if (xp_usb_attach)
             return xp_usb_attach(spec, timeout_ms, err, errlen);
-        err_out(err, errlen, "%s: this build has no USB transport", spec);
+        if (err && errlen)
+            snprintf(err, errlen, "%s: this build has no USB transport", spec);
         return NULL;
+    case XPS_PTY: return xpi_tty_open(s.path, XPS_BAUD_DEFAULT, err, errlen);
+    default: return xpi_tty_open(s.path, s.baud, err, errlen);
     }
-    if (!strcmp(spec, "pty"))
-        err_out(err, errlen, "%s: give the path the machine printed: pty:/dev/pts/N", spec);
-    else if (!strcmp(spec, "stdio"))
-        err_out(err, errlen, "%s: the host starts the machine itself: senko-host ... -- senko-emu SCENE --link stdio", spec);
-    else
-        err_out(err, errlen, "%s: unknown link (tcp:ADDR:PORT, unix:PATH, pty:PATH, tty:PATH[@BAUD], usb[:VID:PID])", spec);
-    return NULL;
 }
 
 /* Kinds without fds (usb) are attached until they fail. */

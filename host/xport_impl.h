@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 #include "xport.h"
+#include "xport_spec.h"
 
 uint64_t xpi_now_ms(void);
 void xpi_sleep_ms(int ms);
@@ -19,11 +20,11 @@ int xpi_set_nonblock(int fd);
 struct xport *xpi_stdio_serve(char *err, size_t errlen);
 struct xport *xpi_pty_serve(char *err, size_t errlen);
 int xpi_pty_accept(struct xport *x, int timeout_ms);
-struct xport *xpi_tcp_serve(const char *arg, char *err, size_t errlen);
-struct xport *xpi_tcp_attach(const char *arg, int timeout_ms, char *err, size_t errlen);
+struct xport *xpi_tcp_serve(const struct xps *s, char *err, size_t errlen);
+struct xport *xpi_tcp_attach(const struct xps *s, int timeout_ms, char *err, size_t errlen);
 struct xport *xpi_unix_serve(const char *arg, char *err, size_t errlen);
 struct xport *xpi_unix_attach(const char *arg, int timeout_ms, char *err, size_t errlen);
-struct xport *xpi_tty_open(const char *arg, char *err, size_t errlen);
+struct xport *xpi_tty_open(const char *path, long baud, char *err, size_t errlen);
 
 /* listening sockets (tcp, unix): accept one peer, drop it */
 int xpi_sock_accept(struct xport *x, int timeout_ms);

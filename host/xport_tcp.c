@@ -1,5 +1,5 @@
 /*
- * xport_tcp.c -- tcp:ADDR:PORT.  Serving: listen on ADDR:PORT (PORT 0 picks
+ * xport_tcp.c -- tcp:ADDR:PORT (parsed and range-checked by xport_spec.c).  Serving: listen on ADDR:PORT (PORT 0 picks
  * one; xp_path says which), one host at a time, the next accepted when the
  * current one is dropped.  Attaching: connect within the timeout.  ADDR may
  * be a name, an IPv4 address or an IPv6 one in brackets.  TCP_NODELAY on
@@ -89,40 +89,23 @@ static const struct xport_ops tcp_attach_ops = {
     "tcp", xpi_fd_read, xpi_fd_write, NULL, xpi_sock_drop, sock_close,
 };
 
-/* "ADDR:PORT" -> host, port.  0 or -1. */
-static int split_addr(const char *arg, char *host, size_t hl, char *port, size_t pl)
+/* "ADDR:PORT" as given, for messages (IPv6 in brackets) */
+static void tcp_name(const struct xps *s, char *out, size_t n)
 {
-    const char *c = strrchr(arg, ':');
-    if (!c || !c[1])
-        return -1;
-    size_t n = (size_t)(c - arg);
-    if (n >= 2 && arg[0] == '[' && arg[n - 1] == ']') {
-        arg++;
-        n -= 2;
-    }
-    if (n >= hl || strlen(c + 1) >= pl)
-        return -1;
-    memcpy(host, arg, n);
-    host[n] = 0;
-    strcpy(port, c + 1);
-    for (const char *p = port; *p; p++)
-        if (*p < '0' || *p > '9')
-            return -1;
-    return 0;
+    snprintf(out, n, strchr(s->addr, ':') ? "[%s]:%u" : "%s:%u", s->addr, s->port);
 }
 
-struct xport *xpi_tcp_serve(const char *arg, char *err, size_t errlen)
+struct xport *xpi_tcp_serve(const struct xps *s, char *err, size_t errlen)
 {
-    char host[200], port[16];
-    if (split_addr(arg, host, sizeof host, port, sizeof port) < 0) {
-        snprintf(err, errlen, "tcp:%s: expected tcp:ADDR:PORT", arg);
-        return NULL;
-    }
+    char arg[XPS_TEXT_MAX + 16], port[8];
+    const char *host = s->addr;
+    tcp_name(s, arg, sizeof arg);
+    snprintf(port, sizeof port, "%u", s->port);
     struct addrinfo hints, *ai = NULL;
     memset(&hints, 0, sizeof hints);
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
-    hints.ai_flags = AI_PASSIVE;
+    hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
     int g = getaddrinfo(host[0] ? host : NULL, port, &hints, &ai);
     if (g) {
         snprintf(err, errlen, "tcp:%s: %s", arg, gai_strerror(g));
@@ -165,17 +148,17 @@ struct xport *xpi_tcp_serve(const char *arg, char *err, size_t errlen)
     return x;
 }
 
-struct xport *xpi_tcp_attach(const char *arg, int timeout_ms, char *err, size_t errlen)
+struct xport *xpi_tcp_attach(const struct xps *s, int timeout_ms, char *err, size_t errlen)
 {
-    char host[200], port[16];
-    if (split_addr(arg, host, sizeof host, port, sizeof port) < 0 || !host[0]) {
-        snprintf(err, errlen, "tcp:%s: expected tcp:ADDR:PORT", arg);
-        return NULL;
-    }
+    char arg[XPS_TEXT_MAX + 16], port[8];
+    const char *host = s->addr;
+    tcp_name(s, arg, sizeof arg);
+    snprintf(port, sizeof port, "%u", s->port);
     struct addrinfo hints, *ai = NULL;
     memset(&hints, 0, sizeof hints);
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
+    hints.ai_flags = AI_NUMERICSERV;
     int g = getaddrinfo(host, port, &hints, &ai);
     if (g) {
         snprintf(err, errlen, "tcp:%s: %s", arg, gai_strerror(g));
@@ -208,6 +191,6 @@ struct xport *xpi_tcp_attach(const char *arg, int timeout_ms, char *err, size_t 
         return NULL;
     }
     x->fd = x->wfd = fd;
-    snprintf(x->path, sizeof x->path, "%s", arg);
+    snprintf(x->path, sizeof x->path, "%.250s", arg);
     return x;
 }

@@ -46,28 +46,11 @@ static const struct xport_ops tty_ops = {
     "tty", xpi_fd_read, xpi_fd_write, NULL, tty_drop, tty_close,
 };
 
-struct xport *xpi_tty_open(const char *arg, char *err, size_t errlen)
+struct xport *xpi_tty_open(const char *path, long baud, char *err, size_t errlen)
 {
-    char path[256];
-    long baud = 115200;
-    snprintf(path, sizeof path, "%s", arg);
-    char *at = strrchr(path, '@');
-    if (at) {
-        char *end;
-        *at = 0;
-        baud = strtol(at + 1, &end, 10);
-        if (*end || baud <= 0) {
-            snprintf(err, errlen, "tty:%s: bad baud rate '%s'", arg, at + 1);
-            return NULL;
-        }
-    }
-    if (!path[0]) {
-        snprintf(err, errlen, "tty: which device? tty:PATH[@BAUD]");
-        return NULL;
-    }
     speed_t sp = tty_speed(baud);
-    if (sp == (speed_t)-1) {
-        snprintf(err, errlen, "tty:%s: %ld baud is not a standard rate", arg, baud);
+    if (sp == (speed_t)-1) { /* xport_spec.c lets only the rates below through */
+        snprintf(err, errlen, "tty:%s: %ld baud is not a standard rate", path, baud);
         return NULL;
     }
     int fd = open(path, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);

@@ -23,6 +23,7 @@
 
 #include "usb.h"
 #include "xport.h"
+#include "xport_spec.h"
 
 struct usb_link {
     libusb_context *ctx;
@@ -103,53 +104,23 @@ static int fail(struct usb_link *u, int rc, const char *what)
     return rc;
 }
 
-/* ---- spec ------------------------------------------------------------------ */
-
-static int parse_hex16(const char *s, size_t len, uint16_t *out)
-{
-    if (len < 1 || len > 4)
-        return -1;
-    unsigned v = 0;
-    for (size_t i = 0; i < len; i++) {
-        char c = s[i];
-        int d = (c >= '0' && c <= '9') ? c - '0'
-              : (c >= 'a' && c <= 'f') ? c - 'a' + 10
-              : (c >= 'A' && c <= 'F') ? c - 'A' + 10 : -1;
-        if (d < 0)
-            return -1;
-        v = v * 16 + (unsigned)d;
-    }
-    *out = (uint16_t)v;
-    return 0;
-}
+/* ---- spec (xport_spec.c parses it) -------------------------------------------- */
 
 int usb_parse_spec(const char *spec, struct usb_id *id, char *err, size_t errlen)
 {
+    struct xps s;
     memset(id, 0, sizeof *id);
     id->vid = USB_DEFAULT_VID;
     id->pid = USB_DEFAULT_PID;
-    if (strncmp(spec, "usb", 3) != 0 || (spec[3] != '\0' && spec[3] != ':'))
-        goto bad;
-    if (spec[3] == '\0')
-        return 0;
-    const char *v = spec + 4, *c1 = strchr(v, ':');
-    if (!c1 || parse_hex16(v, (size_t)(c1 - v), &id->vid))
-        goto bad;
-    const char *p = c1 + 1, *c2 = strchr(p, ':');
-    size_t plen = c2 ? (size_t)(c2 - p) : strlen(p);
-    if (parse_hex16(p, plen, &id->pid))
-        goto bad;
-    if (c2) {
-        const char *s = c2 + 1;
-        if (!*s || strlen(s) >= sizeof id->serial)
-            goto bad;
-        strcpy(id->serial, s);
+    if (xps_parse(spec, XPS_ATTACH, &s, err, errlen) < 0 || s.kind != XPS_USB) {
+        snprintf(err, errlen, "bad link SPEC '%.200s': expected usb, usb:VID:PID or "
+                 "usb:VID:PID:SERIAL (VID, PID in hex, e.g. usb:1209:0001)", spec);
+        return -1;
     }
+    id->vid = s.vid;
+    id->pid = s.pid;
+    snprintf(id->serial, sizeof id->serial, "%s", s.serial);
     return 0;
-bad:
-    snprintf(err, errlen, "bad link SPEC '%s': expected usb, usb:VID:PID or "
-             "usb:VID:PID:SERIAL (VID, PID in hex, e.g. usb:1209:0001)", spec);
-    return -1;
 }
 
 /* ---- open ---------------------------------------------------------------- */

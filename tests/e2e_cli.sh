@@ -161,6 +161,58 @@ t1=$(date +%s)
 [ $((t1 - t0)) -le 10 ] && ok || bad "--link-timeout 1: took $((t1 - t0)) s"
 grep -q "no host attached within 1 s" "$T/err" && ok || bad "--link-timeout: message ($(head -c 200 "$T/err"))"
 
+# --- link SPECs: one parser for both programs; a malformed SPEC is a usage error at once ---------
+# (before the fix: senko-emu exited 4, senko-host waited its 10 s attach time-out, and TCP ports
+# wrapped: 99999 listened on 34463, 65536 on an ephemeral port, 4294967297 on port 1)
+HOST=$B/senko-host
+# spec_usage PROGRAM SPEC WANT: exit 1 within 3 s, WANT in the message, nothing on stdout
+spec_usage() {
+    prog=$1; spec=$2; want=$3
+    rm -f "$T/spec.png"
+    t0=$(date +%s)
+    if [ "$prog" = emu ]; then
+        timeout 20 "$EMU" "$S" --link "$spec" -o "$T/spec.png" >"$T/out" 2>"$T/err"; rc=$?
+    else
+        timeout 20 "$HOST" --link "$spec" -o "$T/spec.png" >"$T/out" 2>"$T/err"; rc=$?
+    fi
+    dt=$(($(date +%s) - t0))
+    [ "$rc" = 1 ] && ok || bad "$prog --link $spec: exit $rc, wanted 1 ($(head -c 300 "$T/err"))"
+    [ "$dt" -le 3 ] && ok || bad "$prog --link $spec: took $dt s, wanted at once"
+    grep -qF -- "$want" "$T/err" && ok || bad "$prog --link $spec: message lacks '$want' ($(head -c 300 "$T/err"))"
+    [ -s "$T/out" ] && bad "$prog --link $spec: stdout not empty" || ok
+    [ -e "$T/spec.png" ] && bad "$prog --link $spec: a picture was written" || ok
+}
+if [ -x "$HOST" ]; then
+    for prog in emu host; do
+        for p in 65536 99999 4294967297 18446744073709551617; do
+            spec_usage $prog "tcp:127.0.0.1:$p" "PORT out of range"
+        done
+        spec_usage $prog garbage "unknown link; expected"
+        spec_usage $prog garbage "tcp:ADDR:PORT, unix:PATH"
+        spec_usage $prog tcp:127.0.0.1:abc "PORT is not a number; expected tcp:ADDR:PORT"
+        spec_usage $prog tcp "expected tcp:ADDR:PORT"
+        spec_usage $prog tcp: "expected tcp:ADDR:PORT"
+        spec_usage $prog unix: "expected unix:PATH"
+        spec_usage $prog tty:/dev/ttyS0@12345 "BAUD is not a standard rate"
+        spec_usage $prog usb:zzzz:1 "usb"
+    done
+    spec_usage emu "tcp:127.0.0.1:-1" "PORT is not a number"
+    spec_usage emu "pty:/dev/pts/0" "--link pty"
+    spec_usage emu usb "cannot serve USB"
+    spec_usage host "tcp:127.0.0.1:0" "PORT out of range (PORT 1 to 65535)"
+    spec_usage host pty "pty:/dev/pts/N"
+    spec_usage host stdio "senko-host ... -- senko-emu SCENE --link stdio"
+    # the bounds themselves: 65535 is a port, tcp:...:0 serves on any free one
+    run "$S" --link tcp:127.0.0.1:0 --link-timeout 1
+    [ "$rc" = 4 ] && ok || bad "serve tcp:127.0.0.1:0: exit $rc, wanted 4 (no host within 1 s)"
+    grep -Eq "listening on tcp:127.0.0.1:[1-9][0-9]*" "$T/err" && ok || bad "tcp port 0: no port chosen ($(head -c 200 "$T/err"))"
+    run "$S" --link tcp:127.0.0.1:65535 --link-timeout 1
+    if grep -q "listening on tcp:127.0.0.1:65535" "$T/err" || grep -q "in use" "$T/err"; then ok
+    else bad "tcp:127.0.0.1:65535: did not listen on 65535 ($(head -c 200 "$T/err"))"; fi
+else
+    bad "$HOST not built: the link SPEC checks did not run"
+fi
+
 # --- outputs that are not regular files (/dev/null, a FIFO) are written, not replaced ------------
 for kind in stats picture; do
     f="$T/out-$kind.png"; rm -f "$f"; mkfifo "$f"

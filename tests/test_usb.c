@@ -5,7 +5,7 @@
  * call sequence is scripted with will_return, and a small fake bus supplies
  * device and configuration descriptors.
  */
-/* test-objs: host/xport_usb */
+/* test-objs: host/xport_usb host/xport_spec */
 /* test-ldflags: -Wl,--wrap=libusb_init,--wrap=libusb_exit,--wrap=libusb_get_device_list,--wrap=libusb_free_device_list,--wrap=libusb_get_device_descriptor,--wrap=libusb_open,--wrap=libusb_close,--wrap=libusb_get_string_descriptor_ascii,--wrap=libusb_get_active_config_descriptor,--wrap=libusb_free_config_descriptor,--wrap=libusb_set_auto_detach_kernel_driver,--wrap=libusb_claim_interface,--wrap=libusb_release_interface,--wrap=libusb_bulk_transfer,--wrap=libusb_clear_halt */
 #include <stdarg.h>
 #include <stddef.h>
