@@ -283,6 +283,9 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     fprintf(f, "  \"heap_words_limit\": %u,\n", m->cfg.core_words - m->cfg.stack_words);
     fprintf(f, "  \"heap_words_peak\": %u,\n", mach_heap_peak(m));
     fprintf(f, "  \"heap_words_touched\": %u,\n", m->heap_touched);
+    /* a run that ran out of core: the request that did not fit */
+    fprintf(f, "  \"core_need_words\": %u,\n", emu_measure(m, HW_MK_CORE_NEED));
+    fprintf(f, "  \"core_free_words\": %u,\n", emu_measure(m, HW_MK_CORE_FREE));
     fprintf(f, "  \"core_scene_words\": %u,\n", emu_measure(m, HW_MK_CORE_SCENE));
     fprintf(f, "  \"core_lamp_words\": %u,\n", emu_measure(m, HW_MK_CORE_LAMP));
     fprintf(f, "  \"core_frame_words\": %u,\n", emu_measure(m, HW_MK_CORE_FRAME));

@@ -57,8 +57,22 @@ static void core_bug(const char *what, const char *msg)
     hw_halt(HW_HALT_BUG);
 }
 
+_Static_assert(HW_MK_CORE_LINE == HW_MK_CORE_SCENE + CORE_LINE, "lifetime keys in order");
+
+void core_report(const struct core *c)
+{
+    io_measure(HW_MK_HEAP_PEAK, c->peak);
+    for (unsigned l = 0; l < CORE_NLIFE; l++)
+        io_measure((uint16_t)(HW_MK_CORE_SCENE + l), c->life_peak[l]);
+}
+
+/* The run dies here: the measurements first (the high-water mark reached,
+ * the request that did not fit), then the message. */
 static void core_exhausted(const struct core *c, const char *what, uint32_t need)
 {
+    core_report(c);
+    io_measure(HW_MK_CORE_NEED, need);
+    io_measure(HW_MK_CORE_FREE, core_free_words(c));
     io_puts(IO_CONSOLE, "core exhausted: ");
     io_puts(IO_CONSOLE, what);
     io_puts(IO_CONSOLE, " needs ");

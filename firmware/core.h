@@ -20,7 +20,8 @@
  * Word index 0 is never a block (it is in the stack reservation), so 0 is
  * the null index (CORE_NIL).
  *
- * Exhaustion is a machine-level fault: the allocator prints
+ * Exhaustion is a machine-level fault: the allocator records its
+ * measurements (core_report, and the failed request) and prints
  * "core exhausted: <what> needs N words, M available (core K words)"
  * on the console and halts with HW_HALT_CORE.  It never returns failure.
  */
@@ -96,6 +97,13 @@ uint32_t core_size(const struct core *c, core_ix block);
 
 /* Words still free (a new block also costs CORE_HDR_WORDS and rounding). */
 uint32_t core_free_words(const struct core *c);
+
+/* Who: fw_main at the end of a run, and the allocator itself when core is
+ * exhausted.  Records the high-water mark (HW_MK_HEAP_PEAK) and each
+ * lifetime's peak (HW_MK_CORE_SCENE .. HW_MK_CORE_LINE) on the front panel.
+ * Exhaustion also records the failed request (HW_MK_CORE_NEED: words,
+ * header included) and what was free (HW_MK_CORE_FREE), before it halts. */
+void core_report(const struct core *c);
 
 /* Walk every block and check the invariants; returns 0 when consistent,
  * else a negative code naming the first broken invariant (see core.c). */

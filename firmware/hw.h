@@ -129,6 +129,9 @@ enum hw_measure {
     HW_MK_CORE_LINE = 11,
     HW_MK_CORE_POLY = 12,      /* shadow polyhedra (part of LAMP) */
     HW_MK_CORE_LOOPS = 13,     /* shadow loops (part of FRAME) */
+    HW_MK_CORE_NEED = 14,      /* core exhausted: words the failed request
+                                  needed (its header included) ... */
+    HW_MK_CORE_FREE = 15,      /* ... and the words that were free */
     HW_MK_COUNT = 32
 };
 

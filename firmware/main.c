@@ -54,11 +54,7 @@ void fw_main(void)
         io_measure(HW_MK_PIXELS_PENUMBRA, fw.pixels_penumbra);
         io_measure(HW_MK_PIXELS_UMBRA, fw.pixels_umbra);
     }
-    io_measure(HW_MK_HEAP_PEAK, fw.core.peak);
-    io_measure(HW_MK_CORE_SCENE, fw.core.life_peak[CORE_SCENE]);
-    io_measure(HW_MK_CORE_LAMP, fw.core.life_peak[CORE_LAMP]);
-    io_measure(HW_MK_CORE_FRAME, fw.core.life_peak[CORE_FRAME]);
-    io_measure(HW_MK_CORE_LINE, fw.core.life_peak[CORE_LINE]);
+    core_report(&fw.core);
     if (core_check(&fw.core) != 0) {
         io_puts(IO_CONSOLE, "senko: core check failed\n");
         hw_halt(HW_HALT_BUG);

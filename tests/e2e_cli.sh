@@ -94,6 +94,28 @@ assert s["stack_words_peak"] == s["stack_words_limit"] == 256
 PY
 then ok; else bad "stack 256: --stats of the failed run"; fi
 
+# --stats of a run that ran out of core: the high-water mark it died at and the request that
+# did not fit (before: core_words_peak was the stack alone and heap_words_peak 0)
+expect 3 "core exhausted, with --stats" "$S" --core-words 5000 --stats "$T/ex.json"
+if python3 - "$T/ex.json" "$T/err" <<'PY'
+import json, re, sys
+s = json.load(open(sys.argv[1]))
+msg = open(sys.argv[2]).read()
+m = re.search(r"core exhausted: .* needs (\d+) words, (\d+) available", msg)
+assert m, msg
+assert s["exit_code"] == 3, s["exit_code"]
+assert s["heap_words_peak"] > 0, s
+assert s["core_words_peak"] == s["stack_words_peak"] + s["heap_words_peak"], s
+assert s["core_need_words"] == int(m.group(1)), (s["core_need_words"], m.group(1))
+assert s["core_free_words"] == int(m.group(2)), (s["core_free_words"], m.group(2))
+assert s["core_need_words"] > s["core_free_words"], s
+assert s["heap_words_peak"] + s["core_free_words"] <= s["heap_words_limit"], s
+assert s["core_scene_words"] > 0 and s["core_scene_words"] <= s["heap_words_peak"], s
+PY
+then ok; else bad "core exhausted: --stats does not report the peak and the failed request"; fi
+expect 0 "a run that fits reports no failed request" "$S" --stats "$T/fit.json"
+grep -q '"core_need_words": 0,' "$T/fit.json" && ok || bad "a good run: core_need_words not 0"
+
 expect 3 "event limit" "$S" --max-events 1000 -o "$T/small.png"
 grep -q "event limit reached" "$T/err" && ok || bad "--max-events: no 'event limit' message"
 [ -e "$T/small.png" ] && bad "--max-events: a picture was written" || ok

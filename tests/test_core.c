@@ -150,6 +150,21 @@ static void exhaust_grow(void *arg)
         core_grow(&C, b, 100, "scene objects");
 }
 
+static void exhaust_huge(void *arg)
+{
+    (void)arg;
+    core_alloc(&C, CORE_SCENE, 70000, "a table");
+}
+
+static void report_run(void *arg)
+{
+    (void)arg;
+    core_alloc(&C, CORE_SCENE, 10, "scene");
+    core_alloc(&C, CORE_FRAME, 19, "frame");
+    core_release(&C, CORE_FRAME);
+    core_report(&C);
+}
+
 static void test_core_exhaustion_message_names_numbers(void **state)
 {
     (void)state;
@@ -163,6 +178,46 @@ static void test_core_exhaustion_message_names_numbers(void **state)
     assert_string_equal(hwd_console(),
                         "core exhausted: scene objects needs 100 words, 98 available (core 2048 words)\n");
     assert_int_equal(core_check(&C), 0);
+}
+
+/* What a --stats of the dead run shows: the front panel holds the
+ * high-water mark it died at, the lifetimes' peaks and the failed request,
+ * recorded before the halt (a run that dies never reaches fw_main's end). */
+static void test_core_exhaustion_reports_peak_and_request(void **state)
+{
+    (void)state;
+    boot(2048, 40);
+    assert_int_equal(hwd_run(exhaust2, NULL), HW_HALT_CORE);
+    assert_true(hwd_measured(HW_MK_HEAP_PEAK));
+    assert_int_equal(hwd_measure(HW_MK_HEAP_PEAK), 1502);   /* 2 + 1500, the scene block */
+    assert_int_equal(hwd_measure(HW_MK_CORE_SCENE), 1502);
+    assert_true(hwd_measured(HW_MK_CORE_FRAME));
+    assert_int_equal(hwd_measure(HW_MK_CORE_FRAME), 0);
+    assert_int_equal(hwd_measure(HW_MK_CORE_NEED), 1002);
+    assert_int_equal(hwd_measure(HW_MK_CORE_FREE), 506);
+    boot(2048, 48);
+    assert_int_equal(hwd_run(exhaust_grow, NULL), HW_HALT_CORE);
+    assert_int_equal(hwd_measure(HW_MK_HEAP_PEAK), 1902);
+    assert_int_equal(hwd_measure(HW_MK_CORE_NEED), 100);
+    assert_int_equal(hwd_measure(HW_MK_CORE_FREE), 98);
+    /* a block beyond any core: the request is its size */
+    boot(2048, 40);
+    assert_int_equal(hwd_run(exhaust_huge, NULL), HW_HALT_CORE);
+    assert_int_equal(hwd_measure(HW_MK_CORE_NEED), 70000);
+    assert_int_equal(hwd_measure(HW_MK_HEAP_PEAK), 0);
+}
+
+static void test_core_report_at_the_end_of_a_run(void **state)
+{
+    (void)state;
+    boot(4096, 64);
+    assert_int_equal(hwd_run(report_run, NULL), -1);
+    assert_int_equal(hwd_measure(HW_MK_HEAP_PEAK), 12 + 22);
+    assert_int_equal(hwd_measure(HW_MK_CORE_SCENE), 12);
+    assert_int_equal(hwd_measure(HW_MK_CORE_LAMP), 0);
+    assert_int_equal(hwd_measure(HW_MK_CORE_FRAME), 22);
+    assert_int_equal(hwd_measure(HW_MK_CORE_LINE), 0);
+    assert_false(hwd_measured(HW_MK_CORE_NEED));
 }
 
 static void test_core_checker_detects_corruption(void **state)
@@ -286,6 +341,8 @@ int main(void)
         cmocka_unit_test(test_core_grow_of_old_block_is_a_bug),
         cmocka_unit_test(test_core_lifetime_order_violation_halts),
         cmocka_unit_test(test_core_exhaustion_message_names_numbers),
+        cmocka_unit_test(test_core_exhaustion_reports_peak_and_request),
+        cmocka_unit_test(test_core_report_at_the_end_of_a_run),
         cmocka_unit_test(test_core_checker_detects_corruption),
         cmocka_unit_test(test_core_peaks),
         cmocka_unit_test(test_core_stack_reservation_at_least_two),
