@@ -83,50 +83,67 @@ static uint64_t ser_now_ms(void)
 
 int serial_parse_noise(const char *arg, struct serial_cfg *cfg)
 {
-    char buf[256];
-    int have_ber = 0;
-    double ber = 0, drop = 0;
+    static const char *const keys[3] = { "ber", "drop", "seed" };
+    double rate[2] = { 0, 0 };
     unsigned long long seed = 1;
-    if (strlen(arg) >= sizeof buf) {
-        fprintf(stderr, "senko-emu: --line-noise: too long\n");
-        return -1;
-    }
-    strcpy(buf, arg);
-    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
-        char *eq = strchr(tok, '='), *end;
-        if (!eq)
-            goto bad;
-        *eq = 0;
-        const char *v = eq + 1;
-        errno = 0;
-        if (!strcmp(tok, "ber") || !strcmp(tok, "drop")) {
-            double d = strtod(v, &end);
-            if (!*v || *end || errno || !(d >= 0 && d <= 0.5))
-                goto bad;
-            if (tok[0] == 'b') {
-                ber = d;
-                have_ber = 1;
-            } else {
-                drop = d;
-            }
-        } else if (!strcmp(tok, "seed")) {
-            seed = strtoull(v, &end, 10);
-            if (!*v || *end || errno || *v == '-')
-                goto bad;
-        } else {
+    int seen[3] = { 0, 0, 0 };
+    const char *why = "";
+    char twice[32];
+    for (const char *f = arg;; f++) {
+        /* one field: KEY=VALUE up to the next ',' or the end */
+        const char *end = strchr(f, ',');
+        size_t n = end ? (size_t)(end - f) : strlen(f);
+        const char *eq = memchr(f, '=', n);
+        char v[64];
+        int k = -1;
+        if (n == 0) {
+            why = ": an empty field";
             goto bad;
         }
+        for (int i = 0; eq && i < 3; i++)
+            if ((size_t)(eq - f) == strlen(keys[i]) && !memcmp(f, keys[i], strlen(keys[i])))
+                k = i;
+        size_t vl = eq ? n - (size_t)(eq - f) - 1 : 0;
+        if (k < 0 || vl == 0 || vl >= sizeof v)
+            goto bad;
+        if (seen[k]) {
+            snprintf(twice, sizeof twice, ": %s= given twice", keys[k]);
+            why = twice;
+            goto bad;
+        }
+        seen[k] = 1;
+        memcpy(v, eq + 1, vl);
+        v[vl] = 0;
+        char *stop;
+        errno = 0;
+        if (k < 2) {
+            if (strspn(v, "0123456789.eE+-") != vl)
+                goto bad;
+            double d = strtod(v, &stop);
+            if (*stop || errno || !(d >= 0 && d <= 0.5))
+                goto bad;
+            rate[k] = d;
+        } else {
+            if (strspn(v, "0123456789") != vl)
+                goto bad;
+            seed = strtoull(v, &stop, 10);
+            if (*stop || errno)
+                goto bad;
+        }
+        if (!end)
+            break;
+        f = end;
     }
-    if (!have_ber)
+    if (!seen[0])
         goto bad;
-    cfg->ber = ber;
-    cfg->drop = drop;
+    cfg->ber = rate[0];
+    cfg->drop = rate[1];
     cfg->seed = (unsigned long)seed;
     cfg->noise = 1;
     return 0;
 bad:
-    fprintf(stderr, "senko-emu: --line-noise %s: expected ber=R[,drop=R][,seed=N] "
-                    "with rates from 0 to 0.5 (e.g. ber=1e-3,drop=1e-4,seed=7)\n", arg);
+    fprintf(stderr, "senko-emu: --line-noise %s%s: expected ber=R[,drop=R][,seed=N], each once, "
+                    "with rates from 0 to 0.5 (e.g. ber=1e-3,drop=1e-4,seed=7)\n", arg, why);
     return -1;
 }
 

@@ -80,6 +80,8 @@ static int emu_number(const char *opt, const char *s, unsigned long lo, unsigned
 {
     char *end;
     unsigned long n;
+    if (s[0] == '-' && s[1] >= '0' && s[1] <= '9' && strspn(s + 1, "0123456789") == strlen(s + 1))
+        return emu_bad("%s %s: must be %lu to %lu", opt, s, lo, hi); /* a number, negative */
     if (s[0] < '0' || s[0] > '9')
         return emu_bad("%s %s: not a number", opt, s);
     errno = 0;

@@ -21,6 +21,7 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
+#include <sys/stat.h>
 
 #include "proto.h"
 #include "sink.h"
@@ -67,7 +68,8 @@ static const char host_usage[] =
 "  --hold SECONDS   with --window: close it that long after the last frame\n"
 "  --timeout SECONDS  give up when the machine says nothing valid that long\n"
 "                   (default 20); also bounds attaching (default 10)\n"
-"  --stats FILE     link figures as JSON to FILE (- = stdout)\n"
+"  --stats FILE     link figures as JSON to FILE (- = stdout); a FILE that\n"
+"                   cannot be written is a usage error (exit 1)\n"
 "  --progress       draw the progress line even when stderr is not a terminal\n"
 "  -q, --quiet      no progress line\n"
 "  -v, --verbose    say what the link does (attach, resyncs, totals)\n"
@@ -405,14 +407,58 @@ static void host_run(struct host *h)
 
 /* ---- statistics -------------------------------------------------------------- */
 
-static void host_write_stats(const struct host *h)
+/* Whether --stats FILE can be written, checked before the run (so an
+ * unwritable path is a usage error at once, not a lost result): an existing
+ * file we may write, or a new name in a directory we may write.  0, or -1
+ * with the reason in err. */
+static int host_stats_writable(const char *path, char *err, size_t errlen)
+{
+    struct stat st;
+    if (strcmp(path, "-") == 0)
+        return 0;
+    if (stat(path, &st) == 0) {
+        if (S_ISDIR(st.st_mode)) {
+            snprintf(err, errlen, "--stats %s: is a directory", path);
+            return -1;
+        }
+        if (access(path, W_OK) != 0)
+            goto fail;
+        return 0;
+    }
+    if (errno != ENOENT)
+        goto fail;
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else if (slash == dir)
+        dir[1] = 0;
+    else
+        *slash = 0;
+    if (stat(dir, &st) != 0)
+        goto fail;
+    if (!S_ISDIR(st.st_mode)) {
+        errno = ENOTDIR;
+        goto fail;
+    }
+    if (access(dir, W_OK | X_OK) != 0)
+        goto fail;
+    return 0;
+fail:
+    snprintf(err, errlen, "--stats %s: cannot write: %s", path, strerror(errno));
+    return -1;
+}
+
+/* 0, or -1 after a message when FILE could not be written. */
+static int host_write_stats(const struct host *h)
 {
     if (!h->stats_path)
-        return;
+        return 0;
     FILE *f = strcmp(h->stats_path, "-") == 0 ? stdout : fopen(h->stats_path, "w");
     if (!f) {
-        fprintf(stderr, "senko-host: --stats %s: %s\n", h->stats_path, strerror(errno));
-        return;
+        fprintf(stderr, "senko-host: --stats %s: cannot write: %s\n", h->stats_path, strerror(errno));
+        return -1;
     }
     struct proto_stats st;
     host_stats(h, &st);
@@ -429,10 +475,17 @@ static void host_write_stats(const struct host *h)
             (unsigned long long)st.retransmits, (unsigned long long)st.naks,
             (unsigned long long)st.timeouts, (unsigned long long)st.line_raw,
             (unsigned long long)st.line_code);
+    int bad = ferror(f);
     if (f != stdout)
-        fclose(f);
+        bad |= fclose(f) != 0;
     else
-        fflush(f);
+        bad |= fflush(f) != 0;
+    if (bad) {
+        fprintf(stderr, "senko-host: --stats %s: cannot write: %s\n", h->stats_path,
+                errno ? strerror(errno) : "write error");
+        return -1;
+    }
+    return 0;
 }
 
 /* ---- the command line ---------------------------------------------------------- */
@@ -534,6 +587,8 @@ int main(int argc, char **argv)
         return rc;
 
     char err[320];
+    if (h->stats_path && host_stats_writable(h->stats_path, err, sizeof err) < 0)
+        return host_usage_error("%s", err);
     if (h->out) {
         h->png = sink_png_new(h->out, err, sizeof err);
         if (!h->png)
@@ -600,7 +655,7 @@ int main(int argc, char **argv)
                 (double)(host_now_ms() - h->t0) / 1000.0,
                 child > 0 ? " (the machine then exited with a non-zero status)" : "");
     }
-    host_write_stats(h);
+    int stats_failed = host_write_stats(h) < 0;
     int none_written = h->png && sink_png_written(h->png) == 0;
     for (int i = 0; i < h->nsinks; i++)
         h->sinks[i]->close(h->sinks[i]);
@@ -609,5 +664,5 @@ int main(int argc, char **argv)
                 none_written ? "; no picture written" : "");
         return HOST_EXIT_LINK;
     }
-    return HOST_EXIT_OK;
+    return stats_failed ? HOST_EXIT_USAGE : HOST_EXIT_OK;
 }

@@ -4,7 +4,11 @@
 # unreadable scene or probe files; core too small and stack too small are
 # machine faults (3) that write no picture; a good run writes a whole
 # 512x512 picture and --stats JSON with the SPEC's fields; standard output
-# carries only results.  Prints "e2e_cli: N passed, M failed" last.
+# carries only results; an exit-3 run's --stats names the peak and the failed
+# request.  Both programs' --link SPECs (one parser: malformed is exit 1 at
+# once; TCP ports bounded, never wrapped), --line-noise fields, and
+# senko-host's --stats to an unwritable path.
+# Prints "e2e_cli: N passed, M failed" last.
 set -u
 B=${1:-build}
 EMU=$B/senko-emu
@@ -52,6 +56,12 @@ usage "-o with a bad extension" "$S" -o "$T/x.jpg"
 usage "--shading bogus" "$S" --shading bogus
 usage "--core-words not a number" "$S" --core-words lots
 usage "--core-words negative" "$S" --core-words -5
+grep -q "core-words -5: must be 1 to 65536" "$T/err" && ok || bad "--core-words -5: says $(head -c 200 "$T/err")"
+grep -q "not a number" "$T/err" && bad "--core-words -5: called not a number" || ok
+usage "--stack-words negative" "$S" --stack-words -64
+grep -q "must be" "$T/err" && ok || bad "--stack-words -64: says $(head -c 200 "$T/err")"
+usage "--core-words -x" "$S" --core-words -x
+grep -q "not a number" "$T/err" && ok || bad "--core-words -x: says $(head -c 200 "$T/err")"
 usage "--core-words 0" "$S" --core-words 0
 usage "--core-words too big" "$S" --core-words 65537
 usage "--core-words trailing junk" "$S" --core-words 4096k
@@ -59,6 +69,16 @@ usage "--stack-words too small" "$S" --stack-words 10
 usage "--stack-words not a number" "$S" --stack-words 1e3
 usage "--baud not a number" "$S" --baud fast
 usage "--baud 0" "$S" --baud 0
+# --line-noise: every field once, none empty (before: ber=1e-2,, and a second seed= passed)
+for n in "ber=1e-2,," "ber=1e-2,,seed=3" ",ber=1e-3" "ber=1e-3,seed=1,seed=2" \
+         "ber=1e-3,drop=1e-4,ber=1e-3" "seed=4" "ber=0.6" "ber=1e-3,seed=" "ber=1e-3,seed=-1" \
+         "ber=nan" "ber=1e-3,color=red"; do
+    usage "--line-noise $n" "$S" --link tcp:127.0.0.1:0 --line-noise "$n"
+done
+usage "--line-noise: a repeated key is named" "$S" --link tcp:127.0.0.1:0 --line-noise ber=1e-3,seed=1,seed=2
+grep -q "seed= given twice" "$T/err" && ok || bad "--line-noise seed twice: says $(head -c 200 "$T/err")"
+usage "--line-noise: an empty field is named" "$S" --link tcp:127.0.0.1:0 --line-noise ber=1e-2,,
+grep -q "an empty field" "$T/err" && ok || bad "--line-noise ber=1e-2,,: says $(head -c 200 "$T/err")"
 usage "--stats without a value" "$S" --stats
 usage "--max-events 0" "$S" --max-events 0
 usage "--help=x" --help=x
@@ -231,6 +251,27 @@ if [ -x "$HOST" ]; then
     run "$S" --link tcp:127.0.0.1:65535 --link-timeout 1
     if grep -q "listening on tcp:127.0.0.1:65535" "$T/err" || grep -q "in use" "$T/err"; then ok
     else bad "tcp:127.0.0.1:65535: did not listen on 65535 ($(head -c 200 "$T/err"))"; fi
+    # senko-host --stats to a path it cannot write: a usage error at once (before: exit 0, no
+    # figures), or, when only the write itself fails, exit 1 after the run
+    for p in "$T/no/such/dir/s.json" "$T" /etc/passwd/s.json; do
+        rm -f "$T/h.ppm"
+        timeout 30 "$HOST" --stats "$p" -o "$T/h.ppm" -- "$EMU" "$S" --link stdio >"$T/out" 2>"$T/err"
+        rc=$?
+        [ "$rc" = 1 ] && ok || bad "host --stats $p: exit $rc, wanted 1"
+        grep -q -- "--stats $p: " "$T/err" && ok || bad "host --stats $p: no message ($(head -c 200 "$T/err"))"
+        [ -e "$T/h.ppm" ] && bad "host --stats $p: the run went ahead" || ok
+    done
+    if [ -d /proc/self ]; then
+        timeout 30 "$HOST" --stats /proc/s.json -o "$T/h.ppm" -- "$EMU" "$S" --link stdio >"$T/out" 2>"$T/err"
+        rc=$?
+        [ "$rc" = 1 ] && ok || bad "host --stats /proc/s.json: exit $rc, wanted 1"
+        grep -q "cannot write" "$T/err" && ok || bad "host --stats /proc/s.json: no message"
+    fi
+    timeout 30 "$HOST" --stats "$T/h.json" -o "$T/h.ppm" -- "$EMU" "$S" --link stdio >"$T/out" 2>"$T/err"
+    rc=$?
+    [ "$rc" = 0 ] && ok || bad "host --stats FILE: exit $rc"
+    python3 -c 'import json,sys; s = json.load(open(sys.argv[1])); assert s["ok"] and s["frames"] == 1' \
+        "$T/h.json" && ok || bad "host --stats FILE: not the JSON of a good run"
 else
     bad "$HOST not built: the link SPEC checks did not run"
 fi
