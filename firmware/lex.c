@@ -357,8 +357,8 @@ int64_t lex_value(struct lex *lx, int bin, int dec)
     unsigned half = lex_double(f, nf);
     while (nf > 0 && f[nf - 1] == 0)
         nf--;
-    if (half || nf || sticky)
-        lx->inexact = 1;
+    if (half || nf || sticky) /* half: |x| rounded up, so x itself if positive */
+        lx->inexact = (uint8_t)(half ^ lx->neg ? LEX_ROUNDED_UP : LEX_ROUNDED_DOWN);
     ip += half;
     if (ip > (uint64_t)LEX_VALUE_MAX) {
         lx->overflow = 1;

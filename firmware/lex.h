@@ -44,6 +44,11 @@
 
 enum lex_kind { LEX_EOF = 0, LEX_EOL = 1, LEX_WORD = 2, LEX_NUMBER = 3 };
 
+/* lx->inexact: which way the last conversion rounded (so a caller can tell
+ * a number just outside a representable bound from one just inside). */
+#define LEX_ROUNDED_DOWN 1
+#define LEX_ROUNDED_UP 2
+
 struct lex {
     uint32_t line, col;   /* position of the lookahead character */
     uint32_t tline, tcol; /* position of the current token */
@@ -55,7 +60,9 @@ struct lex {
     uint8_t len;          /* word: its length */
     uint8_t neg;          /* number: minus sign */
     uint8_t ndig;         /* number: significant digits kept */
-    uint8_t inexact;      /* last conversion changed the value by rounding */
+    uint8_t inexact;      /* last conversion changed the value by rounding:
+                             LEX_ROUNDED_DOWN (the result is below the
+                             number) or LEX_ROUNDED_UP (above it); 0 exact */
     uint8_t overflow;     /* last conversion saturated */
     uint8_t dropped;      /* number: non-zero digits beyond LEX_DIGITS_MAX */
     char text[LEX_NAME_MAX + 1];  /* word: NUL-terminated */

@@ -232,12 +232,17 @@ static int16_t rd_coord_mm(struct scn_rd *rd, const char *what)
     return (int16_t)v;
 }
 
+/* Colours, kept to 1/4096.  The range is checked on the number as written,
+ * not as rounded: -0.0001 and 1.0001 are refused, though they round to 0
+ * and 4096 (a reflectance's bounds 0 and 1 are exact in Q12; a lamp's
+ * 15.99 is not, so only its lower bound is tested before rounding). */
 static void rd_rgb(struct scn_rd *rd, uint16_t rgb[3], int64_t max, const char *what,
                    const char *range)
 {
     for (int c = 0; c < 3; c++) {
         int64_t v = rd_num(rd, 12, 0, what);
-        if (v < 0 || v > max)
+        if (v < 0 || v > max || (v == 0 && rd->lx.inexact == LEX_ROUNDED_UP) ||
+            (v == SCN_RGB_ONE && max == SCN_RGB_ONE && rd->lx.inexact == LEX_ROUNDED_DOWN))
             rd_range(rd, what, range);
         rgb[c] = (uint16_t)v;
     }

@@ -276,6 +276,26 @@ static void test_lex_inexact_and_overflow_flags(void **state)
     assert_true(R.toks[0].inexact);
     one_number("1.234000000000000000000000000000000000000000000000000000000000000000000001", 0, 3);
     assert_true(R.toks[0].inexact); /* a digit beyond every window still counts */
+    assert_int_equal(R.toks[0].inexact, LEX_ROUNDED_DOWN);
+    /* the direction: of the signed value, so a bound can be checked exactly */
+    one_number("1.2345", 0, 3);
+    assert_int_equal(R.toks[0].value, 1235);
+    assert_int_equal(R.toks[0].inexact, LEX_ROUNDED_UP);
+    one_number("-1.2345", 0, 3);
+    assert_int_equal(R.toks[0].value, -1235);
+    assert_int_equal(R.toks[0].inexact, LEX_ROUNDED_DOWN);
+    one_number("-0.0001", 12, 0);
+    assert_int_equal(R.toks[0].value, 0);
+    assert_int_equal(R.toks[0].inexact, LEX_ROUNDED_UP);
+    one_number("1.0001", 12, 0);
+    assert_int_equal(R.toks[0].value, 4096);
+    assert_int_equal(R.toks[0].inexact, LEX_ROUNDED_DOWN);
+    one_number("0.99999", 12, 0);
+    assert_int_equal(R.toks[0].value, 4096);
+    assert_int_equal(R.toks[0].inexact, LEX_ROUNDED_UP);
+    one_number("-1.00001", 12, 0);
+    assert_int_equal(R.toks[0].value, -4096);
+    assert_int_equal(R.toks[0].inexact, LEX_ROUNDED_UP); /* -4096 is above -4096.04 */
     one_number("1e30", 16, 0);
     assert_true(R.toks[0].overflow);
     assert_int_equal(R.toks[0].value, LEX_VALUE_MAX);

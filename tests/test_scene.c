@@ -447,6 +447,22 @@ static void test_scene_err_numbers(void **state)
                   "a reflectance must be between 0 and 1");
     expect_err_at(HDR "box b min 0 0 0 max 1 1 1 color 0.5 -0.1 0\nend\n", 2, 37,
                   "a reflectance must be between 0 and 1");
+    /* the bounds hold for the number as written, not as rounded to 1/4096:
+     * -0.0001 and 1.0001 round to 0 and 1 but are refused (they passed) */
+    expect_err_at(HDR "box b min 0 0 0 max 1 1 1 color -0.0001 0.5 0.5\nend\n", 2, 33,
+                  "a reflectance must be between 0 and 1");
+    expect_err_at(HDR "box b min 0 0 0 max 1 1 1 color 0.5 1.0001 0.5\nend\n", 2, 37,
+                  "a reflectance must be between 0 and 1");
+    expect_err_at(HDR "box b min 0 0 0 max 1 1 1 color 1 1 1.0000000000000000000000001\nend\n", 2, 37,
+                  "a reflectance must be between 0 and 1");
+    expect_err_at(HDR "polyhedron p color 1 -1e-30 1\n" "  v 0 0 0\n  v 1 0 0\n  v 0 1 0\n  v 0 0 1\n"
+                  "  f 1 2 3\n  f 1 4 2\n  f 1 3 4\n  f 2 4 3\nend\n", 2, 22,
+                  "a reflectance must be between 0 and 1");
+    expect_err_at(HDR "lamp L from 0 0 3 to 1 0 3 intensity 1 color 1 -0.00001 1\nend\n", 2, 48,
+                  "a lamp colour must be between 0 and 15.99");
+    parse_ok(HDR "box b min 0 0 0 max 1 1 1 color -0 0.99999 1.000\nend\n");
+    parse_ok(HDR "box b min 0 0 0 max 1 1 1 color 1e-40 1e0 0.0000\nend\n");
+    parse_ok(HDR "lamp L from 0 0 3 to 1 0 3 intensity 1 color -0.0 15.99 1\nend\n");
     expect_err_at(HDR "box b min 0 0 -32.768 max 1 1 1 color 1 1 1\nend\n", 2, 15,
                   "a box coordinate must be within +-32.767 m (vertices are whole millimetres in 16 bits)");
     parse_ok(HDR "box b min -32.767 0 0 max 32.767 1 1 color 1 1 1\nend\n");
