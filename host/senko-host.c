@@ -25,6 +25,7 @@
 
 #include "proto.h"
 #include "sink.h"
+#include "usb.h"
 #include "xport.h"
 #include "xport_spec.h"
 
@@ -573,6 +574,11 @@ static int host_parse(struct host *h, int argc, char **argv)
         struct xps spec;
         char err[400];
         if (xps_parse(h->link, XPS_ATTACH, &spec, err, sizeof err) < 0)
+            return host_usage_error("%s", err);
+        /* (the same parser, through usb.h: this call also links the USB
+         * transport in, which xport.h only knows as a weak symbol) */
+        struct usb_id id;
+        if (spec.kind == XPS_USB && usb_parse_spec(h->link, &id, err, sizeof err) < 0)
             return host_usage_error("%s", err);
     }
     return -1;

@@ -328,6 +328,8 @@ fault "silent machine" 10 --timeout 3 -- sleep 30
 fault "machine exits at once" 10 -- sh -c 'exit 2'
 fault "nothing serving on the tcp port" 10 --timeout 2 --link "tcp:127.0.0.1:$(freeport)"
 fault "usb without a device" 10 --timeout 2 --link usb:1209:0001
+grep -q "no USB transport" "$T/fault.err" && ko "usb: senko-host was built without its USB transport" \
+    || ok "usb: the USB transport is linked in ($(tail -1 "$T/fault.err" | cut -c1-60)...)"
 printf 'senko 1\nbox oops\n' >"$T/bad.scn"
 fault "machine rejects its scene" 20 -- "$EMU" "$T/bad.scn" --link stdio
 grep -Eq "(status|code) 2" "$T/fault.err" && ok "bad scene: the host names the machine's code 2" \
