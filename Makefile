@@ -30,7 +30,8 @@ FW_CFLAGS := $(FW_OPT) -ffreestanding -fno-builtin -mgeneral-regs-only -fno-stac
 	-fno-strict-aliasing -fno-tree-loop-distribute-patterns -fno-common
 HOST_CFLAGS := -D_GNU_SOURCE $(shell pkg-config --cflags libpng libusb-1.0 sdl2 2>/dev/null)
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
-LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lpng -lusb-1.0 -lSDL2) -lutil -lpthread -lm
+# libfec (Phil Karn's Reed-Solomon codes): the link's forward error correction
+LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lpng -lusb-1.0 -lSDL2) -lfec -lutil -lpthread -lm
 TEST_LIBS := -lcmocka $(LIBS)
 
 FW_SRC := $(wildcard firmware/*.c)
@@ -115,7 +116,7 @@ FUZZ_SRC := tests/fuzz_proto.c host/proto_crc.c host/proto_frame.c host/proto_ms
 $(BUILD)/fuzz: $(FUZZ_SRC) host/proto.h
 	@mkdir -p $(@D)
 	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -Ihost -fsanitize=fuzzer,address,undefined \
-		-fno-sanitize-recover=undefined -o $@ $(FUZZ_SRC) -lpthread
+		-fno-sanitize-recover=undefined -o $@ $(FUZZ_SRC) -lfec -lpthread
 
 clean:
 	rm -rf $(BUILD) out

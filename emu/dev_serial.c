@@ -505,12 +505,20 @@ int serial_open(struct machine *m, const struct serial_cfg *cfg)
     }
     if (cfg->timeout_s >= 0)
         s->timeout_ms = (uint64_t)cfg->timeout_s * 1000;
+    const char *fec = getenv("SENKO_LINK_FEC");
+    int fec_max = proto_fec_env(fec);
+    if (fec_max < -1) {
+        fprintf(stderr, "senko-emu: SENKO_LINK_FEC=%s: expected off, 1, 2 or 3\n", fec);
+        free(s);
+        return -1;
+    }
     pthread_mutex_init(&s->mu, NULL);
     memcpy(s->fb, dsp_frame(m), PROTO_FRAME_BYTES);
     struct proto_tx_cfg tc;
     memset(&tc, 0, sizeof tc);
     tc.read_line = ser_read_line;
     tc.ctx = s;
+    tc.fec_max = fec_max;
     if (cfg->baud > 0) { /* a packet should take at most ~1/4 s of line time */
         long mtu = cfg->baud / 40;
         tc.mtu = (int)(mtu < 64 ? 64 : mtu > 1024 ? 1024 : mtu);

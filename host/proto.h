@@ -1,5 +1,5 @@
 /*
- * proto.h -- the senko link protocol, version 1 (docs/protocol.md).
+ * proto.h -- the senko link protocol, version 2 (docs/protocol.md).
  * Pure code: no sockets, no threads, no clock.  Bytes go in through *_feed,
  * bytes come out through a callback (receiver) or *_poll (sender), and time
  * is passed in explicitly as now_ms (any monotonic millisecond count), so
@@ -19,8 +19,9 @@
  *             loop: proto_tx_feed(tx, in, n, now); n = proto_tx_poll(tx, now, out, cap);
  *             host gone: proto_tx_reset(tx);  done when proto_tx_done(tx)
  *
- * Layers, bottom up: CRC (FCS-32/FCS-16, RFC 1662), HDLC-like framing
- * (0x7E flags, 0x7D escapes), messages, line compression, ARQ.
+ * Layers, bottom up: CRC (FCS-32/FCS-16, RFC 1662), blocks with forward
+ * error correction (Reed-Solomon, libfec) and adaptive level, messages,
+ * line compression, ARQ.
  */
 #ifndef SENKO_PROTO_H
 #define SENKO_PROTO_H
@@ -28,7 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define PROTO_VERSION 1
+#define PROTO_VERSION 2
 #define PROTO_W 512
 #define PROTO_H 512
 #define PROTO_LINE_BYTES (PROTO_W * 3)              /* R,G,B per pixel */
@@ -50,50 +51,93 @@ uint16_t proto_fcs16(uint16_t fcs, const void *p, size_t n);
 uint32_t proto_crc32(const void *p, size_t n);
 
 /* ---- framing (proto_frame.c) ----------------------------------------------
- * wire = 0x7E, escape(packet || FCS-32), 0x7E, where escape replaces 0x7E
- * and 0x7D by 0x7D, byte ^ 0x20.  0x7D 0x7E aborts a packet. */
-#define PROTO_FLAG 0x7E
-#define PROTO_ESC 0x7D
+ * Version 2: every packet travels in one block (docs/protocol.md section 2)
+ *
+ *     SYNC 0x1A 0xCF | HEADER: 2 bytes + 6 RS parity | DATA
+ *
+ * HEADER bits 0-10: L, the DATA length = packet + FCS-32 (5..1604); bits
+ * 11-12: the FEC level F of DATA; bits 13-15: the sender's hint Q for the
+ * other direction (0 none yet, 1..4: "send to me at level Q-1").  DATA is
+ * packet || FCS-32, at F = 0 as is, else cut into pieces of at most
+ * 223 (F 1), 96 (F 2) or 48 (F 3) bytes, each followed by the 32 parity
+ * bytes of the CCSDS Reed-Solomon (255,223) code shortened to it.  No byte
+ * stuffing: bit errors stay where they hit, and the FEC repairs them; a
+ * receiver finds blocks by their sync and header (any 16 bits within 3 of
+ * the sync, a header that decodes), so it is back in step after a dropped
+ * byte or any garbage. */
 #define PROTO_PKT_MAX 1600                           /* packet, FCS excluded */
-#define PROTO_WIRE_MAX(n) (2 * ((size_t)(n) + 4) + 2) /* worst-case wire size */
+#define PROTO_SYNC0 0x1A
+#define PROTO_SYNC1 0xCF
+#define PROTO_BLOCK_HDR 10                           /* sync + header */
+#define PROTO_FEC_LEVELS 4                           /* F = 0..3 */
+#define PROTO_FEC_PARITY 32                          /* RS parity bytes per piece */
+#define PROTO_FEC_PIECE(f) ((f) == 1 ? 223 : (f) == 2 ? 96 : 48) /* F >= 1 */
+/* worst-case wire size of a packet of n bytes (level 3) */
+#define PROTO_WIRE_MAX(n) (PROTO_BLOCK_HDR + (size_t)(n) + 4 + \
+                           PROTO_FEC_PARITY * (((size_t)(n) + 4 + 47) / 48))
 
-/* Frame packet p[0..n) onto out (cap bytes).  Returns the wire length, or 0
- * if it does not fit or n is 0 or above PROTO_PKT_MAX. */
-size_t proto_frame_encode(const uint8_t *p, size_t n, uint8_t *out, size_t cap);
+/* Frame packet p[0..n) onto out (cap bytes) at FEC level `level` (0..3),
+ * with hint `hint` (0..4) in its header.  Returns the wire length, or 0 if
+ * it does not fit or n is 0 or above PROTO_PKT_MAX. */
+size_t proto_frame_encode(const uint8_t *p, size_t n, int level, int hint, uint8_t *out, size_t cap);
+/* Wire bytes of a packet of n bytes at that level. */
+size_t proto_frame_size(size_t n, int level);
+
+/* SENKO_LINK_FEC, the measurement knob of both programs: NULL or "" the
+ * default (0), "off" no FEC (-1), "1".."3" the highest level; -2 if s is
+ * none of these. */
+int proto_fec_env(const char *s);
+
+#define PROTO_DF_BUF 6144    /* >= the largest block, PROTO_WIRE_MAX(PROTO_PKT_MAX) */
 
 struct proto_deframer {
-    uint8_t buf[PROTO_PKT_MAX + 4];
-    size_t len;
-    int esc;        /* last byte was 0x7D */
-    int overflow;   /* current packet too long: discard up to the next flag */
-    uint64_t good, bad, bytes; /* packets passed / failed the FCS, bytes fed */
+    uint8_t buf[PROTO_DF_BUF];        /* bytes not yet consumed */
+    size_t len, pos;                  /* buf[pos..len) is waiting */
+    uint8_t pkt[PROTO_PKT_MAX + 4];   /* the last good packet (FCS included) */
+    int hint;                         /* the peer's last hint Q (0: none yet) */
+    uint64_t good, bad, bytes;        /* blocks passed / whose data failed, bytes fed */
+    uint64_t corrected;               /* symbols the FEC repaired */
+    uint32_t q_err, q_sym;            /* quality: recent symbol errors (x256) / symbols */
 };
 void proto_deframer_init(struct proto_deframer *d);
-/* Feed one byte.  Returns the packet length (FCS stripped, packet in d->buf)
- * when a good packet ended, 0 when nothing completed (flags, empty packets,
- * mid-packet), -1 when a packet ended that failed the FCS, was too short,
- * too long or aborted. */
-int proto_deframe_byte(struct proto_deframer *d, uint8_t b);
+/* Give the deframer bytes: it takes as many as it has room for and returns
+ * that count (then call proto_deframe_next until it returns 0, and push the
+ * rest). */
+size_t proto_deframe_push(struct proto_deframer *d, const uint8_t *p, size_t n);
+/* The next packet from what was pushed: its length (packet in d->pkt, FCS
+ * stripped), -1 for a block whose header was good but whose data could not
+ * be repaired, 0 when more bytes are needed. */
+int proto_deframe_next(struct proto_deframer *d);
+/* The hint Q this receiver's quality estimate gives the peer: 0 (no data
+ * yet), else 1 + the lowest FEC level that should carry blocks through. */
+int proto_deframe_hint(const struct proto_deframer *d);
 
 /* ---- messages (proto_msg.c) -----------------------------------------------
- * Multi-byte fields little-endian.  Sequenced types (machine -> host) carry
- * a 16-bit sequence number after the type byte and are delivered in order,
- * exactly once, by the ARQ; the others are single packets. */
+ * Multi-byte fields little-endian.  Bit 7 of the type is the direction (1:
+ * machine to host), so a receiver can refuse its own packets sent back to
+ * it.  Sequenced types (machine -> host, bit 6 clear) carry a 16-bit
+ * sequence number after the type byte and are delivered in order, exactly
+ * once, by the ARQ; the others are single packets. */
 enum proto_type {
-    /* machine -> host, sequenced */
-    PROTO_WELCOME = 0x01,     /* version, caps, nonce, width, height, frame, state */
-    PROTO_FRAME_BEGIN = 0x02, /* frame */
-    PROTO_LINE = 0x03,        /* y, x0, n, enc, data: pixels x0..x0+n-1 of row y */
-    PROTO_FRAME_END = 0x04,   /* frame, crc (proto_crc32 of the whole frame) */
-    PROTO_HALT = 0x05,        /* code: the machine halted; no more changes */
-    /* unsequenced */
-    PROTO_HELLO = 0x40,       /* host -> machine: magic "SNK", version, caps, nonce, window */
-    PROTO_ACK = 0x41,         /* host -> machine: next expected seq, sack bitmap */
-    PROTO_NAK = 0x42,         /* host -> machine: seq missing / packet damaged */
-    PROTO_KEEPALIVE = 0x43,   /* both: time (ms, sender's clock, informative) */
-    PROTO_BYE = 0x44,         /* host -> machine: reason; the host leaves */
-    PROTO_RESYNC = 0x45       /* host -> machine: please resend everything */
+    /* machine -> host (bit 7 set), sequenced (bit 6 clear) */
+    PROTO_WELCOME = 0x81,     /* version, caps, nonce, width, height, frame, state */
+    PROTO_FRAME_BEGIN = 0x82, /* frame */
+    PROTO_LINE = 0x83,        /* y, x0, n, enc, data: pixels x0..x0+n-1 of row y */
+    PROTO_FRAME_END = 0x84,   /* frame, crc (proto_crc32 of the whole frame) */
+    PROTO_HALT = 0x85,        /* code: the machine halted; no more changes */
+    PROTO_KEEPALIVE = 0xC3,   /* machine -> host, unsequenced: time (ms, informative) */
+    /* host -> machine (bit 7 clear), unsequenced */
+    PROTO_HELLO = 0x40,       /* magic "SNK", version, caps, nonce, window */
+    PROTO_ACK = 0x41,         /* next expected seq, sack bitmap */
+    PROTO_NAK = 0x42,         /* seq missing / packet damaged */
+    PROTO_HOST_KEEPALIVE = 0x43, /* time (ms, informative) */
+    PROTO_BYE = 0x44,         /* reason; the host leaves */
+    PROTO_RESYNC = 0x45       /* please resend everything */
 };
+/* Every packet says which way it goes: bit 7 of its type. */
+#define PROTO_TO_HOST 0x80
+#define PROTO_IS_TO_HOST(type) (((type) & 0x80) != 0)
+#define PROTO_IS_SEQUENCED(type) (((type) & 0xC0) == 0x80)
 
 #define PROTO_ENC_RAW 0      /* n*3 bytes R G B */
 #define PROTO_ENC_DELTA 1    /* proto_line_encode */
@@ -158,6 +202,10 @@ struct proto_stats {
     uint64_t line_raw, line_code;        /* pixel bytes carried raw vs. on the wire in LINEs */
     uint64_t frames;                     /* frame ends (rx: verified) */
     uint32_t rtt_ms, mtu;                /* sender: smoothed RTT, current LINE payload limit */
+    uint64_t fec_corrected;              /* symbols the FEC repaired (received) */
+    uint64_t echoes;                     /* good packets of our own direction (ignored) */
+    uint32_t fec_level;                  /* the level it sends at now */
+    uint32_t fec_blocks[PROTO_FEC_LEVELS]; /* blocks sent at each level */
 };
 
 /* ---- the host's receiver (proto_rx.c) ------------------------------------ */
@@ -176,6 +224,7 @@ enum proto_ev_type {
 #define PROTO_E_GARBAGE 1   /* bytes keep coming but no valid packet */
 #define PROTO_E_VERSION 2   /* the machine speaks another version */
 #define PROTO_E_MALFORMED 3 /* a packet with a good FCS but bad contents */
+#define PROTO_E_ECHO 4      /* no valid packet, but our own came back: an echo */
 
 struct proto_event {
     int type;
@@ -197,6 +246,8 @@ struct proto_rx_cfg {
     int garbage_ms;        /* PROTO_E_GARBAGE: bytes but no valid packet for
                               this long (0: 5000) ... */
     int garbage_bytes;     /* ... or this many bytes (0: 16384) */
+    int fec_max;           /* highest FEC level it sends at, 1..3 (0: 3);
+                              -1: none (FEC off, for measurements) */
 };
 
 struct proto_rx;
@@ -230,6 +281,7 @@ struct proto_tx_cfg {
     int garbage_bytes;
     int host_silence_ms;   /* data unacknowledged and nothing valid heard for
                               this long: the host is gone (0: 15000) */
+    int fec_max;           /* as in proto_rx_cfg */
 };
 
 enum proto_tx_state {

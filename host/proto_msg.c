@@ -3,7 +3,8 @@
  * Little-endian fields.  A packet shorter than its type's fixed part, or with
  * a field out of range, is malformed; bytes beyond the fixed part of a
  * fixed-size message are ignored (room for later versions).  LINE's code runs
- * to the end of the packet.
+ * to the end of the packet.  Bit 7 of the type byte is the direction (1:
+ * machine to host), bit 6 clear on a machine packet: sequenced.
  */
 #include <string.h>
 
@@ -34,6 +35,7 @@ static size_t msg_fixed(int type)
     case PROTO_ACK: return 1 + 2 + 4;
     case PROTO_NAK: return 1 + 2;
     case PROTO_KEEPALIVE: return 1 + 4;
+    case PROTO_HOST_KEEPALIVE: return 1 + 4;
     case PROTO_BYE: return 1 + 1;
     case PROTO_RESYNC: return 1;
     default: return 0;
@@ -52,6 +54,7 @@ const char *proto_type_name(int type)
     case PROTO_ACK: return "ACK";
     case PROTO_NAK: return "NAK";
     case PROTO_KEEPALIVE: return "KEEPALIVE";
+    case PROTO_HOST_KEEPALIVE: return "HOST_KEEPALIVE";
     case PROTO_BYE: return "BYE";
     case PROTO_RESYNC: return "RESYNC";
     default: return "?";
@@ -68,7 +71,7 @@ int proto_msg_parse(const uint8_t *p, size_t n, struct proto_msg *m)
         return -1;
     m->type = p[0];
     const uint8_t *q = p + 1;
-    if (m->type < 0x40) {
+    if (PROTO_IS_SEQUENCED(m->type)) {
         m->seq = rd16(q);
         q += 2;
     }
@@ -132,6 +135,7 @@ int proto_msg_parse(const uint8_t *p, size_t n, struct proto_msg *m)
         m->u.nak.seq = rd16(q);
         break;
     case PROTO_KEEPALIVE:
+    case PROTO_HOST_KEEPALIVE:
         m->u.keepalive.time = rd32(q);
         break;
     case PROTO_BYE:
@@ -153,7 +157,7 @@ size_t proto_msg_build(const struct proto_msg *m, uint8_t *out, size_t cap)
         return 0;
     uint8_t *q = out;
     *q++ = m->type;
-    if (m->type < 0x40)
+    if (PROTO_IS_SEQUENCED(m->type))
         q = wr16(q, m->seq);
     switch (m->type) {
     case PROTO_WELCOME:
@@ -199,6 +203,7 @@ size_t proto_msg_build(const struct proto_msg *m, uint8_t *out, size_t cap)
         q = wr16(q, m->u.nak.seq);
         break;
     case PROTO_KEEPALIVE:
+    case PROTO_HOST_KEEPALIVE:
         q = wr32(q, m->u.keepalive.time);
         break;
     case PROTO_BYE:

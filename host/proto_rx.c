@@ -14,6 +14,12 @@
  *    gap or a damaged packet by a NAK for the first missing number (at
  *    most one per 50 ms).
  *  - The mirror is cleared at WELCOME: the machine resends every row.
+ *  - Only machine packets (type bit 7) are signs of life: our own packets
+ *    sent back by an echoing peer reset no timer and count as no good
+ *    packet, so the garbage limit ends such a link (PROTO_E_ECHO).
+ *  - Every block we send is at the level the machine's last hint asks for
+ *    (level 3 until it has said, at most fec_max), and carries our own
+ *    hint from what reaches us.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,6 +49,7 @@ struct proto_rx {
     uint64_t last_hello, last_good, last_sent, last_nak, first_byte;
     uint64_t bytes_since_good;
     int ever_good, need_ack;
+    int fec_max;               /* highest level we send at (0: none) */
     struct proto_deframer df;
     struct proto_stats st;
     uint8_t row[PROTO_LINE_BYTES];
@@ -66,6 +73,8 @@ struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg)
         rx->cfg.garbage_ms = 5000;
     if (rx->cfg.garbage_bytes <= 0)
         rx->cfg.garbage_bytes = 16384;
+    rx->fec_max = cfg->fec_max < 0 ? 0 : cfg->fec_max == 0 || cfg->fec_max >= PROTO_FEC_LEVELS
+                                           ? PROTO_FEC_LEVELS - 1 : cfg->fec_max;
     rx->nonce = cfg->nonce;
     proto_deframer_init(&rx->df);
     return rx;
@@ -87,15 +96,27 @@ const uint8_t *proto_rx_fb(const struct proto_rx *rx)
 void proto_rx_stats(const struct proto_rx *rx, struct proto_stats *st)
 {
     *st = rx->st;
+    st->fec_corrected = rx->df.corrected;
+}
+
+/* The level we send at: what the machine's last hint asks for (the most
+ * robust one until it has said), within fec_max. */
+static int rx_level(const struct proto_rx *rx)
+{
+    int lv = rx->df.hint ? rx->df.hint - 1 : PROTO_FEC_LEVELS - 1;
+    return lv > rx->fec_max ? rx->fec_max : lv;
 }
 
 static void rx_send(struct proto_rx *rx, const struct proto_msg *m, uint64_t now)
 {
     uint8_t pkt[32], wire[PROTO_WIRE_MAX(32)];
+    int lv = rx_level(rx);
     size_t n = proto_msg_build(m, pkt, sizeof pkt);
-    size_t w = n ? proto_frame_encode(pkt, n, wire, sizeof wire) : 0;
+    size_t w = n ? proto_frame_encode(pkt, n, lv, proto_deframe_hint(&rx->df), wire, sizeof wire) : 0;
     if (!w)
         return;
+    rx->st.fec_level = (uint32_t)lv;
+    rx->st.fec_blocks[lv]++;
     rx->st.bytes_out += w;
     rx->last_sent = now;
     rx->cfg.out(rx->cfg.ctx, wire, w);
@@ -256,11 +277,16 @@ static void rx_packet(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t 
         rx->st.pkts_bad++;
         return;
     }
+    if (!PROTO_IS_TO_HOST(m.type)) {
+        /* a host's packet -- ours, come back: an echo, not a sign of life */
+        rx->st.echoes++;
+        return;
+    }
     rx->st.pkts_in++;
     rx->ever_good = 1;
     rx->bytes_since_good = 0;
     rx->last_good = now;
-    if (m.type >= 0x40) {
+    if (!PROTO_IS_SEQUENCED(m.type)) {
         if (m.type == PROTO_KEEPALIVE && rx->active)
             rx->need_ack = 1; /* answered by an ACK: the machine hears us */
         return;
@@ -299,19 +325,24 @@ void proto_rx_feed(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t now
     if (rx->failed)
         return;
     rx->st.bytes_in += n;
-    for (size_t i = 0; i < n; i++) {
-        if (!rx->first_byte)
-            rx->first_byte = now ? now : 1;
-        rx->bytes_since_good++;
-        int r = proto_deframe_byte(&rx->df, p[i]);
-        if (r > 0) {
-            rx_packet(rx, rx->df.buf, (size_t)r, now);
-        } else if (r < 0) {
-            rx->st.pkts_bad++;
-            rx_nak(rx, now);
+    if (n && !rx->first_byte)
+        rx->first_byte = now ? now : 1;
+    while (n) {
+        size_t k = proto_deframe_push(&rx->df, p, n);
+        p += k;
+        n -= k;
+        rx->bytes_since_good += k;
+        int r;
+        while ((r = proto_deframe_next(&rx->df)) != 0) {
+            if (r > 0) {
+                rx_packet(rx, rx->df.pkt, (size_t)r, now);
+            } else {
+                rx->st.pkts_bad++;
+                rx_nak(rx, now);
+            }
+            if (rx->failed)
+                return;
         }
-        if (rx->failed)
-            return;
     }
     if (rx->need_ack)
         rx_ack(rx, now);
@@ -319,8 +350,12 @@ void proto_rx_feed(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t now
         (rx->bytes_since_good >= (uint64_t)rx->cfg.garbage_bytes ||
          now - rx->first_byte >= (uint64_t)rx->cfg.garbage_ms)) {
         rx->failed = 1;
-        static const char msg[] = "garbage on the line: bytes keep coming but not one valid packet";
-        rx_error(rx, PROTO_E_GARBAGE, msg);
+        if (rx->st.echoes)
+            rx_error(rx, PROTO_E_ECHO, "the peer sends our own packets back (an echo or a loopback, "
+                                       "not a senko machine): not one packet from a machine");
+        else
+            rx_error(rx, PROTO_E_GARBAGE, "garbage on the line: bytes keep coming but not one "
+                                          "valid packet");
     }
 }
 

@@ -14,6 +14,10 @@
  *    is put there.
  *  - Nothing is sent before a HELLO; a new HELLO (new nonce) or RESYNC
  *    restarts the stream with a full resync of the frame memory.
+ *  - Blocks go out at the level the host's last hint asks for (level 3 on
+ *    a new connection or session until it has said, at most fec_max); mtu
+ *    never exceeds the level's cap.  Our own packets coming back (type bit
+ *    7 set) are no sign of the host.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -66,11 +70,40 @@ struct proto_tx {
     uint64_t bytes_since_good;
     int ever_good;
     int srtt, rttvar, rto, mtu;
+    int level, fec_max;         /* FEC level we send at, its ceiling */
+    int peer_hint;              /* the host's hint the level was set from */
     struct proto_deframer df;
     struct proto_stats st_;
     char err[160];
     uint8_t shadow[PROTO_FRAME_BYTES];
 };
+
+/* The largest LINE packet worth sending at the current FEC level: a noisy
+ * line (high level) also drops bytes, and a dropped byte costs the block. */
+static int tx_mtu_cap(const struct proto_tx *tx)
+{
+    static const int cap[PROTO_FEC_LEVELS] = { PROTO_PKT_MAX, 512, 256, 160 };
+    return tx->cfg.mtu < cap[tx->level] ? tx->cfg.mtu : cap[tx->level];
+}
+
+/* Follow the host's hint (it says at which level our blocks reach it):
+ * a cleaner line may take big packets again at once; a noisier one keeps
+ * the current size if it is below the new cap. */
+static void tx_follow_hint(struct proto_tx *tx)
+{
+    int h = tx->df.hint;
+    if (h == tx->peer_hint || h == 0)
+        return;
+    tx->peer_hint = h;
+    int lv = h - 1 > tx->fec_max ? tx->fec_max : h - 1;
+    if (lv == tx->level)
+        return;
+    int up = lv > tx->level;
+    tx->level = lv;
+    int cap = tx_mtu_cap(tx);
+    if (!up || tx->mtu > cap)
+        tx->mtu = cap;
+}
 
 struct proto_tx *proto_tx_new(const struct proto_tx_cfg *cfg)
 {
@@ -99,7 +132,10 @@ struct proto_tx *proto_tx_new(const struct proto_tx_cfg *cfg)
         tx->cfg.host_silence_ms = 15000;
     tx->cur_y = -1;
     tx->st = PROTO_TX_WAIT;
-    tx->mtu = tx->cfg.mtu;
+    tx->fec_max = cfg->fec_max < 0 ? 0 : cfg->fec_max == 0 || cfg->fec_max >= PROTO_FEC_LEVELS
+                                           ? PROTO_FEC_LEVELS - 1 : cfg->fec_max;
+    tx->level = tx->fec_max;
+    tx->mtu = tx_mtu_cap(tx);
     tx->rto = 1000;
     proto_deframer_init(&tx->df);
     return tx;
@@ -201,6 +237,9 @@ void proto_tx_reset(struct proto_tx *tx, uint64_t now_ms)
     tx->bytes_since_good = 0;
     tx->first_byte = 0;
     tx->last_good = now_ms;
+    tx->level = tx->fec_max;   /* a new line, perhaps: robust until told */
+    tx->peer_hint = 0;
+    tx->mtu = tx_mtu_cap(tx);
     proto_deframer_init(&tx->df);
 }
 
@@ -231,7 +270,10 @@ static void tx_start_session(struct proto_tx *tx, uint32_t nonce, uint8_t caps, 
     tx->nonce = nonce;
     tx->caps = caps;
     tx->window = window > 0 && window < tx->cfg.window ? window : tx->cfg.window;
-    tx->mtu = tx->cfg.mtu;
+    tx->level = tx->fec_max;   /* the most robust until the host's hint says */
+    tx->peer_hint = 0;
+    tx->mtu = tx_mtu_cap(tx);
+    tx_follow_hint(tx);
     tx->srtt = 0;
     tx->rto = 1000;
     tx->last_good = now;
@@ -276,8 +318,9 @@ static void tx_acked(struct proto_tx *tx, struct tx_slot *s, uint64_t now)
     s->acked = 1;
     if (s->tries == 1)
         tx_rtt_sample(tx, (int)(now - s->sent_ms));
-    if (s->pkt[0] == PROTO_LINE && s->tries == 1 && tx->mtu < tx->cfg.mtu)
-        tx->mtu = tx->mtu + 8 < tx->cfg.mtu ? tx->mtu + 8 : tx->cfg.mtu;
+    int cap = tx_mtu_cap(tx);
+    if (s->pkt[0] == PROTO_LINE && s->tries == 1 && tx->mtu < cap)
+        tx->mtu = tx->mtu + 8 < cap ? tx->mtu + 8 : cap;
 }
 
 static void tx_handle(struct proto_tx *tx, const struct proto_msg *m, uint64_t now)
@@ -360,27 +403,35 @@ void proto_tx_feed(struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t now
     if (tx->st == PROTO_TX_GARBAGE)
         return;
     tx->st_.bytes_in += n;
-    for (size_t i = 0; i < n; i++) {
-        if (!tx->first_byte)
-            tx->first_byte = now ? now : 1;
-        tx->bytes_since_good++;
-        int r = proto_deframe_byte(&tx->df, p[i]);
-        if (r < 0) {
-            tx->st_.pkts_bad++;
-            continue;
+    if (n && !tx->first_byte)
+        tx->first_byte = now ? now : 1;
+    while (n) {
+        size_t k = proto_deframe_push(&tx->df, p, n);
+        p += k;
+        n -= k;
+        tx->bytes_since_good += k;
+        int r;
+        while ((r = proto_deframe_next(&tx->df)) != 0) {
+            if (r < 0) {
+                tx->st_.pkts_bad++;
+                continue;
+            }
+            struct proto_msg m;
+            if (proto_msg_parse(tx->df.pkt, (size_t)r, &m) < 0) {
+                tx->st_.pkts_bad++;
+                continue;
+            }
+            if (PROTO_IS_TO_HOST(m.type)) { /* ours, come back */
+                tx->st_.echoes++;
+                continue;
+            }
+            tx->st_.pkts_in++;
+            tx->ever_good = 1;
+            tx->bytes_since_good = 0;
+            tx->last_good = now;
+            tx_follow_hint(tx);
+            tx_handle(tx, &m, now);
         }
-        if (r == 0)
-            continue;
-        struct proto_msg m;
-        if (proto_msg_parse(tx->df.buf, (size_t)r, &m) < 0 || m.type < 0x40) {
-            tx->st_.pkts_bad++;
-            continue;
-        }
-        tx->st_.pkts_in++;
-        tx->ever_good = 1;
-        tx->bytes_since_good = 0;
-        tx->last_good = now;
-        tx_handle(tx, &m, now);
     }
     /* pure garbage: never a valid packet on this connection */
     if (!tx->ever_good && tx->first_byte &&
@@ -507,7 +558,9 @@ static int tx_build_new(struct proto_tx *tx)
 
 static void tx_wire(struct proto_tx *tx, const uint8_t *pkt, size_t len, uint64_t now)
 {
-    tx->wlen = proto_frame_encode(pkt, len, tx->wire, sizeof tx->wire);
+    tx->wlen = proto_frame_encode(pkt, len, tx->level, proto_deframe_hint(&tx->df), tx->wire,
+                                  sizeof tx->wire);
+    tx->st_.fec_blocks[tx->level]++;
     tx->wpos = 0;
     tx->last_sent = now;
 }
@@ -701,6 +754,8 @@ void proto_tx_stats(const struct proto_tx *tx, struct proto_stats *st)
     *st = tx->st_;
     st->rtt_ms = (uint32_t)tx->srtt;
     st->mtu = (uint32_t)tx->mtu;
+    st->fec_level = (uint32_t)tx->level;
+    st->fec_corrected = tx->df.corrected;
 }
 
 const char *proto_tx_error(const struct proto_tx *tx)

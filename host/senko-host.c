@@ -89,6 +89,7 @@ struct host {
     const char *link, *out, *stats_path;
     char **cmd;
     int window, hold_ms, frames_wanted, silence_ms, progress, quiet, verbose;
+    int fec_max;           /* SENKO_LINK_FEC (proto_fec_env) */
     /* the link */
     struct xport *x;
     struct proto_rx *rx;
@@ -311,6 +312,7 @@ static int host_new_rx(struct host *h)
     cfg.ev = host_event;
     cfg.ctx = h;
     cfg.silence_ms = h->silence_ms;
+    cfg.fec_max = h->fec_max;
     h->rx = proto_rx_new(&cfg);
     if (!h->rx) {
         host_fail(h, "out of memory");
@@ -570,6 +572,10 @@ static int host_parse(struct host *h, int argc, char **argv)
         return host_usage_error("%s", "say where the machine is: --link SPEC, or -- COMMAND...");
     if (h->link && h->cmd)
         return host_usage_error("%s", "--link and -- COMMAND exclude each other");
+    const char *fec = getenv("SENKO_LINK_FEC");
+    h->fec_max = proto_fec_env(fec);
+    if (h->fec_max < -1)
+        return host_usage_error("SENKO_LINK_FEC=%s: expected off, 1, 2 or 3", fec);
     if (h->link) {
         struct xps spec;
         char err[400];

@@ -1,10 +1,11 @@
 /*
  * fuzz_proto.c -- libFuzzer target for the host's decoder (make fuzz).
  * The first input byte picks what is attacked:
- *   0..63   the raw byte stream into a proto_rx (deframer, FCS, parser,
- *           reorder buffer, mirror) -- mostly garbage, as from a bad line;
- *   64..127 the rest is a list of packets [len][bytes...], each framed with
- *           a correct FCS after a valid WELCOME, so that the fuzzer reaches
+ *   0..63   the raw byte stream into a proto_rx (block search, Reed-Solomon
+ *           decoding, FCS, parser, reorder buffer, mirror) -- mostly
+ *           garbage, as from a bad line;
+ *   64..127 the rest is a list of packets [len][bytes...], each framed into
+ *           a correct block after a valid WELCOME, so that the fuzzer reaches
  *           the message parser, the ARQ and the line decoder;
  *   128..191 proto_line_decode on the rest (n from the next byte);
  *   192..255 the same packets into a machine's proto_tx (HELLO, ACK, NAK...).
@@ -41,7 +42,8 @@ static uint8_t wire[PROTO_WIRE_MAX(PROTO_PKT_MAX)];
 
 static void feed_packet(struct proto_rx *rx, struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t t)
 {
-    size_t w = proto_frame_encode(p, n, wire, sizeof wire);
+    /* the level and hint from the packet's length: every level gets its turn */
+    size_t w = proto_frame_encode(p, n, (int)(n % PROTO_FEC_LEVELS), (int)(n % 5), wire, sizeof wire);
     if (!w)
         return;
     if (rx)
@@ -71,8 +73,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
         }
         return 0;
     }
-    struct proto_rx_cfg rc = { fz_out, fz_ev, NULL, 0x51, 0, 0, 0 };
-    struct proto_tx_cfg tc = { fz_line, NULL, 0, 0, 0, 0, 0 };
+    struct proto_rx_cfg rc = { fz_out, fz_ev, NULL, 0x51, 0, 0, 0, 0 };
+    struct proto_tx_cfg tc = { fz_line, NULL, 0, 0, 0, 0, 0, 0 };
     struct proto_rx *rx = mode == 3 ? NULL : proto_rx_new(&rc);
     struct proto_tx *tx = mode == 3 ? proto_tx_new(&tc) : NULL;
     uint64_t t = 1000;

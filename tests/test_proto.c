@@ -49,76 +49,92 @@ static void test_proto_fcs_residues(void **state)
     assert_int_equal(proto_fcs16(PROTO_FCS16_INIT, b, 62), PROTO_FCS16_GOOD);
 }
 
-/* ---- framing ---------------------------------------------------------------- */
+/* ---- framing (version 2: blocks with FEC) --------------------------------------- */
 
+/* Push w[0..n) and collect what comes out: good packets (the last one in
+ * got), blocks that failed (bad). */
 static int deframe_all(struct proto_deframer *d, const uint8_t *w, size_t n, uint8_t *got, size_t *glen, int *bad)
 {
     int good = 0;
-    for (size_t i = 0; i < n; i++) {
-        int r = proto_deframe_byte(d, w[i]);
-        if (r > 0) {
-            memcpy(got, d->buf, (size_t)r);
-            *glen = (size_t)r;
-            good++;
-        } else if (r < 0) {
-            (*bad)++;
+    while (n) {
+        size_t k = proto_deframe_push(d, w, n);
+        w += k;
+        n -= k;
+        int r;
+        while ((r = proto_deframe_next(d)) != 0) {
+            if (r > 0) {
+                memcpy(got, d->pkt, (size_t)r);
+                *glen = (size_t)r;
+                good++;
+            } else {
+                (*bad)++;
+            }
         }
     }
     return good;
 }
 
-static void test_proto_frame_round_trip_all_bytes(void **state)
+static void fill(uint8_t *p, size_t n, unsigned seed)
 {
-    (void)state;
-    uint8_t p[PROTO_PKT_MAX], w[PROTO_WIRE_MAX(PROTO_PKT_MAX)], got[PROTO_PKT_MAX + 4];
-    struct proto_deframer d;
-    proto_deframer_init(&d);
-    for (size_t n = 1; n <= PROTO_PKT_MAX; n = n * 2 + 1) {
-        for (size_t i = 0; i < n; i++)
-            p[i] = (uint8_t)(i * 13 + n); /* hits 0x7E and 0x7D */
-        size_t wl = proto_frame_encode(p, n, w, sizeof w);
-        assert_true(wl >= n + 6);
-        for (size_t i = 1; i + 1 < wl; i++)
-            assert_int_not_equal(w[i], PROTO_FLAG);
-        size_t gl = 0;
-        int bad = 0;
-        assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 1);
-        assert_int_equal(bad, 0);
-        assert_int_equal(gl, n);
-        assert_memory_equal(got, p, n);
-    }
-    assert_int_equal(proto_frame_encode(p, 0, w, sizeof w), 0);
-    assert_int_equal(proto_frame_encode(p, PROTO_PKT_MAX + 1, w, sizeof w), 0);
-    assert_int_equal(proto_frame_encode(p, 10, w, 12), 0);
+    for (size_t i = 0; i < n; i++)
+        p[i] = (uint8_t)(i * 13 + seed * 7 + (i >> 3)); /* hits the sync bytes too */
 }
 
-static void test_proto_frame_all_escapes(void **state)
+static void test_proto_frame_round_trip_every_level(void **state)
 {
     (void)state;
-    uint8_t p[40], w[PROTO_WIRE_MAX(40)], got[64];
-    memset(p, PROTO_FLAG, 20);
-    memset(p + 20, PROTO_ESC, 20);
-    size_t wl = proto_frame_encode(p, 40, w, sizeof w);
-    assert_true(wl >= 82);
+    static uint8_t p[PROTO_PKT_MAX], w[PROTO_WIRE_MAX(PROTO_PKT_MAX)], got[PROTO_PKT_MAX + 4];
     struct proto_deframer d;
     proto_deframer_init(&d);
-    size_t gl = 0;
-    int bad = 0;
-    assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 1);
-    assert_memory_equal(got, p, 40);
+    for (int lv = 0; lv < PROTO_FEC_LEVELS; lv++) {
+        for (size_t n = 1; n <= PROTO_PKT_MAX; n = n < 300 ? n + 37 : n * 2 + 1) {
+            fill(p, n, (unsigned)lv);
+            int hint = (int)(n + (size_t)lv) % 5;
+            size_t wl = proto_frame_encode(p, n, lv, hint, w, sizeof w);
+            assert_int_equal(wl, proto_frame_size(n, lv));
+            assert_true(wl <= PROTO_WIRE_MAX(n));
+            assert_int_equal(w[0], PROTO_SYNC0);
+            assert_int_equal(w[1], PROTO_SYNC1);
+            size_t gl = 0;
+            int bad = 0;
+            assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 1);
+            assert_int_equal(bad, 0);
+            assert_int_equal(gl, n);
+            assert_memory_equal(got, p, n);
+            assert_int_equal(d.hint, hint);
+        }
+        assert_int_equal(proto_frame_encode(p, PROTO_PKT_MAX, lv, 0, w, sizeof w),
+                         proto_frame_size(PROTO_PKT_MAX, lv));
+    }
+    /* the sizes: header 10, DATA = packet + 4, 32 parity bytes per piece of
+     * at most 223, 96 or 48 bytes */
+    assert_int_equal(proto_frame_size(100, 0), 10 + 104);
+    assert_int_equal(proto_frame_size(100, 1), 10 + 104 + 32);
+    assert_int_equal(proto_frame_size(100, 2), 10 + 104 + 64);
+    assert_int_equal(proto_frame_size(100, 3), 10 + 104 + 96);
+    assert_int_equal(proto_frame_size(1600, 3), PROTO_WIRE_MAX(1600));
+    assert_true(PROTO_WIRE_MAX(PROTO_PKT_MAX) <= PROTO_DF_BUF);
+    assert_int_equal(proto_frame_encode(p, 0, 0, 0, w, sizeof w), 0);
+    assert_int_equal(proto_frame_encode(p, PROTO_PKT_MAX + 1, 0, 0, w, sizeof w), 0);
+    assert_int_equal(proto_frame_encode(p, 10, 0, 0, w, 23), 0);
+    assert_int_equal(proto_frame_encode(p, 10, 0, 0, w, 24), 24);
+    assert_int_equal(proto_frame_encode(p, 10, 4, 0, w, sizeof w), 0);
+    assert_int_equal(proto_frame_encode(p, 10, 0, 5, w, sizeof w), 0);
+    assert_int_equal(proto_frame_encode(p, 10, -1, 0, w, sizeof w), 0);
 }
 
 static void test_proto_frame_resync_after_garbage(void **state)
 {
     (void)state;
-    uint8_t p[100], w[PROTO_WIRE_MAX(100)], stream[4000], got[200];
-    for (int i = 0; i < 100; i++)
-        p[i] = (uint8_t)i;
-    size_t wl = proto_frame_encode(p, 100, w, sizeof w);
+    uint8_t p[100], w[PROTO_WIRE_MAX(100)], stream[9000], got[200];
+    fill(p, 100, 1);
+    size_t wl = proto_frame_encode(p, 100, 2, 0, w, sizeof w);
     srand(7);
     size_t k = 0;
-    for (int i = 0; i < 3000; i++)
+    for (int i = 0; i < 8000; i++)
         stream[k++] = (uint8_t)rand();
+    stream[k++] = PROTO_SYNC0; /* a sync in the garbage right before it */
+    stream[k++] = PROTO_SYNC1;
     memcpy(stream + k, w, wl);
     k += wl;
     struct proto_deframer d;
@@ -128,54 +144,183 @@ static void test_proto_frame_resync_after_garbage(void **state)
     assert_int_equal(deframe_all(&d, stream, k, got, &gl, &bad), 1);
     assert_int_equal(gl, 100);
     assert_memory_equal(got, p, 100);
-    assert_true(bad > 0);
+    assert_int_equal(bad, 0);
+    assert_int_equal(d.good, 1);
+    /* fed one byte at a time, the same */
+    proto_deframer_init(&d);
+    int good = 0;
+    for (size_t i = 0; i < k; i++)
+        good += deframe_all(&d, stream + i, 1, got, &gl, &bad);
+    assert_int_equal(good, 1);
 }
 
+/* Up to 16 wrong bytes in every piece, 3 in the header and 3 wrong bits in
+ * the sync are repaired; the FEC count says how many. */
+static void test_proto_frame_fec_repairs(void **state)
+{
+    (void)state;
+    static uint8_t p[PROTO_PKT_MAX], w[PROTO_WIRE_MAX(PROTO_PKT_MAX)], got[PROTO_PKT_MAX + 4];
+    struct proto_deframer d;
+    srand(11);
+    for (int lv = 1; lv < PROTO_FEC_LEVELS; lv++) {
+        for (size_t n = 20; n <= PROTO_PKT_MAX; n = n * 3 + 1) {
+            fill(p, n, 3);
+            size_t wl = proto_frame_encode(p, n, lv, 0, w, sizeof w);
+            size_t L = n + 4, k = PROTO_FEC_PIECE(lv), c = (L + k - 1) / k;
+            /* 16 distinct bytes of every piece (data and parity alike) */
+            size_t at = PROTO_BLOCK_HDR;
+            for (size_t i = 0; i < c; i++) {
+                size_t len = L / c + (i < L % c) + PROTO_FEC_PARITY;
+                for (size_t e = 0; e < 16; e++)
+                    w[at + (e * len / 16 + i) % len] ^= (uint8_t)(1 + rand() % 255);
+                at += len;
+            }
+            assert_int_equal(at, wl);
+            w[2] ^= 0xFF; w[5] ^= 0x10; w[9] ^= 0x01;          /* the header */
+            w[0] ^= 0x81; w[1] ^= 0x02;                       /* 3 bits of the sync */
+            proto_deframer_init(&d);
+            size_t gl = 0;
+            int bad = 0;
+            assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 1);
+            assert_int_equal(gl, n);
+            assert_memory_equal(got, p, n);
+            assert_int_equal(d.corrected, 3 + 16 * c);
+            assert_true(proto_deframe_hint(&d) >= 3);     /* that line is noisy */
+        }
+    }
+    /* a 4th wrong bit in the sync, or a 4th wrong header byte: not a block */
+    fill(p, 50, 4);
+    size_t wl = proto_frame_encode(p, 50, 3, 0, w, sizeof w);
+    w[0] ^= 0x0F;
+    proto_deframer_init(&d);
+    size_t gl = 0;
+    int bad = 0;
+    assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 0);
+    wl = proto_frame_encode(p, 50, 3, 0, w, sizeof w);
+    w[2] ^= 1; w[3] ^= 1; w[4] ^= 1; w[5] ^= 1;
+    proto_deframer_init(&d);
+    assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 0);
+}
+
+/* Damage beyond repair is never a packet: every single bit flip of a
+ * level-0 block's DATA is caught by the FCS, 17 wrong bytes in a piece by
+ * the code, and a dropped byte costs that block only. */
 static void test_proto_frame_rejects_damage(void **state)
 {
     (void)state;
-    uint8_t p[50], w[PROTO_WIRE_MAX(50)], x[PROTO_WIRE_MAX(50)], got[64];
-    for (int i = 0; i < 50; i++)
-        p[i] = (uint8_t)(i + 100);
-    size_t wl = proto_frame_encode(p, 50, w, sizeof w);
+    uint8_t p[50], w[PROTO_WIRE_MAX(50)], x[PROTO_WIRE_MAX(50) * 4], got[64];
+    fill(p, 50, 5);
+    size_t wl = proto_frame_encode(p, 50, 0, 0, w, sizeof w);
     struct proto_deframer d;
-    /* every single-bit flip and every single dropped byte is caught */
-    for (size_t i = 1; i + 1 < wl; i++) {
+    for (size_t i = PROTO_BLOCK_HDR; i < wl; i++) {
         for (int bit = 0; bit < 8; bit++) {
             memcpy(x, w, wl);
             x[i] ^= (uint8_t)(1 << bit);
             proto_deframer_init(&d);
             size_t gl = 0;
             int bad = 0;
-            int good = deframe_all(&d, x, wl, got, &gl, &bad);
-            assert_true(good == 0 || (gl == 50 && !memcmp(got, p, 50) && 0));
+            assert_int_equal(deframe_all(&d, x, wl, got, &gl, &bad), 0);
+            assert_int_equal(bad, 1);
         }
-        memcpy(x, w, i);
-        memcpy(x + i, w + i + 1, wl - i - 1);
-        proto_deframer_init(&d);
-        size_t gl = 0;
-        int bad = 0;
-        assert_int_equal(deframe_all(&d, x, wl - 1, got, &gl, &bad), 0);
     }
-    /* abort sequence, too short, too long */
+    for (int lv = 0; lv < PROTO_FEC_LEVELS; lv++) {
+        wl = proto_frame_encode(p, 50, lv, 0, w, sizeof w);
+        for (size_t i = 0; i < wl; i++) { /* drop byte i; the next block follows */
+            memcpy(x, w, i);
+            memcpy(x + i, w + i + 1, wl - i - 1);
+            memcpy(x + wl - 1, w, wl);
+            proto_deframer_init(&d);
+            size_t gl = 0;
+            int bad = 0;
+            assert_int_equal(deframe_all(&d, x, 2 * wl - 1, got, &gl, &bad), 1);
+            assert_memory_equal(got, p, 50);
+        }
+    }
+    /* 17 wrong bytes in the piece: reported bad, nothing delivered */
+    wl = proto_frame_encode(p, 50, 3, 0, w, sizeof w);
+    for (int e = 0; e < 17; e++)
+        w[PROTO_BLOCK_HDR + e * 3] ^= 0x5A;
     proto_deframer_init(&d);
-    uint8_t ab[] = { PROTO_FLAG, 1, 2, 3, PROTO_ESC, PROTO_FLAG };
-    assert_int_equal(proto_deframe_byte(&d, ab[0]), 0);
-    for (int i = 1; i < 5; i++)
-        assert_int_equal(proto_deframe_byte(&d, ab[i]), 0);
-    assert_int_equal(proto_deframe_byte(&d, ab[5]), -1);
-    uint8_t sh[] = { PROTO_FLAG, 1, 2, 3, 4, PROTO_FLAG };
-    int r = 0;
-    for (int i = 0; i < 6; i++)
-        r = proto_deframe_byte(&d, sh[i]);
-    assert_int_equal(r, -1);
-    for (int i = 0; i < PROTO_PKT_MAX + 100; i++)
-        assert_int_equal(proto_deframe_byte(&d, 0x55), 0);
-    assert_int_equal(proto_deframe_byte(&d, PROTO_FLAG), -1);
-    /* and a good packet right after works */
     size_t gl = 0;
     int bad = 0;
-    assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 1);
+    assert_int_equal(deframe_all(&d, w, wl, got, &gl, &bad), 0);
+    assert_int_equal(bad, 1);
+}
+
+/* Random damage at any rate never delivers a packet other than the one
+ * sent (the FCS-32 after the code), and at the rates the levels are for,
+ * nearly every block gets through. */
+static void test_proto_frame_noise_never_forges(void **state)
+{
+    (void)state;
+    static uint8_t p[300], w[PROTO_WIRE_MAX(300)], got[400];
+    static const double ber[] = { 1e-3, 3e-3, 1e-2, 3e-2, 0.1 };
+    uint64_t rng = 99;
+    for (size_t b = 0; b < sizeof ber / sizeof ber[0]; b++) {
+        int lv = ber[b] <= 1e-3 ? 1 : ber[b] <= 3e-3 ? 2 : 3;
+        int good = 0, tries = 400;
+        for (int t = 0; t < tries; t++) {
+            fill(p, 300, (unsigned)t);
+            size_t wl = proto_frame_encode(p, 300, lv, 0, w, sizeof w);
+            for (size_t i = 0; i < wl; i++)
+                for (int k = 0; k < 8; k++) {
+                    rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;
+                    if ((double)(rng >> 11) / 9007199254740992.0 < ber[b])
+                        w[i] ^= (uint8_t)(1 << k);
+                }
+            struct proto_deframer d;
+            proto_deframer_init(&d);
+            size_t gl = 0;
+            int bad = 0;
+            int g = deframe_all(&d, w, wl, got, &gl, &bad);
+            assert_true(g <= 1);
+            if (g) {
+                assert_int_equal(gl, 300);
+                assert_memory_equal(got, p, 300);
+                good++;
+            }
+        }
+        print_message("BER %g at level %d: %d of %d blocks of 300 bytes through\n", ber[b], lv, good, tries);
+        if (ber[b] <= 1e-2)
+            assert_true(good >= tries * 97 / 100);
+    }
+}
+
+/* The receiver's hint: none before it has seen enough, level 0 on a clean
+ * line, higher levels as errors appear. */
+static void test_proto_frame_hint_follows_the_line(void **state)
+{
+    (void)state;
+    static uint8_t p[200], w[PROTO_WIRE_MAX(200)], got[300];
+    struct proto_deframer d;
+    proto_deframer_init(&d);
+    assert_int_equal(proto_deframe_hint(&d), 0);
+    fill(p, 200, 9);
+    size_t gl = 0;
+    int bad = 0;
+    size_t wl = proto_frame_encode(p, 200, 3, 0, w, sizeof w);
+    deframe_all(&d, w, wl, got, &gl, &bad);
+    assert_int_equal(proto_deframe_hint(&d), 2);   /* clean so far, but little seen */
+    for (int i = 0; i < 20; i++)
+        deframe_all(&d, w, wl, got, &gl, &bad);
+    assert_int_equal(proto_deframe_hint(&d), 1);   /* clean: no FEC */
+    srand(5);
+    for (int i = 0; i < 60; i++) {                 /* 6 % of the bytes wrong */
+        wl = proto_frame_encode(p, 200, 3, 0, w, sizeof w);
+        for (size_t j = PROTO_BLOCK_HDR; j < wl; j++)
+            if (rand() % 16 == 0)
+                w[j] ^= (uint8_t)(1 + rand() % 255);
+        deframe_all(&d, w, wl, got, &gl, &bad);
+    }
+    assert_int_equal(proto_deframe_hint(&d), 4);
+    for (int i = 0; i < 60; i++) {                 /* 1 % */
+        wl = proto_frame_encode(p, 200, 3, 0, w, sizeof w);
+        for (size_t j = PROTO_BLOCK_HDR; j < wl; j++)
+            if (rand() % 100 == 0)
+                w[j] ^= (uint8_t)(1 + rand() % 255);
+        deframe_all(&d, w, wl, got, &gl, &bad);
+    }
+    assert_int_equal(proto_deframe_hint(&d), 2);
 }
 
 /* ---- messages --------------------------------------------------------------- */
@@ -188,7 +333,7 @@ static void roundtrip(const struct proto_msg *m)
     struct proto_msg q;
     assert_int_equal(proto_msg_parse(b, n, &q), 0);
     assert_int_equal(q.type, m->type);
-    if (m->type < 0x40)
+    if (PROTO_IS_SEQUENCED(m->type))
         assert_int_equal(q.seq, m->seq);
     if (m->type == PROTO_LINE) {
         assert_int_equal(q.u.line.y, m->u.line.y);
@@ -216,7 +361,7 @@ static void test_proto_msg_every_type(void **state)
     for (int i = 0; i < 30; i++)
         data[i] = (uint8_t)i;
     memset(&m, 0, sizeof m);
-    m.type = PROTO_WELCOME; m.seq = 0; m.u.welcome.version = 1; m.u.welcome.caps = 1;
+    m.type = PROTO_WELCOME; m.seq = 0; m.u.welcome.version = PROTO_VERSION; m.u.welcome.caps = 1;
     m.u.welcome.state = PROTO_STATE_ENDED; m.u.welcome.nonce = 0xDEADBEEF; m.u.welcome.frame = 7;
     m.u.welcome.width = 512; m.u.welcome.height = 512;
     roundtrip(&m);
@@ -236,7 +381,7 @@ static void test_proto_msg_every_type(void **state)
     m.type = PROTO_HALT; m.seq = 4; m.u.halt.code = 2;
     roundtrip(&m);
     memset(&m, 0, sizeof m);
-    m.type = PROTO_HELLO; m.u.hello.version = 1; m.u.hello.caps = 1; m.u.hello.window = 32; m.u.hello.nonce = 77;
+    m.type = PROTO_HELLO; m.u.hello.version = PROTO_VERSION; m.u.hello.caps = 1; m.u.hello.window = 32; m.u.hello.nonce = 77;
     roundtrip(&m);
     memset(&m, 0, sizeof m);
     m.type = PROTO_ACK; m.u.ack.next = 40000; m.u.ack.sack = 0x80000001u;
@@ -253,8 +398,22 @@ static void test_proto_msg_every_type(void **state)
     memset(&m, 0, sizeof m);
     m.type = PROTO_RESYNC;
     roundtrip(&m);
+    memset(&m, 0, sizeof m);
+    m.type = PROTO_HOST_KEEPALIVE; m.u.keepalive.time = 99;
+    roundtrip(&m);
     for (int t = 0; t < 256; t++)
         assert_string_not_equal(proto_type_name(t), "") ;
+    /* every packet carries its direction in bit 7 of its type */
+    static const uint8_t to_host[] = { PROTO_WELCOME, PROTO_FRAME_BEGIN, PROTO_LINE, PROTO_FRAME_END,
+                                       PROTO_HALT, PROTO_KEEPALIVE };
+    static const uint8_t to_machine[] = { PROTO_HELLO, PROTO_ACK, PROTO_NAK, PROTO_HOST_KEEPALIVE,
+                                          PROTO_BYE, PROTO_RESYNC };
+    for (size_t i = 0; i < sizeof to_host; i++) {
+        assert_true(PROTO_IS_TO_HOST(to_host[i]));
+        assert_int_equal(PROTO_IS_SEQUENCED(to_host[i]), to_host[i] != PROTO_KEEPALIVE);
+        assert_false(PROTO_IS_TO_HOST(to_machine[i]));
+        assert_false(PROTO_IS_SEQUENCED(to_machine[i]));
+    }
 }
 
 static void test_proto_msg_malformed(void **state)
@@ -266,6 +425,10 @@ static void test_proto_msg_malformed(void **state)
     b[0] = 0x3F; memset(b + 1, 0, 20);
     assert_int_equal(proto_msg_parse(b, 20, &m), -1);   /* unknown type */
     b[0] = 0x99;
+    assert_int_equal(proto_msg_parse(b, 20, &m), -1);
+    b[0] = 0x03;                                        /* version 1's LINE */
+    assert_int_equal(proto_msg_parse(b, 20, &m), -1);
+    b[0] = 0xC0;
     assert_int_equal(proto_msg_parse(b, 20, &m), -1);
     /* LINE out of range: y 512, n 0, x0 + n > 512, bad enc, raw length */
     uint8_t l[] = { PROTO_LINE, 0, 0, 0x00, 0x02, 0, 0, 1, 0, PROTO_ENC_RAW, 1, 2, 3 };
@@ -391,7 +554,8 @@ static void chan_push_raw(struct chan *c, const uint8_t *p, size_t n)
     c->len += n;
 }
 
-static void chan_put(struct chan *c, const uint8_t *p, size_t n)
+/* Noise on one byte as it enters the line. */
+static void chan_noise_push(struct chan *c, const uint8_t *p, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
         uint8_t b = p[i];
@@ -400,26 +564,38 @@ static void chan_put(struct chan *c, const uint8_t *p, size_t n)
         for (int k = 0; k < 8; k++)
             if (c->ber > 0 && rnd(&c->rng) < c->ber)
                 b ^= (uint8_t)(1 << k);
-        if (c->reorder <= 0) {
-            chan_push_raw(c, &b, 1);
-            continue;
-        }
-        /* reordering at packet boundaries: the closing flag ends a packet */
+        chan_push_raw(c, &b, 1);
+    }
+}
+
+static void chan_put(struct chan *c, const uint8_t *p, size_t n)
+{
+    if (c->reorder <= 0) {
+        chan_noise_push(c, p, n);
+        return;
+    }
+    /* reordering at block boundaries, read from the clean headers (the
+     * sender's stream is whole blocks back to back); noise after that */
+    for (size_t i = 0; i < n; i++) {
         if (c->clen < sizeof c->cur)
-            c->cur[c->clen++] = b;
-        if (b == PROTO_FLAG && c->clen > 1) {
-            if (c->hlen) {
-                chan_push_raw(c, c->cur, c->clen);
-                chan_push_raw(c, c->held, c->hlen);
-                c->hlen = 0;
-            } else if (rnd(&c->rng) < c->reorder && c->clen <= sizeof c->held) {
-                memcpy(c->held, c->cur, c->clen);
-                c->hlen = c->clen;
-            } else {
-                chan_push_raw(c, c->cur, c->clen);
-            }
-            c->clen = 0;
+            c->cur[c->clen++] = p[i];
+        if (c->clen < 4)
+            continue;
+        unsigned h = (unsigned)c->cur[2] | (unsigned)c->cur[3] << 8;
+        size_t want = proto_frame_size((h & 0x7FF) - 4, (int)(h >> 11 & 3));
+        if (c->clen < want && c->clen < sizeof c->cur)
+            continue;
+        if (c->hlen) {
+            chan_noise_push(c, c->cur, c->clen);
+            chan_noise_push(c, c->held, c->hlen);
+            c->hlen = 0;
+        } else if (rnd(&c->rng) < c->reorder && c->clen <= sizeof c->held) {
+            memcpy(c->held, c->cur, c->clen);
+            c->hlen = c->clen;
+        } else {
+            chan_noise_push(c, c->cur, c->clen);
         }
+        c->clen = 0;
     }
 }
 
@@ -473,9 +649,11 @@ static void sim_ev(void *ctx, const struct proto_event *e)
     }
 }
 
+static int sim_fec_max; /* cfg.fec_max of the next sim_new: 0 default, -1 FEC off */
+
 static struct proto_rx *sim_new_rx(struct sim *s, uint32_t nonce)
 {
-    struct proto_rx_cfg rc = { sim_out, sim_ev, s, nonce, 0, 0, 0 };
+    struct proto_rx_cfg rc = { sim_out, sim_ev, s, nonce, 0, 0, 0, sim_fec_max };
     struct proto_rx *rx = proto_rx_new(&rc);
     assert_non_null(rx);
     proto_rx_start(rx, s->now);
@@ -492,7 +670,7 @@ static struct sim *sim_new(double ber, double drop, double reorder, int bytes_pe
     s->up.rng = seed * 3 + 7;
     s->bytes_per_ms = bytes_per_ms;
     s->now = 1000;
-    struct proto_tx_cfg tc = { sim_read_line, s, 0, 0, 0, 0, 0 };
+    struct proto_tx_cfg tc = { sim_read_line, s, 0, 0, 0, 0, 0, sim_fec_max };
     s->tx = proto_tx_new(&tc);
     assert_non_null(s->tx);
     s->rx = sim_new_rx(s, 0x1234);
@@ -511,7 +689,7 @@ static void sim_free(struct sim *s)
 /* One millisecond of line time. */
 static void sim_step(struct sim *s)
 {
-    uint8_t buf[4096];
+    uint8_t buf[16384];
     size_t budget = (size_t)s->bytes_per_ms;
     while (budget) {
         size_t n = proto_tx_poll(s->tx, s->now, buf, budget);
@@ -732,6 +910,129 @@ static void test_proto_arq_host_restart_mid_frame(void **state)
     free(img);
 }
 
+/* A host attaching to a finished frame, on a fast simulated line (8 MB/s):
+ * the bytes that reached the host and the line time until it held the
+ * frame verified.  0 when it did, -1 when not within limit_ms. */
+static int late_frame(double ber, double drop, uint64_t seed, uint64_t limit_ms, uint64_t *bytes,
+                      uint64_t *ms, int *errors)
+{
+    static uint8_t img[PROTO_FRAME_BYTES];
+    smooth_image(img);
+    struct sim *s = sim_new(ber, drop, 0, 8000, seed);
+    memcpy(s->fb, img, PROTO_FRAME_BYTES);
+    proto_tx_frame_begin(s->tx, 1);
+    proto_tx_touch_all(s->tx);
+    proto_tx_frame_end(s->tx, 1);
+    proto_tx_halt(s->tx, 0);
+    uint64_t t0 = s->now;
+    sim_run_until(s, 1, 1, limit_ms);
+    struct proto_stats st;
+    proto_rx_stats(s->rx, &st);
+    *bytes = st.bytes_in;
+    *ms = s->now - t0;
+    *errors = s->errors;
+    int ok = s->frames_ok == 1 && !memcmp(proto_rx_fb(s->rx), img, PROTO_FRAME_BYTES);
+    sim_free(s);
+    return ok ? 0 : -1;
+}
+
+/* The issue's targets, on the simulated line (line time, not wall time):
+ * at BER 3e-3 with drops 1e-3, every seed 1-10 delivers the frame
+ * bit-identical within 5x the clean line's bytes and 10 s; at BER 1e-2 the
+ * machine is never called garbage and the frame arrives. */
+static void test_proto_arq_noise_targets(void **state)
+{
+    (void)state;
+    uint64_t clean, ms, b;
+    int err;
+    assert_int_equal(late_frame(0, 0, 1, 60000, &clean, &ms, &err), 0);
+    print_message("clean: %llu bytes, %llu ms\n", (unsigned long long)clean, (unsigned long long)ms);
+    uint64_t worst = 0, worst_ms = 0;
+    for (uint64_t seed = 1; seed <= 10; seed++) {
+        assert_int_equal(late_frame(3e-3, 1e-3, seed, 60000, &b, &ms, &err), 0);
+        assert_int_equal(err, 0);
+        assert_true(b <= 5 * clean);
+        assert_true(ms < 10000);
+        if (b > worst) worst = b;
+        if (ms > worst_ms) worst_ms = ms;
+    }
+    print_message("BER 3e-3 + drops 1e-3, seeds 1-10: worst %llu bytes (%.2fx clean), worst %llu ms\n",
+                  (unsigned long long)worst, (double)worst / (double)clean, (unsigned long long)worst_ms);
+    for (uint64_t seed = 1; seed <= 5; seed++) {
+        assert_int_equal(late_frame(1e-2, 1e-3, seed, 120000, &b, &ms, &err), 0);
+        assert_int_equal(err, 0); /* never "garbage on the line" */
+        print_message("BER 1e-2 + drops 1e-3, seed %llu: %llu bytes (%.2fx), %llu ms\n",
+                      (unsigned long long)seed, (unsigned long long)b, (double)b / (double)clean,
+                      (unsigned long long)ms);
+    }
+}
+
+/* Without FEC (fec_max -1: the ARQ and the packet size alone) the frame
+ * still arrives, at a cost the FEC saves; printed for the record. */
+static void test_proto_arq_without_fec(void **state)
+{
+    (void)state;
+    uint64_t clean, b, ms;
+    int err;
+    sim_fec_max = -1;
+    assert_int_equal(late_frame(0, 0, 1, 60000, &clean, &ms, &err), 0);
+    assert_int_equal(late_frame(1e-3, 1e-4, 2, 600000, &b, &ms, &err), 0);
+    print_message("no FEC, BER 1e-3 + drops 1e-4: %llu bytes (%.2fx clean), %llu ms\n",
+                  (unsigned long long)b, (double)b / (double)clean, (unsigned long long)ms);
+    sim_fec_max = 0;
+}
+
+/* A peer that sends back every byte: the host's own HELLOs come back with a
+ * good FCS, but they are host packets, so they are no sign of a machine;
+ * the host says so within the garbage limit instead of waiting for ever. */
+static void test_proto_rx_echo_is_not_a_machine(void **state)
+{
+    (void)state;
+    struct sim *s = sim_new(0, 0, 0, 12, 3);
+    uint8_t buf[4096];
+    uint64_t t0 = s->now;
+    while (!s->errors && s->now - t0 < 60000) {
+        proto_rx_tick(s->rx, s->now);
+        size_t n = chan_take(&s->up, buf, sizeof buf);  /* what the host sent ... */
+        if (n)
+            proto_rx_feed(s->rx, buf, n, s->now);      /* ... comes straight back */
+        s->now++;
+    }
+    struct proto_stats st;
+    proto_rx_stats(s->rx, &st);
+    assert_int_equal(s->errors, 1);
+    assert_int_equal(s->attached, 0);
+    assert_true(st.echoes > 0);
+    assert_int_equal(st.pkts_in, 0);
+    assert_true(s->now - t0 <= 5100); /* the garbage limit, not the 20 s silence */
+    sim_free(s);
+}
+
+/* The machine, too, takes its own packets coming back for nothing: with the
+ * host gone and its output echoed, it still finds the host lost. */
+static void test_proto_tx_ignores_its_own_packets(void **state)
+{
+    (void)state;
+    struct sim *s = sim_new(0, 0, 0, 12, 3);
+    for (int i = 0; i < 50; i++)
+        sim_step(s);
+    assert_int_equal(proto_tx_state(s->tx), PROTO_TX_ACTIVE);
+    proto_tx_touch_all(s->tx);
+    memset(s->fb, 9, PROTO_FRAME_BYTES);
+    uint8_t buf[512];
+    for (int i = 0; i < 20000 && proto_tx_state(s->tx) == PROTO_TX_ACTIVE; i++) {
+        size_t n = proto_tx_poll(s->tx, s->now, buf, sizeof buf);
+        if (n)
+            proto_tx_feed(s->tx, buf, n, s->now);
+        s->now++;
+    }
+    struct proto_stats st;
+    proto_tx_stats(s->tx, &st);
+    assert_int_equal(proto_tx_state(s->tx), PROTO_TX_LOST);
+    assert_true(st.echoes > 0);
+    sim_free(s);
+}
+
 static void test_proto_rx_garbage_is_an_error(void **state)
 {
     (void)state;
@@ -814,10 +1115,12 @@ int main(void)
         cmocka_unit_test(test_proto_crc32_check_value),
         cmocka_unit_test(test_proto_fcs16_check_value),
         cmocka_unit_test(test_proto_fcs_residues),
-        cmocka_unit_test(test_proto_frame_round_trip_all_bytes),
-        cmocka_unit_test(test_proto_frame_all_escapes),
+        cmocka_unit_test(test_proto_frame_round_trip_every_level),
         cmocka_unit_test(test_proto_frame_resync_after_garbage),
+        cmocka_unit_test(test_proto_frame_fec_repairs),
         cmocka_unit_test(test_proto_frame_rejects_damage),
+        cmocka_unit_test(test_proto_frame_noise_never_forges),
+        cmocka_unit_test(test_proto_frame_hint_follows_the_line),
         cmocka_unit_test(test_proto_msg_every_type),
         cmocka_unit_test(test_proto_msg_malformed),
         cmocka_unit_test(test_proto_line_round_trip),
@@ -828,6 +1131,10 @@ int main(void)
         cmocka_unit_test(test_proto_arq_heavy_loss),
         cmocka_unit_test(test_proto_arq_reordering),
         cmocka_unit_test(test_proto_arq_host_restart_mid_frame),
+        cmocka_unit_test(test_proto_arq_noise_targets),
+        cmocka_unit_test(test_proto_arq_without_fec),
+        cmocka_unit_test(test_proto_rx_echo_is_not_a_machine),
+        cmocka_unit_test(test_proto_tx_ignores_its_own_packets),
         cmocka_unit_test(test_proto_rx_garbage_is_an_error),
         cmocka_unit_test(test_proto_rx_silence_times_out),
         cmocka_unit_test(test_proto_tx_host_silent_is_lost),

@@ -104,8 +104,8 @@ static void frame_over(struct xport *machine, struct xport *host)
     struct pump p = { host, 0, 0, malloc(PROTO_FRAME_BYTES) };
     for (size_t i = 0; i < PROTO_FRAME_BYTES; i++)
         p.fb[i] = (uint8_t)((i / 3) % 512 / 2 + (i / PROTO_LINE_BYTES) / 4 + (i % 3) * 20);
-    struct proto_tx_cfg tc = { pump_line, &p, 0, 0, 0, 0, 0 };
-    struct proto_rx_cfg rc = { pump_out, pump_ev, &p, 0, 0, 0, 0 };
+    struct proto_tx_cfg tc = { pump_line, &p, 0, 0, 0, 0, 0, 0 };
+    struct proto_rx_cfg rc = { pump_out, pump_ev, &p, 0, 0, 0, 0, 0 };
     struct proto_tx *tx = proto_tx_new(&tc);
     struct proto_rx *rx = proto_rx_new(&rc);
     proto_tx_frame_begin(tx, 1);

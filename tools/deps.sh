@@ -3,7 +3,7 @@
 # installed.  As root it installs what is missing; otherwise it prints the
 # exact apt-get line and fails.  (SENKO_PKGS overrides the list, for tests.)
 set -u
-PKGS=${SENKO_PKGS:-"build-essential pkg-config libcmocka-dev libpng-dev libusb-1.0-0-dev libsdl2-dev clang xvfb xauth x11-apps valgrind python3"}
+PKGS=${SENKO_PKGS:-"build-essential pkg-config libcmocka-dev libpng-dev libusb-1.0-0-dev libsdl2-dev libfec-dev clang xvfb xauth x11-apps valgrind python3"}
 missing=""
 for p in $PKGS; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
