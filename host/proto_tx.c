@@ -439,9 +439,10 @@ void proto_tx_feed(struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t now
          now - tx->first_byte >= (uint64_t)tx->cfg.garbage_ms)) {
         tx->st = PROTO_TX_GARBAGE;
         snprintf(tx->err, sizeof tx->err,
-                 "garbage on the line: %llu bytes in %llu ms and not one valid packet",
+                 "garbage on the line: %llu bytes in %llu ms and not one valid packet%s",
                  (unsigned long long)tx->bytes_since_good,
-                 (unsigned long long)(now - tx->first_byte));
+                 (unsigned long long)(now - tx->first_byte),
+                 tx->st_.echoes ? " (only our own packets, sent back)" : "");
     }
 }
 

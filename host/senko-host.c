@@ -34,7 +34,10 @@
 #define HOST_EXIT_LINK 4
 #define HOST_MAX_SINKS 4
 #define HOST_ATTACH_MS 10000      /* default: keep trying to attach this long */
-#define HOST_REATTACH_MS 10000    /* link lost mid-frame: re-attach within this */
+#define HOST_REATTACH_MS 10000    /* link lost: re-attach within this of the last
+                                     valid machine packet */
+#define HOST_BACKOFF_MIN_MS 50    /* between attempts: doubling from this ... */
+#define HOST_BACKOFF_MAX_MS 1000  /* ... to this */
 
 static const char host_usage[] =
 "usage: senko-host [options] --link SPEC\n"
@@ -78,7 +81,10 @@ static const char host_usage[] =
 "\n"
 "The progress line (stderr, only on a terminal) shows the frame, rows received,\n"
 "bytes/s, retransmits (asked for by NAK), bad packets and an ETA.  If a tcp/unix/pty/usb link drops\n"
-"mid-frame, senko-host re-attaches and receives the whole frame again.\n"
+"mid-frame, senko-host re-attaches and receives the whole frame again, for up to\n"
+"10 s after the last valid packet from the machine, waiting 50 ms doubling to 1 s\n"
+"between attempts; a peer that closes every connection before a valid packet,\n"
+"or sends back our own packets, is not a machine (exit 4).\n"
 "\n"
 "Exit codes: 0 done, 1 usage, 4 link failure (garbage on the line, the machine\n"
 "gone or silent, a checksum that never matched, a picture that could not be\n"
@@ -106,6 +112,12 @@ struct host {
     uint64_t first_frame_ms, first_frame_bytes;
     struct proto_stats acc;   /* totals of earlier sessions (re-attach) */
     unsigned sessions;
+    /* attaching */
+    uint64_t last_valid_ms;   /* the last valid machine packet (or the start) */
+    uint64_t sess_pkts;       /* valid machine packets in this connection */
+    unsigned backoff_ms;      /* wait before the next attempt (0: none yet) */
+    unsigned connects;        /* connections made */
+    unsigned empty_closes;    /* ... that closed before one valid packet */
 };
 
 static volatile sig_atomic_t host_signalled;
@@ -286,19 +298,44 @@ static void host_event(void *ctx, const struct proto_event *ev)
 
 /* ---- the link ---------------------------------------------------------------- */
 
-/* Attach within deadline_ms, retrying (the machine may not be serving yet,
- * the device may be re-enumerating).  0, or -1 with h->why set. */
-static int host_attach(struct host *h, int deadline_ms)
+/* Sleep ms, waking for signals. */
+static void host_nap(unsigned ms)
+{
+    while (ms && !host_signalled) {
+        unsigned k = ms < 50 ? ms : 50;
+        usleep(k * 1000u);
+        ms -= k;
+    }
+}
+
+/* Attach before the absolute time `deadline`, retrying with a back-off that
+ * doubles from HOST_BACKOFF_MIN_MS to HOST_BACKOFF_MAX_MS (the machine may
+ * not be serving yet, the device may be re-enumerating; a peer that takes
+ * the connection and closes it at once must not be hammered).  The back-off
+ * starts again only after a valid machine packet.  0, or -1 with h->why set. */
+static int host_attach(struct host *h, uint64_t deadline)
 {
     char err[320] = "";
-    uint64_t end = host_now_ms() + (uint64_t)deadline_ms;
     for (;;) {
-        h->x = xp_attach(h->link, 2000, err, sizeof err);
-        if (h->x)
+        uint64_t now = host_now_ms();
+        if (h->backoff_ms) {
+            if (now + h->backoff_ms >= deadline || host_signalled)
+                break;
+            host_nap(h->backoff_ms);
+            now = host_now_ms();
+        }
+        h->backoff_ms = !h->backoff_ms ? HOST_BACKOFF_MIN_MS
+                        : h->backoff_ms * 2 > HOST_BACKOFF_MAX_MS ? HOST_BACKOFF_MAX_MS
+                                                                  : h->backoff_ms * 2;
+        uint64_t left = deadline > now ? deadline - now : 1;
+        h->x = xp_attach(h->link, left < 2000 ? (int)left : 2000, err, sizeof err);
+        if (h->x) {
+            h->connects++;
+            h->sess_pkts = 0;
             return 0;
-        if (host_signalled || host_now_ms() >= end)
+        }
+        if (host_signalled || host_now_ms() >= deadline)
             break;
-        usleep(100 * 1000);
     }
     host_fail(h, "%s", err[0] ? err : "cannot attach");
     return -1;
@@ -359,17 +396,30 @@ static void host_lost(struct host *h, long rc)
             host_fail(h, "link failure: %s", rc == XP_EOF ? "the machine closed its link" : msg);
         return;
     }
-    /* an attached link: re-attach and receive the whole frame again */
-    fprintf(stderr, "\rsenko-host: link lost mid-frame (%s); re-attaching to %s\033[K\n",
-            msg && msg[0] ? msg : "closed by the machine", h->link);
+    /* an attached link: re-attach and receive the whole frame again, for as
+     * long as the machine was heard from lately */
+    int empty = h->sess_pkts == 0;
+    if (empty)
+        h->empty_closes++;
+    if (!empty || h->verbose)
+        fprintf(stderr, "\rsenko-host: link lost%s (%s); re-attaching to %s\033[K\n",
+                empty ? " before a valid packet" : " mid-frame",
+                msg && msg[0] ? msg : "closed by the machine", h->link);
     host_end_session(h, 0);
     xp_close(h->x);
     h->x = NULL;
-    if (host_attach(h, HOST_REATTACH_MS) < 0) {
+    if (host_attach(h, h->last_valid_ms + HOST_REATTACH_MS) < 0) {
         char why[sizeof h->why];
         snprintf(why, sizeof why, "%s", h->why);
         h->failed = 0;
-        host_fail(h, "link failure: lost mid-frame and could not re-attach: %s", why);
+        if (empty && h->empty_closes == h->connects)
+            host_fail(h, "link failure: %s accepted %u connection%s and closed %s before sending "
+                      "one valid packet, for %u s; the peer closes every connection and may not "
+                      "be a senko machine", h->link, h->connects, h->connects == 1 ? "" : "s",
+                      h->connects == 1 ? "it" : "each", HOST_REATTACH_MS / 1000);
+        else
+            host_fail(h, "link failure: lost mid-frame and could not re-attach within %u s of "
+                      "the last valid packet: %s", HOST_REATTACH_MS / 1000, why);
         return;
     }
     host_new_rx(h);
@@ -392,9 +442,16 @@ static void host_run(struct host *h)
             wait = 100;        /* progress and signals stay responsive */
         long n = xp_read(h->x, buf, sizeof buf, wait);
         now = host_now_ms();
-        if (n > 0)
+        if (n > 0) {
             proto_rx_feed(h->rx, buf, (size_t)n, now);
-        else if (n < 0) {
+            struct proto_stats st;
+            proto_rx_stats(h->rx, &st);
+            if (st.pkts_in != h->sess_pkts) { /* the machine is there */
+                h->sess_pkts = st.pkts_in;
+                h->last_valid_ms = now;
+                h->backoff_ms = 0;
+            }
+        } else if (n < 0) {
             if (!h->done && !h->failed)
                 host_lost(h, n);
             continue;
@@ -465,12 +522,14 @@ static int host_write_stats(const struct host *h)
     }
     struct proto_stats st;
     host_stats(h, &st);
-    fprintf(f, "{\n  \"ok\": %s,\n  \"frames\": %u,\n  \"sessions\": %u,\n  \"elapsed_ms\": %llu,\n"
+    fprintf(f, "{\n  \"ok\": %s,\n  \"frames\": %u,\n  \"sessions\": %u,\n  \"connects\": %u,\n"
+            "  \"elapsed_ms\": %llu,\n"
             "  \"first_frame_ms\": %llu,\n  \"first_frame_bytes_in\": %llu,\n"
             "  \"bytes_in\": %llu,\n  \"bytes_out\": %llu,\n  \"pkts_in\": %llu,\n"
             "  \"pkts_bad\": %llu,\n  \"retransmits\": %llu,\n  \"naks\": %llu,\n"
             "  \"timeouts\": %llu,\n  \"line_raw\": %llu,\n  \"line_code\": %llu\n}\n",
             h->done && !h->failed ? "true" : "false", (unsigned)h->frames_done, h->sessions,
+            h->connects,
             (unsigned long long)(host_now_ms() - h->t0),
             (unsigned long long)h->first_frame_ms, (unsigned long long)h->first_frame_bytes,
             (unsigned long long)st.bytes_in, (unsigned long long)st.bytes_out,
@@ -638,7 +697,9 @@ int main(int argc, char **argv)
         if (!h->x)
             host_fail(h, "cannot start %s: %s", h->cmd[0], err);
     } else {
-        host_attach(h, h->silence_ms < HOST_ATTACH_MS ? h->silence_ms : HOST_ATTACH_MS);
+        h->last_valid_ms = h->t0;
+        host_attach(h, h->t0 + (uint64_t)(h->silence_ms < HOST_ATTACH_MS ? h->silence_ms
+                                                                          : HOST_ATTACH_MS));
     }
     if (h->x && host_new_rx(h) == 0)
         host_run(h);

@@ -330,6 +330,70 @@ fault "nothing serving on the tcp port" 10 --timeout 2 --link "tcp:127.0.0.1:$(f
 fault "usb without a device" 10 --timeout 2 --link usb:1209:0001
 grep -q "no USB transport" "$T/fault.err" && ko "usb: senko-host was built without its USB transport" \
     || ok "usb: the USB transport is linked in ($(tail -1 "$T/fault.err" | cut -c1-60)...)"
+# ---- peers that are not machines: tiny TCP servers ----------------------------------
+# peer KIND: start a TCP server on a free port (echo: sends back every byte it
+# receives; close: accepts and closes at once); its port in $pport, its count of
+# accepted connections in $T/peer.count.
+peer() {
+    rm -f "$T/peer.port" "$T/peer.count"
+    python3 - "$1" "$T/peer.port" "$T/peer.count" <<'PY' &
+import socket, sys, threading
+kind, portf, countf = sys.argv[1:4]
+srv = socket.socket(); srv.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+srv.bind(("127.0.0.1", 0)); srv.listen(64); srv.settimeout(60)
+open(portf + ".tmp", "w").write(str(srv.getsockname()[1]))
+import os; os.rename(portf + ".tmp", portf)
+n = 0
+def echo(c):
+    try:
+        while True:
+            b = c.recv(65536)
+            if not b:
+                break
+            c.sendall(b)
+    except OSError:
+        pass
+    c.close()
+try:
+    while True:
+        c, _ = srv.accept()
+        n += 1
+        open(countf, "w").write(str(n))
+        if kind == "echo":
+            threading.Thread(target=echo, args=(c,), daemon=True).start()
+        else:
+            c.close()
+except OSError:
+    pass
+PY
+    ppid=$!
+    PIDS="$PIDS $ppid"
+    n=0
+    while [ ! -s "$T/peer.port" ] && [ "$n" -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
+    pport=$(cat "$T/peer.port" 2>/dev/null)
+}
+# an echo peer: the host's own HELLOs come back with a good FCS; before, they kept the link
+# "alive" for ever (no exit after 120 s); now they are no sign of life
+peer echo
+fault "an echo peer" 15 --link "tcp:127.0.0.1:$pport"
+grep -q "own packets back" "$T/fault.err" && ok "echo peer: the host says it echoes our packets" \
+    || ko "echo peer: the message does not say so: $(tail -1 "$T/fault.err")"
+kill "$ppid" 2>/dev/null; wait "$ppid" 2>/dev/null
+# a peer that accepts and closes at once: before, 107,389 re-attaches in 30 s without end; now
+# the deadline runs from the last valid machine packet, attempts back off, exit 4
+peer close
+fault "a peer that closes every connection" 20 --stats "$T/close.json" --link "tcp:127.0.0.1:$pport"
+grep -q "closes every connection and may not be a senko machine" "$T/fault.err" \
+    && ok "close peer: the host says the peer closes every connection" \
+    || ko "close peer: the message does not say so: $(tail -1 "$T/fault.err")"
+count=$(cat "$T/peer.count" 2>/dev/null || echo 0)
+if [ "$count" -ge 2 ] && [ "$count" -le 40 ]; then ok "close peer: $count connections in all (backing off)"
+else ko "close peer: $count connections (want 2..40)"; fi
+connects=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["connects"])' "$T/close.json" 2>/dev/null)
+[ "$connects" = "$count" ] && ok "close peer: --stats counts the $connects connections" \
+    || ko "close peer: --stats connects $connects, the peer saw $count"
+kill "$ppid" 2>/dev/null; wait "$ppid" 2>/dev/null
+
 printf 'senko 1\nbox oops\n' >"$T/bad.scn"
 fault "machine rejects its scene" 20 -- "$EMU" "$T/bad.scn" --link stdio
 grep -Eq "(status|code) 2" "$T/fault.err" && ok "bad scene: the host names the machine's code 2" \
