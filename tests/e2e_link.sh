@@ -255,6 +255,38 @@ port=$(freeport)
 serve tcpnoise "tcp:127.0.0.1:$port" --line-noise ber=1e-3,drop=1e-3,seed=7
 attach "tcp, BER 1e-3 + drops, seed 7" "tcp:127.0.0.1:$port"
 
+# ---- the noise targets, short (make bench measures them in full) ------------------
+# late attach over TCP: clean, then BER 3e-3 + drops 1e-3 (seed 3 took 79 s and 10x the bytes
+# with version 1) and BER 1e-2 + drops 1e-3 (version 1 called such a machine garbage): the frame
+# bit-identical, within 5x the clean run's bytes; never "garbage"
+late_bytes() { # late_bytes NAME [emu options]: attach after the frame; bytes in, or empty
+    name=$1; shift
+    port=$(freeport)
+    serve "$name" "tcp:127.0.0.1:$port" "$@"
+    sleep 1.5
+    timeout 60 "$HOST" -q --timeout 20 --stats "$T/$name.json" --link "tcp:127.0.0.1:$port" \
+        -o "$T/$name.ppm" 2>"$T/$name.host.err"
+    rc=$?
+    waitpid "$epid" 10
+    [ "$rc" = 0 ] && python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["first_frame_bytes_in"])' \
+        "$T/$name.json" 2>/dev/null
+}
+clean=$(late_bytes lateclean)
+for n in "3e-3 1e-3 3" "1e-2 1e-3 1"; do
+    set -- $n
+    b=$(late_bytes "late$1" --line-noise "ber=$1,drop=$2,seed=$3")
+    if [ -n "$b" ] && [ -n "$clean" ]; then
+        same "BER $1 + drops $2, seed $3, late attach" "$T/late$1.ppm"
+        if [ "$b" -le $((5 * clean)) ]; then ok "BER $1 + drops $2, seed $3: $b bytes, $(python3 -c "print('%.2f' % ($b / $clean))")x the clean $clean"
+        else ko "BER $1 + drops $2, seed $3: $b bytes, over 5x the clean $clean"; fi
+    else
+        ko "BER $1 + drops $2, seed $3: no frame (clean: ${clean:-none})"
+        show "$T/late$1.host.err"
+    fi
+    grep -q garbage "$T/late$1.host.err" "$T/late$1.emu.err" && ko "BER $1: a genuine machine was called garbage" \
+        || ok "BER $1: nobody said garbage"
+done
+
 # ---- a host attaching after the frame is finished gets the whole frame --------
 port=$(freeport)
 serve late "tcp:127.0.0.1:$port"
