@@ -107,16 +107,30 @@ bench: deps
 	@sh tools/bench.sh $(BUILD)
 
 fuzz: deps
-	@$(MAKE) --no-print-directory $(BUILD)/fuzz
+	@$(MAKE) --no-print-directory $(FUZZ_TARGETS)
 	@sh tools/fuzz.sh $(BUILD)
 
-# libFuzzer target for the host's link decoder (tests/fuzz_proto.c)
-FUZZ_SRC := tests/fuzz_proto.c host/proto_crc.c host/proto_frame.c host/proto_msg.c \
+# libFuzzer targets (clang): the host's link decoder (tests/fuzz_proto.c) and
+# the firmware's scene reader on the hw.h double (tests/fuzz_scene.c)
+FUZZ_TARGETS := $(BUILD)/fuzz-proto $(BUILD)/fuzz-scene
+FUZZ_FLAGS := -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined \
+	-fno-sanitize-recover=undefined
+FUZZ_PROTO_SRC := tests/fuzz_proto.c host/proto_crc.c host/proto_frame.c host/proto_msg.c \
 	host/proto_line.c host/proto_rx.c host/proto_tx.c
-$(BUILD)/fuzz: $(FUZZ_SRC) host/proto.h
+FUZZ_SCENE_SRC := tests/fuzz_scene.c firmware/scene.c firmware/lex.c \
+	firmware/core.c firmware/io.c firmware/fixed.c
+$(BUILD)/fuzz-proto: $(FUZZ_PROTO_SRC) host/proto.h Makefile
 	@mkdir -p $(@D)
-	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -Ihost -fsanitize=fuzzer,address,undefined \
-		-fno-sanitize-recover=undefined -o $@ $(FUZZ_SRC) -lfec -lpthread
+	$(CLANG) $(FUZZ_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) -lfec -lpthread
+# (the hw.h double is the harness, not the target: sanitized, but without
+# coverage hooks, so that filling a fresh 48 kW core costs microseconds)
+$(BUILD)/fuzz-hw_double.o: tests/hw_double.c tests/hw_double.h firmware/hw.h Makefile
+	@mkdir -p $(@D)
+	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+		-Ifirmware -Itests -c -o $@ $<
+$(BUILD)/fuzz-scene: $(FUZZ_SCENE_SRC) $(BUILD)/fuzz-hw_double.o $(wildcard firmware/*.h) Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_FLAGS) -Ifirmware -Itests -o $@ $(FUZZ_SCENE_SRC) $(BUILD)/fuzz-hw_double.o
 
 clean:
 	rm -rf $(BUILD) out

@@ -253,6 +253,9 @@ struct proto_rx_cfg {
 struct proto_rx;
 struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg);
 void proto_rx_free(struct proto_rx *rx);
+/* Make rx exactly as proto_rx_new(cfg) made it, in the memory it has (for
+ * fuzzers and tests that need a fresh receiver per input, cheaply). */
+void proto_rx_renew(struct proto_rx *rx, const struct proto_rx_cfg *cfg);
 /* Say HELLO (repeated every 500 ms until WELCOME). */
 void proto_rx_start(struct proto_rx *rx, uint64_t now_ms);
 void proto_rx_feed(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t now_ms);
@@ -295,6 +298,8 @@ enum proto_tx_state {
 struct proto_tx;
 struct proto_tx *proto_tx_new(const struct proto_tx_cfg *cfg);
 void proto_tx_free(struct proto_tx *tx);
+/* As proto_tx_new(cfg) made it, in the memory it has (see proto_rx_renew). */
+void proto_tx_renew(struct proto_tx *tx, const struct proto_tx_cfg *cfg);
 /* Row y of the frame memory may have changed. */
 void proto_tx_touch(struct proto_tx *tx, int y);
 void proto_tx_touch_all(struct proto_tx *tx);

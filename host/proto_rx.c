@@ -56,16 +56,13 @@ struct proto_rx {
     uint8_t fb[PROTO_FRAME_BYTES];
 };
 
-struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg)
+/* As new, with the memory it has (rx->slots allocated). */
+static void rx_init(struct proto_rx *rx, const struct proto_rx_cfg *cfg)
 {
-    struct proto_rx *rx = calloc(1, sizeof *rx);
-    if (!rx)
-        return NULL;
-    rx->slots = calloc(RX_SLOTS, sizeof *rx->slots);
-    if (!rx->slots) {
-        free(rx);
-        return NULL;
-    }
+    struct rx_slot *slots = rx->slots;
+    memset(rx, 0, sizeof *rx);
+    memset(slots, 0, RX_SLOTS * sizeof *slots);
+    rx->slots = slots;
     rx->cfg = *cfg;
     if (rx->cfg.silence_ms <= 0)
         rx->cfg.silence_ms = 20000;
@@ -77,7 +74,25 @@ struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg)
                                            ? PROTO_FEC_LEVELS - 1 : cfg->fec_max;
     rx->nonce = cfg->nonce;
     proto_deframer_init(&rx->df);
+}
+
+struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg)
+{
+    struct proto_rx *rx = malloc(sizeof *rx);
+    if (!rx)
+        return NULL;
+    rx->slots = malloc(RX_SLOTS * sizeof *rx->slots);
+    if (!rx->slots) {
+        free(rx);
+        return NULL;
+    }
+    rx_init(rx, cfg);
     return rx;
+}
+
+void proto_rx_renew(struct proto_rx *rx, const struct proto_rx_cfg *cfg)
+{
+    rx_init(rx, cfg);
 }
 
 void proto_rx_free(struct proto_rx *rx)

@@ -105,16 +105,13 @@ static void tx_follow_hint(struct proto_tx *tx)
         tx->mtu = cap;
 }
 
-struct proto_tx *proto_tx_new(const struct proto_tx_cfg *cfg)
+/* As new, with the memory it has (tx->slots allocated). */
+static void tx_init(struct proto_tx *tx, const struct proto_tx_cfg *cfg)
 {
-    struct proto_tx *tx = calloc(1, sizeof *tx);
-    if (!tx)
-        return NULL;
-    tx->slots = calloc(TX_SLOTS, sizeof *tx->slots);
-    if (!tx->slots) {
-        free(tx);
-        return NULL;
-    }
+    struct tx_slot *slots = tx->slots;
+    memset(tx, 0, sizeof *tx);
+    memset(slots, 0, TX_SLOTS * sizeof *slots);
+    tx->slots = slots;
     tx->cfg = *cfg;
     if (tx->cfg.window <= 0 || tx->cfg.window > TX_SLOTS)
         tx->cfg.window = 32;
@@ -138,7 +135,25 @@ struct proto_tx *proto_tx_new(const struct proto_tx_cfg *cfg)
     tx->mtu = tx_mtu_cap(tx);
     tx->rto = 1000;
     proto_deframer_init(&tx->df);
+}
+
+struct proto_tx *proto_tx_new(const struct proto_tx_cfg *cfg)
+{
+    struct proto_tx *tx = malloc(sizeof *tx);
+    if (!tx)
+        return NULL;
+    tx->slots = malloc(TX_SLOTS * sizeof *tx->slots);
+    if (!tx->slots) {
+        free(tx);
+        return NULL;
+    }
+    tx_init(tx, cfg);
     return tx;
+}
+
+void proto_tx_renew(struct proto_tx *tx, const struct proto_tx_cfg *cfg)
+{
+    tx_init(tx, cfg);
 }
 
 void proto_tx_free(struct proto_tx *tx)
@@ -466,6 +481,8 @@ static int tx_pick_row(struct proto_tx *tx)
         tx->cfg.read_line(tx->cfg.ctx, y, tx->cur);
         const uint8_t *sh = tx->shadow + (size_t)y * PROTO_LINE_BYTES;
         int a = 0, b = PROTO_W;
+        if (!tx->force[y] && !memcmp(tx->cur, sh, PROTO_LINE_BYTES))
+            continue; /* unchanged after all (a replay's black rows) */
         if (!tx->force[y]) {
             while (a < PROTO_W && !memcmp(tx->cur + 3 * a, sh + 3 * a, 3))
                 a++;

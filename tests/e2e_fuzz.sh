@@ -1,22 +1,25 @@
 #!/bin/sh
-# e2e_fuzz.sh BUILD -- a short (20 s) run of the link decoder's libFuzzer
-# target inside `make test` (tools/fuzz.sh; `make fuzz` runs it longer).
-# Without clang's libFuzzer the target cannot be built: then the seed corpus
-# is replayed through the cmocka-built decoder test instead and this says so.
+# e2e_fuzz.sh BUILD -- the libFuzzer targets inside `make test`: each replays
+# its committed corpus (tests/fuzz/TARGET/) and its seeds, then fuzzes on for
+# the rest of FUZZ_SECONDS (default 10 s each: the link decoder and the scene
+# reader; tools/fuzz.sh; `make fuzz` runs them 600 s each).  Without clang's
+# libFuzzer the targets cannot be built: then this says so and passes nothing.
 set -u
 B=${1:-build}
-if [ ! -x "$B/fuzz" ]; then
-    make --no-print-directory BUILD="$B" "$B/fuzz" >"$B/fuzz-build.log" 2>&1
-fi
-if [ ! -x "$B/fuzz" ]; then
-    echo "e2e_fuzz: clang libFuzzer unavailable (see $B/fuzz-build.log); skipped"
+for t in proto scene; do
+    if [ ! -x "$B/fuzz-$t" ]; then
+        make --no-print-directory BUILD="$B" "$B/fuzz-$t" >"$B/fuzz-build-$t.log" 2>&1
+    fi
+done
+if [ ! -x "$B/fuzz-proto" ] && [ ! -x "$B/fuzz-scene" ]; then
+    echo "e2e_fuzz: clang libFuzzer unavailable (see $B/fuzz-build-*.log); skipped"
     echo "e2e_fuzz: 0 passed, 0 failed"
     exit 0
 fi
-out=$(sh tools/fuzz.sh "$B" "${FUZZ_SECONDS:-20}")
+out=$(sh tools/fuzz.sh "$B" "${FUZZ_SECONDS:-10}" proto scene)
 rc=$?
-echo "$out" | tail -8
-p=0; f=0
-[ "$rc" = 0 ] && p=1 || f=1
-echo "e2e_fuzz: $p passed, $f failed"
+echo "$out" | grep -v "^fuzz: [0-9]* passed"
+p=$(echo "$out" | sed -n 's/^fuzz: \([0-9]*\) passed, \([0-9]*\) failed/\1/p')
+f=$(echo "$out" | sed -n 's/^fuzz: \([0-9]*\) passed, \([0-9]*\) failed/\2/p')
+echo "e2e_fuzz: ${p:-0} passed, ${f:-1} failed"
 [ "$rc" = 0 ]

@@ -32,10 +32,16 @@ static void fz_ev(void *ctx, const struct proto_event *e)
         abort();
 }
 
+/* The sender's frame memory: 16 rows of shaded pixels, the rest black (a
+ * new session replays every non-black row: sixteen keep each input cheap
+ * and still fill the window, shrink packets and resend them). */
 static void fz_line(void *ctx, int y, uint8_t *rgb)
 {
     (void)ctx;
-    memset(rgb, y & 0xFF, PROTO_LINE_BYTES);
+    memset(rgb, 0, PROTO_LINE_BYTES);
+    if (y % 32 == 5)
+        for (int i = 0; i < PROTO_LINE_BYTES; i++)
+            rgb[i] = (uint8_t)(y + i / 3 + (i % 3) * 50 + (i / 96) * 7);
 }
 
 static uint8_t wire[PROTO_WIRE_MAX(PROTO_PKT_MAX)];
@@ -74,9 +80,26 @@ int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
         return 0;
     }
     struct proto_rx_cfg rc = { fz_out, fz_ev, NULL, 0x51, 0, 0, 0, 0 };
-    struct proto_tx_cfg tc = { fz_line, NULL, 0, 0, 0, 0, 0, 0 };
-    struct proto_rx *rx = mode == 3 ? NULL : proto_rx_new(&rc);
-    struct proto_tx *tx = mode == 3 ? proto_tx_new(&tc) : NULL;
+    /* the sender codes its own blocks at level 0 (coding is no attack
+     * surface, and it would be most of the time); what it receives is
+     * coded at every level by feed_packet */
+    struct proto_tx_cfg tc = { fz_line, NULL, 8, 0, 0, 0, 0, -1 }; /* window 8: less to build per ACK */
+    /* one receiver and one sender for the whole campaign, made as new for
+     * every input (a fresh megabyte each time costs 4 ms in page faults) */
+    static struct proto_rx *rx0;
+    static struct proto_tx *tx0;
+    if (!rx0 || !tx0) {
+        rx0 = proto_rx_new(&rc);
+        tx0 = proto_tx_new(&tc);
+        if (!rx0 || !tx0)
+            abort();
+    }
+    struct proto_rx *rx = mode == 3 ? NULL : rx0;
+    struct proto_tx *tx = mode == 3 ? tx0 : NULL;
+    if (rx)
+        proto_rx_renew(rx, &rc);
+    if (tx)
+        proto_tx_renew(tx, &tc);
     uint64_t t = 1000;
     if (rx)
         proto_rx_start(rx, t);
@@ -122,7 +145,5 @@ int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
             }
         }
     }
-    proto_rx_free(rx);
-    proto_tx_free(tx);
     return 0;
 }

@@ -23,6 +23,8 @@ struct hwd_tape {
     size_t name_pos;
 };
 
+#define HWD_FRAME_BYTES ((size_t)HW_DSP_WIDTH * HW_DSP_HEIGHT * 3)
+
 static struct {
     uint16_t *core;
     uint32_t core_words, stack_words;
@@ -38,8 +40,10 @@ static struct {
     uint64_t phase_clock[HW_PH_COUNT];
     uint64_t clock;
     uint16_t clk_hi;
+    uint32_t core_cap;    /* words allocated (>= core_words) */
     /* display */
-    uint8_t frame[HW_DSP_WIDTH * HW_DSP_HEIGHT * 3];
+    uint8_t *frame;       /* HWD_FRAME_BYTES, kept across resets */
+    int frame_used;       /* written or read since the last reset */
     uint16_t csr, x, y, mask;
     int half; /* RGB2: 1 after the R<<8|G word of a pixel */
     jmp_buf *halt_jmp;
@@ -59,19 +63,34 @@ static void buf_putc(struct hwd_buf *b, char ch)
 
 void hwd_reset(uint32_t core_words, uint32_t stack_words)
 {
-    free(hwd.core);
+    /* the core and the frame memory are kept and refilled, not reallocated
+     * (a fuzzer resets the machine thousands of times a second) */
+    uint16_t *core = hwd.core;
+    uint32_t cap = hwd.core_cap;
+    int frame_used = hwd.frame_used;
     for (int u = 0; u < 2; u++) {
         free(hwd.tape[u].data);
         free(hwd.tape[u].name);
     }
     free(hwd.con.s);
     free(hwd.lpt.s);
+    uint8_t *frame = hwd.frame;
     memset(&hwd, 0, sizeof hwd);
-    hwd.core = malloc((core_words ? core_words : 1) * sizeof(uint16_t));
-    if (!hwd.core)
+    hwd.frame = frame;
+    if (!hwd.frame && !(hwd.frame = calloc(1, HWD_FRAME_BYTES)))
         abort();
-    for (uint32_t i = 0; i < core_words; i++)
-        hwd.core[i] = 0xA5A5;
+    if (frame_used)
+        memset(hwd.frame, 0, HWD_FRAME_BYTES);
+    if (!core || cap < core_words) {
+        free(core);
+        cap = core_words ? core_words : 1;
+        core = malloc(cap * sizeof(uint16_t));
+        if (!core)
+            abort();
+    }
+    hwd.core = core;
+    hwd.core_cap = cap;
+    memset(hwd.core, 0xA5, (size_t)core_words * sizeof(uint16_t)); /* every word 0xA5A5 */
     hwd.core_words = core_words;
     hwd.stack_words = stack_words;
     hwd.mask = HW_DSP_R | HW_DSP_G | HW_DSP_B;
@@ -118,7 +137,13 @@ uint16_t hwd_phase(void) { return hwd.phase; }
 unsigned hwd_phase_count(uint16_t p) { return p < HW_PH_COUNT ? hwd.phase_count[p] : 0; }
 uint64_t hwd_phase_clock(uint16_t p) { return p < HW_PH_COUNT ? hwd.phase_clock[p] : 0; }
 uint64_t hwd_clock(void) { return hwd.clock; }
-uint8_t *hwd_frame(void) { return hwd.frame; }
+uint8_t *hwd_frame(void)
+{
+    if (!hwd.frame && !(hwd.frame = calloc(1, HWD_FRAME_BYTES)))
+        abort();
+    hwd.frame_used = 1;
+    return hwd.frame;
+}
 
 int hwd_run(void (*fn)(void *), void *arg)
 {
@@ -155,6 +180,7 @@ void hw_halt(int code)
 /* The display: pixel (x, y), plane p (0 R, 1 G, 2 B). */
 static uint8_t *dsp_px(void)
 {
+    hwd.frame_used = 1;
     return &hwd.frame[((size_t)(hwd.y % HW_DSP_HEIGHT) * HW_DSP_WIDTH + hwd.x % HW_DSP_WIDTH) * 3];
 }
 
@@ -298,7 +324,7 @@ void hw_out(uint16_t port, uint16_t value)
         hwd.csr = value & (HW_DSP_CSR_AUTOINC | HW_DSP_CSR_FMT_MASK);
         hwd.half = 0;
         if (value & HW_DSP_CSR_ERASE)
-            for (size_t i = 0; i < sizeof hwd.frame; i++)
+            for (size_t i = 0; i < HWD_FRAME_BYTES; i++)
                 if (hwd.mask & (1 << (i % 3)))
                     hwd.frame[i] = 0;
         break;

@@ -1,22 +1,38 @@
 #!/bin/sh
-# fuzz.sh BUILD [SECONDS] -- run the libFuzzer target for the host's link
-# decoder ($(BUILD)/fuzz, from tests/fuzz_proto.c) for SECONDS (default 60),
-# on a seed corpus it writes itself (valid packets of every type, a clean
-# stream, pure garbage).  Crashes are written to BUILD/fuzz-crashes/.
-# Prints "fuzz: N passed, M failed" last; exit status 1 on a finding.
+# fuzz.sh BUILD [SECONDS] [TARGET...] -- run senko's libFuzzer targets, each
+# for SECONDS (default $FUZZ_SECONDS, else 600: `make fuzz`; make test runs
+# 10 through tests/e2e_fuzz.sh).  TARGETs (default: proto scene):
+#
+#   proto  BUILD/fuzz-proto, tests/fuzz_proto.c: the host's link decoder (block
+#          search, Reed-Solomon, FCS, messages, ARQ, line code) and the
+#          machine's reading of host packets.  Seeds written below.
+#   scene  BUILD/fuzz-scene, tests/fuzz_scene.c: the firmware's scene reader on
+#          the hw.h double.  Seeds: every shipped scene, every scene
+#          tools/mkscenes.py generates (hard, random 1-8, grids of 1-256
+#          boxes), and small statements of every kind; dictionary
+#          tests/fuzz/scene.dict (the grammar's words).
+#
+# Each target starts from its committed corpus (tests/fuzz/TARGET/, the inputs
+# that raised coverage, minimised) and the seeds, so the first thing every run
+# does is replay all of them; new inputs go to BUILD/fuzz-corpus-TARGET/,
+# crashes to BUILD/fuzz-crashes/.  FUZZ_MERGE=1: afterwards, minimise the
+# committed corpus, the seeds and the new inputs into tests/fuzz/TARGET/
+# (libFuzzer -merge=1: only inputs that add coverage stay).
+#
+# Prints per target the executions, the coverage reached (cov: edges, ft:
+# features) and the corpus, writes BUILD/fuzz.json, and ends with
+# "fuzz: N passed, M failed"; exit status 1 on a finding.
 set -u
 B=${1:-build}
-SECS=${2:-60}
-F=$B/fuzz
-if [ ! -x "$F" ]; then
-    echo "fuzz: $F is not built (make BUILD=$B $F needs clang with libFuzzer)"
-    echo "fuzz: 0 passed, 1 failed"
-    exit 1
-fi
-C=$B/fuzz-corpus
+SECS=${2:-${FUZZ_SECONDS:-600}}
+[ $# -ge 2 ] && shift 2 || shift $#
+TARGETS=${*:-proto scene}
 X=$B/fuzz-crashes
-mkdir -p "$C" "$X"
-python3 - "$C" <<'PY'
+mkdir -p "$X"
+pass=0; fail=0; json=""
+
+seeds_proto() {
+    python3 - "$1" <<'PY'
 import os, struct, sys
 d = sys.argv[1]
 def w(name, b): open(os.path.join(d, name), "wb").write(b)
@@ -37,14 +53,85 @@ ack = bytes([0x41]) + struct.pack("<HI", 1, 5)
 nak = bytes([0x42]) + struct.pack("<H", 0)
 w("tx-packets", pkts(192, [hello, ack, nak, bytes([0x43, 0, 0, 0, 0]), bytes([0x45]), bytes([0x44, 0])]))
 PY
-"$F" -max_total_time="$SECS" -max_len=4096 -timeout=10 -artifact_prefix="$X/" \
-    -print_final_stats=1 "$C" >"$B/fuzz.log" 2>&1
-rc=$?
-tail -5 "$B/fuzz.log"
-if [ "$rc" = 0 ]; then
-    echo "fuzz: 1 passed, 0 failed"
-else
-    grep -E "ERROR|SUMMARY|artifact" "$B/fuzz.log" | head -5
-    echo "fuzz: 0 passed, 1 failed"
-    exit 1
-fi
+}
+
+seeds_scene() {
+    cp scenes/*.scn "$1/"
+    python3 - "$1" <<'PY'
+import contextlib, io, os, sys
+d = sys.argv[1]
+sys.path.insert(0, "tools")
+import mkscenes  # the same scenes as `mkscenes.py hard`, `random N`, `grid N`
+with contextlib.redirect_stdout(io.StringIO()):
+    mkscenes.hard_cases(d)
+    for r in range(1, 9):
+        mkscenes.random_scene(r, os.path.join(d, "random%d.scn" % r))
+    for n in (1, 4, 16, 64, 256):
+        mkscenes.grid(n, os.path.join(d, "grid%d.scn" % n))
+H = "senko 1\n"
+L = "lamp L from 0 0 3 to 1 0 3 intensity 100 color 1 0.9 0.8\n"
+T = ("polyhedron t color 0.5 0.5 0.5\n  v 0 0 0\n  v 1 0 0\n  v 0 1 0\n  v 0 0 1\n"
+     "  f 1 2 3\n  f 1 4 2\n  f 1 3 4\n  f 2 4 3\n")
+small = {
+    "min": H + "end\n",
+    "all": H + "camera eye 1 -3 2 look 0 0 0 fov 50\nexposure 300\ngamma 2.2\nambient 5\n"
+           "background 10 20 30\n" + L + "box b min 0 0 0 max 1 1 1 color 0.5 0.6 0.7\n" + T + "end\n",
+    "ccw": H + L + T.replace("f 1 2 3", "f 3 2 1") + "end\n",
+    "core": "#core 4200\n" + H + L + T * 3 + "end\n",
+    "round": H + L + "box b min 0.0004 0 0 max 1 1 1 color 1 1 1\nend\n",
+    "numbers": H + "exposure 1e3\nambient .5\ngamma +2E-1\n" + L + "end\n",
+    "crlf": (H + L + "box b min 0 0 0 max 1 1 1 color 1 1 1 # c\nend\n").replace("\n", "\r\n"),
+}
+for k, v in small.items():
+    open(os.path.join(d, "small-" + k + ".scn"), "w").write(v)
+PY
+}
+
+for t in $TARGETS; do
+    F=$B/fuzz-$t
+    if [ ! -x "$F" ]; then
+        echo "fuzz: $F is not built (make BUILD=$B $F needs clang with libFuzzer)"
+        fail=$((fail + 1))
+        continue
+    fi
+    W=$B/fuzz-corpus-$t
+    S=$B/fuzz-seeds-$t
+    C=tests/fuzz/$t
+    rm -rf "$S"
+    mkdir -p "$W" "$S" "$C"
+    seeds_$t "$S"
+    opts="-max_len=4096 -timeout=10 -print_final_stats=1 -artifact_prefix=$X/$t-"
+    [ "$t" = scene ] && opts="$opts -dict=tests/fuzz/scene.dict"
+    log=$B/fuzz-$t.log
+    # shellcheck disable=SC2086
+    "$F" $opts -max_total_time="$SECS" "$W" "$C" "$S" >"$log" 2>&1
+    rc=$?
+    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    secs=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+    last=$(grep -E "^#[0-9]+[[:space:]].*cov: " "$log" | tail -1)
+    cov=$(echo "$last" | sed -n 's/.* cov: \([0-9]*\).*/\1/p')
+    ft=$(echo "$last" | sed -n 's/.* ft: \([0-9]*\).*/\1/p')
+    corp=$(echo "$last" | sed -n 's/.* corp: \([0-9]*\/[0-9a-zA-Z]*\).*/\1/p')
+    inited=$(grep -E "INITED" "$log" | head -1 | sed -n 's/.* cov: \([0-9]*\).*/\1/p')
+    echo "fuzz-$t: ${runs:-?} runs in $SECS s (${secs:-?}/s), coverage ${inited:-?} -> ${cov:-?} edges," \
+         "${ft:-?} features, corpus ${corp:-?}"
+    json="$json${json:+,}
+ \"$t\": {\"seconds\": $SECS, \"runs\": ${runs:-0}, \"exec_per_s\": ${secs:-0}, \"cov_start\": ${inited:-0}, \"cov\": ${cov:-0}, \"ft\": ${ft:-0}, \"ok\": $([ "$rc" = 0 ] && echo true || echo false)}"
+    if [ "$rc" = 0 ]; then
+        pass=$((pass + 1))
+    else
+        fail=$((fail + 1))
+        grep -E "ERROR|SUMMARY|artifact|fuzz_scene:|abort" "$log" | head -8
+    fi
+    if [ "${FUZZ_MERGE:-0}" = 1 ] && [ "$rc" = 0 ]; then
+        M=$B/fuzz-merge-$t
+        rm -rf "$M"
+        mkdir -p "$M"
+        "$F" -merge=1 -max_len=4096 "$M" "$C" "$S" "$W" >"$B/fuzz-merge-$t.log" 2>&1 &&
+            rm -rf "$C" && mv "$M" "$C" &&
+            echo "fuzz-$t: merged into $C: $(ls "$C" | wc -l) inputs, $(du -sk "$C" | cut -f1) KB"
+    fi
+done
+printf '{%s\n}\n' "$json" >"$B/fuzz.json"
+echo "fuzz: $pass passed, $fail failed"
+[ "$fail" = 0 ]
