@@ -28,10 +28,10 @@
 #include "proto.h"
 
 #define RX_SLOTS 64
-#define RX_HELLO_MS 500
+#define RX_HELLO_MS 200
 #define RX_REHELLO_MS 8000     /* silent this long in a session: say HELLO again */
 #define RX_KEEPALIVE_MS 1000
-#define RX_NAK_MS 50
+#define RX_NAK_MS 20
 
 struct rx_slot {
     uint16_t len;

@@ -344,8 +344,14 @@ static void tx_handle(struct proto_tx *tx, const struct proto_msg *m, uint64_t n
     case PROTO_HELLO:
         if (m->u.hello.version != PROTO_VERSION && m->u.hello.version < 1)
             return;
-        if (tx->st == PROTO_TX_ACTIVE && m->u.hello.nonce == tx->nonce)
-            return; /* a repeat: WELCOME is on its way (retransmitted) */
+        if (tx->st == PROTO_TX_ACTIVE && m->u.hello.nonce == tx->nonce) {
+            /* a repeat: the host has no WELCOME yet (it would not repeat
+             * itself otherwise) -- resend it now, not after its timer */
+            struct tx_slot *w = &tx->slots[0];
+            if (tx->una == 0 && tx->next > 0 && !w->acked && w->tries)
+                w->nak = 1;
+            return;
+        }
         tx_start_session(tx, m->u.hello.nonce, m->u.hello.caps, m->u.hello.window, now);
         return;
     default:
@@ -698,8 +704,6 @@ size_t proto_tx_poll(struct proto_tx *tx, uint64_t now, uint8_t *out, size_t cap
      * well within a round trip (the line would idle anyway; on a lossy
      * line this keeps a lost head of the window from stalling it) */
     uint64_t late = (uint64_t)(tx->srtt + 2 * tx->rttvar + 5);
-    if (late < (uint64_t)tx->rto / 2)
-        late = (uint64_t)tx->rto / 2;
     for (uint16_t s = tx->una; s != tx->next; s++) {
         struct tx_slot *sl = &tx->slots[s % TX_SLOTS];
         if (sl->acked || now - sl->sent_ms < late)

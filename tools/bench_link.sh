@@ -13,8 +13,10 @@
 #          and the unthrottled throughput (time from attach to verified).
 # Time per frame at emulated 9600 and 115,200 baud is *computed* from the
 # late wire bytes (10 bit times a byte, 8N1); one scene is also measured at
-# 115,200 baud to check the computation.  Goodput under line noise: late
-# attach with --line-noise at BER 1e-4 and 1e-3 (+ byte drops), unthrottled.
+# 115,200 baud to check the computation.  Line noise (fig7a, late attach,
+# unthrottled): BER 1e-4 to 1e-2 with byte drops, seeds 1-10 at the issue's
+# target BER 3e-3 + drops 1e-3 (BENCH_NOISE_SEEDS), and the same lines with the
+# FEC off (SENKO_LINK_FEC=off); each frame compared with the machine's own.
 # Prints a table; writes the JSON object to OUT.json (default BUILD/bench_link.json).
 set -u
 B=${1:-build}
@@ -36,19 +38,31 @@ def log(*a):
 def freeport():
     s = socket.socket(); s.bind(("127.0.0.1", 0)); p = s.getsockname()[1]; s.close(); return p
 
-def host(args, timeout):
+def host(args, timeout, env=None):
     st = os.path.join(TMP, "stats.json")
     if os.path.exists(st): os.remove(st)
     t0 = time.time()
     p = subprocess.run([HOST, "-q", "--stats", st] + args, stderr=subprocess.PIPE,
-                       text=True, timeout=timeout)
+                       text=True, timeout=timeout, env=env)
     dt = time.time() - t0
     if p.returncode != 0 or not os.path.exists(st):
         raise RuntimeError("senko-host exit %d: %s" % (p.returncode, p.stderr.strip()[-300:]))
     with open(st) as f:
         s = json.load(f)
     s["wall_s"] = dt
+    s["stderr"] = p.stderr
     return s
+
+def pixels(path):
+    """The pixel bytes of a binary PPM (P6)."""
+    d = open(path, "rb").read()
+    f, i = [], 2
+    while len(f) < 3:
+        while d[i:i+1].isspace(): i += 1
+        j = i
+        while not d[j:j+1].isspace(): j += 1
+        f.append(int(d[i:j])); i = j
+    return d[i+1:]
 
 def render_time(scene):
     t0 = time.time()
@@ -58,20 +72,21 @@ def render_time(scene):
         raise RuntimeError("senko-emu exit %d: %s" % (p.returncode, p.stderr.strip()[-200:]))
     return time.time() - t0
 
-def late(scene, render_s, emu_extra=(), timeout=600):
+def late(scene, render_s, emu_extra=(), timeout=600, env=None, out=None):
     """Serve TCP, wait for the render, attach: the whole frame memory once."""
     port = freeport()
     spec = "tcp:127.0.0.1:%d" % port
     e = subprocess.Popen([EMU, scene, "--link", spec] + list(emu_extra),
-                         stderr=subprocess.DEVNULL)
+                         stderr=subprocess.PIPE, text=True, env=env)
     try:
         time.sleep(render_s * 1.3 + 0.5)
-        s = host(["--link", spec, "--timeout", "60"], timeout)
+        s = host(["--link", spec, "--timeout", "60"] + (["-o", out] if out else []), timeout, env)
     finally:
         try:
             e.wait(timeout=20)
         except subprocess.TimeoutExpired:
             e.kill(); e.wait()
+    s["emu_stderr"] = e.stderr.read() if e.stderr else ""
     return s
 
 scenes = sorted(glob.glob("scenes/*.scn"))
@@ -129,27 +144,80 @@ if rows:
     except (RuntimeError, subprocess.TimeoutExpired) as ex:
         log("\nmeasured at 115200: failed: %s" % ex)
 
-    # goodput under noise
-    log("\n| line noise (%s, late attach, unthrottled) | wire bytes | NAKs sent | bad packets | time | goodput (pixel bytes/s) | wire overhead vs clean |" % name)
-    log("|---|---:|---:|---:|---:|---:|---:|")
+# ---- line noise: the targets of issue 13 (docs/protocol.md section 4) --------
+# fig7a (the issue's scene), late attach over TCP, unthrottled.  Targets: at
+# BER 3e-3 with drops 1e-3 every seed 1-10 delivers a bit-identical frame
+# within 5x the clean run's wire bytes and in under 10 s; at BER 1e-2 (with
+# drops 1e-3) the machine is never called garbage and the frame arrives.
+# Also the same lines with the FEC off (SENKO_LINK_FEC=off: the ARQ and the
+# adaptive packet size alone), to show what the FEC is for.
+NOISE_SEEDS = int(os.environ.get("BENCH_NOISE_SEEDS", "10"))
+nr = dict(rows)
+nsc = "fig7a" if "fig7a" in nr else (min(rows, key=lambda t: t[1]["frame_wire_bytes"])[0] if rows else None)
+if nsc:
+    sc = "scenes/%s.scn" % nsc
+    ref = pixels(os.path.join(TMP, "ref.ppm")) if render_time(sc) >= 0 else b""
+    log("\n| line noise (%s, late attach over TCP, unthrottled) | FEC | seeds | frames bit-identical | wire bytes (worst) | x clean | time (worst) | bad blocks | NAKs |" % nsc)
+    log("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     res["noise"] = []
-    for ber, drop, seeds in (("0", "0", (1,)), ("1e-4", "1e-4", (1, 2)), ("1e-3", "1e-3", (1,))):
+    clean_bytes = None
+    cases = [("0", "0", (1,), None, 60), ("1e-4", "1e-4", (1, 2), None, 60),
+             ("1e-3", "1e-3", (1, 2), None, 60),
+             ("3e-3", "1e-3", tuple(range(1, NOISE_SEEDS + 1)), None, 60),
+             ("1e-2", "1e-3", tuple(range(1, min(NOISE_SEEDS, 5) + 1)), None, 120),
+             ("1e-2", "0", (1,), None, 120),
+             ("0", "0", (1,), "off", 60), ("1e-3", "1e-3", (1,), "off", 150),
+             ("3e-3", "1e-3", (1,), "off", 150)]
+    targets = {}
+    for ber, drop, seeds, fec, tmo in cases:
+        env = dict(os.environ)
+        env.pop("SENKO_LINK_FEC", None)
+        if fec:
+            env["SENKO_LINK_FEC"] = fec
+        got = []
         for seed in seeds:
             extra = [] if ber == "0" else ["--line-noise", "ber=%s,drop=%s,seed=%d" % (ber, drop, seed)]
+            outp = os.path.join(TMP, "noise.ppm")
+            if os.path.exists(outp): os.remove(outp)
+            g = {"ber": float(ber), "drop": float(drop), "seed": seed, "fec": fec or "auto"}
             try:
-                m = late(sc, r["render_s"], extra, timeout=300)
+                m = late(sc, max(r["render_s"] for n, r in rows if n == nsc), extra, timeout=tmo,
+                         env=env, out=outp)
+                t = max(m["first_frame_ms"], 1) / 1000.0
+                g.update({"ok": True, "wire_bytes": m["first_frame_bytes_in"], "naks": m["naks"],
+                          "bad_packets": m["pkts_bad"], "s": round(t, 3), "wall_s": round(m["wall_s"], 2),
+                          "identical": os.path.exists(outp) and pixels(outp) == ref,
+                          "garbage": "garbage" in m["stderr"] + m["emu_stderr"]})
             except (RuntimeError, subprocess.TimeoutExpired) as ex:
-                log("| ber=%s drop=%s seed=%d | failed: %s |" % (ber, drop, seed, ex)); continue
-            t = max(m["first_frame_ms"], 1) / 1000.0
-            g = {"ber": float(ber), "drop": float(drop), "seed": seed,
-                 "wire_bytes": m["first_frame_bytes_in"], "naks": m["naks"],
-                 "bad_packets": m["pkts_bad"], "s": round(t, 3),
-                 "goodput_Bps": round(FRAME / t),
-                 "overhead": round(m["first_frame_bytes_in"] / max(r["frame_wire_bytes"], 1), 3)}
+                g.update({"ok": False, "error": str(ex)[-200:], "identical": False,
+                          "garbage": "garbage" in str(ex)})
+            got.append(g)
             res["noise"].append(g)
-            log("| ber=%s drop=%s seed=%d | %d | %d | %d | %.3f s | %.2f MB/s | %.3fx |" % (
-                ber, drop, seed, g["wire_bytes"], g["naks"], g["bad_packets"], t,
-                g["goodput_Bps"] / 1e6, g["overhead"]))
+        ok = [g for g in got if g["ok"]]
+        if ber == "0" and not fec and ok:
+            clean_bytes = ok[0]["wire_bytes"]
+        wb = max((g["wire_bytes"] for g in ok), default=0)
+        ws = max((g["s"] for g in ok), default=0)
+        ident = sum(1 for g in got if g["identical"])
+        xc = (wb / clean_bytes) if clean_bytes and wb else 0
+        fail = [g for g in got if not g["ok"]]
+        log("| ber=%s drop=%s | %s | %d | %d of %d | %d | %.2fx | %s | %d | %d |" % (
+            ber, drop, fec or "auto", len(seeds), ident, len(seeds), wb, xc,
+            ("%.2f s" % ws) + (" (%d not within %d s)" % (len(fail), tmo) if fail else ""),
+            max((g["bad_packets"] for g in ok), default=0), max((g["naks"] for g in ok), default=0)))
+        if not fec and ber == "3e-3":
+            targets["ber3e-3_drop1e-3_all_seeds_identical"] = ident == len(seeds)
+            targets["ber3e-3_drop1e-3_worst_x_clean_bytes"] = round(xc, 2)
+            targets["ber3e-3_drop1e-3_worst_s"] = ws
+            targets["ber3e-3_drop1e-3_met"] = ident == len(seeds) and 0 < xc <= 5 and ws < 10
+        if not fec and ber == "1e-2" and drop != "0":
+            targets["ber1e-2_frames_arrive"] = ident == len(seeds)
+            targets["ber1e-2_never_garbage"] = not any(g["garbage"] for g in got)
+    res["noise_targets"] = targets
+    log("\n| noise target | measured |")
+    log("|---|---|")
+    for k, v in targets.items():
+        log("| %s | %s |" % (k, v))
 
 os.makedirs(os.path.dirname(os.path.abspath(OUT)), exist_ok=True)
 with open(OUT, "w") as f:
