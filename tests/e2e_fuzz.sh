@@ -6,10 +6,8 @@
 # libFuzzer the targets cannot be built: then this says so and passes nothing.
 set -u
 B=${1:-build}
-for t in proto scene; do
-    if [ ! -x "$B/fuzz-$t" ]; then
-        make --no-print-directory BUILD="$B" "$B/fuzz-$t" >"$B/fuzz-build-$t.log" 2>&1
-    fi
+for t in proto scene; do   # (make: a target older than its sources is rebuilt)
+    make --no-print-directory BUILD="$B" "$B/fuzz-$t" >"$B/fuzz-build-$t.log" 2>&1
 done
 if [ ! -x "$B/fuzz-proto" ] && [ ! -x "$B/fuzz-scene" ]; then
     echo "e2e_fuzz: clang libFuzzer unavailable (see $B/fuzz-build-*.log); skipped"
