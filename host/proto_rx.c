@@ -361,7 +361,11 @@ void proto_rx_feed(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t now
     }
     if (rx->need_ack)
         rx_ack(rx, now);
-    if (!rx->ever_good && rx->first_byte &&
+    /* garbage: not one packet of the machine's, and nothing that even
+     * looks like our protocol -- blocks whose header decoded but whose data
+     * the line broke are a machine on a bad line, not garbage (unless they
+     * are our own, come back) */
+    if (!rx->ever_good && rx->first_byte && (rx->st.echoes || !(rx->df.good + rx->df.bad)) &&
         (rx->bytes_since_good >= (uint64_t)rx->cfg.garbage_bytes ||
          now - rx->first_byte >= (uint64_t)rx->cfg.garbage_ms)) {
         rx->failed = 1;

@@ -455,7 +455,7 @@ void proto_tx_feed(struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t now
         }
     }
     /* pure garbage: never a valid packet on this connection */
-    if (!tx->ever_good && tx->first_byte &&
+    if (!tx->ever_good && tx->first_byte && (tx->st_.echoes || !(tx->df.good + tx->df.bad)) &&
         (tx->bytes_since_good >= (uint64_t)tx->cfg.garbage_bytes ||
          now - tx->first_byte >= (uint64_t)tx->cfg.garbage_ms)) {
         tx->st = PROTO_TX_GARBAGE;

@@ -205,8 +205,10 @@ int xp_connected(const struct xport *x)
     if (x->fd < 0)
         return 0;
     if (x->ops->accept == xpi_pty_accept) {
+        /* no slave: gone -- but not while its last bytes (an ACK, BYE) wait
+         * to be read: they say whether it left holding the final frame */
         short rev;
-        if (xpi_poll1(x->fd, POLLIN, 0, &rev) > 0 && (rev & POLLHUP))
+        if (xpi_poll1(x->fd, POLLIN, 0, &rev) > 0 && (rev & POLLHUP) && !(rev & POLLIN))
             return 0;
     }
     return 1;

@@ -1055,6 +1055,35 @@ static void test_proto_rx_garbage_is_an_error(void **state)
     sim_free(s);
 }
 
+/* A machine on a line that breaks every block's data but not its header
+ * is a machine on a bad line, not garbage: no "garbage on the line" (the
+ * silence time-out still applies); the same bytes without the headers are
+ * garbage within 16 KB. */
+static void test_proto_rx_broken_blocks_are_not_garbage(void **state)
+{
+    (void)state;
+    struct sim *s = sim_new(0, 0, 0, 12, 3);
+    uint8_t p[200], w[PROTO_WIRE_MAX(200)];
+    memset(p, 0x83, sizeof p);
+    size_t fed = 0;
+    for (int i = 0; i < 400; i++) {          /* 85 KB in 4 s */
+        size_t wl = proto_frame_encode(p, sizeof p, 0, 0, w, sizeof w);
+        w[PROTO_BLOCK_HDR + 7] ^= 0x40;      /* its data broken, its header whole */
+        proto_rx_feed(s->rx, w, wl, s->now);
+        proto_tx_feed(s->tx, w, wl, s->now);
+        fed += wl;
+        s->now += 10;
+        proto_rx_tick(s->rx, s->now);
+    }
+    assert_true(fed > 4 * 16384);
+    assert_int_equal(s->errors, 0);
+    assert_int_not_equal(proto_tx_state(s->tx), PROTO_TX_GARBAGE);
+    struct proto_stats st;
+    proto_rx_stats(s->rx, &st);
+    assert_true(st.pkts_bad >= 400);
+    sim_free(s);
+}
+
 static void test_proto_rx_silence_times_out(void **state)
 {
     (void)state;
@@ -1136,6 +1165,7 @@ int main(void)
         cmocka_unit_test(test_proto_rx_echo_is_not_a_machine),
         cmocka_unit_test(test_proto_tx_ignores_its_own_packets),
         cmocka_unit_test(test_proto_rx_garbage_is_an_error),
+        cmocka_unit_test(test_proto_rx_broken_blocks_are_not_garbage),
         cmocka_unit_test(test_proto_rx_silence_times_out),
         cmocka_unit_test(test_proto_tx_host_silent_is_lost),
         cmocka_unit_test(test_proto_rx_resync_on_bad_checksum),
