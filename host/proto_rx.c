@@ -12,7 +12,7 @@
  *    if the whole code is valid.
  *  - Every feed that brought sequenced packets is answered by one ACK; a
  *    gap or a damaged packet by a NAK for the first missing number (at
- *    most one per 50 ms).
+ *    most one per 20 ms).
  *  - The mirror is cleared at WELCOME: the machine resends every row.
  *  - Only machine packets (type bit 7) are signs of life: our own packets
  *    sent back by an echoing peer reset no timer and count as no good
