@@ -131,6 +131,16 @@ $(BUILD)/fuzz-hw_double.o: tests/hw_double.c tests/hw_double.h firmware/hw.h Mak
 $(BUILD)/fuzz-scene: $(FUZZ_SCENE_SRC) $(BUILD)/fuzz-hw_double.o $(wildcard firmware/*.h) Makefile
 	@mkdir -p $(@D)
 	$(CLANG) $(FUZZ_FLAGS) -Ifirmware -Itests -o $@ $(FUZZ_SCENE_SRC) $(BUILD)/fuzz-hw_double.o
+# the same targets with source-based coverage (FUZZ_COVERAGE=1 sh tools/fuzz.sh: line
+# coverage of the corpus with llvm-cov)
+FUZZ_COV_FLAGS := -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=fuzzer -fprofile-instr-generate \
+	-fcoverage-mapping
+$(BUILD)/fuzz-proto-cov: $(FUZZ_PROTO_SRC) host/proto.h Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_COV_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) -lfec -lpthread
+$(BUILD)/fuzz-scene-cov: $(FUZZ_SCENE_SRC) tests/hw_double.c $(wildcard firmware/*.h) Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_COV_FLAGS) -Ifirmware -Itests -o $@ $(FUZZ_SCENE_SRC) tests/hw_double.c
 
 clean:
 	rm -rf $(BUILD) out

@@ -17,7 +17,8 @@
 # does is replay all of them; new inputs go to BUILD/fuzz-corpus-TARGET/,
 # crashes to BUILD/fuzz-crashes/.  FUZZ_MERGE=1: afterwards, minimise the
 # committed corpus, the seeds and the new inputs into tests/fuzz/TARGET/
-# (libFuzzer -merge=1: only inputs that add coverage stay).
+# (libFuzzer -merge=1: only inputs that add coverage stay).  FUZZ_COVERAGE=1:
+# afterwards, the line coverage all those inputs reach (llvm-cov, per file).
 #
 # Prints per target the executions, the coverage reached (cov: edges, ft:
 # features) and the corpus, writes BUILD/fuzz.json, and ends with
@@ -82,6 +83,11 @@ small = {
     "numbers": H + "exposure 1e3\nambient .5\ngamma +2E-1\n" + L + "end\n",
     "crlf": (H + L + "box b min 0 0 0 max 1 1 1 color 1 1 1 # c\nend\n").replace("\n", "\r\n"),
 }
+# the capacity checks that fit in 4 KB: 65 lamps, a face of 65 vertices
+small["lamps65"] = H + "".join("lamp l%d from 0 0 3 to 1 0 3 intensity 1\n" % i for i in range(65)) + "end\n"
+small["face65"] = (H + L + "polyhedron p color 1 1 1\n" +
+                   "".join("  v %d 0 0\n" % i for i in range(65)) +
+                   "  f " + " ".join(str(i + 1) for i in range(65)) + "\nend\n")
 for k, v in small.items():
     open(os.path.join(d, "small-" + k + ".scn"), "w").write(v)
 PY
@@ -122,6 +128,16 @@ for t in $TARGETS; do
     else
         fail=$((fail + 1))
         grep -E "ERROR|SUMMARY|artifact|fuzz_scene:|abort" "$log" | head -8
+    fi
+    if [ "${FUZZ_COVERAGE:-0}" = 1 ] && make --no-print-directory BUILD="$B" "$F-cov" >/dev/null 2>&1; then
+        # line coverage of everything the run saw (llvm-cov), per source file
+        rm -f "$B/fuzz-$t.profraw"
+        LLVM_PROFILE_FILE="$B/fuzz-$t.profraw" "$F-cov" -runs=0 -max_len=4096 "$W" "$C" "$S" \
+            >/dev/null 2>&1
+        llvm-profdata merge -o "$B/fuzz-$t.profdata" "$B/fuzz-$t.profraw" 2>/dev/null &&
+            llvm-cov report "$F-cov" -instr-profile="$B/fuzz-$t.profdata" 2>/dev/null |
+            grep -E "^(host|firmware)/[a-z_]+\.c " |
+            awk -v t="$t" '{ printf "fuzz-%s coverage: %-22s lines %s, functions %s, regions %s\n", t, $1, $(NF-3), $(NF-6), $4 }'
     fi
     if [ "${FUZZ_MERGE:-0}" = 1 ] && [ "$rc" = 0 ]; then
         M=$B/fuzz-merge-$t
