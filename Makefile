@@ -115,13 +115,19 @@ fuzz: deps
 FUZZ_TARGETS := $(BUILD)/fuzz-proto $(BUILD)/fuzz-scene
 FUZZ_FLAGS := -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined \
 	-fno-sanitize-recover=undefined
-FUZZ_PROTO_SRC := tests/fuzz_proto.c host/proto_crc.c host/proto_frame.c host/proto_msg.c \
+FUZZ_PROTO_SRC := tests/fuzz_proto.c host/proto_frame.c host/proto_msg.c \
 	host/proto_line.c host/proto_rx.c host/proto_tx.c
 FUZZ_SCENE_SRC := tests/fuzz_scene.c firmware/scene.c firmware/lex.c \
 	firmware/core.c firmware/io.c firmware/fixed.c
-$(BUILD)/fuzz-proto: $(FUZZ_PROTO_SRC) host/proto.h Makefile
+# (the CRC, a table loop without decisions, is built without coverage hooks:
+# they were a third of the target's time)
+$(BUILD)/fuzz-proto_crc.o: host/proto_crc.c host/proto.h Makefile
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) -lfec -lpthread
+	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+		-Ihost -c -o $@ $<
+$(BUILD)/fuzz-proto: $(FUZZ_PROTO_SRC) $(BUILD)/fuzz-proto_crc.o host/proto.h Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) $(BUILD)/fuzz-proto_crc.o -lfec -lpthread
 # (the hw.h double is the harness, not the target: sanitized, but without
 # coverage hooks, so that filling a fresh 48 kW core costs microseconds)
 $(BUILD)/fuzz-hw_double.o: tests/hw_double.c tests/hw_double.h firmware/hw.h Makefile
@@ -137,7 +143,7 @@ FUZZ_COV_FLAGS := -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=fuzzer -fprofile-inst
 	-fcoverage-mapping
 $(BUILD)/fuzz-proto-cov: $(FUZZ_PROTO_SRC) host/proto.h Makefile
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_COV_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) -lfec -lpthread
+	$(CLANG) $(FUZZ_COV_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) host/proto_crc.c -lfec -lpthread
 $(BUILD)/fuzz-scene-cov: $(FUZZ_SCENE_SRC) tests/hw_double.c $(wildcard firmware/*.h) Makefile
 	@mkdir -p $(@D)
 	$(CLANG) $(FUZZ_COV_FLAGS) -Ifirmware -Itests -o $@ $(FUZZ_SCENE_SRC) tests/hw_double.c

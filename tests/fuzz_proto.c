@@ -83,7 +83,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
     /* the sender codes its own blocks at level 0 (coding is no attack
      * surface, and it would be most of the time); what it receives is
      * coded at every level by feed_packet */
-    struct proto_tx_cfg tc = { fz_line, NULL, 8, 0, 0, 0, 0, -1 }; /* window 8: less to build per ACK */
+    /* window 8, packets of at most 160 bytes: less to build per ACK */
+    struct proto_tx_cfg tc = { fz_line, NULL, 8, 160, 0, 0, 0, -1 };
     /* one receiver and one sender for the whole campaign, made as new for
      * every input (a fresh megabyte each time costs 4 ms in page faults) */
     static struct proto_rx *rx0;
@@ -140,7 +141,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
                 proto_rx_tick(rx, t);
             if (tx) {
                 uint8_t out[512];
-                while (proto_tx_poll(tx, t, out, sizeof out) > 0)
+                /* what the sender does next (at most 16 polls: enough for
+                 * its window, not a frame's worth per input packet) */
+                for (int k = 0; k < 16 && proto_tx_poll(tx, t, out, sizeof out) > 0; k++)
                     ;
             }
         }

@@ -25,6 +25,21 @@ static void test_proto_crc32_check_value(void **state)
     assert_int_equal(proto_crc32("123456789", 9), 0xCBF43926u);
     assert_int_equal(proto_crc32("", 0), 0);
     assert_int_equal(proto_crc32("a", 1), 0xE8B7BE43u);
+    /* eight bytes a step gives what one bit at a time gives, for every
+     * length and alignment */
+    static uint8_t b[300];
+    for (int i = 0; i < 300; i++)
+        b[i] = (uint8_t)(i * 131 + 7);
+    for (size_t off = 0; off < 9; off++)
+        for (size_t n = 0; n + off <= 300; n += 1 + n / 7) {
+            uint32_t want = 0xFFFFFFFFu;
+            for (size_t i = 0; i < n; i++) {
+                want ^= b[off + i];
+                for (int k = 0; k < 8; k++)
+                    want = (want & 1) ? (want >> 1) ^ 0xEDB88320u : want >> 1;
+            }
+            assert_int_equal(proto_fcs32(PROTO_FCS32_INIT, b + off, n), want);
+        }
 }
 
 static void test_proto_fcs16_check_value(void **state)
