@@ -16,8 +16,8 @@
 # that raised coverage, minimised) and the seeds, so the first thing every run
 # does is replay all of them; new inputs go to BUILD/fuzz-corpus-TARGET/,
 # crashes to BUILD/fuzz-crashes/.  FUZZ_MERGE=1: afterwards, minimise the
-# committed corpus, the seeds and the new inputs into tests/fuzz/TARGET/
-# (libFuzzer -merge=1: only inputs that add coverage stay).  FUZZ_COVERAGE=1:
+# committed corpus and the new inputs into tests/fuzz/TARGET/ (libFuzzer
+# -merge=1 over the seeds: only inputs that add edges to them stay).  FUZZ_COVERAGE=1:
 # afterwards, the line coverage all those inputs reach (llvm-cov, per file).
 #
 # Prints per target the executions, the coverage reached (cov: edges, ft:
@@ -140,12 +140,20 @@ for t in $TARGETS; do
             awk -v t="$t" '{ printf "fuzz-%s coverage: %-22s lines %s, functions %s, regions %s\n", t, $1, $(NF-3), $(NF-6), $4 }'
     fi
     if [ "${FUZZ_MERGE:-0}" = 1 ] && [ "$rc" = 0 ]; then
+        # the seeds go in first, so that only what adds to them is kept;
+        # then they go (they are regenerated every run)
         M=$B/fuzz-merge-$t
         rm -rf "$M"
         mkdir -p "$M"
-        "$F" -merge=1 -max_len=4096 "$M" "$C" "$S" "$W" >"$B/fuzz-merge-$t.log" 2>&1 &&
-            rm -rf "$C" && mv "$M" "$C" &&
-            echo "fuzz-$t: merged into $C: $(ls "$C" | wc -l) inputs, $(du -sk "$C" | cut -f1) KB"
+        cp "$S"/* "$M/"
+        # (-use_counters=0: an input stays for the edges it adds, not for
+        # hitting one more often: a few dozen files instead of hundreds)
+        if "$F" -merge=1 -use_counters=0 -max_len=4096 "$M" "$C" "$W" >"$B/fuzz-merge-$t.log" 2>&1; then
+            for f in "$S"/*; do rm -f "$M/$(basename "$f")"; done
+            rm -rf "$C" && mv "$M" "$C"
+            echo "fuzz-$t: merged into $C: $(ls "$C" | wc -l) inputs," \
+                 "$(cat "$C"/* 2>/dev/null | wc -c) bytes"
+        fi
     fi
 done
 printf '{%s\n}\n' "$json" >"$B/fuzz.json"
