@@ -4,8 +4,9 @@
  *   0..63   the raw byte stream into a proto_rx (block search, Reed-Solomon
  *           decoding, FCS, parser, reorder buffer, mirror) -- mostly
  *           garbage, as from a bad line;
- *   64..127 the rest is a list of packets [len][bytes...], each framed into
- *           a correct block after a valid WELCOME, so that the fuzzer reaches
+ *   64..127 the rest is a list of packets [len][damage][bytes...], each
+ *           framed into a block (then damaged as fz_damage says: 0 none)
+ *           after a valid WELCOME, so that the fuzzer reaches
  *           the message parser, the ARQ and the line decoder;
  *   128..191 proto_line_decode on the rest (n from the next byte);
  *   192..255 the same packets into a machine's proto_tx (HELLO, ACK, NAK...).
@@ -46,12 +47,27 @@ static void fz_line(void *ctx, int y, uint8_t *rgb)
 
 static uint8_t wire[PROTO_WIRE_MAX(PROTO_PKT_MAX)];
 
-static void feed_packet(struct proto_rx *rx, struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t t)
+/* The line's damage to one block, from one byte c of the input: c & 31
+ * bytes changed, spread with a stride from c >> 5, anywhere in the block
+ * (sync, header, data, parity), so that the fuzzer reaches the repairs of
+ * both codes and the blocks beyond repair. */
+static void fz_damage(uint8_t *w, size_t wl, uint8_t c)
+{
+    size_t pos = (size_t)c * 7u % wl, step = 1u + (size_t)(c >> 5) * 11u;
+    for (unsigned k = 0; k < (c & 31u); k++) {
+        w[pos] ^= (uint8_t)(0x5Au + k * 37u) | 1u;
+        pos = (pos + step) % wl;
+    }
+}
+
+static void feed_packet(struct proto_rx *rx, struct proto_tx *tx, const uint8_t *p, size_t n,
+                        uint8_t damage, uint64_t t)
 {
     /* the level and hint from the packet's length: every level gets its turn */
     size_t w = proto_frame_encode(p, n, (int)(n % PROTO_FEC_LEVELS), (int)(n % 5), wire, sizeof wire);
     if (!w)
         return;
+    fz_damage(wire, w, damage);
     if (rx)
         proto_rx_feed(rx, wire, w, t);
     if (tx)
@@ -123,7 +139,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
             w.u.welcome.width = PROTO_W;
             w.u.welcome.height = PROTO_H;
             size_t pl = proto_msg_build(&w, p, sizeof p);
-            feed_packet(rx, NULL, p, pl, t);
+            feed_packet(rx, NULL, p, pl, 0, t);
         } else {
             proto_tx_frame_begin(tx, 1);
             proto_tx_touch_all(tx);
@@ -131,10 +147,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
         size_t i = 0;
         while (i < n) {
             size_t len = d[i++];
+            uint8_t damage = i < n ? d[i++] : 0;
             if (len > n - i)
                 len = n - i;
             if (len)
-                feed_packet(rx, tx, d + i, len, t);
+                feed_packet(rx, tx, d + i, len, damage, t);
             i += len;
             t += 3;
             if (rx)

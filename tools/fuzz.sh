@@ -37,7 +37,9 @@ seeds_proto() {
 import os, struct, sys
 d = sys.argv[1]
 def w(name, b): open(os.path.join(d, name), "wb").write(b)
-def pkts(mode, ps): return bytes([mode]) + b"".join(bytes([len(p)]) + p for p in ps)
+def pkts(mode, ps, dmg=()):   # [len][damage][bytes]
+    dmg = list(dmg) + [0] * len(ps)
+    return bytes([mode]) + b"".join(bytes([len(p), dmg[i]]) + p for i, p in enumerate(ps))
 seq = lambda t, s, body: bytes([t]) + struct.pack("<H", s) + body
 line_raw = seq(0x83, 1, struct.pack("<HHHB", 10, 0, 4, 0) + bytes(range(12)))
 line_dlt = seq(0x83, 2, struct.pack("<HHHB", 11, 5, 70, 1) + bytes([0xFE, 9, 9, 9, 0x45, 0x80 | 33, 0x88, 0x3F, 0x03]))
@@ -46,6 +48,8 @@ end = seq(0x84, 4, struct.pack("<II", 1, 0x12345678))
 halt = seq(0x85, 5, b"\0")
 w("rx-packets", pkts(64, [begin, line_raw, line_dlt, end, halt]))
 w("rx-reordered", pkts(64, [line_dlt, begin, line_raw, halt, end]))
+w("rx-damaged", pkts(64, [begin, line_raw, line_dlt, end, halt], [3, 16, 17, 0x45, 0xE2]))
+w("tx-damaged", pkts(192, [bytes([0x40]) + b"SNK" + bytes([2, 1, 32]) + struct.pack("<I", 7)], [5]))
 w("rx-garbage", bytes([0]) + os.urandom(600))
 w("rx-syncs", bytes([0]) + b"\x1a\xcf\x1a\xcf\x00\x1a\xcf\xff\x1a" * 20)
 w("line", bytes([128, 40]) + bytes([0xFE, 1, 2, 3, 0x55, 0x20, 0x99, 0x87]))
