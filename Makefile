@@ -30,8 +30,9 @@ FW_CFLAGS := $(FW_OPT) -ffreestanding -fno-builtin -mgeneral-regs-only -fno-stac
 	-fno-strict-aliasing -fno-tree-loop-distribute-patterns -fno-common
 HOST_CFLAGS := -D_GNU_SOURCE $(shell pkg-config --cflags libpng libusb-1.0 sdl2 unicorn 2>/dev/null)
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
-# (libunicorn is not linked: the 68020 opens it when it is first built, emu/cpu_m68k.c)
-LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lpng -lusb-1.0 -lSDL2) -lutil -lpthread -lm -ldl \
+# (libunicorn is not linked: the 68020 opens it when it is first built, emu/cpu_m68k.c;
+# libfec, Phil Karn's Reed-Solomon codes, is the link's forward error correction)
+LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lpng -lusb-1.0 -lSDL2) -lfec -lutil -lpthread -lm -ldl \
 	-Wl,--export-dynamic-symbol=page_collection_lock_m68k \
 	-Wl,--export-dynamic-symbol=page_collection_unlock_m68k \
 	-Wl,--export-dynamic-symbol=tb_invalidate_phys_page_fast_m68k
@@ -165,16 +166,46 @@ bench: deps
 	@sh tools/bench.sh $(BUILD)
 
 fuzz: deps
-	@$(MAKE) --no-print-directory $(BUILD)/fuzz
+	@$(MAKE) --no-print-directory $(FUZZ_TARGETS)
 	@sh tools/fuzz.sh $(BUILD)
 
-# libFuzzer target for the host's link decoder (tests/fuzz_proto.c)
-FUZZ_SRC := tests/fuzz_proto.c host/proto_crc.c host/proto_frame.c host/proto_msg.c \
+# libFuzzer targets (clang): the host's link decoder (tests/fuzz_proto.c) and
+# the firmware's scene reader on the hw.h double (tests/fuzz_scene.c)
+FUZZ_TARGETS := $(BUILD)/fuzz-proto $(BUILD)/fuzz-scene
+FUZZ_FLAGS := -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined \
+	-fno-sanitize-recover=undefined
+FUZZ_PROTO_SRC := tests/fuzz_proto.c host/proto_frame.c host/proto_msg.c \
 	host/proto_line.c host/proto_rx.c host/proto_tx.c
-$(BUILD)/fuzz: $(FUZZ_SRC) host/proto.h
+FUZZ_SCENE_SRC := tests/fuzz_scene.c firmware/scene.c firmware/lex.c \
+	firmware/core.c firmware/io.c firmware/fixed.c
+# (the CRC, a table loop without decisions, is built without coverage hooks:
+# they were a third of the target's time)
+$(BUILD)/fuzz-proto_crc.o: host/proto_crc.c host/proto.h Makefile
 	@mkdir -p $(@D)
-	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -Ihost -fsanitize=fuzzer,address,undefined \
-		-fno-sanitize-recover=undefined -o $@ $(FUZZ_SRC) -lpthread
+	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+		-Ihost -c -o $@ $<
+$(BUILD)/fuzz-proto: $(FUZZ_PROTO_SRC) $(BUILD)/fuzz-proto_crc.o host/proto.h Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) $(BUILD)/fuzz-proto_crc.o -lfec -lpthread
+# (the hw.h double is the harness, not the target: sanitized, but without
+# coverage hooks, so that filling a fresh 48 kW core costs microseconds)
+$(BUILD)/fuzz-hw_double.o: tests/hw_double.c tests/hw_double.h firmware/hw.h Makefile
+	@mkdir -p $(@D)
+	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+		-Ifirmware -Itests -c -o $@ $<
+$(BUILD)/fuzz-scene: $(FUZZ_SCENE_SRC) $(BUILD)/fuzz-hw_double.o $(wildcard firmware/*.h) Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_FLAGS) -Ifirmware -Itests -o $@ $(FUZZ_SCENE_SRC) $(BUILD)/fuzz-hw_double.o
+# the same targets with source-based coverage (FUZZ_COVERAGE=1 sh tools/fuzz.sh: line
+# coverage of the corpus with llvm-cov)
+FUZZ_COV_FLAGS := -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=fuzzer -fprofile-instr-generate \
+	-fcoverage-mapping
+$(BUILD)/fuzz-proto-cov: $(FUZZ_PROTO_SRC) host/proto.h Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_COV_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) host/proto_crc.c -lfec -lpthread
+$(BUILD)/fuzz-scene-cov: $(FUZZ_SCENE_SRC) tests/hw_double.c $(wildcard firmware/*.h) Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_COV_FLAGS) -Ifirmware -Itests -o $@ $(FUZZ_SCENE_SRC) tests/hw_double.c
 
 # ---- install -------------------------------------------------------------------
 # make install [PREFIX=/usr/local] [DESTDIR=staging]: the programs, the

@@ -25,6 +25,7 @@
 #include "img.h"
 #include "link.h"
 #include "machine.h"
+#include "xport_spec.h"
 
 /* the 68020's default stack: its measured need (docs/machine.md) and room
  * to grow; the host's is MACH_STACK_DEFAULT */
@@ -151,6 +152,8 @@ static int emu_number(const char *opt, const char *s, unsigned long lo, unsigned
 {
     char *end;
     unsigned long n;
+    if (s[0] == '-' && s[1] >= '0' && s[1] <= '9' && strspn(s + 1, "0123456789") == strlen(s + 1))
+        return emu_bad("%s %s: must be %lu to %lu", opt, s, lo, hi); /* a number, negative */
     if (s[0] < '0' || s[0] > '9')
         return emu_bad("%s %s: not a number", opt, s);
     errno = 0;
@@ -299,6 +302,10 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
             if (emu_number(name, val, 1, (unsigned long)-1, &o->max_events))
                 return 1;
         } else if (!strcmp(name, "--link")) {
+            struct xps spec;
+            char err[400];
+            if (xps_parse(val, XPS_SERVE, &spec, err, sizeof err) != 0)
+                return emu_bad("%s", err);
             o->ser.spec = val;
         } else if (!strcmp(name, "--baud")) {
             unsigned long b;
@@ -533,6 +540,9 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     fprintf(f, "  \"heap_words_limit\": %u,\n", m->cfg.core_words - m->data_base);
     fprintf(f, "  \"heap_words_peak\": %u,\n", mach_heap_peak(m));
     fprintf(f, "  \"heap_words_touched\": %u,\n", m->heap_touched);
+    /* a run that ran out of core: the request that did not fit */
+    fprintf(f, "  \"core_need_words\": %u,\n", emu_measure(m, HW_MK_CORE_NEED));
+    fprintf(f, "  \"core_free_words\": %u,\n", emu_measure(m, HW_MK_CORE_FREE));
     fprintf(f, "  \"core_scene_words\": %u,\n", emu_measure(m, HW_MK_CORE_SCENE));
     fprintf(f, "  \"core_lamp_words\": %u,\n", emu_measure(m, HW_MK_CORE_LAMP));
     fprintf(f, "  \"core_frame_words\": %u,\n", emu_measure(m, HW_MK_CORE_FRAME));

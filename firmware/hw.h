@@ -180,6 +180,9 @@ enum hw_measure {
     HW_MK_GRID_EMIN_HI = 18,
     HW_MK_GRID_EMAX_LO = 19,
     HW_MK_GRID_EMAX_HI = 20,
+    HW_MK_CORE_NEED = 21,      /* core exhausted: words the failed request
+                                  needed (its header included) ... */
+    HW_MK_CORE_FREE = 22,      /* ... and the words that were free */
     HW_MK_COUNT = 32
 };
 

@@ -12,8 +12,14 @@
  *    if the whole code is valid.
  *  - Every feed that brought sequenced packets is answered by one ACK; a
  *    gap or a damaged packet by a NAK for the first missing number (at
- *    most one per 50 ms).
+ *    most one per 20 ms).
  *  - The mirror is cleared at WELCOME: the machine resends every row.
+ *  - Only machine packets (type bit 7) are signs of life: our own packets
+ *    sent back by an echoing peer reset no timer and count as no good
+ *    packet, so the garbage limit ends such a link (PROTO_E_ECHO).
+ *  - Every block we send is at the level the machine's last hint asks for
+ *    (level 3 until it has said, at most fec_max), and carries our own
+ *    hint from what reaches us.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,10 +28,10 @@
 #include "proto.h"
 
 #define RX_SLOTS 64
-#define RX_HELLO_MS 500
+#define RX_HELLO_MS 200
 #define RX_REHELLO_MS 8000     /* silent this long in a session: say HELLO again */
 #define RX_KEEPALIVE_MS 1000
-#define RX_NAK_MS 50
+#define RX_NAK_MS 20
 
 struct rx_slot {
     uint16_t len;
@@ -43,22 +49,20 @@ struct proto_rx {
     uint64_t last_hello, last_good, last_sent, last_nak, first_byte;
     uint64_t bytes_since_good;
     int ever_good, need_ack;
+    int fec_max;               /* highest level we send at (0: none) */
     struct proto_deframer df;
     struct proto_stats st;
     uint8_t row[PROTO_LINE_BYTES];
     uint8_t fb[PROTO_FRAME_BYTES];
 };
 
-struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg)
+/* As new, with the memory it has (rx->slots allocated). */
+static void rx_init(struct proto_rx *rx, const struct proto_rx_cfg *cfg)
 {
-    struct proto_rx *rx = calloc(1, sizeof *rx);
-    if (!rx)
-        return NULL;
-    rx->slots = calloc(RX_SLOTS, sizeof *rx->slots);
-    if (!rx->slots) {
-        free(rx);
-        return NULL;
-    }
+    struct rx_slot *slots = rx->slots;
+    memset(rx, 0, sizeof *rx);
+    memset(slots, 0, RX_SLOTS * sizeof *slots);
+    rx->slots = slots;
     rx->cfg = *cfg;
     if (rx->cfg.silence_ms <= 0)
         rx->cfg.silence_ms = 20000;
@@ -66,9 +70,29 @@ struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg)
         rx->cfg.garbage_ms = 5000;
     if (rx->cfg.garbage_bytes <= 0)
         rx->cfg.garbage_bytes = 16384;
+    rx->fec_max = cfg->fec_max < 0 ? 0 : cfg->fec_max == 0 || cfg->fec_max >= PROTO_FEC_LEVELS
+                                           ? PROTO_FEC_LEVELS - 1 : cfg->fec_max;
     rx->nonce = cfg->nonce;
     proto_deframer_init(&rx->df);
+}
+
+struct proto_rx *proto_rx_new(const struct proto_rx_cfg *cfg)
+{
+    struct proto_rx *rx = malloc(sizeof *rx);
+    if (!rx)
+        return NULL;
+    rx->slots = malloc(RX_SLOTS * sizeof *rx->slots);
+    if (!rx->slots) {
+        free(rx);
+        return NULL;
+    }
+    rx_init(rx, cfg);
     return rx;
+}
+
+void proto_rx_renew(struct proto_rx *rx, const struct proto_rx_cfg *cfg)
+{
+    rx_init(rx, cfg);
 }
 
 void proto_rx_free(struct proto_rx *rx)
@@ -87,15 +111,27 @@ const uint8_t *proto_rx_fb(const struct proto_rx *rx)
 void proto_rx_stats(const struct proto_rx *rx, struct proto_stats *st)
 {
     *st = rx->st;
+    st->fec_corrected = rx->df.corrected;
+}
+
+/* The level we send at: what the machine's last hint asks for (the most
+ * robust one until it has said), within fec_max. */
+static int rx_level(const struct proto_rx *rx)
+{
+    int lv = rx->df.hint ? rx->df.hint - 1 : PROTO_FEC_LEVELS - 1;
+    return lv > rx->fec_max ? rx->fec_max : lv;
 }
 
 static void rx_send(struct proto_rx *rx, const struct proto_msg *m, uint64_t now)
 {
     uint8_t pkt[32], wire[PROTO_WIRE_MAX(32)];
+    int lv = rx_level(rx);
     size_t n = proto_msg_build(m, pkt, sizeof pkt);
-    size_t w = n ? proto_frame_encode(pkt, n, wire, sizeof wire) : 0;
+    size_t w = n ? proto_frame_encode(pkt, n, lv, proto_deframe_hint(&rx->df), wire, sizeof wire) : 0;
     if (!w)
         return;
+    rx->st.fec_level = (uint32_t)lv;
+    rx->st.fec_blocks[lv]++;
     rx->st.bytes_out += w;
     rx->last_sent = now;
     rx->cfg.out(rx->cfg.ctx, wire, w);
@@ -256,11 +292,16 @@ static void rx_packet(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t 
         rx->st.pkts_bad++;
         return;
     }
+    if (!PROTO_IS_TO_HOST(m.type)) {
+        /* a host's packet -- ours, come back: an echo, not a sign of life */
+        rx->st.echoes++;
+        return;
+    }
     rx->st.pkts_in++;
     rx->ever_good = 1;
     rx->bytes_since_good = 0;
     rx->last_good = now;
-    if (m.type >= 0x40) {
+    if (!PROTO_IS_SEQUENCED(m.type)) {
         if (m.type == PROTO_KEEPALIVE && rx->active)
             rx->need_ack = 1; /* answered by an ACK: the machine hears us */
         return;
@@ -299,28 +340,41 @@ void proto_rx_feed(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t now
     if (rx->failed)
         return;
     rx->st.bytes_in += n;
-    for (size_t i = 0; i < n; i++) {
-        if (!rx->first_byte)
-            rx->first_byte = now ? now : 1;
-        rx->bytes_since_good++;
-        int r = proto_deframe_byte(&rx->df, p[i]);
-        if (r > 0) {
-            rx_packet(rx, rx->df.buf, (size_t)r, now);
-        } else if (r < 0) {
-            rx->st.pkts_bad++;
-            rx_nak(rx, now);
+    if (n && !rx->first_byte)
+        rx->first_byte = now ? now : 1;
+    while (n) {
+        size_t k = proto_deframe_push(&rx->df, p, n);
+        p += k;
+        n -= k;
+        rx->bytes_since_good += k;
+        int r;
+        while ((r = proto_deframe_next(&rx->df)) != 0) {
+            if (r > 0) {
+                rx_packet(rx, rx->df.pkt, (size_t)r, now);
+            } else {
+                rx->st.pkts_bad++;
+                rx_nak(rx, now);
+            }
+            if (rx->failed)
+                return;
         }
-        if (rx->failed)
-            return;
     }
     if (rx->need_ack)
         rx_ack(rx, now);
-    if (!rx->ever_good && rx->first_byte &&
+    /* garbage: not one packet of the machine's, and nothing that even
+     * looks like our protocol -- blocks whose header decoded but whose data
+     * the line broke are a machine on a bad line, not garbage (unless they
+     * are our own, come back) */
+    if (!rx->ever_good && rx->first_byte && (rx->st.echoes || !(rx->df.good + rx->df.bad)) &&
         (rx->bytes_since_good >= (uint64_t)rx->cfg.garbage_bytes ||
          now - rx->first_byte >= (uint64_t)rx->cfg.garbage_ms)) {
         rx->failed = 1;
-        static const char msg[] = "garbage on the line: bytes keep coming but not one valid packet";
-        rx_error(rx, PROTO_E_GARBAGE, msg);
+        if (rx->st.echoes)
+            rx_error(rx, PROTO_E_ECHO, "the peer sends our own packets back (an echo or a loopback, "
+                                       "not a senko machine): not one packet from a machine");
+        else
+            rx_error(rx, PROTO_E_GARBAGE, "garbage on the line: bytes keep coming but not one "
+                                          "valid packet");
     }
 }
 

@@ -21,18 +21,23 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
+#include <sys/stat.h>
 
 #include "proto.h"
 #include "sink.h"
 #include "usb.h"
 #include "xport.h"
+#include "xport_spec.h"
 
 #define HOST_EXIT_OK 0
 #define HOST_EXIT_USAGE 1
 #define HOST_EXIT_LINK 4
 #define HOST_MAX_SINKS 4
 #define HOST_ATTACH_MS 10000      /* default: keep trying to attach this long */
-#define HOST_REATTACH_MS 10000    /* link lost mid-frame: re-attach within this */
+#define HOST_REATTACH_MS 10000    /* link lost: re-attach within this of the last
+                                     valid machine packet */
+#define HOST_BACKOFF_MIN_MS 50    /* between attempts: doubling from this ... */
+#define HOST_BACKOFF_MAX_MS 1000  /* ... to this */
 
 static const char host_usage[] =
 "usage: senko-host [options] --link SPEC\n"
@@ -67,7 +72,8 @@ static const char host_usage[] =
 "  --hold SECONDS   with --window: close it that long after the last frame\n"
 "  --timeout SECONDS  give up when the machine says nothing valid that long\n"
 "                   (default 20); also bounds attaching (default 10)\n"
-"  --stats FILE     link figures as JSON to FILE (- = stdout)\n"
+"  --stats FILE     link figures as JSON to FILE (- = stdout); a FILE that\n"
+"                   cannot be written is a usage error (exit 1)\n"
 "  --progress       draw the progress line even when stderr is not a terminal\n"
 "  -q, --quiet      no progress line\n"
 "  -v, --verbose    say what the link does (attach, resyncs, totals)\n"
@@ -75,7 +81,10 @@ static const char host_usage[] =
 "\n"
 "The progress line (stderr, only on a terminal) shows the frame, rows received,\n"
 "bytes/s, retransmits (asked for by NAK), bad packets and an ETA.  If a tcp/unix/pty/usb link drops\n"
-"mid-frame, senko-host re-attaches and receives the whole frame again.\n"
+"mid-frame, senko-host re-attaches and receives the whole frame again, for up to\n"
+"10 s after the last valid packet from the machine, waiting 50 ms doubling to 1 s\n"
+"between attempts; a peer that closes every connection before a valid packet,\n"
+"or sends back our own packets, is not a machine (exit 4).\n"
 "\n"
 "Exit codes: 0 done, 1 usage, 4 link failure (garbage on the line, the machine\n"
 "gone or silent, a checksum that never matched, a picture that could not be\n"
@@ -86,6 +95,7 @@ struct host {
     const char *link, *out, *stats_path;
     char **cmd;
     int window, hold_ms, frames_wanted, silence_ms, progress, quiet, verbose;
+    int fec_max;           /* SENKO_LINK_FEC (proto_fec_env) */
     /* the link */
     struct xport *x;
     struct proto_rx *rx;
@@ -102,6 +112,12 @@ struct host {
     uint64_t first_frame_ms, first_frame_bytes;
     struct proto_stats acc;   /* totals of earlier sessions (re-attach) */
     unsigned sessions;
+    /* attaching */
+    uint64_t last_valid_ms;   /* the last valid machine packet (or the start) */
+    uint64_t sess_pkts;       /* valid machine packets in this connection */
+    unsigned backoff_ms;      /* wait before the next attempt (0: none yet) */
+    unsigned connects;        /* connections made */
+    unsigned empty_closes;    /* ... that closed before one valid packet */
 };
 
 static volatile sig_atomic_t host_signalled;
@@ -282,24 +298,44 @@ static void host_event(void *ctx, const struct proto_event *ev)
 
 /* ---- the link ---------------------------------------------------------------- */
 
-static int host_is_usb(const char *spec)
+/* Sleep ms, waking for signals. */
+static void host_nap(unsigned ms)
 {
-    return strncmp(spec, "usb", 3) == 0 && (spec[3] == 0 || spec[3] == ':');
+    while (ms && !host_signalled) {
+        unsigned k = ms < 50 ? ms : 50;
+        usleep(k * 1000u);
+        ms -= k;
+    }
 }
 
-/* Attach within deadline_ms, retrying (the machine may not be serving yet,
- * the device may be re-enumerating).  0, or -1 with h->why set. */
-static int host_attach(struct host *h, int deadline_ms)
+/* Attach before the absolute time `deadline`, retrying with a back-off that
+ * doubles from HOST_BACKOFF_MIN_MS to HOST_BACKOFF_MAX_MS (the machine may
+ * not be serving yet, the device may be re-enumerating; a peer that takes
+ * the connection and closes it at once must not be hammered).  The back-off
+ * starts again only after a valid machine packet.  0, or -1 with h->why set. */
+static int host_attach(struct host *h, uint64_t deadline)
 {
     char err[320] = "";
-    uint64_t end = host_now_ms() + (uint64_t)deadline_ms;
     for (;;) {
-        h->x = xp_attach(h->link, 2000, err, sizeof err);
-        if (h->x)
+        uint64_t now = host_now_ms();
+        if (h->backoff_ms) {
+            if (now + h->backoff_ms >= deadline || host_signalled)
+                break;
+            host_nap(h->backoff_ms);
+            now = host_now_ms();
+        }
+        h->backoff_ms = !h->backoff_ms ? HOST_BACKOFF_MIN_MS
+                        : h->backoff_ms * 2 > HOST_BACKOFF_MAX_MS ? HOST_BACKOFF_MAX_MS
+                                                                  : h->backoff_ms * 2;
+        uint64_t left = deadline > now ? deadline - now : 1;
+        h->x = xp_attach(h->link, left < 2000 ? (int)left : 2000, err, sizeof err);
+        if (h->x) {
+            h->connects++;
+            h->sess_pkts = 0;
             return 0;
-        if (host_signalled || host_now_ms() >= end)
+        }
+        if (host_signalled || host_now_ms() >= deadline)
             break;
-        usleep(100 * 1000);
     }
     host_fail(h, "%s", err[0] ? err : "cannot attach");
     return -1;
@@ -313,6 +349,7 @@ static int host_new_rx(struct host *h)
     cfg.ev = host_event;
     cfg.ctx = h;
     cfg.silence_ms = h->silence_ms;
+    cfg.fec_max = h->fec_max;
     h->rx = proto_rx_new(&cfg);
     if (!h->rx) {
         host_fail(h, "out of memory");
@@ -359,17 +396,30 @@ static void host_lost(struct host *h, long rc)
             host_fail(h, "link failure: %s", rc == XP_EOF ? "the machine closed its link" : msg);
         return;
     }
-    /* an attached link: re-attach and receive the whole frame again */
-    fprintf(stderr, "\rsenko-host: link lost mid-frame (%s); re-attaching to %s\033[K\n",
-            msg && msg[0] ? msg : "closed by the machine", h->link);
+    /* an attached link: re-attach and receive the whole frame again, for as
+     * long as the machine was heard from lately */
+    int empty = h->sess_pkts == 0;
+    if (empty)
+        h->empty_closes++;
+    if (!empty || h->verbose)
+        fprintf(stderr, "\rsenko-host: link lost%s (%s); re-attaching to %s\033[K\n",
+                empty ? " before a valid packet" : " mid-frame",
+                msg && msg[0] ? msg : "closed by the machine", h->link);
     host_end_session(h, 0);
     xp_close(h->x);
     h->x = NULL;
-    if (host_attach(h, HOST_REATTACH_MS) < 0) {
+    if (host_attach(h, h->last_valid_ms + HOST_REATTACH_MS) < 0) {
         char why[sizeof h->why];
         snprintf(why, sizeof why, "%s", h->why);
         h->failed = 0;
-        host_fail(h, "link failure: lost mid-frame and could not re-attach: %s", why);
+        if (empty && h->empty_closes == h->connects)
+            host_fail(h, "link failure: %s accepted %u connection%s and closed %s before sending "
+                      "one valid packet, for %u s; the peer closes every connection and may not "
+                      "be a senko machine", h->link, h->connects, h->connects == 1 ? "" : "s",
+                      h->connects == 1 ? "it" : "each", HOST_REATTACH_MS / 1000);
+        else
+            host_fail(h, "link failure: lost mid-frame and could not re-attach within %u s of "
+                      "the last valid packet: %s", HOST_REATTACH_MS / 1000, why);
         return;
     }
     host_new_rx(h);
@@ -392,9 +442,16 @@ static void host_run(struct host *h)
             wait = 100;        /* progress and signals stay responsive */
         long n = xp_read(h->x, buf, sizeof buf, wait);
         now = host_now_ms();
-        if (n > 0)
+        if (n > 0) {
             proto_rx_feed(h->rx, buf, (size_t)n, now);
-        else if (n < 0) {
+            struct proto_stats st;
+            proto_rx_stats(h->rx, &st);
+            if (st.pkts_in != h->sess_pkts) { /* the machine is there */
+                h->sess_pkts = st.pkts_in;
+                h->last_valid_ms = now;
+                h->backoff_ms = 0;
+            }
+        } else if (n < 0) {
             if (!h->done && !h->failed)
                 host_lost(h, n);
             continue;
@@ -410,23 +467,69 @@ static void host_run(struct host *h)
 
 /* ---- statistics -------------------------------------------------------------- */
 
-static void host_write_stats(const struct host *h)
+/* Whether --stats FILE can be written, checked before the run (so an
+ * unwritable path is a usage error at once, not a lost result): an existing
+ * file we may write, or a new name in a directory we may write.  0, or -1
+ * with the reason in err. */
+static int host_stats_writable(const char *path, char *err, size_t errlen)
+{
+    struct stat st;
+    if (strcmp(path, "-") == 0)
+        return 0;
+    if (stat(path, &st) == 0) {
+        if (S_ISDIR(st.st_mode)) {
+            snprintf(err, errlen, "--stats %s: is a directory", path);
+            return -1;
+        }
+        if (access(path, W_OK) != 0)
+            goto fail;
+        return 0;
+    }
+    if (errno != ENOENT)
+        goto fail;
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (!slash)
+        snprintf(dir, sizeof dir, ".");
+    else if (slash == dir)
+        dir[1] = 0;
+    else
+        *slash = 0;
+    if (stat(dir, &st) != 0)
+        goto fail;
+    if (!S_ISDIR(st.st_mode)) {
+        errno = ENOTDIR;
+        goto fail;
+    }
+    if (access(dir, W_OK | X_OK) != 0)
+        goto fail;
+    return 0;
+fail:
+    snprintf(err, errlen, "--stats %s: cannot write: %s", path, strerror(errno));
+    return -1;
+}
+
+/* 0, or -1 after a message when FILE could not be written. */
+static int host_write_stats(const struct host *h)
 {
     if (!h->stats_path)
-        return;
+        return 0;
     FILE *f = strcmp(h->stats_path, "-") == 0 ? stdout : fopen(h->stats_path, "w");
     if (!f) {
-        fprintf(stderr, "senko-host: --stats %s: %s\n", h->stats_path, strerror(errno));
-        return;
+        fprintf(stderr, "senko-host: --stats %s: cannot write: %s\n", h->stats_path, strerror(errno));
+        return -1;
     }
     struct proto_stats st;
     host_stats(h, &st);
-    fprintf(f, "{\n  \"ok\": %s,\n  \"frames\": %u,\n  \"sessions\": %u,\n  \"elapsed_ms\": %llu,\n"
+    fprintf(f, "{\n  \"ok\": %s,\n  \"frames\": %u,\n  \"sessions\": %u,\n  \"connects\": %u,\n"
+            "  \"elapsed_ms\": %llu,\n"
             "  \"first_frame_ms\": %llu,\n  \"first_frame_bytes_in\": %llu,\n"
             "  \"bytes_in\": %llu,\n  \"bytes_out\": %llu,\n  \"pkts_in\": %llu,\n"
             "  \"pkts_bad\": %llu,\n  \"retransmits\": %llu,\n  \"naks\": %llu,\n"
             "  \"timeouts\": %llu,\n  \"line_raw\": %llu,\n  \"line_code\": %llu\n}\n",
             h->done && !h->failed ? "true" : "false", (unsigned)h->frames_done, h->sessions,
+            h->connects,
             (unsigned long long)(host_now_ms() - h->t0),
             (unsigned long long)h->first_frame_ms, (unsigned long long)h->first_frame_bytes,
             (unsigned long long)st.bytes_in, (unsigned long long)st.bytes_out,
@@ -434,10 +537,17 @@ static void host_write_stats(const struct host *h)
             (unsigned long long)st.retransmits, (unsigned long long)st.naks,
             (unsigned long long)st.timeouts, (unsigned long long)st.line_raw,
             (unsigned long long)st.line_code);
+    int bad = ferror(f);
     if (f != stdout)
-        fclose(f);
+        bad |= fclose(f) != 0;
     else
-        fflush(f);
+        bad |= fflush(f) != 0;
+    if (bad) {
+        fprintf(stderr, "senko-host: --stats %s: cannot write: %s\n", h->stats_path,
+                errno ? strerror(errno) : "write error");
+        return -1;
+    }
+    return 0;
 }
 
 /* ---- the command line ---------------------------------------------------------- */
@@ -521,13 +631,19 @@ static int host_parse(struct host *h, int argc, char **argv)
         return host_usage_error("%s", "say where the machine is: --link SPEC, or -- COMMAND...");
     if (h->link && h->cmd)
         return host_usage_error("%s", "--link and -- COMMAND exclude each other");
-    if (h->link && strcmp(h->link, "stdio") == 0)
-        return host_usage_error("%s", "--link stdio is the machine's side; "
-                                "start the machine with: senko-host ... -- COMMAND --link stdio");
-    if (h->link && host_is_usb(h->link)) {
+    const char *fec = getenv("SENKO_LINK_FEC");
+    h->fec_max = proto_fec_env(fec);
+    if (h->fec_max < -1)
+        return host_usage_error("SENKO_LINK_FEC=%s: expected off, 1, 2 or 3", fec);
+    if (h->link) {
+        struct xps spec;
+        char err[400];
+        if (xps_parse(h->link, XPS_ATTACH, &spec, err, sizeof err) < 0)
+            return host_usage_error("%s", err);
+        /* (the same parser, through usb.h: this call also links the USB
+         * transport in, which xport.h only knows as a weak symbol) */
         struct usb_id id;
-        char err[256];
-        if (usb_parse_spec(h->link, &id, err, sizeof err) < 0)
+        if (spec.kind == XPS_USB && usb_parse_spec(h->link, &id, err, sizeof err) < 0)
             return host_usage_error("%s", err);
     }
     return -1;
@@ -542,6 +658,8 @@ int main(int argc, char **argv)
         return rc;
 
     char err[320];
+    if (h->stats_path && host_stats_writable(h->stats_path, err, sizeof err) < 0)
+        return host_usage_error("%s", err);
     if (h->out) {
         h->png = sink_png_new(h->out, err, sizeof err);
         if (!h->png)
@@ -579,7 +697,9 @@ int main(int argc, char **argv)
         if (!h->x)
             host_fail(h, "cannot start %s: %s", h->cmd[0], err);
     } else {
-        host_attach(h, h->silence_ms < HOST_ATTACH_MS ? h->silence_ms : HOST_ATTACH_MS);
+        h->last_valid_ms = h->t0;
+        host_attach(h, h->t0 + (uint64_t)(h->silence_ms < HOST_ATTACH_MS ? h->silence_ms
+                                                                          : HOST_ATTACH_MS));
     }
     if (h->x && host_new_rx(h) == 0)
         host_run(h);
@@ -608,7 +728,7 @@ int main(int argc, char **argv)
                 (double)(host_now_ms() - h->t0) / 1000.0,
                 child > 0 ? " (the machine then exited with a non-zero status)" : "");
     }
-    host_write_stats(h);
+    int stats_failed = host_write_stats(h) < 0;
     int none_written = h->png && sink_png_written(h->png) == 0;
     for (int i = 0; i < h->nsinks; i++)
         h->sinks[i]->close(h->sinks[i]);
@@ -617,5 +737,5 @@ int main(int argc, char **argv)
                 none_written ? "; no picture written" : "");
         return HOST_EXIT_LINK;
     }
-    return HOST_EXIT_OK;
+    return stats_failed ? HOST_EXIT_USAGE : HOST_EXIT_OK;
 }

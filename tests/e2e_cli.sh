@@ -4,7 +4,11 @@
 # unreadable scene or probe files; core too small and stack too small are
 # machine faults (3) that write no picture; a good run writes a whole
 # 512x512 picture and --stats JSON with the SPEC's fields; standard output
-# carries only results.  Prints "e2e_cli: N passed, M failed" last.
+# carries only results; an exit-3 run's --stats names the peak and the failed
+# request.  Both programs' --link SPECs (one parser: malformed is exit 1 at
+# once; TCP ports bounded, never wrapped), --line-noise fields, and
+# senko-host's --stats to an unwritable path.
+# Prints "e2e_cli: N passed, M failed" last.
 set -u
 B=${1:-build}
 EMU=$B/senko-emu
@@ -52,6 +56,12 @@ usage "-o with a bad extension" "$S" -o "$T/x.jpg"
 usage "--shading bogus" "$S" --shading bogus
 usage "--core-words not a number" "$S" --core-words lots
 usage "--core-words negative" "$S" --core-words -5
+grep -q "core-words -5: must be 1 to 65536" "$T/err" && ok || bad "--core-words -5: says $(head -c 200 "$T/err")"
+grep -q "not a number" "$T/err" && bad "--core-words -5: called not a number" || ok
+usage "--stack-words negative" "$S" --stack-words -64
+grep -q "must be" "$T/err" && ok || bad "--stack-words -64: says $(head -c 200 "$T/err")"
+usage "--core-words -x" "$S" --core-words -x
+grep -q "not a number" "$T/err" && ok || bad "--core-words -x: says $(head -c 200 "$T/err")"
 usage "--core-words 0" "$S" --core-words 0
 usage "--core-words too big" "$S" --core-words 65537
 usage "--core-words trailing junk" "$S" --core-words 4096k
@@ -59,6 +69,16 @@ usage "--stack-words too small" "$S" --stack-words 10
 usage "--stack-words not a number" "$S" --stack-words 1e3
 usage "--baud not a number" "$S" --baud fast
 usage "--baud 0" "$S" --baud 0
+# --line-noise: every field once, none empty (before: ber=1e-2,, and a second seed= passed)
+for n in "ber=1e-2,," "ber=1e-2,,seed=3" ",ber=1e-3" "ber=1e-3,seed=1,seed=2" \
+         "ber=1e-3,drop=1e-4,ber=1e-3" "seed=4" "ber=0.6" "ber=1e-3,seed=" "ber=1e-3,seed=-1" \
+         "ber=nan" "ber=1e-3,color=red"; do
+    usage "--line-noise $n" "$S" --link tcp:127.0.0.1:0 --line-noise "$n"
+done
+usage "--line-noise: a repeated key is named" "$S" --link tcp:127.0.0.1:0 --line-noise ber=1e-3,seed=1,seed=2
+grep -q "seed= given twice" "$T/err" && ok || bad "--line-noise seed twice: says $(head -c 200 "$T/err")"
+usage "--line-noise: an empty field is named" "$S" --link tcp:127.0.0.1:0 --line-noise ber=1e-2,,
+grep -q "an empty field" "$T/err" && ok || bad "--line-noise ber=1e-2,,: says $(head -c 200 "$T/err")"
 usage "--stats without a value" "$S" --stats
 usage "--max-events 0" "$S" --max-events 0
 usage "--help=x" --help=x
@@ -93,6 +113,28 @@ assert "stack overflow" in s["fault"], s["fault"]
 assert s["stack_words_peak"] == s["stack_words_limit"] == 256
 PY
 then ok; else bad "stack 256: --stats of the failed run"; fi
+
+# --stats of a run that ran out of core: the high-water mark it died at and the request that
+# did not fit (before: core_words_peak was the stack alone and heap_words_peak 0)
+expect 3 "core exhausted, with --stats" "$S" --core-words 5000 --stats "$T/ex.json"
+if python3 - "$T/ex.json" "$T/err" <<'PY'
+import json, re, sys
+s = json.load(open(sys.argv[1]))
+msg = open(sys.argv[2]).read()
+m = re.search(r"core exhausted: .* needs (\d+) words, (\d+) available", msg)
+assert m, msg
+assert s["exit_code"] == 3, s["exit_code"]
+assert s["heap_words_peak"] > 0, s
+assert s["core_words_peak"] == s["stack_words_peak"] + s["heap_words_peak"], s
+assert s["core_need_words"] == int(m.group(1)), (s["core_need_words"], m.group(1))
+assert s["core_free_words"] == int(m.group(2)), (s["core_free_words"], m.group(2))
+assert s["core_need_words"] > s["core_free_words"], s
+assert s["heap_words_peak"] + s["core_free_words"] <= s["heap_words_limit"], s
+assert s["core_scene_words"] > 0 and s["core_scene_words"] <= s["heap_words_peak"], s
+PY
+then ok; else bad "core exhausted: --stats does not report the peak and the failed request"; fi
+expect 0 "a run that fits reports no failed request" "$S" --stats "$T/fit.json"
+grep -q '"core_need_words": 0,' "$T/fit.json" && ok || bad "a good run: core_need_words not 0"
 
 expect 3 "event limit" "$S" --max-events 1000 -o "$T/small.png"
 grep -q "event limit reached" "$T/err" && ok || bad "--max-events: no 'event limit' message"
@@ -160,6 +202,79 @@ expect 4 "--link-timeout 1 with no host" "$S" --link unix:"$T/l.sock" --link-tim
 t1=$(date +%s)
 [ $((t1 - t0)) -le 10 ] && ok || bad "--link-timeout 1: took $((t1 - t0)) s"
 grep -q "no host attached within 1 s" "$T/err" && ok || bad "--link-timeout: message ($(head -c 200 "$T/err"))"
+
+# --- link SPECs: one parser for both programs; a malformed SPEC is a usage error at once ---------
+# (before the fix: senko-emu exited 4, senko-host waited its 10 s attach time-out, and TCP ports
+# wrapped: 99999 listened on 34463, 65536 on an ephemeral port, 4294967297 on port 1)
+HOST=$B/senko-host
+# spec_usage PROGRAM SPEC WANT: exit 1 within 3 s, WANT in the message, nothing on stdout
+spec_usage() {
+    prog=$1; spec=$2; want=$3
+    rm -f "$T/spec.png"
+    t0=$(date +%s)
+    if [ "$prog" = emu ]; then
+        timeout 20 "$EMU" "$S" --link "$spec" -o "$T/spec.png" >"$T/out" 2>"$T/err"; rc=$?
+    else
+        timeout 20 "$HOST" --link "$spec" -o "$T/spec.png" >"$T/out" 2>"$T/err"; rc=$?
+    fi
+    dt=$(($(date +%s) - t0))
+    [ "$rc" = 1 ] && ok || bad "$prog --link $spec: exit $rc, wanted 1 ($(head -c 300 "$T/err"))"
+    [ "$dt" -le 3 ] && ok || bad "$prog --link $spec: took $dt s, wanted at once"
+    grep -qF -- "$want" "$T/err" && ok || bad "$prog --link $spec: message lacks '$want' ($(head -c 300 "$T/err"))"
+    [ -s "$T/out" ] && bad "$prog --link $spec: stdout not empty" || ok
+    [ -e "$T/spec.png" ] && bad "$prog --link $spec: a picture was written" || ok
+}
+if [ -x "$HOST" ]; then
+    for prog in emu host; do
+        for p in 65536 99999 4294967297 18446744073709551617; do
+            spec_usage $prog "tcp:127.0.0.1:$p" "PORT out of range"
+        done
+        spec_usage $prog garbage "unknown link; expected"
+        spec_usage $prog garbage "tcp:ADDR:PORT, unix:PATH"
+        spec_usage $prog tcp:127.0.0.1:abc "PORT is not a number; expected tcp:ADDR:PORT"
+        spec_usage $prog tcp "expected tcp:ADDR:PORT"
+        spec_usage $prog tcp: "expected tcp:ADDR:PORT"
+        spec_usage $prog unix: "expected unix:PATH"
+        spec_usage $prog tty:/dev/ttyS0@12345 "BAUD is not a standard rate"
+        spec_usage $prog usb:zzzz:1 "usb"
+    done
+    spec_usage emu "tcp:127.0.0.1:-1" "PORT is not a number"
+    spec_usage emu "pty:/dev/pts/0" "--link pty"
+    spec_usage emu usb "cannot serve USB"
+    spec_usage host "tcp:127.0.0.1:0" "PORT out of range (PORT 1 to 65535)"
+    spec_usage host pty "pty:/dev/pts/N"
+    spec_usage host stdio "senko-host ... -- senko-emu SCENE --link stdio"
+    # the bounds themselves: 65535 is a port, tcp:...:0 serves on any free one
+    run "$S" --link tcp:127.0.0.1:0 --link-timeout 1
+    [ "$rc" = 4 ] && ok || bad "serve tcp:127.0.0.1:0: exit $rc, wanted 4 (no host within 1 s)"
+    grep -Eq "listening on tcp:127.0.0.1:[1-9][0-9]*" "$T/err" && ok || bad "tcp port 0: no port chosen ($(head -c 200 "$T/err"))"
+    run "$S" --link tcp:127.0.0.1:65535 --link-timeout 1
+    if grep -q "listening on tcp:127.0.0.1:65535" "$T/err" || grep -q "in use" "$T/err"; then ok
+    else bad "tcp:127.0.0.1:65535: did not listen on 65535 ($(head -c 200 "$T/err"))"; fi
+    # senko-host --stats to a path it cannot write: a usage error at once (before: exit 0, no
+    # figures), or, when only the write itself fails, exit 1 after the run
+    for p in "$T/no/such/dir/s.json" "$T" /etc/passwd/s.json; do
+        rm -f "$T/h.ppm"
+        timeout 30 "$HOST" --stats "$p" -o "$T/h.ppm" -- "$EMU" "$S" --link stdio >"$T/out" 2>"$T/err"
+        rc=$?
+        [ "$rc" = 1 ] && ok || bad "host --stats $p: exit $rc, wanted 1"
+        grep -q -- "--stats $p: " "$T/err" && ok || bad "host --stats $p: no message ($(head -c 200 "$T/err"))"
+        [ -e "$T/h.ppm" ] && bad "host --stats $p: the run went ahead" || ok
+    done
+    if [ -d /proc/self ]; then
+        timeout 30 "$HOST" --stats /proc/s.json -o "$T/h.ppm" -- "$EMU" "$S" --link stdio >"$T/out" 2>"$T/err"
+        rc=$?
+        [ "$rc" = 1 ] && ok || bad "host --stats /proc/s.json: exit $rc, wanted 1"
+        grep -q "cannot write" "$T/err" && ok || bad "host --stats /proc/s.json: no message"
+    fi
+    timeout 30 "$HOST" --stats "$T/h.json" -o "$T/h.ppm" -- "$EMU" "$S" --link stdio >"$T/out" 2>"$T/err"
+    rc=$?
+    [ "$rc" = 0 ] && ok || bad "host --stats FILE: exit $rc"
+    python3 -c 'import json,sys; s = json.load(open(sys.argv[1])); assert s["ok"] and s["frames"] == 1' \
+        "$T/h.json" && ok || bad "host --stats FILE: not the JSON of a good run"
+else
+    bad "$HOST not built: the link SPEC checks did not run"
+fi
 
 # --- outputs that are not regular files (/dev/null, a FIFO) are written, not replaced ------------
 for kind in stats picture; do

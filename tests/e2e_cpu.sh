@@ -27,7 +27,7 @@ mem_time = {"core_words_peak", "stack_words_peak", "stack_words_limit", "heap_wo
             "core_frame_words", "core_line_words", "core_poly_words", "core_loops_words",
             "render_ms", "read_ms", "prepare_ms", "pass1_ms", "pass2_ms", "probe_ms",
             "phase_ms", "output_ms", "output_cpu_ms", "cpu"}
-mem_keys = {str(k) for k in range(7, 14)}  # HW_MK_HEAP_PEAK .. HW_MK_CORE_LOOPS
+mem_keys = {str(k) for k in list(range(7, 14)) + [21, 22]}  # HW_MK_HEAP_PEAK .. CORE_LOOPS, CORE_NEED, CORE_FREE
 bad = []
 for k, v in a.items():
     if k in mem_time:

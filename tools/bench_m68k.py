@@ -38,7 +38,7 @@ MEM_TIME = {"core_words_peak", "stack_words_peak", "stack_words_limit", "heap_wo
             "core_frame_words", "core_line_words", "core_poly_words", "core_loops_words",
             "render_ms", "read_ms", "prepare_ms", "pass1_ms", "pass2_ms", "probe_ms", "phase_ms",
             "output_ms", "output_cpu_ms", "cpu"}
-MEM_KEYS = {str(k) for k in range(7, 14)}
+MEM_KEYS = {str(k) for k in list(range(7, 14)) + [21, 22]}
 
 
 def log(msg):
