@@ -37,7 +37,7 @@ static void fz_read(void *arg)
 {
     (void)arg;
     memset(&fz_fw, 0, sizeof fz_fw);
-    core_init(&fz_fw.core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&fz_fw.core, hw_core(), hw_core_words(), hw_data_base());
     fz_fw.scene = scn_read(&fz_fw);
 }
 
