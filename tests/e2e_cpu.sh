@@ -77,6 +77,18 @@ for sh in exact paper; do
     if [ -s "$T/p-host" ] && cmp -s "$T/p-host" "$T/p-m68"; then ok; else bad "probe $sh: readings differ"; fi
 done
 
+# the work-plane grid and the false-colour view (issue 10's firmware) on
+# both CPUs: the CSV and the frame identical
+"$EMU" scenes/fig7a.scn --cpu host --grid 0.2,0.4,1.8,1.6,0.75,0.2 >"$T/g-host" 2>"$T/err" &&
+    "$EMU" scenes/fig7a.scn --cpu m68020 --grid 0.2,0.4,1.8,1.6,0.75,0.2 >"$T/g-m68" 2>"$T/err" ||
+    bad "grid failed: $(tail -1 "$T/err")"
+if [ -s "$T/g-host" ] && cmp -s "$T/g-host" "$T/g-m68"; then ok; else bad "grid: the CSVs differ"; fi
+"$EMU" scenes/fig7c.scn --cpu host --view falsecolor --contours 6 -o "$T/fc-host.ppm" 2>"$T/err" &&
+    "$EMU" scenes/fig7c.scn --cpu m68020 --view falsecolor --contours 6 -o "$T/fc-m68.ppm" 2>"$T/err" ||
+    bad "falsecolor failed: $(tail -1 "$T/err")"
+if [ -s "$T/fc-host.ppm" ] && cmp -s "$T/fc-host.ppm" "$T/fc-m68.ppm"; then ok; else
+    bad "falsecolor: frames differ"; fi
+
 # the default CPU is the 68020 (SENKO_CPU unset), and --stats says so
 "$EMU" scenes/fig7a.scn --max-insns 1000000 --stats "$T/d.json" 2>"$T/err"
 rc=$?
