@@ -59,8 +59,11 @@ FW68_OPT ?= -Os
 M68K_CFLAGS := -m68020 $(FW68_OPT) -g -std=c11 $(WARN) -ffreestanding -fno-builtin -msoft-float \
 	-fno-pic -fno-delete-null-pointer-checks -ffunction-sections -fdata-sections \
 	-fno-tree-loop-distribute-patterns -fno-strict-aliasing -fno-common -DFW_SMALL -Ifirmware
-M68K_OBJS := $(BUILD)/m68k/crt0.o $(patsubst firmware/%.c,$(BUILD)/m68k/%.o,$(FW_SRC)) \
-	$(BUILD)/m68k/hw68k.o $(BUILD)/m68k/mem68k.o
+# (fixed128.c's wide products come from firmware/m68k/p128.S instead: the
+# same functions by hand, tests/test_p128_m68k.c holds both to __int128)
+M68K_OBJS := $(BUILD)/m68k/crt0.o \
+	$(patsubst firmware/%.c,$(BUILD)/m68k/%.o,$(filter-out firmware/fixed128.c,$(FW_SRC))) \
+	$(BUILD)/m68k/hw68k.o $(BUILD)/m68k/mem68k.o $(BUILD)/m68k/p128.o
 $(BUILD)/m68k/%.o: firmware/%.c Makefile
 	@mkdir -p $(@D)
 	$(M68K_CC) $(M68K_CFLAGS) -MMD -MP -c $< -o $@
@@ -83,6 +86,22 @@ $(BUILD)/m68k-tests/cputest.elf: tests/m68k/cputest.S tests/m68k/cputest.ld Make
 	$(M68K_CC) -m68020 -nostdlib -static -Wl,--build-id=none -T tests/m68k/cputest.ld \
 		-o $@ $(@D)/cputest.o
 $(BUILD)/san/test_cpu68k: $(BUILD)/m68k-tests/cputest.elf
+# Two 68020 images of the wide products for tests/test_p128_m68k.c: the
+# assembly the firmware image uses, and fixed128.c built for the 68020.
+$(BUILD)/m68k-tests/p128-%.elf: $(BUILD)/m68k-tests/p128drv.o $(BUILD)/m68k/crt0.o \
+		$(BUILD)/m68k-tests/p128-%.o tests/m68k/p128test.ld
+	$(M68K_CC) -m68020 -nostdlib -static -Wl,--build-id=none -T tests/m68k/p128test.ld -o $@ \
+		$(BUILD)/m68k/crt0.o $(BUILD)/m68k-tests/p128drv.o $(BUILD)/m68k-tests/p128-$*.o -lgcc
+$(BUILD)/m68k-tests/p128drv.o: tests/m68k/p128drv.c Makefile
+	@mkdir -p $(@D)
+	$(M68K_CC) $(M68K_CFLAGS) -Wno-missing-prototypes -c $< -o $@
+$(BUILD)/m68k-tests/p128-asm.o: firmware/m68k/p128.S Makefile
+	@mkdir -p $(@D)
+	$(M68K_CC) -m68020 -c $< -o $@
+$(BUILD)/m68k-tests/p128-c.o: firmware/fixed128.c Makefile
+	@mkdir -p $(@D)
+	$(M68K_CC) $(M68K_CFLAGS) -c $< -o $@
+$(BUILD)/san/test_p128_m68k: $(BUILD)/m68k-tests/p128-asm.elf $(BUILD)/m68k-tests/p128-c.elf
 
 .PHONY: all progs deps build-deps test demo bench fuzz clean check-firmware san \
 	install uninstall install-udev uninstall-udev

@@ -142,6 +142,10 @@ struct m68k {
     /* --profile: instructions by block start (per word address), folded
      * into per-function totals whenever an overlay replaces the code */
     uint64_t *prof_blk;
+    uint64_t *prof_st;            /* stores by the block that made them */
+    uint64_t *prof_sym_st;        /* per img.sym[] */
+    uint32_t prof_last;           /* word address of the block running */
+    uc_hook h_store;
     uint64_t *prof_sym;           /* per img.sym[] */
     uint64_t prof_other;          /* in no function */
     /* ... and calls of the resident helpers (memcpy, libgcc's, fixed128.c's)
@@ -299,6 +303,7 @@ static __attribute__((noinline)) void m68_block_prof(struct machine *m, uc_engin
     if (w >= m->cfg.core_words)
         return;
     c->prof_blk[w] += n;
+    c->prof_last = w;
     if (c->prof_helper[w]) { /* a helper's entry: whose call is it? */
         uint32_t sp0, ret;
         uc_reg_read(uc, UC_M68K_REG_A7, &sp0);
@@ -368,12 +373,30 @@ static void m68_prof_fold(struct machine *m)
         if (!c->prof_blk[w])
             continue;
         const struct fwi_sym *y = fwi_sym_at(&c->img, w * 2u, ovl);
-        if (y)
+        if (y) {
             c->prof_sym[y - c->img.sym] += c->prof_blk[w];
-        else
+            c->prof_sym_st[y - c->img.sym] += c->prof_st[w];
+        } else {
             c->prof_other += c->prof_blk[w];
+        }
         c->prof_blk[w] = 0;
+        c->prof_st[w] = 0;
     }
+}
+
+/* --profile: every store, to the block that made it (a write hook makes
+ * every access take Unicorn's slow path: the profile run is slower) */
+static void m68_prof_store(uc_engine *uc, uc_mem_type type, uint64_t addr, int size,
+                           int64_t value, void *ud)
+{
+    struct machine *m = ud;
+    struct m68k *c = m68_of(m);
+    (void)uc;
+    (void)type;
+    (void)addr;
+    (void)size;
+    (void)value;
+    c->prof_st[c->prof_last]++;
 }
 
 /* Forget the translated code of [a, a + n): an overlay now lies there. */
@@ -761,13 +784,18 @@ int m68_profile_write(const struct machine *m, FILE *f)
     }
     qsort(row, c->img.nsym, sizeof *row, m68_prof_cmp);
     double all = c->insns ? (double)c->insns : 1.0;
-    fprintf(f, "# senko-emu --profile: 68020 instructions by function (%llu in all)\n"
-            "# instructions  share  function  overlay\n", (unsigned long long)c->insns);
+    uint64_t stores = 0;
+    for (unsigned i = 0; i < c->img.nsym; i++)
+        stores += c->prof_sym_st[i];
+    fprintf(f, "# senko-emu --profile: 68020 instructions by function (%llu in all; "
+            "%llu stores)\n"
+            "# instructions  share  stores  function  overlay\n", (unsigned long long)c->insns,
+            (unsigned long long)stores);
     for (unsigned i = 0; i < c->img.nsym && row[i][0]; i++) {
         const struct fwi_sym *y = &c->img.sym[row[i][1]];
-        fprintf(f, "%14llu %6.2f%%  %s  %s\n", (unsigned long long)row[i][0],
-                100.0 * (double)row[i][0] / all, y->name,
-                y->ovl >= 0 ? c->img.ovl[y->ovl].name : "resident");
+        fprintf(f, "%14llu %6.2f%% %12llu  %s  %s\n", (unsigned long long)row[i][0],
+                100.0 * (double)row[i][0] / all, (unsigned long long)c->prof_sym_st[row[i][1]],
+                y->name, y->ovl >= 0 ? c->img.ovl[y->ovl].name : "resident");
     }
     if (c->prof_other)
         fprintf(f, "%14llu %6.2f%%  (no function)  -\n", (unsigned long long)c->prof_other,
@@ -795,6 +823,12 @@ int m68_profile_enable(struct machine *m)
     if (!c)
         return -1;
     c->prof_blk = calloc(m->cfg.core_words, sizeof *c->prof_blk);
+    c->prof_st = calloc(m->cfg.core_words, sizeof *c->prof_st);
+    c->prof_sym_st = calloc(c->img.nsym + 1, sizeof *c->prof_sym_st);
+    if (!c->prof_st || !c->prof_sym_st ||
+        uc_hook_add(c->uc, &c->h_store, UC_HOOK_MEM_WRITE, (void *)m68_prof_store, m, 1, 0) !=
+            UC_ERR_OK)
+        return -1;
     c->prof_sym = calloc(c->img.nsym + 1, sizeof *c->prof_sym);
     c->prof_helper = calloc(m->cfg.core_words, 1);
     if (!c->prof_blk || !c->prof_sym || !c->prof_helper)
@@ -852,6 +886,8 @@ static void m68_destroy(struct machine *m)
     free(c->drum);
     free(c->blk);
     free(c->prof_blk);
+    free(c->prof_st);
+    free(c->prof_sym_st);
     free(c->prof_sym);
     free(c->prof_helper);
     free(c->prof_calls);

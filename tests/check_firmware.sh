@@ -48,7 +48,7 @@ else
     f=$($NM68 "$E" | awk '{print $NF}' | grep -E '^__(add|sub|mul|div|neg|cmp|eq|ne|lt|le|gt|ge|unord|fix|fixuns|float|floatun|extend|trunc|pow|powi)[a-z]*[sdtx]f[0-9]?$' | head -3)
     if [ -n "$f" ]; then bad "floating-point routines in the 68020 image: $f"; else ok; fi
     libs='^(memcpy|memset|__(u?divdi3|u?moddi3|muldi3|ashldi3|lshrdi3|ashrdi3|clzdi2|clzsi2|mulsi3|u?divsi3|u?modsi3))$'
-    u=$(for o in "$B"/m68k/*.o; do case "$o" in */crt0.o|*/hw68k.o|*/mem68k.o) continue;; esac
+    u=$(for o in "$B"/m68k/*.o; do case "$o" in */crt0.o|*/hw68k.o|*/mem68k.o|*/p128.o) continue;; esac
         $NM68 -u "$o" | awk '{print $2}'; done | sort -u)
     d=$(for o in "$B"/m68k/*.o; do $NM68 -g --defined-only "$o" | awk '{print $3}'; done | sort -u)
     badsym=""

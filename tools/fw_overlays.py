@@ -43,7 +43,7 @@ OVERLAYS = [
 # band overlay, which it calls from pass 2 and gives pass 2 back after).
 MANAGERS = ["fw_main", "shd_band_load"]
 RESIDENT_ROOTS = ["_start"] + MANAGERS
-RESIDENT_FILES = ["crt0.o", "hw68k.o", "mem68k.o"]  # the board layer: all resident
+RESIDENT_FILES = ["crt0.o", "hw68k.o", "mem68k.o", "p128.o"]  # the board layer: all resident
 DRUM_LMA = 0x10000000  # load addresses of overlays: the drum, not core
 
 SHF_ALLOC = 2
