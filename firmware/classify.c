@@ -1,19 +1,24 @@
 /*
  * classify.c -- face classes against each lamp (PAPER.md 3.3; classify.h).
  *
- * F_S(Q) = n . Q - d for the face's plane (n outward, Q2.30; d Q16.16), in
- * Q18.46, exact.  Class a: F1 >= 0 and F2 >= 0, not both 0; b: F1 * F2 < 0;
+ * F_S(Q) = n . (Q - V0) for the face's plane through its first vertex V0
+ * (n outward, Q2.30; Q and V0 in Q16.16 mm: the lamp's ends as read, the
+ * vertex exactly), in units of 2^-46 mm, exact: a lamp 20 um from a wall is
+ * on the side it was given, never on the side of a rounded plane.  Class a: F1 >= 0 and F2 >= 0, not both 0; b: F1 * F2 < 0;
  * c: otherwise.  For b the lit part is where F > 0 along the lamp: the
  * crossing s* = len F1 / (F1 - F2), rounded (error <= 1 unit of Q16.16 plus
  * len's floor), [0, s*] when Q1 is in front, [s*, len] otherwise.
  *
  * Storage (one CORE_LAMP block, found from the view, see view.h):
- *   nlamps x int32 (as two words) lamp lengths |q2 - q1|, Q16.16 (floor);
+ *   nlamps x int32 (as two words) lamp lengths, Q16.16: illum.h's len
+ *   (lum_lamp_init_fine), so a lit range that ends at the lamp's end is
+ *   taken by lum_part as that end exactly;
  *   then 2 bits per (lamp, face), index l * nfaces + f, 8 to a word.
  */
 #include "classify.h"
 #include "core.h"
 #include "fw.h"
+#include "illum.h"
 #include "scene.h"
 #include "view.h"
 
@@ -53,11 +58,28 @@ static enum cls_class cls_of(int64_t f1, int64_t f2, int32_t len, int32_t *s0, i
     return CLS_C;
 }
 
-static void cls_dist(const struct scn_lamp *la, const struct fx_vec *n, int64_t d46, int64_t *f1,
-                     int64_t *f2)
+/* n . (x - v0), x and v0 in Q16.16 mm: |x - v0| < 2^32.8, so every
+ * partial sum stays below 2^62.8 */
+static int64_t cls_h(const struct fx_vec *n, const struct fx_vec *x, const struct fx_vec *v0)
 {
-    *f1 = fx_dot(n, &la->q1) - d46;
-    *f2 = fx_dot(n, &la->q2) - d46;
+    return ((int64_t)x->x - v0->x) * n->x + ((int64_t)x->y - v0->y) * n->y +
+           ((int64_t)x->z - v0->z) * n->z;
+}
+
+static void cls_dist(const struct scn_lamp *la, const struct fx_vec *n, const struct fx_vec *v0,
+                     int64_t *f1, int64_t *f2)
+{
+    *f1 = cls_h(n, &la->f1, v0);
+    *f2 = cls_h(n, &la->f2, v0);
+}
+
+static void cls_face_dist(struct fw *fw, unsigned l, unsigned f, int64_t *f1, int64_t *f2)
+{
+    struct scn_plane pl;
+    struct fx_vec v0;
+    scn_plane(fw, f, &pl);
+    scn_plane_point(fw, f, &v0);
+    cls_dist(scn_lamp(fw, l), &pl.n, &v0, f1, f2);
 }
 
 void cls_prepare(struct fw *fw)
@@ -72,21 +94,18 @@ void cls_prepare(struct fw *fw)
     b[1] = (uint16_t)nf;
     for (unsigned l = 0; l < nl; l++) {
         const struct scn_lamp *la = scn_lamp(fw, l);
-        int64_t dx = (int64_t)la->q2.x - la->q1.x, dy = (int64_t)la->q2.y - la->q1.y,
-                dz = (int64_t)la->q2.z - la->q1.z;
-        uint32_t len = fx_isqrt64((uint64_t)(dx * dx + dy * dy + dz * dz));
+        struct lum_lamp ll;
+        lum_lamp_init_fine(&ll, &la->f1, &la->f2, la->intensity);
+        uint32_t len = (uint32_t)ll.len;
         b[2 + 2 * l] = (uint16_t)len;
         b[3 + 2 * l] = (uint16_t)(len >> 16);
     }
     uint16_t *bits = b + 2 + 2 * nl;
     for (unsigned l = 0; l < nl; l++) {
-        const struct scn_lamp *la = scn_lamp(fw, l);
         for (unsigned f = 0; f < nf; f++) {
-            struct scn_plane pl;
             int64_t f1, f2;
             int32_t s0, s1;
-            scn_plane(fw, f, &pl);
-            cls_dist(la, &pl.n, (int64_t)pl.d * FX_UNIT_ONE, &f1, &f2);
+            cls_face_dist(fw, l, f, &f1, &f2);
             uint32_t c = (uint32_t)cls_of(f1, f2, 0, &s0, &s1);
             uint32_t k = l * nf + f;
             bits[k >> 3] = (uint16_t)(bits[k >> 3] | c << (2 * (k & 7)));
@@ -107,10 +126,8 @@ enum cls_class cls_face(struct fw *fw, unsigned l, unsigned f, int32_t *s0, int3
         *s1 = len;
         return c;
     case CLS_B: {
-        struct scn_plane pl;
         int64_t f1, f2;
-        scn_plane(fw, f, &pl);
-        cls_dist(scn_lamp(fw, l), &pl.n, (int64_t)pl.d * FX_UNIT_ONE, &f1, &f2);
+        cls_face_dist(fw, l, f, &f1, &f2);
         return cls_of(f1, f2, len, s0, s1);
     }
     default:
@@ -123,6 +140,7 @@ enum cls_class cls_clip(struct fw *fw, unsigned l, const struct fx_vec *p, const
                         int32_t *s0, int32_t *s1)
 {
     int64_t f1, f2;
-    cls_dist(scn_lamp(fw, l), n, fx_dot(n, p), &f1, &f2);
+    struct fx_vec pf = {p->x * 1000, p->y * 1000, p->z * 1000}; /* Q16.16 mm, exact */
+    cls_dist(scn_lamp(fw, l), n, &pf, &f1, &f2);
     return cls_of(f1, f2, cls_len(fw, l), s0, s1);
 }

@@ -419,22 +419,6 @@ static inline struct lum_fl fl_q60(int64_t v) { return fl_make(v, -60); }
 
 /* --- set-up --------------------------------------------------------------------- */
 
-void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
-                   int32_t intensity)
-{
-    int64_t dx = (int64_t)q2->x - q1->x, dy = (int64_t)q2->y - q1->y,
-            dz = (int64_t)q2->z - q1->z;
-    l->q1 = *q1;
-    l->intensity = intensity;
-    if (fx_normalize64(dx, dy, dz, &l->dir) != 0) {
-        l->dir.x = l->dir.y = l->dir.z = 0;
-        l->len = 0;
-        return;
-    }
-    /* |q2 - q1| < 2^24 in Q16.16, so the square fits in 2^49 */
-    l->len = (int32_t)fx_sqrt_q((uint64_t)(dx * dx + dy * dy + dz * dz), 0);
-}
-
 /* An exact non-negative 128-bit value v * 2^e as a lum_fl, rounded to
  * nearest (ties up) on its 62-bit mantissa: relative error <= 2^-62. */
 FL_INLINE struct lum_fl fl_make_u128(fx_u128 v, int32_t e)
@@ -452,10 +436,77 @@ FL_INLINE struct lum_fl fl_make_u128(fx_u128 v, int32_t e)
     return r;
 }
 
-void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
-                    const struct fx_vec *n)
+/* 10^-3 and 10^-6 as lum_fl (rounded: relative 2^-62): the fine unit
+ * (2^-16 mm) to metres */
+static const struct lum_fl lum_k3 = {2361183241434822607LL, -71 - 16};
+static const struct lum_fl lum_k6 = {2417851639229258349LL, -81 - 32};
+
+static void lum_lamp_set(struct lum_lamp *l, int64_t dx, int64_t dy, int64_t dz)
 {
-    int64_t d[3] = {(int64_t)p->x - l->q1.x, (int64_t)p->y - l->q1.y, (int64_t)p->z - l->q1.z};
+    if (fx_normalize64(dx, dy, dz, &l->dir) != 0) {
+        l->dir.x = l->dir.y = l->dir.z = 0;
+        l->len = 0;
+        l->lenr = 0;
+    }
+}
+
+void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
+                   int32_t intensity)
+{
+    int64_t dx = (int64_t)q2->x - q1->x, dy = (int64_t)q2->y - q1->y,
+            dz = (int64_t)q2->z - q1->z;
+    l->q1.x = q1->x * 1000; /* Q16.16 m -> Q16.16 mm, exact */
+    l->q1.y = q1->y * 1000;
+    l->q1.z = q1->z * 1000;
+    l->intensity = intensity;
+    /* |q2 - q1| < 2^24 in Q16.16, so the square fits in 2^49 */
+    l->len = (int32_t)fx_sqrt_q((uint64_t)(dx * dx + dy * dy + dz * dz), 0);
+    l->lenr = 0;
+    lum_lamp_set(l, dx, dy, dz);
+}
+
+void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
+                        int32_t intensity)
+{
+    int64_t d[3] = {(int64_t)q2->x - q1->x, (int64_t)q2->y - q1->y, (int64_t)q2->z - q1->z};
+    l->q1 = *q1;
+    l->intensity = intensity;
+    l->len = 0;
+    l->lenr = 0;
+    /* |d|^2 < 2^65.6 (|d| < 2^32.8 units): exact in 128 bits; the length
+     * in Q50 metres to 2^-57 relative (fl_rsqrt) */
+    fx_u128 dd = fx_u128_add(fx_u128_add(fx_i128_as_u(fx_smul128(d[0], d[0])),
+                                         fx_i128_as_u(fx_smul128(d[1], d[1]))),
+                             fx_i128_as_u(fx_smul128(d[2], d[2])));
+    if (fx_u128_hi(dd) | fx_u128_lo(dd)) {
+        struct lum_fl l2 = fl_mul_pp(fl_make_u128(dd, 0), lum_k6); /* m^2 */
+        struct lum_fl len = fl_mul_pp(l2, fl_rsqrt_call(l2));
+        int64_t lenx = fl_to_fixed_pos(len, 47, INT64_MAX); /* Q47: 2^-47 m */
+        l->len = (int32_t)((lenx + ((int64_t)1 << 30)) >> 31);
+        l->lenr = (int32_t)(lenx - ((int64_t)l->len << 31)); /* |.| <= 2^30 */
+    }
+    lum_lamp_set(l, d[0], d[1], d[2]);
+}
+
+void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
+                    const struct fx_vec *n, const struct fx_vec *v0)
+{
+    /* d = P - Q1 in the fine unit u = 2^-16 mm: exact, |d_i| < 2^32 for
+     * points and lamps within the scene's limits; beyond them (tests of
+     * the kernel alone) d is scaled down by 2^ks to that size */
+    int64_t d[3] = {(int64_t)p->x * 1000 - l->q1.x, (int64_t)p->y * 1000 - l->q1.y,
+                    (int64_t)p->z * 1000 - l->q1.z};
+    int ks = 0;
+    {
+        uint64_t big = 0;
+        for (int i = 0; i < 3; i++)
+            big |= d[i] < 0 ? (uint64_t)0 - (uint64_t)d[i] : (uint64_t)d[i];
+        while ((big >> ks) >= ((uint64_t)1 << 32))
+            ks++;
+        if (ks)
+            for (int i = 0; i < 3; i++)
+                d[i] = fx_shr_round(d[i], ks);
+    }
     const struct fx_vec *L = &l->dir;
     /* L is unit to 4e-9; its exact length is divided out below so that the
      * geometry is the stored direction's, whatever its rounding */
@@ -478,13 +529,11 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     }
     struct lum_fl iL = fl_make(iq, -60);
     struct lum_fl iL2 = fl_mul_pp(iL, iL);
-    /* |d_i| < 2^24, |L_i| <= 2^30 + 2: every product below is exact */
-    int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* Q46, |t0| < 2^55 */
-    /* t0 / |L| in Q50: one rounding (0.5 unit = 2^-51 m) after the 2^-59.4
-     * of iq; < 2^59 (|d| < 2^8.8 m) */
-    pt->v[0] = fx_mulq(t0, iq, 56);
+    /* |d| < 2^32.8, |L| <= 2^30 + 2: every dot and cross product below is
+     * exact in int64 (each partial sum is bounded by |d| |L| < 2^62.8) */
+    int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* u 2^-30 */
     int64_t c[3] = {d[1] * L->z - d[2] * L->y, d[2] * L->x - d[0] * L->z,
-                    d[0] * L->y - d[1] * L->x}; /* Q46, |c_i| < 2^55 */
+                    d[0] * L->y - d[1] * L->x}; /* u 2^-30 */
     /* m = N x L in Q60, exact */
     int64_t m[3] = {(int64_t)n->y * L->z - (int64_t)n->z * L->y,
                     (int64_t)n->z * L->x - (int64_t)n->x * L->z,
@@ -496,28 +545,48 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     int64_t gq = fx_mulq(g, iq, 60);
     gq = gq > 2 * FX_Q60_ONE ? 2 * FX_Q60_ONE : gq < -2 * FX_Q60_ONE ? -2 * FX_Q60_ONE : gq;
     pt->v[5] = gq;
+    /* P onto the receiving plane: e = n . (P - V0) (u 2^-30, exact) is P's
+     * distance off it; P - e n moves d by -e n, so t0 by -e g and c = d x L
+     * by -e m (each product rounded to the unit, 2^-30 u).  Then h below is
+     * the lamp's height over that plane whatever P's rounding, which near
+     * the plane is what E scales with. */
+    if (v0 && !ks) {
+        int64_t ev[3] = {(int64_t)p->x * 1000 - v0->x, (int64_t)p->y * 1000 - v0->y,
+                         (int64_t)p->z * 1000 - v0->z};
+        int64_t e = ev[0] * n->x + ev[1] * n->y + ev[2] * n->z;
+        if (e != 0 && e > -((int64_t)1 << 52) && e < ((int64_t)1 << 52)) { /* within 64 mm */
+            t0 -= fx_mulq(e, g, 60);
+            for (int i = 0; i < 3; i++)
+                c[i] -= fx_mulq(e, m[i], 60);
+        }
+    }
+    /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
+     * t0 2^4 / 1000 = t0 0.016 (two roundings of 2^-63 and 0.5 unit; the
+     * 2^-59.4 of iq); |t0| < 2^57 in Q50 (113 m) */
+    pt->v[0] = fx_mulq(fx_mulq(t0, iq, 60), 73786976294838206LL, 62 - ks);
     if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: v[1] = 0 */
         pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = pt->v[6] = pt->v[7] = 0;
         for (int i = 0; i < 8; i++)
             pt->w[i] = 0;
         return;
     }
-    /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (Q92, < 2^112), one
-     * rounding (2^-62), times iL2 (2^-58.4 from iq, 2^-61 each product) */
+    /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (u^2 2^-60, < 2^126),
+     * one rounding (2^-62), times 10^-6 2^-32 (u^2 to m^2, 2^-62) and iL2
+     * (2^-58.4 from iq, 2^-61 each product) */
     fx_u128 cc = fx_u128_add(fx_u128_add(fx_i128_as_u(fx_smul128(c[0], c[0])),
                                          fx_i128_as_u(fx_smul128(c[1], c[1]))),
                              fx_i128_as_u(fx_smul128(c[2], c[2])));
-    struct lum_fl rho2 = fl_mul_pp(fl_make_u128(cc, -92), iL2); /* > 0: c != 0 */
+    struct lum_fl rho2 = fl_mul_pp(fl_mul_pp(fl_make_u128(cc, 2 * ks - 60), lum_k6), iL2); /* > 0 */
     struct lum_fl irho = fl_rsqrt_call(rho2);
     struct lum_fl rho = fl_mul_pp(rho2, irho);
-    /* h = -c.m / |L|^2: 128-bit sum of exact products (Q106, < 2^117) */
+    /* h = -c.m / |L|^2: 128-bit sum of exact products (u 2^-90, < 2^123) */
     fx_i128 hm = fx_i128_add(fx_i128_add(fx_smul128(c[0], m[0]), fx_smul128(c[1], m[1])),
                              fx_smul128(c[2], m[2]));
     fx_u128 ah = fx_i128_as_u(fx_i128_neg_p(hm) ? fx_i128_neg(hm) : hm);
     uint64_t hi = fx_u128_hi(ah), lo = fx_u128_lo(ah);
     int bits = hi ? 128 - __builtin_clzll(hi) : lo ? 64 - __builtin_clzll(lo) : 0;
     int sh = bits > 62 ? bits - 62 : 0;
-    struct lum_fl h = fl_mul(fl_make(-fx_i128_sar64(hm, sh), sh - 106), iL2);
+    struct lum_fl h = fl_mul(fl_mul(fl_make(-fx_i128_sar64(hm, sh), sh + ks - 90), lum_k3), iL2);
     /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
     struct lum_fl etaf = fl_mul(h, irho); /* h = 0 gives m = 0, e = 0 */
     int64_t eta = fl_to_fixed(etaf, 60, 2 * FX_Q60_ONE);
@@ -923,6 +992,8 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
      * s 2^34 < 2^58, and |t0| < 2^59: |x1|, |x2| < 2^59.1, |x1 + x2| < 2^60.1 */
     int64_t x1 = (int64_t)s0 * ((int64_t)1 << 34) - pt->v[0];
     int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->v[0];
+    if (s1 >= l->len) /* the lamp's own end */
+        x2 = (int64_t)l->len * ((int64_t)1 << 34) + (int64_t)l->lenr * 8 - pt->v[0];
     if (pt->v[1] == 0) /* on the lamp's line: see the top of the file */
         return (x1 < 0 && x2 > 0) ? LUM_SAT : 0;
     struct lum_geo q;
@@ -946,7 +1017,7 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
      * min(k1, k2), and fl_make of a value with zero low bits rounds as that
      * of the value. */
     q.xs = fl_make(x1 + x2, -50);
-    q.dx = fl_make((int64_t)(s1 - s0), -16);
+    q.dx = fl_make(x2 - x1, -50); /* the part's length, exact */
     struct lum_fl e;
     if (mode == LUM_PAPER) {
         /* the same 1/rho as lum_point_init's (the same fl_rsqrt of the same rho^2) */

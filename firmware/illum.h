@@ -24,11 +24,21 @@
 enum lum_mode { LUM_EXACT = 0, LUM_PAPER = 1 };
 
 struct lum_lamp {
-    struct fx_vec q1;     /* metres Q16.16 */
+    struct fx_vec q1;     /* Q16.16 millimetres (2^-16 mm, LUM_FINE units) */
     struct fx_vec dir;    /* unit, Q2.30 */
-    int32_t len;          /* metres Q16.16 */
+    int32_t len;          /* metres Q16.16, rounded: the lamp parts' unit */
     int32_t intensity;    /* cd/m Q16.16 */
+    int32_t lenr;         /* the exact length in Q50 metres is (len << 34) +
+                             (lenr << 3): a part that ends at len ends there,
+                             at the lamp's own end (no int64 here: core
+                             holds these records 32-bit aligned) */
 };
+
+/* Lamp ends, plane points: Q16.16 millimetres (int32, |x| <= 32.767 m).
+ * Object vertices (whole mm), Q16.16-metre points (x 1000) and lamp ends
+ * read at 2^-16 mm are all exact in it, so every difference between them
+ * is an exact integer. */
+#define LUM_FINE_PER_MM 65536
 
 /* Per receiving point: everything lum_part needs, derived once.  Field
  * meanings and formats are illum.c's business. */
@@ -37,10 +47,19 @@ struct lum_point {
     int16_t w[8];
 };
 
+/* Ends in metres Q16.16 (tests), or in Q16.16 mm (lum_lamp_init_fine,
+ * the scene's lamps: scene.h). */
 void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
                    int32_t intensity);
+void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
+                        int32_t intensity);
+/* The receiving point p (metres Q16.16) on the plane through v0 (Q16.16
+ * mm) with normal n; v0 == 0: the plane through p.  The point taken is p
+ * moved along n onto that plane (when it lies within 64 mm of it), so the
+ * lamp's height over the plane, which E scales with when the lamp is near
+ * it, is the exact plane's and not p's rounding's. */
 void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
-                    const struct fx_vec *n);
+                    const struct fx_vec *n, const struct fx_vec *v0);
 /* lum_part's result never exceeds LUM_SAT (2^30 lux), reached only by a
  * point on the lamp itself; sums of up to 2^9 saturated parts still fit. */
 #define LUM_SAT ((fx_lux)1 << 54)

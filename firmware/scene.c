@@ -24,7 +24,8 @@
 
 #define SCN_GROW_CHUNK 256u         /* words the block grows by, at least */
 #define SCN_COORD_MAX_MM 32767      /* vertices: int16 millimetres */
-#define SCN_COORD_MAX_Q16 2147418   /* floor(32.767 * 65536): lamps, camera */
+#define SCN_COORD_MAX_Q16 2147418   /* floor(32.767 * 65536): camera */
+#define SCN_COORD_MAX_FINE 2147418112 /* 32767 * 65536: lamps, in Q16.16 mm */
 #define SCN_RGB_LAMP_MAX 65495      /* round(15.99 * 4096) */
 #define SCN_INTENSITY_MAX ((int64_t)30000 << 16)
 #define SCN_FOV_MAX ((int64_t)180 << 16)
@@ -217,6 +218,26 @@ static void rd_point_q16(struct scn_rd *rd, const char *what, struct fx_vec *p)
     p->x = rd_coord_q16(rd, what);
     p->y = rd_coord_q16(rd, what);
     p->z = rd_coord_q16(rd, what);
+}
+
+/* A lamp end: at 2^-16 mm (Q16.16 mm) as read, and that rounded to Q16.16
+ * metres (nearest, ties away from zero).  Sets bit 3 e + k of *rounded
+ * when coordinate k had more digits than 2^-16 mm holds. */
+static void rd_point_fine(struct scn_rd *rd, struct fx_vec *f, struct fx_vec *q, uint16_t *rounded,
+                          int e)
+{
+    int32_t *fv = &f->x, *qv = &q->x;
+    for (int k = 0; k < 3; k++) {
+        int64_t v = rd_num(rd, 16, 3, "a lamp coordinate");
+        if (v > SCN_COORD_MAX_FINE || v < -SCN_COORD_MAX_FINE)
+            rd_range(rd, "a lamp coordinate", "within +-32.767 m");
+        if (rd->lx.inexact)
+            *rounded = (uint16_t)(*rounded | 1u << (3 * e + k));
+        fv[k] = (int32_t)v;
+        int64_t a = v < 0 ? -v : v;
+        a = (a + 500) / 1000;
+        qv[k] = (int32_t)(v < 0 ? -a : a);
+    }
 }
 
 static int16_t rd_coord_mm(struct scn_rd *rd, const char *what)
@@ -799,9 +820,9 @@ static void rd_lamp(struct scn_rd *rd)
     uint32_t off = rd_append(rd, SCN_LAMP_W);
     struct scn_lamp *la = (struct scn_lamp *)rd_w(rd, off);
     lex_expect(lx, "from");
-    rd_point_q16(rd, "a lamp coordinate", &la->q1);
+    rd_point_fine(rd, &la->f1, &la->q1, &la->rounded, 0);
     lex_expect(lx, "to");
-    rd_point_q16(rd, "a lamp coordinate", &la->q2);
+    rd_point_fine(rd, &la->f2, &la->q2, &la->rounded, 1);
     lex_expect(lx, "intensity");
     la->intensity = rd_q16(rd, "intensity", 1, SCN_INTENSITY_MAX,
                            "> 0 and at most 30000 (candela per metre)");
@@ -966,6 +987,101 @@ static void rd_tables(struct scn_rd *rd)
     sc->faces = rd->nfaces ? (core_ix)(rd->blk + faces) : CORE_NIL;
 }
 
+/* --- lamps within the resolution of a plane ------------------------------------ */
+
+/* The name entry k (0 = the first name of the file: lamps, then objects). */
+static const uint16_t *rd_name_entry(struct scn_rd *rd, unsigned k)
+{
+    const uint16_t *m = rd_w(rd, 0);
+    uint32_t e = rd->names;
+    for (unsigned i = rd->nlamps + rd->nobjects - 1u; i > k; i--)
+        e += SCN_NAME_HDR_W + ((m[e] & 31u) + 1) / 2;
+    return m + e;
+}
+
+static void rd_con_name(const uint16_t *e)
+{
+    char s[SCN_NAME_MAX + 1];
+    unsigned len = e[0] & 31u;
+    for (unsigned i = 0; i < len; i++)
+        s[i] = (char)(e[SCN_NAME_HDR_W + i / 2] >> (8 * (i & 1)));
+    s[len] = 0;
+    con(s);
+}
+
+/* n . (x - v0) for a lamp end x and a face's plane point v0 (Q16.16 mm),
+ * n Q2.30: units of 2^-16 mm 2^-30, exact (|x - v0| < 2^32.8: every partial
+ * sum below 2^62.8) */
+static int64_t scn_height(const struct fx_vec *n, const struct fx_vec *x, const struct fx_vec *v0)
+{
+    return ((int64_t)x->x - v0->x) * n->x + ((int64_t)x->y - v0->y) * n->y +
+           ((int64_t)x->z - v0->z) * n->z;
+}
+
+/* An end is uncertain when its true height over the plane may be below one
+ * unit of 2^-16 mm: the held height h, less the slack its rounding leaves
+ * (half a unit along each rounded coordinate, times the normal's component
+ * there; rounded: its 3 bits of scn_lamp.rounded), is below one unit,
+ * except for an exact zero that no rounding can have moved. */
+static int rd_uncertain(int64_t h, unsigned rounded, const struct fx_vec *n)
+{
+    const int32_t *nv = &n->x;
+    int64_t slack = 0;
+    for (int k = 0; k < 3; k++)
+        if (rounded & (1u << k))
+            slack += (nv[k] < 0 ? -(int64_t)nv[k] : nv[k]) / 2;
+    if (h == 0 && slack == 0)
+        return 0;
+    return h > -(((int64_t)1 << 30) + slack) && h < ((int64_t)1 << 30) + slack;
+}
+
+/* Warn (once per lamp, with the count of further faces) where a lamp end
+ * lies within 2^-16 mm of a face's plane: which side it is on, and the
+ * light that face gets near it, are then below the resolution lamps are
+ * held to. */
+static void rd_near_planes(struct scn_rd *rd)
+{
+    struct fw *fw = rd->fw;
+    for (unsigned l = 0; l < rd->nlamps; l++) {
+        const struct scn_lamp *la = scn_lamp(fw, l);
+        unsigned hits = 0, first = 0;
+        for (unsigned f = 0; f < rd->nfaces; f++) {
+            struct scn_plane pl;
+            struct fx_vec v0;
+            scn_plane(fw, f, &pl);
+            scn_plane_point(fw, f, &v0);
+            if (rd_uncertain(scn_height(&pl.n, &la->f1, &v0), la->rounded & 7u, &pl.n) ||
+                rd_uncertain(scn_height(&pl.n, &la->f2, &v0), la->rounded >> 3, &pl.n)) {
+                if (!hits)
+                    first = f;
+                hits++;
+            }
+        }
+        if (!hits)
+            continue;
+        const uint16_t *le = rd_name_entry(rd, l);
+        unsigned ob = scn_face(fw, first)->object;
+        const uint16_t *oe = rd_name_entry(rd, rd->nlamps + ob);
+        lex_note_begin(&rd->lx, (uint32_t)le[1] | (uint32_t)le[2] << 16, le[3]);
+        con("warning: lamp '");
+        rd_con_name(le);
+        con("' lies within 2^-16 mm (15 nm) of the plane of face ");
+        conu(first - scn_object(fw, ob)->first_face + 1);
+        con(" of '");
+        rd_con_name(oe);
+        con("' (line ");
+        conu((uint32_t)oe[1] | (uint32_t)oe[2] << 16);
+        con(")");
+        if (hits > 1) {
+            con(" and of ");
+            conu(hits - 1);
+            con(" more face");
+            con(hits > 2 ? "s" : "");
+        }
+        con(": below the resolution lamps are held to, the light it gives there is uncertain\n");
+    }
+}
+
 /* --- the reader ----------------------------------------------------------------- */
 
 core_ix scn_read(struct fw *fw)
@@ -1058,6 +1174,7 @@ done:
     rd_order(rd, ST_END);
 tables:
     rd_tables(rd);
+    rd_near_planes(rd);
     core_shrink(&fw->core, rd->blk, rd->used);
     if (rd->rounded) {
         lex_note_begin(lx, rd->round_line, rd->round_col);
@@ -1110,6 +1227,15 @@ void scn_vertex_m(struct fw *fw, const struct scn_object *o, unsigned v, struct 
     out->x = scn_mm_q16(p->x);
     out->y = scn_mm_q16(p->y);
     out->z = scn_mm_q16(p->z);
+}
+
+void scn_plane_point(struct fw *fw, unsigned f, struct fx_vec *out)
+{
+    struct scn_face *fc = scn_face(fw, f);
+    const struct scn_vtx *v = scn_vertex(fw, scn_object(fw, fc->object), scn_face_verts(fc)[0]);
+    out->x = (int32_t)v->x * 65536;
+    out->y = (int32_t)v->y * 65536;
+    out->z = (int32_t)v->z * 65536;
 }
 
 void scn_plane(struct fw *fw, unsigned f, struct scn_plane *out)

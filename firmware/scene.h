@@ -29,8 +29,9 @@
  * coordinate (+-32.767 m), as the 1982 machine would have: the reader rounds
  * each coordinate to the nearest millimetre (and says so once on the console
  * when that changed a value).  senko-ref applies the same rounding, so both
- * renderers see the same solids.  Lamps, the eye and probe points keep the
- * full Q16.16 resolution.
+ * renderers see the same solids.  Lamp ends are held to 2^-16 mm (and, for
+ * the shadows, to Q16.16 metres), the eye and probe points to Q16.16
+ * metres; senko-ref reads them the same way.
  *
  * Planes are reached only through scn_plane(), so whether they are stored
  * or derived from the vertices is this module's business.
@@ -62,11 +63,19 @@
 #define SCN_LAMP_DIAM_MAX 1000
 
 struct scn_lamp {
-    struct fx_vec q1, q2;  /* ends, metres Q16.16 ("from", "to") */
+    struct fx_vec q1, q2;  /* ends, metres Q16.16 ("from", "to"): f1, f2
+                              rounded, for shadows and the drawn tube */
+    struct fx_vec f1, f2;  /* ends as read, Q16.16 millimetres (2^-16 mm =
+                              15 nm; illum.h LUM_FINE_PER_MM): illuminance
+                              and face classes, where a lamp near a plane
+                              needs its height over it exactly */
     int32_t intensity;     /* candela per metre, Q16.16 (0 < I <= 30000) */
     uint16_t rgb[3];       /* colour, Q4.12 */
     uint16_t diam_mm;      /* the tube's diameter, whole millimetres (0: not
                               drawn); only the picture sees it (tube.h) */
+    uint16_t rounded;      /* bit 3 e + k: coordinate k (x, y, z) of end e
+                              (0 from, 1 to) had digits beyond 2^-16 mm */
+    uint16_t pad;
 };
 
 struct scn_vtx {
@@ -154,5 +163,7 @@ struct scn_vtx *scn_vertex(struct fw *fw, const struct scn_object *o, unsigned v
 void scn_vertex_m(struct fw *fw, const struct scn_object *o, unsigned v, struct fx_vec *out);
 /* The plane of face f. */
 void scn_plane(struct fw *fw, unsigned f, struct scn_plane *out);
+/* A point of face f's plane exactly: its first vertex in Q16.16 mm. */
+void scn_plane_point(struct fw *fw, unsigned f, struct fx_vec *out);
 
 #endif

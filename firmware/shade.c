@@ -193,6 +193,7 @@ struct shade_face {     /* the current face on the current row */
     int hqa;            /* t = (hqn / (den >> sd)) << (44 - hqa - sd) */
     int64_t base, nrs;  /* n . D = base + k nrs, units of 2^-30 */
     const uint16_t *rgb;
+    struct fx_vec v0;   /* the plane's point (its first vertex), Q16.16 mm */
 };
 
 static void shade_face_set(struct fw *fw, const struct vw_view *v, int f, int64_t m,
@@ -206,6 +207,7 @@ static void shade_face_set(struct fw *fw, const struct vw_view *v, int f, int64_
     vw_rel_mm(v, scn_vertex(fw, o, scn_face_verts(fc)[0]), &rel);
     sf->f = f;
     sf->n = pl.n;
+    scn_plane_point(fw, (unsigned)f, &sf->v0);
     int64_t h = -fx_dot(&pl.n, &rel);
     sf->hq = fx_shr_round(h, 24);
     if (sf->hq < 1)
@@ -357,11 +359,11 @@ static inline int shade_hint_level(const struct shade_ctx *cx, struct shade_hint
 
 /* Lamp l's illuminance at p over the visible parts (clipped to the lamp) */
 static fx_lux shade_lamp_lux(const struct shade_ctx *cx, unsigned l, const struct fx_vec *p,
-                             const struct fx_vec *n, const struct shd_part *parts, int np)
+                             const struct shade_face *sf, const struct shd_part *parts, int np)
 {
     const struct lum_lamp *lp = &cx->ll[l];
     struct lum_point pt;
-    lum_point_init(&pt, lp, p, n);
+    lum_point_init(&pt, lp, p, &sf->n, &sf->v0);
     fx_lux el = 0;
     for (int q = 0; q < np && q < SHD_MAX_PARTS; q++) {
         int32_t s0 = parts[q].s0 < 0 ? 0 : parts[q].s0;
@@ -402,7 +404,7 @@ static void shade_lit_lux(const struct shade_ctx *cx, const struct shade_face *s
         struct shd_part part;
         part.s0 = cx->lamps[l].s0;
         part.s1 = cx->lamps[l].s1;
-        shade_add(cx, l, shade_lamp_lux(cx, l, &p, &sf->n, &part, 1), e);
+        shade_add(cx, l, shade_lamp_lux(cx, l, &p, sf, &part, 1), e);
     }
 }
 
@@ -857,7 +859,7 @@ void shade_pass2(struct fw *fw)
     struct lum_lamp *ll = (struct lum_lamp *)core_ptr(&fw->core, llix);
     for (unsigned l = 0; l < nl; l++) {
         const struct scn_lamp *la = scn_lamp(fw, l);
-        lum_lamp_init(&ll[l], &la->q1, &la->q2, la->intensity);
+        lum_lamp_init_fine(&ll[l], &la->f1, &la->f2, la->intensity);
     }
     cx.ll = ll;
     const int64_t *tab = 0;
@@ -1012,12 +1014,12 @@ void shade_pass2(struct fw *fw)
                         struct shd_part part;
                         part.s0 = lamps[l2].s0;
                         part.s1 = lamps[l2].s1;
-                        shade_add(&cx, l2, shade_lamp_lux(&cx, l2, &p, &sf.n, &part, 1), e);
+                        shade_add(&cx, l2, shade_lamp_lux(&cx, l2, &p, &sf, &part, 1), e);
                     }
                 }
                 if (st == SHD_DARK || np <= 0)
                     continue;
-                shade_add(&cx, l, shade_lamp_lux(&cx, l, &p, &sf.n, parts, np), e);
+                shade_add(&cx, l, shade_lamp_lux(&cx, l, &p, &sf, parts, np), e);
             }
             if (pen)
                 fw->pixels_penumbra++;

@@ -7,8 +7,9 @@
  * convexity) or the call fails with one "file:line:col: message" and
  * leaves nothing allocated.  Object vertex coordinates (box corners
  * included) are rounded to whole millimetres on their decimal digits, ties
- * away from zero, the firmware's rule (scene.h); lamps and camera keep the
- * full double value of their text.  A box becomes an 8-vertex, 6-face
+ * away from zero, the firmware's rule (scene.h); lamp ends are held to
+ * 2^-16 mm and the eye and look points to 2^-16 m, as the firmware holds
+ * them (rd_grid).  A box becomes an 8-vertex, 6-face
  * polyhedron.  As in the firmware, the camera defaults to eye 0 -10 0,
  * look 0 0 0, fov 40; the scene's closing 'end' may be left out here.
  */
@@ -471,6 +472,20 @@ static ref_vec rd_point(struct rd *r, const char *what)
     return p;
 }
 
+/* p on the grid of 1/scale metres, nearest, ties away from zero: the
+ * firmware holds lamp ends to 2^-16 mm (scale 65536000) and the camera to
+ * 2^-16 m (65536), so the reference sees the same lamp and camera, as it
+ * sees the same millimetre solids.  (x scale is exact for these powers of
+ * two times 1000 up to rounding of 2^-53 relative, below the grid's half
+ * unit except for decimals within 1e-16 of a tie.) */
+static ref_vec rd_grid(ref_vec p, double scale)
+{
+    p.x = round(p.x * scale) / scale;
+    p.y = round(p.y * scale) / scale;
+    p.z = round(p.z * scale) / scale;
+    return p;
+}
+
 /* An object vertex coordinate: rounded to the millimetre on its digits. */
 static double rd_mm(struct rd *r, const char *what)
 {
@@ -702,9 +717,9 @@ static void rd_scene(struct rd *r, const char *text, size_t len)
                 rd_fail(r, kw->col, "second camera statement");
             s->fov = 40;
             rd_kw(r, "eye");
-            s->eye = rd_point(r, "an eye coordinate");
+            s->eye = rd_grid(rd_point(r, "an eye coordinate"), 65536.0);
             rd_kw(r, "look");
-            s->look = rd_point(r, "a look coordinate");
+            s->look = rd_grid(rd_point(r, "a look coordinate"), 65536.0);
             if (r->i < r->nt) {
                 rd_kw(r, "fov");
                 s->fov = rd_range(r, "fov", 0, 180, 1, 1);
@@ -747,9 +762,9 @@ static void rd_scene(struct rd *r, const char *text, size_t len)
             memset(l, 0, sizeof *l);
             rd_name(r, l->name, "a lamp name");
             rd_kw(r, "from");
-            l->q1 = rd_point(r, "a lamp coordinate");
+            l->q1 = rd_grid(rd_point(r, "a lamp coordinate"), 65536000.0);
             rd_kw(r, "to");
-            l->q2 = rd_point(r, "a lamp coordinate");
+            l->q2 = rd_grid(rd_point(r, "a lamp coordinate"), 65536000.0);
             rd_kw(r, "intensity");
             l->intensity = rd_range(r, "intensity", 0, 30000, 1, 0);
             l->rgb[0] = l->rgb[1] = l->rgb[2] = 1;
@@ -777,7 +792,10 @@ static void rd_scene(struct rd *r, const char *text, size_t len)
                             (int)t->n, t->s);
                 }
             }
-            if (ref_len(ref_sub(l->q2, l->q1)) == 0)
+            /* the firmware's test: the ends' Q16.16-metre roundings (its
+             * shadows' lamp) are the same point */
+            ref_vec g1 = rd_grid(l->q1, 65536.0), g2 = rd_grid(l->q2, 65536.0);
+            if (g1.x == g2.x && g1.y == g2.y && g1.z == g2.z)
                 rd_fail(r, kw->col, "lamp %s has zero length ('from' and 'to' are the same point)", l->name);
             s->nlamps++;
         } else if (tok_is(kw, "box")) {

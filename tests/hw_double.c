@@ -146,6 +146,12 @@ uint16_t *hw_core(void) { return hwd.core; }
 uint32_t hw_core_words(void) { return hwd.core_words; }
 uint32_t hw_data_base(void) { return hwd.stack_words; }
 
+/* overlays: the host build has all code resident (emu/cpu_host.c) */
+void hw_overlay(int n)
+{
+    (void)n;
+}
+
 void hw_halt(int code)
 {
     if (getenv("HWD_ECHO"))

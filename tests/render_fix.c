@@ -126,6 +126,13 @@ void rf_build(struct fw *fw, const struct rf_scene *s)
         la->q2.x = q16(r->q2[0]);
         la->q2.y = q16(r->q2[1]);
         la->q2.z = q16(r->q2[2]);
+        /* the ends at 2^-16 mm, as the reader holds them (scene.h) */
+        la->f1.x = (int32_t)llround(r->q1[0] * 65536000.0);
+        la->f1.y = (int32_t)llround(r->q1[1] * 65536000.0);
+        la->f1.z = (int32_t)llround(r->q1[2] * 65536000.0);
+        la->f2.x = (int32_t)llround(r->q2[0] * 65536000.0);
+        la->f2.y = (int32_t)llround(r->q2[1] * 65536000.0);
+        la->f2.z = (int32_t)llround(r->q2[2] * 65536000.0);
         la->intensity = q16(r->intensity);
         int white = r->rgb[0] + r->rgb[1] + r->rgb[2] == 0;
         for (int c = 0; c < 3; c++)

@@ -46,3 +46,12 @@ void scn_plane(struct fw *fw, unsigned f, struct scn_plane *out)
 {
     *out = ((struct scn_plane *)core_ptr(&fw->core, rf_plane_table))[f];
 }
+
+void scn_plane_point(struct fw *fw, unsigned f, struct fx_vec *out)
+{
+    struct scn_face *fc = scn_face(fw, f);
+    const struct scn_vtx *v = scn_vertex(fw, scn_object(fw, fc->object), scn_face_verts(fc)[0]);
+    out->x = (int32_t)v->x * 65536;
+    out->y = (int32_t)v->y * 65536;
+    out->z = (int32_t)v->z * 65536;
+}

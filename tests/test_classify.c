@@ -1,4 +1,4 @@
-/* test-objs: fw/classify fw/view fw/fixed fw/core fw/io tests/hw_double tests/render_fix tests/stub_scene */
+/* test-objs: fw/classify fw/illum fw/view fw/fixed fw/core fw/io tests/hw_double tests/render_fix tests/stub_scene */
 /*
  * test_classify.c -- face classes against lamps (firmware/classify.c,
  * PAPER.md 3.3) against the same computation in double precision: classes
@@ -49,8 +49,9 @@ static void build(void)
  * defines them; returns -1 when too close to call */
 static int want_class(const struct scn_lamp *la, const double n[3], double d, double *s0, double *s1)
 {
-    double q1[3] = {rf_q16(la->q1.x), rf_q16(la->q1.y), rf_q16(la->q1.z)};
-    double q2[3] = {rf_q16(la->q2.x), rf_q16(la->q2.y), rf_q16(la->q2.z)};
+    /* the ends as classify.c takes them: 2^-16 mm (scene.h) */
+    double q1[3] = {la->f1.x / 65536000.0, la->f1.y / 65536000.0, la->f1.z / 65536000.0};
+    double q2[3] = {la->f2.x / 65536000.0, la->f2.y / 65536000.0, la->f2.z / 65536000.0};
     double f1 = n[0] * q1[0] + n[1] * q1[1] + n[2] * q1[2] - d;
     double f2 = n[0] * q2[0] + n[1] * q2[1] + n[2] * q2[2] - d;
     double len = sqrt(pow(q2[0] - q1[0], 2) + pow(q2[1] - q1[1], 2) + pow(q2[2] - q1[2], 2));
@@ -80,7 +81,11 @@ static void check_all_faces(int *counts)
             scn_plane(&FW, f, &pl);
             double n[3] = {rf_q30(pl.n.x), rf_q30(pl.n.y), rf_q30(pl.n.z)};
             double s0, s1;
-            int want = want_class(scn_lamp(&FW, l), n, rf_q16(pl.d), &s0, &s1);
+            /* the plane through the face's first vertex, exactly */
+            struct fx_vec v0;
+            scn_plane_point(&FW, f, &v0);
+            double d = (n[0] * v0.x + n[1] * v0.y + n[2] * v0.z) / 65536000.0;
+            int want = want_class(scn_lamp(&FW, l), n, d, &s0, &s1);
             int32_t g0, g1;
             int got = cls_face(&FW, l, f, &g0, &g1);
             if (want < 0)

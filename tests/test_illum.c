@@ -117,7 +117,7 @@ static void cfg_setup(struct cfg *c, const ld q1[3], const ld q2[3], const ld p[
                            (int32_t)llroundl(n[2] / nn * 1073741824.0L)};
     c->I = q16(I);
     lum_lamp_init(&c->l, &c->q1, &c->q2, c->I);
-    lum_point_init(&c->pt, &c->l, &c->p, &c->n);
+    lum_point_init(&c->pt, &c->l, &c->p, &c->n, 0);
     ld D[3] = {(c->q2.x - c->q1.x) / 65536.0L, (c->q2.y - c->q1.y) / 65536.0L,
                (c->q2.z - c->q1.z) / 65536.0L};
     ld dl = sqrtl(D[0] * D[0] + D[1] * D[1] + D[2] * D[2]);
@@ -500,7 +500,7 @@ static void test_illum_extreme_inputs_stay_in_range(void **st_)
         struct lum_lamp l;
         struct lum_point pt;
         lum_lamp_init(&l, &q1, &q2, (int32_t)(rnd() % (32768u << 16)));
-        lum_point_init(&pt, &l, &p, &n);
+        lum_point_init(&pt, &l, &p, &n, 0);
         int32_t a = l.len ? (int32_t)(rnd() % (uint64_t)l.len) : 0;
         int32_t b = a + (l.len > a ? (int32_t)(rnd() % (uint64_t)(l.len - a + 1)) : 0);
         for (int mode = 0; mode < 2; mode++) {
@@ -678,18 +678,19 @@ static const struct golden_cfg golden[24] = {
  * cancellation-free forms of A and D - sin D.  Returns 0 when the part is
  * empty or not wholly in front of the point's plane, or p is on the lamp's
  * line. */
-static int lum_closed(const struct lum_lamp *l, const struct fx_vec *p, const struct fx_vec *n,
-                      int32_t s0, int32_t s1, ld *E, ld *Es)
+/* The same in long double geometry: lamp from q1 (metres) along L (any
+ * length), point p, normal N (any length: taken as given, like the Q2.30
+ * one), part [a, b] metres from q1. */
+static int lum_closed_ld(const ld q1[3], const ld Lr[3], const ld p[3], const ld N[3], ld I, ld a,
+                         ld b, ld *E, ld *Es)
 {
-    ld L[3] = {l->dir.x, l->dir.y, l->dir.z}, N[3] = {n->x / 1073741824.0L, n->y / 1073741824.0L,
-                                                      n->z / 1073741824.0L};
+    ld L[3] = {Lr[0], Lr[1], Lr[2]};
     ld ll = sqrtl(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
-    if (ll == 0 || s1 <= s0)
+    if (ll == 0 || b <= a)
         return 0;
     for (int k = 0; k < 3; k++)
         L[k] /= ll;
-    ld d[3] = {(p->x - (ld)l->q1.x) / 65536.0L, (p->y - (ld)l->q1.y) / 65536.0L,
-               (p->z - (ld)l->q1.z) / 65536.0L};
+    ld d[3] = {p[0] - q1[0], p[1] - q1[1], p[2] - q1[2]};
     ld t0 = d[0] * L[0] + d[1] * L[1] + d[2] * L[2];
     ld c[3] = {d[1] * L[2] - d[2] * L[1], d[2] * L[0] - d[0] * L[2], d[0] * L[1] - d[1] * L[0]};
     ld rho2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2], rho = sqrtl(rho2);
@@ -697,7 +698,7 @@ static int lum_closed(const struct lum_lamp *l, const struct fx_vec *p, const st
     ld h = 0;
     for (int k = 0; k < 3; k++)
         h += N[k] * (t0 * L[k] - d[k]);
-    ld x1 = s0 / 65536.0L - t0, x2 = s1 / 65536.0L - t0, dx = (s1 - s0) / 65536.0L;
+    ld x1 = a - t0, x2 = b - t0, dx = b - a;
     if (rho == 0 || h + g * x1 < 0 || h + g * x2 < 0)
         return 0;
     ld r1 = sqrtl(x1 * x1 + rho2), r2 = sqrtl(x2 * x2 + rho2), R = r1 * r2, x12 = x1 * x2;
@@ -710,10 +711,22 @@ static int lum_closed(const struct lum_lamp *l, const struct fx_vec *p, const st
     } else {
         DmS = D - sinl(D);
     }
-    ld I = l->intensity / 65536.0L, eta = h / rho;
+    ld eta = h / rho;
     *E = I / 2 * (eta * DmS / rho + (eta * A + g * rho * (x1 + x2) / R) * dx / R);
     *Es = I * (x2 / r2 - x1 / r1) / rho;
     return 1;
+}
+
+static int lum_closed(const struct lum_lamp *l, const struct fx_vec *p, const struct fx_vec *n,
+                      int32_t s0, int32_t s1, ld *E, ld *Es)
+{
+    /* l->q1 is in Q16.16 mm (illum.h) */
+    ld q1[3] = {l->q1.x / 65536000.0L, l->q1.y / 65536000.0L, l->q1.z / 65536000.0L};
+    ld L[3] = {l->dir.x, l->dir.y, l->dir.z};
+    ld pp[3] = {p->x / 65536.0L, p->y / 65536.0L, p->z / 65536.0L};
+    ld N[3] = {n->x / 1073741824.0L, n->y / 1073741824.0L, n->z / 1073741824.0L};
+    return lum_closed_ld(q1, L, pp, N, l->intensity / 65536.0L, s0 / 65536.0L, s1 / 65536.0L, E,
+                         Es);
 }
 
 /* lum_part within the header's bounds of lum_closed; old, when >= 0, an
@@ -747,7 +760,7 @@ static void test_illum_golden_values(void **st_)
         struct lum_lamp l;
         struct lum_point pt;
         lum_lamp_init(&l, &g->q1, &g->q2, g->I);
-        lum_point_init(&pt, &l, &g->p, &g->n);
+        lum_point_init(&pt, &l, &g->p, &g->n, 0);
         for (int k = 0; k < 4; k++)
             check_closed(&l, &pt, &g->p, &g->n, g->part[k].s0, g->part[k].s1,
                          g->part[k].exact, g->part[k].paper);
@@ -799,7 +812,7 @@ static void test_illum_golden_hash(void **st_)
         struct lum_lamp l;
         struct lum_point pt;
         lum_lamp_init(&l, &q1, &q2, I);
-        lum_point_init(&pt, &l, &p, &nv);
+        lum_point_init(&pt, &l, &p, &nv, 0);
         int32_t len = l.len, t0 = (int32_t)(pt.v[0] >> 34); /* Q50 -> Q16 */
         int32_t a = len ? (int32_t)(GOLDEN_RND() % (uint64_t)len) : 0;
         int32_t b = a + (int32_t)(GOLDEN_RND() % (uint64_t)(len - a + 1));
@@ -826,6 +839,118 @@ static void test_illum_never_negative(void **st_)
     }
 }
 
+/* A lamp d from a plane (parallel to it, or leaning away from it), its
+ * ends at 2^-16 mm (lum_lamp_init_fine), and points of the plane given as
+ * the renderer has them: rounded to Q16.16 metres, so up to 7.6 um off
+ * the plane.  With the plane's point v0, lum_part takes the point onto the
+ * plane and matches the closed form there (long double, exact geometry
+ * of the stored ends, direction and normal) to 1e-7; without it, the
+ * rounding is seen: E is off by up to offset / d. */
+static void near_case(const ld n3[3], ld d, ld lean, int *bad_with, int *bad_without)
+{
+    /* the plane through v0 = (0, 3, 1.2) m with the unit normal n3; two
+     * tangent directions: along x, and u = n x x */
+    ld v0m[3] = {0, 3.0L, 1.2L};
+    ld nn = sqrtl(n3[0] * n3[0] + n3[1] * n3[1] + n3[2] * n3[2]);
+    ld n[3] = {n3[0] / nn, n3[1] / nn, n3[2] / nn};
+    ld u[3] = {0, n[2], -n[1]};
+    struct fx_vec nq = {(int32_t)llroundl(n[0] * 1073741824.0L), (int32_t)llroundl(n[1] * 1073741824.0L),
+                        (int32_t)llroundl(n[2] * 1073741824.0L)};
+    struct fx_vec v0 = {0, 3000 * 65536, 1200 * 65536};
+    ld e1[3], e2[3];
+    for (int k = 0; k < 3; k++) {
+        e1[k] = v0m[k] + (k == 0 ? -0.6L : 0) + d * n[k];
+        e2[k] = v0m[k] + (k == 0 ? 0.6L : 0) + (d + lean) * n[k];
+    }
+    struct fx_vec f1 = {(int32_t)llroundl(e1[0] * 65536000.0L), (int32_t)llroundl(e1[1] * 65536000.0L),
+                        (int32_t)llroundl(e1[2] * 65536000.0L)};
+    struct fx_vec f2 = {(int32_t)llroundl(e2[0] * 65536000.0L), (int32_t)llroundl(e2[1] * 65536000.0L),
+                        (int32_t)llroundl(e2[2] * 65536000.0L)};
+    struct lum_lamp l;
+    lum_lamp_init_fine(&l, &f1, &f2, 253 << 16);
+    ld q1[3] = {f1.x / 65536000.0L, f1.y / 65536000.0L, f1.z / 65536000.0L};
+    ld L[3] = {(ld)f2.x - f1.x, (ld)f2.y - f1.y, (ld)f2.z - f1.z};
+    ld len = sqrtl(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) / 65536000.0L;
+    /* the firmware's plane: normal nq as stored, through v0 exactly */
+    ld N[3] = {nq.x / 1073741824.0L, nq.y / 1073741824.0L, nq.z / 1073741824.0L};
+    ld N2 = N[0] * N[0] + N[1] * N[1] + N[2] * N[2];
+    static const ld off[] = {0, 2e-5L, 6e-5L, 2e-4L, 1e-3L, 1e-2L, 0.1L, 0.6L};
+    static const ld xs[] = {-0.7L, -0.6L, -0.3L, 0.0L, 0.45L, 0.6L, 0.65L};
+    for (unsigned a = 0; a < sizeof xs / sizeof xs[0]; a++)
+        for (unsigned b = 0; b < sizeof off / sizeof off[0]; b++) {
+            ld pm[3];
+            for (int k = 0; k < 3; k++)
+                pm[k] = v0m[k] + (k == 0 ? xs[a] : 0) + off[b] * u[k];
+            struct fx_vec p = {(int32_t)llroundl(pm[0] * 65536.0L), (int32_t)llroundl(pm[1] * 65536.0L),
+                               (int32_t)llroundl(pm[2] * 65536.0L)};
+            /* the rounded point, moved along N onto the plane (the point
+             * lum_point_init takes) */
+            ld pr[3] = {p.x / 65536.0L, p.y / 65536.0L, p.z / 65536.0L}, ev = 0;
+            for (int k = 0; k < 3; k++)
+                ev += N[k] * (pr[k] - v0m[k]);
+            for (int k = 0; k < 3; k++)
+                pr[k] -= ev * N[k] / N2;
+            ld E, Es;
+            if (!lum_closed_ld(q1, L, pr, N, 253, 0, len, &E, &Es))
+                continue;
+            struct lum_point pt;
+            lum_point_init(&pt, &l, &p, &nq, &v0);
+            ld got = lum_part(&pt, &l, 0, l.len, LUM_EXACT) / 16777216.0L;
+            if (fabsl(got - E) > 1e-7L * E + 1e-12L * Es + 4.0L / 16777216.0L) {
+                print_message("near plane d %Lg lean %Lg at x %Lg, %Lg off: %.12Lg, want %.12Lg\n", d,
+                              lean, xs[a], off[b], got, E);
+                (*bad_with)++;
+            }
+            lum_point_init(&pt, &l, &p, &nq, 0);
+            got = lum_part(&pt, &l, 0, l.len, LUM_EXACT) / 16777216.0L;
+            if (fabsl(got - E) > 0.05L * E)
+                (*bad_without)++;
+        }
+}
+
+static void test_illum_near_plane(void **st_)
+{
+    (void)st_;
+    static const ld ns[3][3] = {{0, -1, 0}, {0, -0.8L, 0.6L}, {0.3L, -0.9L, 0.2L}};
+    static const ld ds[] = {0.01L, 1e-3L, 1e-4L, 2e-5L, 3e-6L};
+    int bad_with = 0, bad_without = 0;
+    for (int i = 0; i < 3; i++)
+        for (unsigned k = 0; k < sizeof ds / sizeof ds[0]; k++) {
+            near_case(ns[i], ds[k], 0, &bad_with, &bad_without);
+            near_case(ns[i], ds[k], 0.3L, &bad_with, &bad_without);
+        }
+    assert_int_equal(bad_with, 0);
+    /* the test can fail: without the plane, the rounding of P is seen */
+    assert_true(bad_without > 20);
+}
+
+/* The fine lamp's length: (len, lenr) within 1e-13 m of the exact length of the
+ * stored ends, len its rounding to Q16.16; a part ending at len ends at
+ * the lamp's end. */
+static void test_illum_fine_length(void **st_)
+{
+    (void)st_;
+    for (int i = 0; i < 2000; i++) {
+        int32_t lim = 2147418112;
+        struct fx_vec a, b;
+        int32_t *av = &a.x, *bv = &b.x;
+        for (int k = 0; k < 3; k++) {
+            av[k] = (int32_t)((int64_t)(rnd() % (uint64_t)(2 * (int64_t)lim + 1)) - lim);
+            bv[k] = i % 3 ? (int32_t)((int64_t)av[k] / 2 + (int64_t)(rnd() % 200000) - 100000)
+                          : (int32_t)((int64_t)(rnd() % (uint64_t)(2 * (int64_t)lim + 1)) - lim);
+        }
+        if (a.x == b.x && a.y == b.y && a.z == b.z)
+            continue;
+        struct lum_lamp l;
+        lum_lamp_init_fine(&l, &a, &b, 1 << 16);
+        ld dx = (ld)b.x - a.x, dy = (ld)b.y - a.y, dz = (ld)b.z - a.z;
+        ld len = sqrtl(dx * dx + dy * dy + dz * dz) / 65536000.0L;
+        ld lenx = ((ld)l.len * 17179869184.0L + (ld)l.lenr * 8) / 1125899906842624.0L;
+        assert_true(fabsl(lenx - len) < 1e-13L);
+        assert_true(fabsl(l.len / 65536.0L - len) <= 0.5L / 65536.0L + 1e-12L);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -843,6 +968,8 @@ int main(void)
         cmocka_unit_test(test_illum_never_negative),
         cmocka_unit_test(test_illum_golden_values),
         cmocka_unit_test(test_illum_golden_hash),
+        cmocka_unit_test(test_illum_near_plane),
+        cmocka_unit_test(test_illum_fine_length),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,4 +1,4 @@
-/* test-objs: fw/probe fw/shadow fw/volume fw/loops fw/hsr fw/display fw/sections fw/penumbra fw/classify fw/view fw/scene fw/lex fw/illum fw/core fw/io fw/fixed tests/hw_double */
+/* test-objs: fw/probe fw/shadow fw/volume fw/loops fw/hsr fw/tube fw/display fw/sections fw/penumbra fw/classify fw/view fw/scene fw/lex fw/illum fw/core fw/io fw/fixed tests/hw_double */
 /*
  * test_probe.c -- the lux meter (probe.c): probe text in, one E a line out
  * (7 significant digits), against the closed form of PAPER.md 3.5.1 over
@@ -69,6 +69,12 @@ static double q(double v)
     return llround(v * 65536) / 65536.0;
 }
 
+/* a lamp coordinate as the firmware holds it for the lux meter (2^-16 mm) */
+static double qf(double v)
+{
+    return llround(v * 65536000) / 65536000.0;
+}
+
 static const char *t_room =
     "senko 1\n"
     "camera eye 3 -4 2 look 0 0 0.5\n"
@@ -85,11 +91,11 @@ static void test_probe_unshadowed_point_matches_closed_form(void **state)
     double e1, e2;
     assert_int_equal(sscanf(out, "%lf\n%lf\n", &e1, &e2), 2);
     /* directly under the middle: h = rho = 2, g = 0 */
-    double x1 = d_closed(250, 2, 2, 0, q(-0.6), q(0.6));
+    double x1 = d_closed(250, 2, 2, 0, qf(-0.6), qf(0.6));
     assert_true(fabs(e1 - x1) / x1 < 2e-6);
     /* (0.3, -0.5, 0), normal up (given as 0 0 7): F = (0.3, 0, 2) */
     double rho = sqrt(q(0.5) * q(0.5) + 4), h = 2;
-    double x2 = d_closed(250, rho, h, 0, q(-0.6) - q(0.3), q(0.6) - q(0.3));
+    double x2 = d_closed(250, rho, h, 0, qf(-0.6) - q(0.3), qf(0.6) - q(0.3));
     assert_true(fabs(e2 - x2) / x2 < 2e-6);
     /* exactly 7 significant digits, one value a line */
     char buf[64];
@@ -112,11 +118,11 @@ static void test_probe_shadow_and_penumbra(void **state)
     assert_int_equal(t_probe(t_room, "1 0 0.8 0 0 1\n2 0 0 0 0 1\n1.0 0 0.39 0 0 1\n"), -1);
     double top, pen, umb;
     assert_int_equal(sscanf(hwd_printer(), "%lf\n%lf\n%lf\n", &top, &pen, &umb), 3);
-    double rho = q(2) - q(0.8), x = d_closed(250, rho, rho, 0, q(-0.6) - 1, q(0.6) - 1);
+    double rho = q(2) - q(0.8), x = d_closed(250, rho, rho, 0, qf(-0.6) - 1, qf(0.6) - 1);
     assert_true(fabs(top - x) / x < 2e-6);
-    double vis = d_closed(250, 2, 2, 0, 0 - 2, q(0.6) - 2);
+    double vis = d_closed(250, 2, 2, 0, 0 - 2, qf(0.6) - 2);
     assert_true(fabs(pen - vis) / vis < 1e-5);
-    double whole = d_closed(250, 2, 2, 0, q(-0.6) - 2, q(0.6) - 2);
+    double whole = d_closed(250, 2, 2, 0, qf(-0.6) - 2, qf(0.6) - 2);
     assert_true(pen < 0.9 * whole);
     assert_true(umb == 0);
     assert_non_null(strstr(hwd_printer(), "\n0\n"));
@@ -133,7 +139,7 @@ static void test_probe_two_lamps_add(void **state)
     assert_int_equal(t_probe(two, "0 0 0 0 0 1\n"), -1);
     double e;
     assert_int_equal(sscanf(hwd_printer(), "%lf", &e), 1);
-    double x = 2 * d_closed(250, 2, 2, 0, q(-0.6), q(0.6)); /* colours do not count */
+    double x = 2 * d_closed(250, 2, 2, 0, qf(-0.6), qf(0.6)); /* colours do not count */
     assert_true(fabs(e - x) / x < 2e-6);
 }
 
@@ -165,7 +171,7 @@ static void g_run(void *arg)
 {
     (void)arg;
     memset(&F, 0, sizeof F);
-    core_init(&F.core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&F.core, hw_core(), hw_core_words(), hw_data_base());
     F.switches = hw_in(HW_PNL_SWITCHES);
     F.scene = scn_read(&F);
     vw_setup(&F);

@@ -264,9 +264,50 @@ static void test_scene_rounding_note_once(void **state)
                         "(vertices are stored in mm)\n");
     assert_int_equal(scn_object(&FW, 0)->bmin.x, 0);
     assert_int_equal(scn_object(&FW, 1)->bmin.x, 1);
-    /* lamps keep their resolution: no note */
+    /* lamps keep their resolution: no note (nor a warning: the lamp lies
+     * in two planes of the box, but exactly so: y and z are given exactly) */
     parse_ok(HDR "lamp l from 0.0004 0 0 to 1 0 0 intensity 1\n" BOX "end\n");
     assert_int_equal(scn_lamp(&FW, 0)->q1.x, 26); /* 0.0004 * 65536 = 26.2 */
+}
+
+/* Lamp ends at 2^-16 mm (scene.h), and the warning where one lies within
+ * that resolution of a face's plane. */
+static void test_scene_lamp_fine_and_near_plane_warning(void **state)
+{
+    (void)state;
+    /* 2.99998 m = 2999.98 mm: 196606689.28 units of 2^-16 mm; its Q16.16
+     * metres 196606.69 */
+    parse_ok(HDR "lamp tube from -0.6 2.99998 1.8 to 0.6 2.99998 1.8 intensity 253\n"
+                 "box wall min -2 3 0 max 2 3.1 2.6 color 0.8 0.8 0.8\nend\n");
+    assert_int_equal(scn_lamp(&FW, 0)->f1.y, 196606689);
+    assert_int_equal(scn_lamp(&FW, 0)->q1.y, 196607);
+    assert_int_equal(scn_lamp(&FW, 0)->f2.x, -scn_lamp(&FW, 0)->f1.x);
+    assert_int_equal(scn_lamp(&FW, 0)->rounded, 2 | 16); /* y of both ends */
+    /* 1 nm from the wall: held on its plane, given off it: warned, naming
+     * the lamp (at its statement), the face and the object */
+    int rc = parse(HDR "lamp tube from -0.6 2.999999999 1.8 to 0.6 2.99999 1.8 intensity 253\n"
+                       "lamp other from 0 1 2 to 1 1 2 intensity 100\n"
+                       "box floor min -2 -1 -0.05 max 2 2.9 0 color 0.7 0.7 0.7\n"
+                       "box wall min -2 3 0 max 2 3.1 2.6 color 0.8 0.8 0.8\nend\n");
+    assert_int_equal(rc, -1);
+    assert_string_equal(hwd_console(),
+                        "t.scn:2:6: warning: lamp 'tube' lies within 2^-16 mm (15 nm) of the plane "
+                        "of face 6 of 'wall' (line 5): below the resolution lamps are held to, the "
+                        "light it gives there is uncertain\n");
+    /* 10 nm from two faces' planes, given exactly (a height below one unit
+     * that is not zero): warned, with the count of further faces */
+    rc = parse(HDR "lamp l from 0 0 0.00000001 to 1 0 0.00000001 intensity 1\n"
+                   "box a min 0 -1 -1 max 1 0 0 color 1 1 1\n"
+                   "box b min 2 -1 -1 max 3 0 0 color 1 1 1\nend\n");
+    assert_int_equal(rc, -1);
+    assert_non_null(strstr(hwd_console(), "t.scn:2:6: warning: lamp 'l' lies within 2^-16 mm"));
+    assert_non_null(strstr(hwd_console(), "of face 1 of 'a' (line 3) and of 1 more face:"));
+    /* exactly in a plane, or 20 um from it: no warning */
+    parse_ok(HDR "lamp l from 0 0 0 to 1 0 0 intensity 1\n" BOX "end\n");
+    parse_ok(HDR "lamp l from 0 -0.00002 0.5 to 1 -0.00002 0.5 intensity 1\n" BOX "end\n");
+    /* the limits hold at the finer resolution */
+    expect_err_at(HDR "lamp l from 0 0 32.7671 to 1 0 0 intensity 1\nend\n", 2, 17,
+                  "within +-32.767 m");
 }
 
 static void test_scene_shipped_scenes_parse(void **state)
@@ -1187,6 +1228,7 @@ int main(void)
         cmocka_unit_test(test_scene_box_expansion),
         cmocka_unit_test(test_scene_polyhedron_planes),
         cmocka_unit_test(test_scene_rounding_note_once),
+        cmocka_unit_test(test_scene_lamp_fine_and_near_plane_warning),
         cmocka_unit_test(test_scene_shipped_scenes_parse),
         cmocka_unit_test(test_scene_core_usage_256_box_grid),
         cmocka_unit_test(test_scene_core_exhaustion_halts_3),

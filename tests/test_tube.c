@@ -39,7 +39,7 @@ static void run_pass1(void *arg)
 {
     (void)arg;
     memset(&FW, 0, sizeof FW);
-    core_init(&FW.core, hw_core(), hw_core_words(), hw_stack_words());
+    core_init(&FW.core, hw_core(), hw_core_words(), hw_data_base());
     FW.scene = scn_read(&FW);
     vw_setup(&FW);
     hsr_pass1(&FW);

@@ -5,6 +5,7 @@ benchmark grids, so every coordinate in them is reproducible.
   python3 tools/mkscenes.py scenes            # the shipped scenes
   python3 tools/mkscenes.py grid N OUT.scn    # N boxes on a floor, two lamps
   python3 tools/mkscenes.py dense N OUT.scn   # N boxes in many penumbrae, two long low lamps
+  python3 tools/mkscenes.py near OUTDIR       # lamps 10 mm .. 20 um from a wall, with probe files
 
 All lengths are whole millimetres (the machine's resolution for solids).
 Faces of every polyhedron are oriented clockwise seen from outside (the
@@ -61,6 +62,17 @@ class Scene:
         s = "lamp %s from %s to %s intensity %s" % (self.name(name), vec(a), vec(b), fmt(intensity))
         if color:
             s += " color %s" % " ".join(fmt(c) for c in color)
+        self.add(s)
+
+    def lamp_exact(self, name, a, b, intensity, diameter=None):
+        """A lamp at full precision (to 0.1 nm: senko holds lamps to 2^-16 mm)."""
+        def f(v):
+            t = ("%.10f" % v).rstrip("0").rstrip(".")
+            return "0" if t in ("-0", "") else t
+        s = "lamp %s from %s to %s intensity %s" % (self.name(name), " ".join(f(c) for c in a),
+                                                    " ".join(f(c) for c in b), fmt(intensity))
+        if diameter is not None:
+            s += " diameter %s" % fmt(diameter)
         self.add(s)
 
     def box(self, name, lo, hi, rgb):
@@ -399,7 +411,67 @@ def hard_cases(out):
         sc.write(os.path.join(out, "hard_%s.scn" % name))
 
 
+NEAR_DIST = [("10mm", 0.01), ("1mm", 0.001), ("100um", 0.0001), ("20um", 0.00002)]
+
+
+def near_scenes(out):
+    """Lamps close to a receiving plane (tests/accuracy.py): for each
+    distance d, a tube parallel to an upright wall (par), one parallel to a
+    wall leaning back at 3:4 (tilt: a polyhedron face, normal (0, -0.8,
+    0.6)), and one whose near end is d from the upright wall and its far
+    end 0.3 m off it (end).  The tube is not drawn (diameter 0: it would
+    hide the wall it nearly touches).  E on the wall scales with d, so the
+    exposure does too.  Also writes NAME.probe: lux-meter points on the
+    wall's face exactly (on the 2^-16 m grid), from 20 um to 1 m off the
+    lamp's foot and near its ends."""
+    os.makedirs(out, exist_ok=True)
+    q = lambda v: round(v * 65536) / 65536
+    for tag, d in NEAR_DIST:
+        expo = max(round(11244 * d, 4), 0.0002)
+        # an upright wall, the lamp parallel to it
+        for kind in ("par", "end"):
+            s = Scene("Near-plane lamp (%s): a tube %s from an upright wall%s." % (
+                kind, tag, "" if kind == "par" else " at its near end, 0.3 m at its far end"))
+            s.camera((0.5, 0.9, 1.25), (0.0, 3.0, 1.7), 60)
+            s.add("exposure %s" % fmt(expo) if expo >= 0.001 else "exposure %.4f" % expo)
+            s.add("gamma 2.2")
+            y2 = 3.0 - d if kind == "par" else 2.7
+            s.lamp_exact("tube", (-0.6, 3.0 - d, 1.8), (0.6, y2, 1.8), 253, diameter=0)
+            s.box("floor", (-2.0, -1.0, -0.05), (2.0, 3.0, 0.0), FLOOR)
+            s.box("wall", (-2.0, 3.0, 0.0), (2.0, 3.1, 2.6), WALL)
+            s.box("block", (0.3, 2.6, 0.0), (0.6, 2.9, 0.5), (0.6, 0.5, 0.4))
+            s.write(os.path.join(out, "near_%s_%s.scn" % (kind, tag)))
+            with open(os.path.join(out, "near_%s_%s.probe" % (kind, tag)), "w") as f:
+                for x in (-0.7, -0.6, -0.59, 0.0, 0.3, 0.6, 0.61):
+                    for dz in (0.0, 2e-5, 5e-5, 1e-4, 3e-4, 1e-3, 1e-2, 0.1, -0.5, -1.0):
+                        f.write("%.16f %.16f %.16f 0 -1 0\n" % (q(x), 3.0, q(1.8 + dz)))
+        # a wall leaning back: y = 3 + 0.75 z, outward normal (0, -0.8, 0.6)
+        s = Scene("Near-plane lamp (tilt): a tube %s from a wall leaning back at 3:4." % tag)
+        s.camera((0.5, 1.0, 2.3), (0.0, 3.9, 1.2), 60)
+        s.add("exposure %s" % fmt(expo) if expo >= 0.001 else "exposure %.4f" % expo)
+        s.add("gamma 2.2")
+        n = (0.0, -0.8, 0.6)
+        a = [(-0.6 + d * n[0]), 3.9 + d * n[1], 1.2 + d * n[2]]
+        b = [(0.6 + d * n[0]), 3.9 + d * n[1], 1.2 + d * n[2]]
+        s.lamp_exact("tube", a, b, 253, diameter=0)
+        s.box("floor", (-2.0, -1.0, -0.05), (2.0, 3.0, 0.0), FLOOR)
+        v = [[-1.5, 3.0, 0.0], [1.5, 3.0, 0.0], [1.5, 4.5, 2.0], [-1.5, 4.5, 2.0],
+             [-1.5, 4.7, 0.0], [1.5, 4.7, 0.0], [1.5, 4.7, 2.0], [-1.5, 4.7, 2.0]]
+        fcs = [[0, 1, 2, 3], [4, 5, 6, 7], [0, 1, 5, 4], [3, 2, 6, 7], [0, 3, 7, 4], [1, 2, 6, 5]]
+        s.poly("slope", v, fcs, WALL)
+        s.write(os.path.join(out, "near_tilt_%s.scn" % tag))
+        with open(os.path.join(out, "near_tilt_%s.probe" % tag), "w") as f:
+            # z on a 2^-14 grid puts y = 3 + 0.75 z on the 2^-16 grid: on the plane exactly
+            for x in (-0.7, -0.6, 0.0, 0.3, 0.61):
+                for dz in (0.0, 1.6e-5, 4.8e-5, 1e-4, 3e-4, 1e-3, 1e-2, 0.1, -0.5, 0.6):
+                    z = round((1.2 + dz) * 16384) / 16384
+                    f.write("%.16f %.16f %.16f 0 -0.8 0.6\n" % (q(x), 3.0 + 0.75 * z, z))
+
+
 def main():
+    if len(sys.argv) >= 2 and sys.argv[1] == "near":
+        near_scenes(sys.argv[2])
+        return
     if len(sys.argv) >= 2 and sys.argv[1] == "hard":
         hard_cases(sys.argv[2])
         return
