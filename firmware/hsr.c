@@ -14,6 +14,18 @@
  * Camera coordinates are Q26.38 (view.h); the cut points of a face's edges
  * with the scan plane are interpolated with a Q0.40 parameter (position
  * error < 2^-40 of the edge plus 1 unit).
+ *  - ownership at a span's ends is decided, not estimated: the pixels
+ *    at and next to each end that a face edge gives are tested with that
+ *    edge's integer edge function at the pixel's sample ray, E = D(i, j) .
+ *    (A x (B - A)) (hsr_inside: D exact from the ray basis, A the edge's
+ *    first vertex relative to the eye in 2^-16 mm, B - A in mm: all
+ *    exact, E in 128 bits), >= 0 inside a front face (clockwise seen from
+ *    the eye); a ray exactly on an edge's plane (E = 0) belongs to the face
+ *    whose inside lies right of the edge or, for an edge along the row,
+ *    below it (top-left: of two faces sharing the edge, exactly one takes
+ *    the pixel).  Ends that a
+ *    clip of the view made (near plane, sides) are not edges and keep the
+ *    estimate.
  */
 #include "hsr.h"
 #include "core.h"
@@ -36,6 +48,49 @@ struct hsr_row {
 struct hsr_pt {
     int64_t x, z; /* xr, zf of a point in the scan plane, Q26.38 */
 };
+
+/* The edge function's normal A x (B - A) of the edge from vertex a to
+ * vertex b (mm): A = a - eye in 2^-16 mm (|.| < 2^33), B - A in mm (< 2^17),
+ * each component < 2^51. */
+static void hsr_edge_n(const struct vw_view *v, const struct scn_vtx *a, const struct scn_vtx *b,
+                       int64_t n[3])
+{
+    int64_t A[3] = {(int64_t)a->x * 65536 - (int64_t)v->eye.x * 1000,
+                    (int64_t)a->y * 65536 - (int64_t)v->eye.y * 1000,
+                    (int64_t)a->z * 65536 - (int64_t)v->eye.z * 1000};
+    int64_t e[3] = {(int64_t)b->x - a->x, (int64_t)b->y - a->y, (int64_t)b->z - a->z};
+    n[0] = A[1] * e[2] - A[2] * e[1];
+    n[1] = A[2] * e[0] - A[0] * e[2];
+    n[2] = A[0] * e[1] - A[1] * e[0];
+}
+
+/* Whether pixel (i, j)'s sample ray is on the inner side of the edge with
+ * normal n (see the top): exact, D . n < 2^41 2^51 3 in 128 bits. */
+static int hsr_inside(const struct vw_view *v, int i, int j, const int64_t n[3])
+{
+    int64_t d[3];
+    vw_ray(v, i, j, d);
+    fx_i128 e = fx_i128_add(fx_i128_add(fx_smul128(d[0], n[0]), fx_smul128(d[1], n[1])),
+                            fx_smul128(d[2], n[2]));
+    if (fx_i128_neg_p(e))
+        return 0;
+    if (fx_i128_lt(fx_i128_of(0), e))
+        return 1;
+    /* on the edge's plane: the tie rule, top-left: the face takes the
+     * pixel when its inside lies to the right of the edge (E grows along
+     * the row, with rs) or, for an edge along the row, below it (E grows
+     * down the column, against us) */
+    const struct fx_vec *g[2] = {&v->rs, &v->us};
+    for (int k = 0; k < 2; k++) {
+        fx_i128 r = fx_i128_add(fx_i128_add(fx_smul128(g[k]->x, n[0]), fx_smul128(g[k]->y, n[1])),
+                                fx_smul128(g[k]->z, n[2]));
+        if (fx_i128_neg_p(r))
+            return k;
+        if (fx_i128_lt(fx_i128_of(0), r))
+            return !k;
+    }
+    return 0;
+}
 
 /* Cut the segment a-b to where g = ga + (gb - ga) t >= 0.  Returns 0 when
  * nothing is left. */
@@ -149,8 +204,9 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
     struct scn_object *o = scn_object(fw, fc->object);
     uint16_t *vn = scn_face_verts(fc);
     unsigned nv = fc->nverts;
-    struct hsr_pt cut[2];
-    int ncut = 0;
+    struct hsr_pt cut[2], touch[2];
+    unsigned cute[2] = {0, 0}; /* the edge of each cut: from vertex cute - 1 */
+    int ncut = 0, ntouch = 0;
     int64_t px = 0, pz = 0, pw = 0, x0 = 0, z0 = 0, w0 = 0;
     for (unsigned e = 0; e <= nv; e++) {
         int64_t x, y, z, w;
@@ -159,6 +215,17 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
             vw_rel_mm(v, scn_vertex(fw, o, vn[e]), &rel);
             vw_cam(v, &rel, &x, &y, &z);
             w = 512 * y - m * z; /* > 0 above the scan plane */
+            /* a vertex on the scan plane to the bases' rounding: the rows'
+             * sample rays may meet the face there although no edge changes
+             * side (a face whose edge lies along the row) */
+            int64_t aw = w < 0 ? -w : w, ay = y < 0 ? -y : y, az = z < 0 ? -z : z;
+            if (aw <= ((512 * ay + 512 * az) >> 20) && z >= v->near_zf) {
+                touch[ntouch ? 1 : 0].x = x;
+                touch[ntouch ? 1 : 0].z = z;
+                if (!ntouch)
+                    touch[1] = touch[0];
+                ntouch = 1;
+            }
         } else {
             x = x0;
             z = z0;
@@ -172,15 +239,22 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
             int64_t t = fx_div_shl(pw, pw - w, 40);
             cut[ncut].x = px + vw_mul_shr(x - px, t, 40);
             cut[ncut].z = pz + vw_mul_shr(z - pz, t, 40);
+            cute[ncut] = e;
             ncut++;
         }
         px = x;
         pz = z;
         pw = w;
     }
-    if (ncut < 2)
-        return;
+    int from_edges = ncut == 2;
+    if (!from_edges) { /* only the touching vertices: the edges decide below */
+        if (!ntouch)
+            return;
+        cut[0] = touch[0];
+        cut[1] = touch[1];
+    }
     struct hsr_pt *a = &cut[0], *b = &cut[1];
+    struct hsr_pt a0 = *a, b0 = *b;
     if (!hsr_clip(a, b, a->z - v->near_zf, b->z - v->near_zf))
         return;
     if (!hsr_clip(a, b, HSR_SIDE * a->z - 512 * a->x, HSR_SIDE * b->z - 512 * b->x))
@@ -194,7 +268,16 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
         b->z = v->near_zf;
     int64_t k1 = fx_div_shl(512 * a->x, a->z, 30), k2 = fx_div_shl(512 * b->x, b->z, 30);
     int64_t iz1 = fx_div_shl(v->sn, a->z, 58), iz2 = fx_div_shl(v->sn, b->z, 58);
+    /* the ends that are edges' cuts (no clip moved them) */
+    int ea = from_edges && a->x == a0.x && a->z == a0.z;
+    int eb = from_edges && b->x == b0.x && b->z == b0.z;
     if (k1 > k2) {
+        int t2 = ea;
+        ea = eb;
+        eb = t2;
+        unsigned te = cute[0];
+        cute[0] = cute[1];
+        cute[1] = te;
         int64_t t = k1;
         k1 = k2;
         k2 = t;
@@ -205,10 +288,40 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
     /* pixel centres k = 2i - 511 in [k1, k2] */
     int64_t lo = k1 + ((int64_t)511 << 30), hi = k2 + ((int64_t)511 << 30);
     int64_t i0 = -((-lo) >> 31), i1 = hi >> 31;
+    int j = (511 - (int)m) / 2;
+    /* the ends decided exactly (see the top): the estimate is within a
+     * hair of the edge, so only the pixel at the end and the one beyond
+     * can change */
+    for (int side = 0; side < 2; side++) {
+        if (!(side ? eb : ea))
+            continue;
+        unsigned e = cute[side];
+        int64_t n[3];
+        hsr_edge_n(v, scn_vertex(fw, o, vn[e - 1]), scn_vertex(fw, o, vn[e < nv ? e : 0]), n);
+        int64_t *end = side ? &i1 : &i0;
+        int64_t out = side ? *end + 1 : *end - 1; /* the pixel beyond the end */
+        if (*end >= 0 && *end <= HW_DSP_WIDTH - 1 && !hsr_inside(v, (int)*end, j, n))
+            *end = side ? *end - 1 : *end + 1;
+        else if (out >= 0 && out <= HW_DSP_WIDTH - 1 && hsr_inside(v, (int)out, j, n))
+            *end = out;
+    }
     if (i0 < 0)
         i0 = 0;
     if (i1 > HW_DSP_WIDTH - 1)
         i1 = HW_DSP_WIDTH - 1;
+    /* where a vertex lies on the scan plane to within 1e-6 of its distance
+     * (the bases' rounding and the vertices' in camera coordinates are
+     * 1e-8), an edge that does not cross it may bound the row too: then
+     * every edge must hold both ends, hence (E is linear along the row)
+     * every pixel between.  Elsewhere the two crossing edges bound it. */
+    for (unsigned e = 0; ntouch && e < nv && i0 <= i1; e++) {
+        int64_t n[3];
+        hsr_edge_n(v, scn_vertex(fw, o, vn[e]), scn_vertex(fw, o, vn[e + 1 < nv ? e + 1 : 0]), n);
+        while (i0 <= i1 && !hsr_inside(v, (int)i0, j, n))
+            i0++;
+        while (i0 <= i1 && !hsr_inside(v, (int)i1, j, n))
+            i1--;
+    }
     if (i0 > i1)
         return;
     int64_t zv, step = 0;

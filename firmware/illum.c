@@ -555,15 +555,19 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
                          (int64_t)p->z * 1000 - v0->z};
         int64_t e = ev[0] * n->x + ev[1] * n->y + ev[2] * n->z;
         if (e != 0 && e > -((int64_t)1 << 52) && e < ((int64_t)1 << 52)) { /* within 64 mm */
-            t0 -= fx_mulq(e, g, 60);
+            /* in native products: e in u 2^-50 (< 2^32), g and m in Q30
+             * (<= 2^31): each product < 2^63, then to u 2^-30 (roundings
+             * of 2^-20 u = 1.5e-14 m) */
+            int64_t es = fx_shr_round(e, 20);
+            t0 -= fx_shr_round(es * fx_shr_round(g, 30), 10);
             for (int i = 0; i < 3; i++)
-                c[i] -= fx_mulq(e, m[i], 60);
+                c[i] -= fx_shr_round(es * fx_shr_round(m[i], 30), 10);
         }
     }
     /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
-     * t0 2^4 / 1000 = t0 0.016 (two roundings of 2^-63 and 0.5 unit; the
-     * 2^-59.4 of iq); |t0| < 2^57 in Q50 (113 m) */
-    pt->v[0] = fx_mulq(fx_mulq(t0, iq, 60), 73786976294838206LL, 62 - ks);
+     * t0 2^4 / 1000 = t0 0.016 / |L|: one product with iq 0.016 (Q60, to
+     * 2^-54 relative); |t0| < 2^57 in Q50 (113 m) */
+    pt->v[0] = fx_mulq(t0, fx_mulq(iq, 73786976294838206LL, 62), 60 - ks);
     if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: v[1] = 0 */
         pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = pt->v[6] = pt->v[7] = 0;
         for (int i = 0; i < 8; i++)

@@ -47,12 +47,25 @@ void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx
 {
     pl->q1 = *q1;
     pl->q2 = *q2;
+    pl->f1.x = q1->x * 1000; /* Q16.16 m -> mm, exact within the scene's limits */
+    pl->f1.y = q1->y * 1000;
+    pl->f1.z = q1->z * 1000;
+    pl->f2.x = q2->x * 1000;
+    pl->f2.y = q2->y * 1000;
+    pl->f2.z = q2->z * 1000;
     pl->chunks = 0;
     pl->tables = 0;
     pl->pofs = 0;
     int64_t dx = (int64_t)q2->x - q1->x, dy = (int64_t)q2->y - q1->y,
             dz = (int64_t)q2->z - q1->z;
     pl->len = (int32_t)fx_isqrt64((uint64_t)(dx * dx + dy * dy + dz * dz));
+}
+
+void pen_lamp_scene(struct pen_lamp *pl, const struct scn_lamp *la)
+{
+    pen_lamp_init(pl, &la->q1, &la->q2);
+    pl->f1 = la->f1;
+    pl->f2 = la->f2;
 }
 
 static int64_t pen_abs(int64_t v)
@@ -152,13 +165,14 @@ static void pen_face_plane(struct fw *fw, const struct scn_object *o, unsigned f
 static void pen_plane_vals(const int32_t *rec, const struct fx_vec *p, const struct pen_lamp *pl,
                            struct pen_fval *out)
 {
-    const struct fx_vec *xs[3] = {p, &pl->q1, &pl->q2};
+    const struct fx_vec *xs[3] = {p, &pl->f1, &pl->f2};
     int64_t r[3];
     for (int i = 0; i < 3; i++) {
         const int32_t *x = &xs[i]->x;
-        r[i] = (int64_t)rec[0] * ((int64_t)x[0] * 1000 - rec[3]) +
-               (int64_t)rec[1] * ((int64_t)x[1] * 1000 - rec[4]) +
-               (int64_t)rec[2] * ((int64_t)x[2] * 1000 - rec[5]);
+        int64_t sc = i ? 1 : 1000; /* P in Q16.16 m, the lamp's ends in Q16.16 mm */
+        r[i] = (int64_t)rec[0] * ((int64_t)x[0] * sc - rec[3]) +
+               (int64_t)rec[1] * ((int64_t)x[1] * sc - rec[4]) +
+               (int64_t)rec[2] * ((int64_t)x[2] * sc - rec[5]);
     }
     out->p = r[0];
     out->q1 = r[1];
@@ -190,8 +204,8 @@ static void pen_box_vals(const struct scn_object *o, unsigned k, const struct fx
     int64_t c = (int64_t)cb[ax] * 65536;
     int64_t n = (k & 1u) ? -((int64_t)1 << 28) : (int64_t)1 << 28;
     out->p = n * ((int64_t)(&p->x)[ax] * 1000 - c);
-    out->q1 = n * ((int64_t)(&pl->q1.x)[ax] * 1000 - c);
-    out->q2 = n * ((int64_t)(&pl->q2.x)[ax] * 1000 - c);
+    out->q1 = n * ((int64_t)(&pl->f1.x)[ax] - c);
+    out->q2 = n * ((int64_t)(&pl->f2.x)[ax] - c);
 }
 
 /* One Q16.16 unit in the fine unit of pen_face_vals. */
@@ -417,11 +431,13 @@ static void pen_tbox_init(struct pen_tbox *tb, const struct pen_lamp *pl, const 
 {
     const int32_t *pp = &p->x, *q1 = &pl->q1.x, *q2 = &pl->q2.x;
     for (int k = 0; k < 3; k++) {
+        /* the ends' planes are taken at 2^-16 mm (pen_lamp.f1, f2), within
+         * half a unit of their Q16.16 here: one unit wider */
         int32_t lo = pp[k], hi = pp[k];
-        if (q1[k] < lo) lo = q1[k];
-        if (q2[k] < lo) lo = q2[k];
-        if (q1[k] > hi) hi = q1[k];
-        if (q2[k] > hi) hi = q2[k];
+        if (q1[k] - 1 < lo) lo = q1[k] - 1;
+        if (q2[k] - 1 < lo) lo = q2[k] - 1;
+        if (q1[k] + 1 > hi) hi = q1[k] + 1;
+        if (q2[k] + 1 > hi) hi = q2[k] + 1;
         /* |lo|, |hi| < 2^31: the millimetre estimates are within 2 of the
          * thresholds (65.536 units a millimetre) */
         int32_t a = (int32_t)((int64_t)lo * 1000 / FX_LEN_ONE);
@@ -515,7 +531,7 @@ void pen_tables_fill(struct fw *fw, void *blk, uint32_t words)
     for (unsigned l = 0; l < nl; l++) {
         struct pen_lamp pl;
         const struct scn_lamp *la = scn_lamp(fw, l);
-        pen_lamp_init(&pl, &la->q1, &la->q2);
+        pen_lamp_scene(&pl, la);
         len[l] = pl.len;
     }
     int16_t *box = (int16_t *)(len + nl);
@@ -558,6 +574,8 @@ void pen_lamp_of(struct fw *fw, const void *blk, uint32_t words, unsigned l, str
     uint32_t base = pen_tables_base(sc);
     pl->q1 = la->q1;
     pl->q2 = la->q2;
+    pl->f1 = la->f1;
+    pl->f2 = la->f2;
     pl->len = len[l];
     pl->chunks = (const int16_t *)(len + sc->nlamps);
     pl->tables = w;

@@ -27,7 +27,9 @@ struct fw;
  * else 0 (pen_lamp_init); they only make the same answers faster.  A native pointer into core: a pen_lamp lives on the
  * stack only. */
 struct pen_lamp {
-    struct fx_vec q1, q2;
+    struct fx_vec q1, q2;  /* metres Q16.16 (the box test, the length) */
+    struct fx_vec f1, f2;  /* the same ends in Q16.16 mm: the plane values
+                              (a scene's lamp: as read, to 2^-16 mm) */
     int32_t len;
     const int16_t *chunks;
     const uint16_t *tables, *pofs; /* the tables, their object offsets (or 0) */
@@ -44,6 +46,9 @@ struct pen_lamp {
 #define PEN_MAX_CROSS 64
 
 void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx_vec *q2);
+/* pen_lamp_init of a scene's lamp, with its ends as read for the planes */
+struct scn_lamp;
+void pen_lamp_scene(struct pen_lamp *pl, const struct scn_lamp *la);
 
 /* The part of [lo, hi] of the lamp hidden from p by object obj: returns 1
  * and [*h0, *h1] (h0 < h1) when some is hidden, else 0.  Exact up to

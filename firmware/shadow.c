@@ -327,8 +327,7 @@ static int shd_lamp(struct fw *fw, unsigned l, struct pen_lamp *pl, int32_t *s0,
     if (pt != CORE_NIL) {
         pen_lamp_of(fw, core_ptr(&fw->core, pt), core_size(&fw->core, pt), l, pl);
     } else {
-        struct scn_lamp *la = scn_lamp(fw, l);
-        pen_lamp_init(pl, &la->q1, &la->q2);
+        pen_lamp_scene(pl, scn_lamp(fw, l));
     }
     if (*s1 > pl->len)
         *s1 = pl->len;

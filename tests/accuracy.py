@@ -7,14 +7,23 @@ Per scene, both shading modes:
   picture  build/senko-emu -o vs build/senko-ref -o; senko-cmp with the
            reference's edge mask (pixels whose centre lies within 0.02 px
            of a change of the visible face: there a silhouette crosses the
-           pixel centre and either answer is right).  Exact mode must have
-           >= 99.5% of pixels within 1 level and no pixel outside the mask
-           more than 8 levels off; paper mode has the same limits widened
-           by its documented approximation (LIMITS below).
+           pixel centre and either answer is right) and with a one-pixel
+           band around silhouettes (--edge-px 1).  Exact mode must have
+           >= 99.99% of all pixels within 1 level and no pixel outside the
+           mask (hence none outside the band) more than 8 levels off; paper
+           mode has the share widened by its documented approximation
+           (LIMITS below).
   probes   lux-meter readings at points on the floor (1 mm above it, normal
            up: many in penumbra near the solids) and at random points and
            normals in the room, on the lux meter's 2^-16 m grid; |E_fw - E_ref| <= tol * E_ref + 1e-4 lux
-           with tol 0.1% (exact) and 1% (paper).
+           with tol 0.1% (exact) and 1% (paper); and at points on the
+           floor's face itself (z of its top exactly), tol 1e-4 (exact) where
+           the whole lamp is seen (senko-ref's reading is its unshadowed
+           one), 1e-3 in penumbra.
+The near-plane family (tools/mkscenes.py near: lamps 10 mm .. 20 um from a
+wall, parallel, leaning, one end near) comes with probe files of points on
+the wall's face from 20 um to 1 m off the lamp: exact mode within 1e-4
+(1e-3 where the block shadows them).
 Prints a line per check and, last, "e2e_accuracy: N passed, M failed".
 """
 import json
@@ -44,7 +53,10 @@ REF = os.path.join(BUILD, "senko-ref")
 CMP = os.path.join(BUILD, "senko-cmp")
 TMP = tempfile.mkdtemp(prefix="senko-acc-")
 # mode: (share within 1 level, pixels > 8 off outside the mask, probe tolerance)
-LIMITS = {"exact": (0.995, 0, 1e-3), "paper": (0.99, 0, 1e-2)}
+LIMITS = {"exact": (0.9999, 0, 1e-3), "paper": (0.99, 0, 1e-2)}
+FACE_TOL = 1e-4  # exact mode, points on faces (and the near-plane family) that see the whole lamp
+PEN_TOL = 1e-3   # the same points in penumbra: there the visible part's ends carry the shadow
+                 # method's own tolerance (~0.02 mm of lamp, docs/algorithm.md)
 
 passed = failed = 0
 results = []
@@ -94,19 +106,76 @@ def probes(path, seed):
     with open(f, "w") as fh:
         for p in pts:
             fh.write("%.16f %.16f %.16f %.6f %.6f %.6f\n" % (q(p[0]), q(p[1]), q(p[2]), p[3], p[4], p[5]))
-    return f
+    # on the floor's top face exactly (z1 is whole mm: its Q16.16 rounding
+    # is the point the lux meter holds, within 7.6 um; the points are
+    # written at that same value so both renderers measure there)
+    g = os.path.join(TMP, "probe-face.txt")
+    with open(g, "w") as fh:
+        for a in range(9):
+            for b in range(9):
+                x = x0 + (x1 - x0) * (a + 0.37) / 9
+                y = y0 + (y1 - y0) * (b + 0.61) / 9
+                fh.write("%.16f %.16f %.16f 0 0 1\n" % (q(x), q(y), q(z1)))
+    return f, g
 
 
-def one(scene, name):
+def probe_check(scene, name, mode, pf, ref_e, tol, what, tols=None):
+    p = run([EMU, scene, "--probe", pf, "--shading", mode])
+    fw_e = [float(v) for v in p.stdout.split()] if p.returncode == 0 else []
+    if len(fw_e) != len(ref_e) or not ref_e:
+        check(False, "%s %s %s: %d values from senko-emu (exit %d), %d from senko-ref: %s" % (
+            name, mode, what, len(fw_e), p.returncode, len(ref_e), p.stderr.strip()[-200:]))
+        return None
+    worst, worst_i = 0.0, 0
+    bad = 0
+    for k, (a, b) in enumerate(zip(fw_e, ref_e)):
+        t = tols[k] if tols else tol
+        err = abs(a - b) / max(b, 1e-9)
+        if abs(a - b) > t * b + 1e-4:
+            bad += 1
+        if b > 1e-3 and err > worst and t == tol:
+            worst, worst_i = err, k
+    extra = ""
+    if tols:
+        pw = max([abs(a - b) / b for a, b, t in zip(fw_e, ref_e, tols) if t != tol and b > 1e-3] or [0])
+        extra = "; %d in penumbra (tol %.2g%%), worst %.2e" % (sum(t != tol for t in tols), 100 * PEN_TOL, pw)
+    check(bad == 0, "%s %s %s: %d points, worst relative error %.2e (point %d: %.6g vs %.6g), %d beyond %.2g%%%s" % (
+        name, mode, what, len(ref_e), worst, worst_i, fw_e[worst_i], ref_e[worst_i], bad, 100 * tol, extra))
+    return worst, bad
+
+
+def ref_probe(scene, pf, *extra):
+    rp = run([REF, scene, "--probe", pf] + list(extra))
+    return [float(v) for v in rp.stdout.split()]
+
+
+def face_tols(scene, pf, ref_e):
+    """FACE_TOL where the reference sees the whole lamp (its reading equals
+    its unshadowed one), PEN_TOL where some of it is hidden."""
+    free = ref_probe(scene, pf, "--no-shadows")
+    if len(free) != len(ref_e):
+        return None
+    return [FACE_TOL if abs(a - b) <= 1e-9 * b else PEN_TOL for a, b in zip(ref_e, free)]
+
+
+def one(scene, name, extra_probes=None):
     ref_png = os.path.join(TMP, name + "-ref.png")
     mask = os.path.join(TMP, name + "-mask.pgm")
+    band = os.path.join(TMP, name + "-band.pgm")
     r = run([REF, scene, "-o", ref_png, "--edge-mask", mask])
     if r.returncode != 0:
         check(False, "%s: senko-ref failed: %s" % (name, r.stderr.strip()[-200:]))
         return
-    pf = probes(scene, zlib.crc32(name.encode()))
-    rp = run([REF, scene, "--probe", pf])
-    ref_e = [float(v) for v in rp.stdout.split()]
+    r = run([REF, scene, "--edge-mask", band, "--edge-px", "1"])
+    if r.returncode != 0:
+        check(False, "%s: senko-ref --edge-px 1 failed: %s" % (name, r.stderr.strip()[-200:]))
+        return
+    pf, pface = probes(scene, zlib.crc32(name.encode()))
+    ref_e = ref_probe(scene, pf)
+    ref_face = ref_probe(scene, pface)
+    tol_face = face_tols(scene, pface, ref_face)
+    ref_extra = ref_probe(scene, extra_probes) if extra_probes else None
+    tol_extra = face_tols(scene, extra_probes, ref_extra) if extra_probes else None
     for mode in ("exact", "paper"):
         share, maxoff, tol = LIMITS[mode]
         png = os.path.join(TMP, "%s-%s.png" % (name, mode))
@@ -115,34 +184,39 @@ def one(scene, name):
             check(False, "%s %s: senko-emu failed (%d): %s" % (name, mode, r.returncode, r.stderr.strip()[-200:]))
             continue
         c = run([CMP, png, ref_png, "--mask", mask, "--json", "-"])
+        cb = run([CMP, png, ref_png, "--mask", band, "--json", "-"])
         try:
             js = json.loads(c.stdout)
+            jb = json.loads(cb.stdout)
         except ValueError:
-            check(False, "%s %s: senko-cmp: %s" % (name, mode, c.stderr.strip()))
+            check(False, "%s %s: senko-cmp: %s" % (name, mode, c.stderr.strip() + cb.stderr.strip()))
             continue
-        ok = js["within1"] >= share and js["off8_outside_mask"] <= maxoff
-        check(ok, "%s %s picture: %.3f%% within 1 level, %d px > 8 off outside the edge mask (%d masked), worst %d" % (
-            name, mode, 100 * js["within1"], js["off8_outside_mask"], js["masked_pixels"], js["worst_outside_mask"]))
-        p = run([EMU, scene, "--probe", pf, "--shading", mode])
-        fw_e = [float(v) for v in p.stdout.split()] if p.returncode == 0 else []
-        if len(fw_e) != len(ref_e) or not ref_e:
-            check(False, "%s %s probes: %d values from senko-emu (exit %d), %d from senko-ref: %s" % (
-                name, mode, len(fw_e), p.returncode, len(ref_e), p.stderr.strip()[-200:]))
+        ok = js["within1"] >= share and js["off8_outside_mask"] <= maxoff and jb["off8_outside_mask"] <= maxoff
+        check(ok, "%s %s picture: %.4f%% within 1 level, %d px > 8 off outside the edge mask (%d masked), "
+              "worst %d; outside the 1-px silhouette band %d px > 8 off (%d in it), worst %d" % (
+                  name, mode, 100 * js["within1"], js["off8_outside_mask"], js["masked_pixels"],
+                  js["worst_outside_mask"], jb["off8_outside_mask"], jb["off8_inside_mask"],
+                  jb["worst_outside_mask"]))
+        pr = probe_check(scene, name, mode, pf, ref_e, tol, "probes")
+        if pr is None:
             continue
-        worst, worst_i = 0.0, 0
-        bad = 0
-        for k, (a, b) in enumerate(zip(fw_e, ref_e)):
-            err = abs(a - b) / max(b, 1e-9)
-            if abs(a - b) > tol * b + 1e-4:
-                bad += 1
-            if b > 1e-3 and err > worst:
-                worst, worst_i = err, k
-        check(bad == 0, "%s %s probes: %d points, worst relative error %.2e (point %d: %.6g vs %.6g), %d beyond %.1f%%" % (
-            name, mode, len(ref_e), worst, worst_i, fw_e[worst_i], ref_e[worst_i], bad, 100 * tol))
-        results.append({"scene": name, "mode": mode, "within1": js["within1"],
-                        "off8_outside_mask": js["off8_outside_mask"], "worst_level": js["worst_outside_mask"],
-                        "masked": js["masked_pixels"], "probe_worst_rel": worst, "probe_bad": bad,
-                        "probes": len(ref_e)})
+        worst, bad = pr
+        entry = {"scene": name, "mode": mode, "within1": js["within1"],
+                 "off8_outside_mask": js["off8_outside_mask"], "worst_level": js["worst_outside_mask"],
+                 "masked": js["masked_pixels"], "off8_outside_band": jb["off8_outside_mask"],
+                 "off8_in_band": jb["off8_inside_mask"], "probe_worst_rel": worst, "probe_bad": bad,
+                 "probes": len(ref_e)}
+        if mode == "exact":
+            fr = probe_check(scene, name, mode, pface, ref_face, FACE_TOL, "probes on the floor's face",
+                             tol_face)
+            if fr:
+                entry["face_probe_worst_rel"] = fr[0]
+            if ref_extra is not None:
+                xr = probe_check(scene, name, mode, extra_probes, ref_extra, FACE_TOL,
+                                 "probes on the wall near the lamp", tol_extra)
+                if xr:
+                    entry["near_probe_worst_rel"] = xr[0]
+        results.append(entry)
 
 
 def main():
@@ -162,6 +236,17 @@ def main():
         sc = os.path.join(TMP, "random%d.scn" % seed)
         subprocess.run([sys.executable, "tools/mkscenes.py", "random", str(seed), sc], check=True)
         one(sc, "random%d" % seed)
+    # silhouettes: the 36-box grids of two lamps where, before the camera
+    # was read on the firmware's grid, 5 pixels showed another object
+    for kind in ("grid", "dense"):
+        sc = os.path.join(TMP, "%s36.scn" % kind)
+        subprocess.run([sys.executable, "tools/mkscenes.py", kind, "36", sc], check=True)
+        one(sc, "%s36" % kind)
+    near = os.path.join(TMP, "near")
+    subprocess.run([sys.executable, "tools/mkscenes.py", "near", near], check=True)
+    for f in sorted(os.listdir(near)):
+        if f.endswith(".scn"):
+            one(os.path.join(near, f), f[:-4], os.path.join(near, f[:-4] + ".probe"))
     if JSON_OUT:
         with open(JSON_OUT, "w") as f:
             json.dump(results, f, indent=1)

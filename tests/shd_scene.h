@@ -52,6 +52,13 @@ static void t_lamp(double ax, double ay, double az, double bx, double by, double
     la->q2.x = (int32_t)llround(bx * 65536);
     la->q2.y = (int32_t)llround(by * 65536);
     la->q2.z = (int32_t)llround(bz * 65536);
+    /* the ends at 2^-16 mm, as the reader holds them (scene.h) */
+    la->f1.x = (int32_t)llround(ax * 65536000);
+    la->f1.y = (int32_t)llround(ay * 65536000);
+    la->f1.z = (int32_t)llround(az * 65536000);
+    la->f2.x = (int32_t)llround(bx * 65536000);
+    la->f2.y = (int32_t)llround(by * 65536000);
+    la->f2.z = (int32_t)llround(bz * 65536000);
     la->intensity = 100 << 16;
     la->rgb[0] = la->rgb[1] = la->rgb[2] = SCN_RGB_ONE;
 }

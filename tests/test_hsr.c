@@ -252,6 +252,92 @@ static void box(double x0, double y0, double z0, double x1, double y1, double z1
     rf_box(&OBJ[S.nobj++], x0, y0, z0, x1, y1, z1);
 }
 
+/* Ownership decided exactly (hsr.c): pairs of solids whose front faces (y
+ * = 0.512 m) share an edge, seen from the origin along +y with fov 90 (the
+ * solids are frusta of the pyramid from the eye, back face at y = 1.024 m
+ * twice as large, so their sides lie in planes through the eye and are not
+ * drawn: a front face alone meets the shared line): the
+ * vertical edge x = K mm holds the sample rays of the column with k = 2i -
+ * 511 = K, the horizontal edge z = M mm those of the row with m = 511 - 2j
+ * = M (to the rounding of the ray basis).  Each box is drawn alone: every
+ * pixel on the shared edge's line belongs to exactly one of the two, the
+ * one the sign of the edge function D . (A x (B - A)) (here in __int128
+ * from vw_ray's exact ray) or, on a tie, the top-left rule gives it. */
+static int shared_owner(int vertical, int K, int b, int *own)
+{
+    double c = K / 1000.0;
+    scene_reset();
+    cam(0, 0, 0, 0, 1, 0, 90);
+    if (vertical)
+        box(b ? c : -0.2, 0.512, -0.2, b ? 0.2 : c, 1.024, 0.2);
+    else
+        box(-0.2, 0.512, b ? c : -0.2, 0.2, 1.024, b ? 0.2 : c);
+    struct rf_obj *o = &OBJ[S.nobj - 1];
+    for (int k = 0; k < o->nv; k++)
+        if (o->v[k][1] == 1024) {
+            o->v[k][0] = (int16_t)(2 * o->v[k][0]);
+            o->v[k][2] = (int16_t)(2 * o->v[k][2]);
+        }
+    hwd_reset(49152, 2048);
+    if (hwd_run(run_pass1, NULL) != -1)
+        return -1;
+    const uint8_t *fb = hwd_frame();
+    for (int t = 0; t < 512; t++) {
+        int i = vertical ? (K + 511) / 2 : t, j = vertical ? t : (511 - K) / 2;
+        own[t] = (fb[(j * 512 + i) * 3] << 8 | fb[(j * 512 + i) * 3 + 1]) != 0;
+    }
+    return 0;
+}
+
+static void test_hsr_shared_edge_owned_once(void **state)
+{
+    (void)state;
+    int rows = 0, ties = 0, bad = 0;
+    for (int vertical = 0; vertical < 2; vertical++)
+        for (int K = -61; K <= 61; K += 2) {
+            int own[2][512];
+            assert_int_equal(shared_owner(vertical, K, 0, own[0]), 0);
+            assert_int_equal(shared_owner(vertical, K, 1, own[1]), 0);
+            const struct vw_view *v = vw_get(&FW);
+            /* the edge, as box 1 (right of, or above, the edge) has it on its
+             * front face: upwards at x = K (inside to the right), or
+             * leftwards at z = K (inside above) */
+            __int128 A[3], e[3];
+            if (vertical) {
+                A[0] = (__int128)K * 65536, A[1] = 512 * 65536, A[2] = -200 * 65536;
+                e[0] = 0, e[1] = 0, e[2] = 400;
+            } else {
+                A[0] = 200 * 65536, A[1] = 512 * 65536, A[2] = (__int128)K * 65536;
+                e[0] = -400, e[1] = 0, e[2] = 0;
+            }
+            __int128 n[3] = {A[1] * e[2] - A[2] * e[1], A[2] * e[0] - A[0] * e[2],
+                             A[0] * e[1] - A[1] * e[0]};
+            for (int t = 0; t < 512; t++) {
+                if (!own[0][t] && !own[1][t])
+                    continue;
+                rows++;
+                int i = vertical ? (K + 511) / 2 : t, j = vertical ? t : (511 - K) / 2;
+                int64_t d[3];
+                vw_ray(v, i, j, d);
+                __int128 E = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+                __int128 gr = v->rs.x * n[0] + v->rs.y * n[1] + v->rs.z * n[2];
+                __int128 gu = v->us.x * n[0] + v->us.y * n[1] + v->us.z * n[2];
+                ties += E == 0;
+                int one = E > 0 || (E == 0 && (gr > 0 || (gr == 0 && gu < 0)));
+                if (own[0][t] == own[1][t] || own[1][t] != one) {
+                    if (bad < 5)
+                        print_message("%s edge %d, pixel %d: owners %d %d, want box %d\n",
+                                      vertical ? "vertical" : "horizontal", K, t, own[0][t],
+                                      own[1][t], one);
+                    bad++;
+                }
+            }
+        }
+    print_message("shared edges: %d pixels, %d ties, %d wrong\n", rows, ties, bad);
+    assert_true(rows > 10000);
+    assert_int_equal(bad, 0);
+}
+
 static void test_hsr_box_behind_box(void **state)
 {
     (void)state;
@@ -376,6 +462,7 @@ static void test_hsr_random_scenes(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hsr_shared_edge_owned_once),
         cmocka_unit_test(test_hsr_box_behind_box),
         cmocka_unit_test(test_hsr_touching_boxes),
         cmocka_unit_test(test_hsr_interpenetrating_boxes),

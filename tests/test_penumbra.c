@@ -463,11 +463,12 @@ static int r_box_may_hide(const struct scn_object *o, const struct pen_lamp *pl,
     const int32_t *pp = &p->x, *q1 = &pl->q1.x, *q2 = &pl->q2.x;
     const int16_t *bmin = &o->bmin.x, *bmax = &o->bmax.x;
     for (int k = 0; k < 3; k++) {
+        /* the lamp's ends one unit wider: their planes are taken at 2^-16 mm */
         int32_t lo = pp[k], hi = pp[k];
-        if (q1[k] < lo) lo = q1[k];
-        if (q2[k] < lo) lo = q2[k];
-        if (q1[k] > hi) hi = q1[k];
-        if (q2[k] > hi) hi = q2[k];
+        if (q1[k] - 1 < lo) lo = q1[k] - 1;
+        if (q2[k] - 1 < lo) lo = q2[k] - 1;
+        if (q1[k] + 1 > hi) hi = q1[k] + 1;
+        if (q2[k] + 1 > hi) hi = q2[k] + 1;
         int64_t bl = ((int64_t)bmin[k] - 1) * FX_LEN_ONE / 1000;
         int64_t bh = ((int64_t)bmax[k] + 1) * FX_LEN_ONE / 1000;
         if (bh < lo || bl > hi)
@@ -564,6 +565,8 @@ static void test_penumbra_same_as_previous_implementation(void **state)
             T_sc.nlamps = 1;
             T_lamp[0].q1 = q1;
             T_lamp[0].q2 = q2;
+            T_lamp[0].f1 = pl.f1;
+            T_lamp[0].f2 = pl.f2;
             uint32_t tw = pen_tables_words(&T_fw, 1u << 20);
             assert_true(tw <= sizeof tblk / sizeof tblk[0]);
             pen_tables_fill(&T_fw, tblk, tw);
@@ -696,7 +699,7 @@ static void test_penumbra_tables_same_answers(void **state)
             with_planes += tw > 200;
             struct pen_lamp pl, pt;
             struct fx_vec p;
-            pen_lamp_init(&pl, &T_lamp[1].q1, &T_lamp[1].q2);
+            pen_lamp_scene(&pl, &T_lamp[1]);
             pen_lamp_of(&T_fw, blk, tw, 1, &pt);
             assert_memory_equal(&pl.q1, &pt.q1, sizeof pl.q1);
             assert_memory_equal(&pl.q2, &pt.q2, sizeof pl.q2);

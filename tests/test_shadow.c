@@ -157,7 +157,7 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
     for (unsigned l = 0; l < sc->nlamps; l++) {
         struct scn_lamp *la = scn_lamp(&F, l);
         struct pen_lamp pl;
-        pen_lamp_init(&pl, &la->q1, &la->q2);
+        pen_lamp_scene(&pl, la);
         for (unsigned f = 0; f < sc->nfaces; f++) {
             int32_t s0, s1;
             if (cls_face(&F, l, f, &s0, &s1) == CLS_C || s1 <= s0)

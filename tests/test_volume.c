@@ -152,7 +152,7 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
             if (vol_point_gamma(&T_fw, l, &fr, &p, &g) && !vol_span_holds(&T_fw, blk, o, g)) {
                 struct pen_lamp pl;
                 int32_t h0, h1;
-                pen_lamp_init(&pl, &T_lamp[l].q1, &T_lamp[l].q2);
+                pen_lamp_scene(&pl, &T_lamp[l]);
                 assert_int_equal(pen_hidden(&T_fw, o, &pl, &p, 0, pl.len, &h0, &h1), 0);
                 assert_int_equal(ex, 0);
                 t_span_dropped++;
@@ -334,7 +334,7 @@ static void test_volume_spans_are_conservative(void **state)
         uint32_t words;
         core_ix blk = t_build(0, &words);
         struct pen_lamp pl;
-        pen_lamp_init(&pl, &T_lamp[0].q1, &T_lamp[0].q2);
+        pen_lamp_scene(&pl, &T_lamp[0]);
         for (unsigned i = 0; i < T_sc.nobjects; i++)
             for (unsigned j = 0; j < T_sc.nobjects; j++) {
                 const struct vol_rec *ri = vol_get(&T_fw, blk, i), *rj = vol_get(&T_fw, blk, j);
