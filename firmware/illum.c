@@ -488,14 +488,14 @@ void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struc
     lum_lamp_set(l, d[0], d[1], d[2]);
 }
 
-void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
-                    const struct fx_vec *n, const struct fx_vec *v0)
+/* lum_point_init at P in the fine unit (Q16.16 mm, any int64 value) */
+static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const int64_t *P,
+                           const struct fx_vec *n, const struct fx_vec *v0)
 {
     /* d = P - Q1 in the fine unit u = 2^-16 mm: exact, |d_i| < 2^32 for
      * points and lamps within the scene's limits; beyond them (tests of
      * the kernel alone) d is scaled down by 2^ks to that size */
-    int64_t d[3] = {(int64_t)p->x * 1000 - l->q1.x, (int64_t)p->y * 1000 - l->q1.y,
-                    (int64_t)p->z * 1000 - l->q1.z};
+    int64_t d[3] = {P[0] - l->q1.x, P[1] - l->q1.y, P[2] - l->q1.z};
     int ks = 0;
     {
         uint64_t big = 0;
@@ -551,17 +551,21 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
      * the lamp's height over that plane whatever P's rounding, which near
      * the plane is what E scales with. */
     if (v0 && !ks) {
-        int64_t ev[3] = {(int64_t)p->x * 1000 - v0->x, (int64_t)p->y * 1000 - v0->y,
-                         (int64_t)p->z * 1000 - v0->z};
+        int64_t ev[3] = {P[0] - v0->x, P[1] - v0->y, P[2] - v0->z};
         int64_t e = ev[0] * n->x + ev[1] * n->y + ev[2] * n->z;
         if (e != 0 && e > -((int64_t)1 << 52) && e < ((int64_t)1 << 52)) { /* within 64 mm */
-            /* in native products: e in u 2^-50 (< 2^32), g and m in Q30
-             * (<= 2^31): each product < 2^63, then to u 2^-30 (roundings
-             * of 2^-20 u = 1.5e-14 m) */
-            int64_t es = fx_shr_round(e, 20);
-            t0 -= fx_shr_round(es * fx_shr_round(g, 30), 10);
+            /* in native products: e (u 2^-30) brought below 2^31 by a
+             * shift sh (0 for a point within 2 u of the plane, as pass 2's
+             * are; at most 21, 2^-9 u), g and m in Q30 (<= 2^31): each
+             * product <= 2^62, then to u 2^-30 */
+            uint64_t ae = e < 0 ? (uint64_t)0 - (uint64_t)e : (uint64_t)e;
+            int sh = 0;
+            while ((ae >> sh) >= ((uint64_t)1 << 31))
+                sh++;
+            int64_t es = fx_shr_round(e, sh);
+            t0 -= fx_shr_round(es * fx_shr_round(g, 30), 30 - sh);
             for (int i = 0; i < 3; i++)
-                c[i] -= fx_shr_round(es * fx_shr_round(m[i], 30), 10);
+                c[i] -= fx_shr_round(es * fx_shr_round(m[i], 30), 30 - sh);
         }
     }
     /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
@@ -614,6 +618,20 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     pt->v[7] = gI.m;
     pt->w[4] = (int16_t)gI.e;
     pt->w[5] = pt->w[6] = pt->w[7] = 0;
+}
+
+void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
+                    const struct fx_vec *n, const struct fx_vec *v0)
+{
+    int64_t P[3] = {(int64_t)p->x * 1000, (int64_t)p->y * 1000, (int64_t)p->z * 1000};
+    lum_point_core(pt, l, P, n, v0);
+}
+
+void lum_point_init_fine(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *pf,
+                         const struct fx_vec *n, const struct fx_vec *v0)
+{
+    int64_t P[3] = {pf->x, pf->y, pf->z};
+    lum_point_core(pt, l, P, n, v0);
 }
 
 /* --- the closed form -------------------------------------------------------- */

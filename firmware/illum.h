@@ -60,6 +60,10 @@ void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struc
  * it, is the exact plane's and not p's rounding's. */
 void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
                     const struct fx_vec *n, const struct fx_vec *v0);
+/* The same with P in Q16.16 mm (2^-16 mm: pass 2's ray point, held that
+ * finely so that the sample point, not only its height, is the ray's). */
+void lum_point_init_fine(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *pf,
+                         const struct fx_vec *n, const struct fx_vec *v0);
 /* lum_part's result never exceeds LUM_SAT (2^30 lux), reached only by a
  * point on the lamp itself; sums of up to 2^9 saturated parts still fit. */
 #define LUM_SAT ((fx_lux)1 << 54)

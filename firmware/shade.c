@@ -246,14 +246,18 @@ static int64_t shade_t(const struct shade_face *sf, int64_t den)
 }
 
 /* eye + d t in Q16.16 (d from vw_ray, t Q20.44), within +-2^30 of Q8.24 of
- * the eye (64 m) */
-static int32_t shade_at(int32_t eye, int64_t d, int64_t tau)
+ * the eye (64 m); and in Q16.16 mm (*fine: eye 1000 + rel 125 / 32,
+ * rounded: 7.6 nm instead of 7.6 um), clamped to the scene's limits */
+static int32_t shade_at(int32_t eye, int64_t d, int64_t tau, int32_t *fine)
 {
     int64_t rel = vw_mul_shr(d, tau, 50); /* Q8.24 */
     if (rel > ((int64_t)1 << 30))
         rel = (int64_t)1 << 30;
     if (rel < -((int64_t)1 << 30))
         rel = -((int64_t)1 << 30);
+    int64_t f = (int64_t)eye * 1000 + fx_shr_round(rel * 125, 5);
+    const int64_t lim = (int64_t)32767 * 65536;
+    *fine = (int32_t)(f > lim ? lim : f < -lim ? -lim : f);
     return eye + (int32_t)fx_shr_round(rel, 8);
 }
 
@@ -270,10 +274,11 @@ static int shade_graze(const struct shade_face *sf, int i)
     return den < (sf->hq >> 17) + 1;
 }
 
-/* The point of pixel (i, j) on the current face; returns 1 when the ray
+/* The point of pixel (i, j) on the current face, in Q16.16 metres (p: the
+ * shadows) and Q16.16 mm (pf: the illuminance); returns 1 when the ray
  * grazes the face (t bounded: not a smooth function of i there). */
 static int shade_point(const struct shade_face *sf, const struct vw_view *v, int i, int j,
-                       struct fx_vec *p)
+                       struct fx_vec *p, struct fx_vec *pf)
 {
     int64_t k = 2 * i - 511;
     int64_t den = -(sf->base + k * sf->nrs);
@@ -287,9 +292,9 @@ static int shade_point(const struct shade_face *sf, const struct vw_view *v, int
     int64_t tau = shade_t(sf, den); /* t, Q20.44 */
     int64_t d[3];
     vw_ray(v, i, j, d);
-    p->x = shade_at(v->eye.x, d[0], tau);
-    p->y = shade_at(v->eye.y, d[1], tau);
-    p->z = shade_at(v->eye.z, d[2], tau);
+    p->x = shade_at(v->eye.x, d[0], tau, &pf->x);
+    p->y = shade_at(v->eye.y, d[1], tau, &pf->y);
+    p->z = shade_at(v->eye.z, d[2], tau, &pf->z);
     return graze;
 }
 
@@ -358,12 +363,12 @@ static inline int shade_hint_level(const struct shade_ctx *cx, struct shade_hint
 }
 
 /* Lamp l's illuminance at p over the visible parts (clipped to the lamp) */
-static fx_lux shade_lamp_lux(const struct shade_ctx *cx, unsigned l, const struct fx_vec *p,
+static fx_lux shade_lamp_lux(const struct shade_ctx *cx, unsigned l, const struct fx_vec *pf,
                              const struct shade_face *sf, const struct shd_part *parts, int np)
 {
     const struct lum_lamp *lp = &cx->ll[l];
     struct lum_point pt;
-    lum_point_init(&pt, lp, p, &sf->n, &sf->v0);
+    lum_point_init_fine(&pt, lp, pf, &sf->n, &sf->v0);
     fx_lux el = 0;
     for (int q = 0; q < np && q < SHD_MAX_PARTS; q++) {
         int32_t s0 = parts[q].s0 < 0 ? 0 : parts[q].s0;
@@ -395,8 +400,8 @@ static int shade_lamp_on(const struct shade_lamp *la)
 static void shade_lit_lux(const struct shade_ctx *cx, const struct shade_face *sf, int i,
                           fx_lux e[3])
 {
-    struct fx_vec p;
-    shade_point(sf, cx->v, i, cx->j, &p);
+    struct fx_vec p, pf;
+    shade_point(sf, cx->v, i, cx->j, &p, &pf);
     e[0] = e[1] = e[2] = cx->ambient;
     for (unsigned l = 0; l < cx->nl; l++) {
         if (!shade_lamp_on(&cx->lamps[l]))
@@ -404,7 +409,7 @@ static void shade_lit_lux(const struct shade_ctx *cx, const struct shade_face *s
         struct shd_part part;
         part.s0 = cx->lamps[l].s0;
         part.s1 = cx->lamps[l].s1;
-        shade_add(cx, l, shade_lamp_lux(cx, l, &p, sf, &part, 1), e);
+        shade_add(cx, l, shade_lamp_lux(cx, l, &pf, sf, &part, 1), e);
     }
 }
 
@@ -976,8 +981,8 @@ void shade_pass2(struct fw *fw)
                 }
             }
             /* the point on the face */
-            struct fx_vec p;
-            int smooth = !shade_point(&sf, cx.v, i, j, &p) && !perpix;
+            struct fx_vec p, pf;
+            int smooth = !shade_point(&sf, cx.v, i, j, &p, &pf) && !perpix;
             fx_lux e[3] = {ambient, ambient, ambient};
             int pen = 0, could = 0, hidden = 0;
             for (unsigned l = 0; l < nl; l++) {
@@ -1014,12 +1019,12 @@ void shade_pass2(struct fw *fw)
                         struct shd_part part;
                         part.s0 = lamps[l2].s0;
                         part.s1 = lamps[l2].s1;
-                        shade_add(&cx, l2, shade_lamp_lux(&cx, l2, &p, &sf, &part, 1), e);
+                        shade_add(&cx, l2, shade_lamp_lux(&cx, l2, &pf, &sf, &part, 1), e);
                     }
                 }
                 if (st == SHD_DARK || np <= 0)
                     continue;
-                shade_add(&cx, l, shade_lamp_lux(&cx, l, &p, &sf, parts, np), e);
+                shade_add(&cx, l, shade_lamp_lux(&cx, l, &pf, &sf, parts, np), e);
             }
             if (pen)
                 fw->pixels_penumbra++;

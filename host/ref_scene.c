@@ -8,8 +8,10 @@
  * leaves nothing allocated.  Object vertex coordinates (box corners
  * included) are rounded to whole millimetres on their decimal digits, ties
  * away from zero, the firmware's rule (scene.h); lamp ends are held to
- * 2^-16 mm and the eye and look points to 2^-16 m, as the firmware holds
- * them (rd_grid).  A box becomes an 8-vertex, 6-face
+ * 2^-16 mm, the eye and look points to 2^-16 m, fov, exposure, gamma,
+ * ambient and intensity to Q16.16 and colours to Q4.12, as the firmware
+ * holds them (rd_grid, rd_q): the reference renders the scene the machine
+ * has, so that what differs is the arithmetic.  A box becomes an 8-vertex, 6-face
  * polyhedron.  As in the firmware, the camera defaults to eye 0 -10 0,
  * look 0 0 0, fov 40; the scene's closing 'end' may be left out here.
  */
@@ -588,10 +590,17 @@ static void rd_tokenise(struct rd *r, const char *l, size_t n)
     }
 }
 
+/* v on the grid of 1/scale, nearest, ties away from zero (rd_grid) */
+static double rd_q(double v, double scale)
+{
+    return round(v * scale) / scale;
+}
+
+/* colours are held in Q4.12, as the firmware holds them (scene.h) */
 static void rd_rgb01(struct rd *r, double rgb[3], double hi, const char *what)
 {
     for (int c = 0; c < 3; c++)
-        rgb[c] = rd_range(r, what, 0, hi, 0, 0);
+        rgb[c] = rd_q(rd_range(r, what, 0, hi, 0, 0), 4096.0);
 }
 
 static void rd_finish_poly(struct rd *r, int poly_line)
@@ -722,7 +731,7 @@ static void rd_scene(struct rd *r, const char *text, size_t len)
             s->look = rd_grid(rd_point(r, "a look coordinate"), 65536.0);
             if (r->i < r->nt) {
                 rd_kw(r, "fov");
-                s->fov = rd_range(r, "fov", 0, 180, 1, 1);
+                s->fov = rd_q(rd_range(r, "fov", 0, 180, 1, 1), 65536.0);
             }
             rd_end(r);
             if (ref_len(ref_sub(s->look, s->eye)) == 0)
@@ -731,17 +740,17 @@ static void rd_scene(struct rd *r, const char *text, size_t len)
         } else if (tok_is(kw, "exposure")) {
             if (seen_exp++)
                 rd_fail(r, kw->col, "second exposure statement");
-            s->exposure = rd_range(r, "exposure", 0, 1e9, 1, 0);
+            s->exposure = rd_q(rd_range(r, "exposure", 0, 1e9, 1, 0), 65536.0);
             rd_end(r);
         } else if (tok_is(kw, "gamma")) {
             if (seen_gam++)
                 rd_fail(r, kw->col, "second gamma statement");
-            s->gamma = rd_range(r, "gamma", 0.1, 10, 0, 0);
+            s->gamma = rd_q(rd_range(r, "gamma", 0.1, 10, 0, 0), 65536.0);
             rd_end(r);
         } else if (tok_is(kw, "ambient")) {
             if (seen_amb++)
                 rd_fail(r, kw->col, "second ambient statement");
-            s->ambient = rd_range(r, "ambient", 0, 1e9, 0, 0);
+            s->ambient = rd_q(rd_range(r, "ambient", 0, 1e9, 0, 0), 65536.0);
             rd_end(r);
         } else if (tok_is(kw, "background")) {
             if (seen_bg++)
@@ -766,7 +775,7 @@ static void rd_scene(struct rd *r, const char *text, size_t len)
             rd_kw(r, "to");
             l->q2 = rd_grid(rd_point(r, "a lamp coordinate"), 65536000.0);
             rd_kw(r, "intensity");
-            l->intensity = rd_range(r, "intensity", 0, 30000, 1, 0);
+            l->intensity = rd_q(rd_range(r, "intensity", 0, 30000, 1, 0), 65536.0);
             l->rgb[0] = l->rgb[1] = l->rgb[2] = 1;
             l->diameter = REF_LAMP_DIAMETER;
             /* [color R G B] and [diameter D], each at most once, either order */

@@ -636,9 +636,10 @@ static void test_ref_scene_reads_statements_and_boxes(void **state)
     assert_int_equal(s.nobjects, 3);
     assert_int_equal(s.nlamps, 1);
     assert_int_equal(s.nfaces, 17);
-    assert_true(s.fov == 50 && s.exposure == 300 && s.gamma == 2.2 && s.ambient == 4);
+    /* held as the firmware holds them: Q16.16, colours Q4.12 */
+    assert_true(s.fov == 50 && s.exposure == 300 && s.gamma == 144179 / 65536.0 && s.ambient == 4);
     assert_int_equal(s.background[2], 3);
-    assert_true(s.lamps[0].rgb[1] == 0.9);
+    assert_true(s.lamps[0].rgb[1] == 3686 / 4096.0); /* 0.9 * 4096 = 3686.4 */
     const struct ref_object *cube = &s.objects[1];
     assert_string_equal(cube->name, "cube");
     assert_int_equal(cube->first_face, 6);
@@ -726,6 +727,30 @@ static void test_ref_scene_errors_name_line_and_column(void **state)
 
 /* The lamp's diameter: 26 mm by default, to the millimetre, either side of
  * the colour, 0 .. 1 m. */
+/* The reference reads the scene as the firmware holds it: lamp ends at
+ * 2^-16 mm, eye and look at 2^-16 m (scene.h), so the two render the same
+ * lamp and camera; and a lamp whose ends the firmware holds as one point
+ * (2^-16 m) is refused by both. */
+static void test_ref_scene_holds_lamps_and_camera_as_the_firmware(void **state)
+{
+    (void)state;
+    static const char *text = "senko 1\ncamera eye 2.52 -2.62 2.94 look 0.9 0.9 0 fov 50\n"
+                              "lamp tube from -0.6 2.99998 1.8 to 0.6 2.99998 1.8 intensity 253.7\n"
+                              "box b min 0 0 0 max 1 1 1 color 0.5 0.5 0.5\nend\n";
+    struct ref_scene s;
+    char err[512];
+    assert_int_equal(ref_scene_parse("t.scn", text, strlen(text), &s, err, sizeof err), 0);
+    assert_true(s.eye.x == 165151 / 65536.0);  /* 2.52 * 65536 = 165150.72 */
+    assert_true(s.look.y == 58982 / 65536.0);  /* 0.9 * 65536 = 58982.4 */
+    assert_true(s.lamps[0].q1.y == 196606689 / 65536000.0); /* 196606689.28 */
+    assert_true(s.lamps[0].q2.x == 0.6);       /* 39321600 exactly */
+    assert_true(s.lamps[0].intensity == 16626483 / 65536.0); /* 253.7 * 65536 = 16626483.2 */
+    ref_scene_free(&s);
+    static const char *tiny = "senko 1\nlamp t from 0 0 0 to 0.000007 0 0 intensity 5\nend\n";
+    assert_int_not_equal(ref_scene_parse("t.scn", tiny, strlen(tiny), &s, err, sizeof err), 0);
+    assert_non_null(strstr(err, "zero length"));
+}
+
 static void test_ref_scene_lamp_diameter(void **state)
 {
     (void)state;
@@ -945,6 +970,7 @@ int main(void)
         cmocka_unit_test(test_ref_round_mm_on_decimal_digits),
         cmocka_unit_test(test_ref_scene_reads_statements_and_boxes),
         cmocka_unit_test(test_ref_scene_errors_name_line_and_column),
+        cmocka_unit_test(test_ref_scene_holds_lamps_and_camera_as_the_firmware),
         cmocka_unit_test(test_ref_scene_lamp_diameter),
         cmocka_unit_test(test_ref_render_floor_pixel_matches_formula),
         cmocka_unit_test(test_ref_edge_mask_marks_coplanar_ties),
