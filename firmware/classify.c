@@ -10,15 +10,14 @@
  * len's floor), [0, s*] when Q1 is in front, [s*, len] otherwise.
  *
  * Storage (one CORE_LAMP block, found from the view, see view.h):
- *   nlamps x int32 (as two words) lamp lengths, Q16.16: illum.h's len
- *   (lum_lamp_init_fine), so a lit range that ends at the lamp's end is
- *   taken by lum_part as that end exactly;
+ *   nlamps x int32 (as two words) lamp lengths, Q16.16: the scene's len
+ *   (scene.h), as illum.h and the shadows have it, so a lit range that
+ *   ends at the lamp's end is taken by lum_part as that end exactly;
  *   then 2 bits per (lamp, face), index l * nfaces + f, 8 to a word.
  */
 #include "classify.h"
 #include "core.h"
 #include "fw.h"
-#include "illum.h"
 #include "scene.h"
 #include "view.h"
 
@@ -93,10 +92,7 @@ void cls_prepare(struct fw *fw)
     b[0] = (uint16_t)nl;
     b[1] = (uint16_t)nf;
     for (unsigned l = 0; l < nl; l++) {
-        const struct scn_lamp *la = scn_lamp(fw, l);
-        struct lum_lamp ll;
-        lum_lamp_init_fine(&ll, &la->f1, &la->f2, la->intensity);
-        uint32_t len = (uint32_t)ll.len;
+        uint32_t len = (uint32_t)scn_lamp(fw, l)->len;
         b[2 + 2 * l] = (uint16_t)len;
         b[3 + 2 * l] = (uint16_t)(len >> 16);
     }

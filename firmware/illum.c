@@ -441,13 +441,67 @@ FL_INLINE struct lum_fl fl_make_u128(fx_u128 v, int32_t e)
 static const struct lum_fl lum_k3 = {2361183241434822607LL, -71 - 16};
 static const struct lum_fl lum_k6 = {2417851639229258349LL, -81 - 32};
 
+static void lum_put64(int32_t *w, int64_t v)
+{
+    w[0] = (int32_t)(uint32_t)((uint64_t)v >> 32);
+    w[1] = (int32_t)(uint32_t)(uint64_t)v;
+}
+
+static int64_t lum_get64(const int32_t *w)
+{
+    return (int64_t)((uint64_t)(uint32_t)w[0] << 32 | (uint32_t)w[1]);
+}
+
+static void lum_put_fl(int32_t *w, struct lum_fl a)
+{
+    lum_put64(w, a.m);
+    w[2] = a.e;
+}
+
+static struct lum_fl lum_get_fl(const int32_t *w)
+{
+    struct lum_fl a;
+    a.m = lum_get64(w);
+    a.e = w[2];
+    return a;
+}
+
+/* The direction and the per-lamp factors of lum_point_init. */
 static void lum_lamp_set(struct lum_lamp *l, int64_t dx, int64_t dy, int64_t dz)
 {
+    for (int i = 0; i < 3; i++)
+        l->k6[i] = l->k3[i] = 0;
+    l->iq[0] = l->iq[1] = l->iqk[0] = l->iqk[1] = 0;
     if (fx_normalize64(dx, dy, dz, &l->dir) != 0) {
         l->dir.x = l->dir.y = l->dir.z = 0;
         l->len = 0;
         l->lenr = 0;
+        return;
     }
+    const struct fx_vec *L = &l->dir;
+    /* L is unit to 4e-9; its exact length is divided out (lum_point_init)
+     * so that the geometry is the stored direction's, whatever its
+     * rounding.  1/|L| in Q60 (iq): L2 = 2^60 (1 + eps) with |eps| < 2^-27
+     * for a Q2.30 unit vector, so 1 - eps/2 + 3 eps^2/8 is exact to
+     * |eps|^3 < 2^-81, i.e. within 1.5 units of Q60 (fl_rsqrt otherwise:
+     * relative 2^-58) */
+    int64_t L2 = (int64_t)L->x * L->x + (int64_t)L->y * L->y + (int64_t)L->z * L->z;
+    int64_t iq;
+    int64_t eps = L2 - FX_Q60_ONE; /* Q60 */
+    if (eps > -((int64_t)1 << 34) && eps < ((int64_t)1 << 34)) {
+        int64_t e2 = fx_mul60(eps, eps);
+        iq = FX_Q60_ONE - eps / 2 + (3 * e2) / 8;
+    } else {
+        iq = fl_to_fixed(fl_rsqrt_call(fl_make(L2, -60)), 60, INT64_MAX);
+    }
+    struct lum_fl iL = fl_make(iq, -60);
+    struct lum_fl iL2 = fl_mul_pp(iL, iL);
+    lum_put64(l->iq, iq);
+    /* t0 2^-30 u = t0 2^-46 / 1000 m: Q50 is t0 0.016 / |L| (0.016 in Q62
+     * rounded: 2^-60 relative; the product 2^-62) */
+    lum_put64(l->iqk, fx_mulq(iq, 73786976294838206LL, 62));
+    lum_put_fl(l->k6, fl_mul_pp(iL2, lum_k6));
+    lum_put_fl(l->k3, fl_mul_pp(iL2, lum_k3));
 }
 
 void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
@@ -466,26 +520,13 @@ void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_
 }
 
 void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
-                        int32_t intensity)
+                        int32_t len, int32_t lenr, int32_t intensity)
 {
-    int64_t d[3] = {(int64_t)q2->x - q1->x, (int64_t)q2->y - q1->y, (int64_t)q2->z - q1->z};
     l->q1 = *q1;
     l->intensity = intensity;
-    l->len = 0;
-    l->lenr = 0;
-    /* |d|^2 < 2^65.6 (|d| < 2^32.8 units): exact in 128 bits; the length
-     * in Q50 metres to 2^-57 relative (fl_rsqrt) */
-    fx_u128 dd = fx_u128_add(fx_u128_add(fx_i128_as_u(fx_smul128(d[0], d[0])),
-                                         fx_i128_as_u(fx_smul128(d[1], d[1]))),
-                             fx_i128_as_u(fx_smul128(d[2], d[2])));
-    if (fx_u128_hi(dd) | fx_u128_lo(dd)) {
-        struct lum_fl l2 = fl_mul_pp(fl_make_u128(dd, 0), lum_k6); /* m^2 */
-        struct lum_fl len = fl_mul_pp(l2, fl_rsqrt_call(l2));
-        int64_t lenx = fl_to_fixed_pos(len, 47, INT64_MAX); /* Q47: 2^-47 m */
-        l->len = (int32_t)((lenx + ((int64_t)1 << 30)) >> 31);
-        l->lenr = (int32_t)(lenx - ((int64_t)l->len << 31)); /* |.| <= 2^30 */
-    }
-    lum_lamp_set(l, d[0], d[1], d[2]);
+    l->len = len;
+    l->lenr = lenr;
+    lum_lamp_set(l, (int64_t)q2->x - q1->x, (int64_t)q2->y - q1->y, (int64_t)q2->z - q1->z);
 }
 
 /* lum_point_init at P in the fine unit (Q16.16 mm, any int64 value) */
@@ -508,27 +549,12 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
                 d[i] = fx_shr_round(d[i], ks);
     }
     const struct fx_vec *L = &l->dir;
-    /* L is unit to 4e-9; its exact length is divided out below so that the
-     * geometry is the stored direction's, whatever its rounding */
-    int64_t L2 = (int64_t)L->x * L->x + (int64_t)L->y * L->y + (int64_t)L->z * L->z;
-    if (L2 == 0) { /* no lamp: lum_part returns 0 for any part (v[1] = 0) */
+    if (l->iq[0] == 0 && l->iq[1] == 0) { /* no lamp: lum_part returns 0 (v[1] = 0) */
         for (int i = 0; i < 8; i++)
             pt->v[i] = pt->w[i] = 0;
         return;
     }
-    /* 1/|L| in Q60 (iq): L2 = 2^60 (1 + eps) with |eps| < 2^-27 for a Q2.30
-     * unit vector, so 1 - eps/2 + 3 eps^2/8 is exact to |eps|^3 < 2^-81, i.e.
-     * within 1.5 units of Q60 (fl_rsqrt otherwise: relative 2^-58) */
-    int64_t iq;
-    int64_t eps = L2 - FX_Q60_ONE; /* Q60 */
-    if (eps > -((int64_t)1 << 34) && eps < ((int64_t)1 << 34)) {
-        int64_t e2 = fx_mul60(eps, eps);
-        iq = FX_Q60_ONE - eps / 2 + (3 * e2) / 8;
-    } else {
-        iq = fl_to_fixed(fl_rsqrt_call(fl_make(L2, -60)), 60, INT64_MAX);
-    }
-    struct lum_fl iL = fl_make(iq, -60);
-    struct lum_fl iL2 = fl_mul_pp(iL, iL);
+    int64_t iq = lum_get64(l->iq); /* 1/|L|, Q60 (lum_lamp_set) */
     /* |d| < 2^32.8, |L| <= 2^30 + 2: every dot and cross product below is
      * exact in int64 (each partial sum is bounded by |d| |L| < 2^62.8) */
     int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* u 2^-30 */
@@ -571,7 +597,7 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
      * t0 2^4 / 1000 = t0 0.016 / |L|: one product with iq 0.016 (Q60, to
      * 2^-54 relative); |t0| < 2^57 in Q50 (113 m) */
-    pt->v[0] = fx_mulq(t0, fx_mulq(iq, 73786976294838206LL, 62), 60 - ks);
+    pt->v[0] = fx_mulq(t0, lum_get64(l->iqk), 60 - ks);
     if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: v[1] = 0 */
         pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = pt->v[6] = pt->v[7] = 0;
         for (int i = 0; i < 8; i++)
@@ -579,12 +605,12 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
         return;
     }
     /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (u^2 2^-60, < 2^126),
-     * one rounding (2^-62), times 10^-6 2^-32 (u^2 to m^2, 2^-62) and iL2
-     * (2^-58.4 from iq, 2^-61 each product) */
+     * one rounding (2^-62), times the lamp's k6 = |L|^-2 10^-6 2^-32 (u^2
+     * to m^2; 2^-58.4 from iq, 2^-61 each product) */
     fx_u128 cc = fx_u128_add(fx_u128_add(fx_i128_as_u(fx_smul128(c[0], c[0])),
                                          fx_i128_as_u(fx_smul128(c[1], c[1]))),
                              fx_i128_as_u(fx_smul128(c[2], c[2])));
-    struct lum_fl rho2 = fl_mul_pp(fl_mul_pp(fl_make_u128(cc, 2 * ks - 60), lum_k6), iL2); /* > 0 */
+    struct lum_fl rho2 = fl_mul_pp(fl_make_u128(cc, 2 * ks - 60), lum_get_fl(l->k6)); /* > 0 */
     struct lum_fl irho = fl_rsqrt_call(rho2);
     struct lum_fl rho = fl_mul_pp(rho2, irho);
     /* h = -c.m / |L|^2: 128-bit sum of exact products (u 2^-90, < 2^123) */
@@ -594,7 +620,7 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     uint64_t hi = fx_u128_hi(ah), lo = fx_u128_lo(ah);
     int bits = hi ? 128 - __builtin_clzll(hi) : lo ? 64 - __builtin_clzll(lo) : 0;
     int sh = bits > 62 ? bits - 62 : 0;
-    struct lum_fl h = fl_mul(fl_mul(fl_make(-fx_i128_sar64(hm, sh), sh + ks - 90), lum_k3), iL2);
+    struct lum_fl h = fl_mul(fl_make(-fx_i128_sar64(hm, sh), sh + ks - 90), lum_get_fl(l->k3));
     /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
     struct lum_fl etaf = fl_mul(h, irho); /* h = 0 gives m = 0, e = 0 */
     int64_t eta = fl_to_fixed(etaf, 60, 2 * FX_Q60_ONE);

@@ -32,6 +32,11 @@ struct lum_lamp {
                              (lenr << 3): a part that ends at len ends there,
                              at the lamp's own end (no int64 here: core
                              holds these records 32-bit aligned) */
+    /* per-lamp factors of lum_point_init, int64s as (hi, lo) pairs: 1/|dir|
+     * in Q60, that times 0.016 (t0 to Q50 metres), and |dir|^-2 times the
+     * fine unit's 10^-6 2^-32 and 10^-3 2^-16 (square and length to
+     * metres) as (mantissa hi, lo, exponent) */
+    int32_t iq[2], iqk[2], k6[3], k3[3];
 };
 
 /* Lamp ends, plane points: Q16.16 millimetres (int32, |x| <= 32.767 m).
@@ -47,12 +52,13 @@ struct lum_point {
     int16_t w[8];
 };
 
-/* Ends in metres Q16.16 (tests), or in Q16.16 mm (lum_lamp_init_fine,
- * the scene's lamps: scene.h). */
+/* Ends in metres Q16.16 (tests), or in Q16.16 mm with the length as the
+ * scene holds it (lum_lamp_init_fine, the scene's lamps: scene.h len and
+ * lenr, |q2 - q1| = (len << 31) + lenr in 2^-47 m). */
 void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
                    int32_t intensity);
 void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
-                        int32_t intensity);
+                        int32_t len, int32_t lenr, int32_t intensity);
 /* The receiving point p (metres Q16.16) on the plane through v0 (Q16.16
  * mm) with normal n; v0 == 0: the plane through p.  The point taken is p
  * moved along n onto that plane (when it lies within 64 mm of it), so the

@@ -66,6 +66,7 @@ void pen_lamp_scene(struct pen_lamp *pl, const struct scn_lamp *la)
     pen_lamp_init(pl, &la->q1, &la->q2);
     pl->f1 = la->f1;
     pl->f2 = la->f2;
+    pl->len = la->len; /* the scene's, as the face classes and illum.h have it */
 }
 
 static int64_t pen_abs(int64_t v)

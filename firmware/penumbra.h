@@ -46,7 +46,8 @@ struct pen_lamp {
 #define PEN_MAX_CROSS 64
 
 void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx_vec *q2);
-/* pen_lamp_init of a scene's lamp, with its ends as read for the planes */
+/* pen_lamp_init of a scene's lamp, with its ends as read for the planes
+ * and its length as the scene holds it (scene.h len) */
 struct scn_lamp;
 void pen_lamp_scene(struct pen_lamp *pl, const struct scn_lamp *la);
 

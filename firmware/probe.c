@@ -53,7 +53,7 @@ static __attribute__((noinline)) fx_lux prb_reading(struct fw *fw, const struct 
         enum shd_state st = shd_visible_point(fw, l, p, n, parts, &np);
         if (st == SHD_DARK || st == SHD_UMBRA || np == 0)
             continue;
-        lum_lamp_init_fine(&ll, &la->f1, &la->f2, la->intensity);
+        lum_lamp_init_fine(&ll, &la->f1, &la->f2, la->len, la->lenr, la->intensity);
         lum_point_init(&pt, &ll, p, n, 0);
         for (int k = 0; k < np; k++)
             e += lum_part(&pt, &ll, parts[k].s0, parts[k].s1, mode);

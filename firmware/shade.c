@@ -864,7 +864,7 @@ void shade_pass2(struct fw *fw)
     struct lum_lamp *ll = (struct lum_lamp *)core_ptr(&fw->core, llix);
     for (unsigned l = 0; l < nl; l++) {
         const struct scn_lamp *la = scn_lamp(fw, l);
-        lum_lamp_init_fine(&ll[l], &la->f1, &la->f2, la->intensity);
+        lum_lamp_init_fine(&ll[l], &la->f1, &la->f2, la->len, la->lenr, la->intensity);
     }
     cx.ll = ll;
     const int64_t *tab = 0;

@@ -81,6 +81,17 @@ static void rf_plane(const struct rf_obj *o, int f, struct scn_plane *pl)
     pl->d = q16(d);
 }
 
+/* scene.h's len and lenr from the ends as held (the reader's rule, in
+ * long double: the same values but at exact halves) */
+static void rf_lamp_length(struct scn_lamp *la)
+{
+    long double dx = (long double)la->f2.x - la->f1.x, dy = (long double)la->f2.y - la->f1.y,
+                dz = (long double)la->f2.z - la->f1.z;
+    long double lu = floorl(sqrtl(dx * dx + dy * dy + dz * dz));
+    la->len = (int32_t)llroundl(lu / 1000);
+    la->lenr = (int32_t)llroundl((lu - 1000.0L * la->len) * 2147483648.0L / 1e3L);
+}
+
 static core_ix take(struct fw *fw, uint32_t words)
 {
     return core_alloc(&fw->core, CORE_SCENE, words, "test scene");
@@ -133,6 +144,7 @@ void rf_build(struct fw *fw, const struct rf_scene *s)
         la->f2.x = (int32_t)llround(r->q2[0] * 65536000.0);
         la->f2.y = (int32_t)llround(r->q2[1] * 65536000.0);
         la->f2.z = (int32_t)llround(r->q2[2] * 65536000.0);
+        rf_lamp_length(la);
         la->intensity = q16(r->intensity);
         int white = r->rgb[0] + r->rgb[1] + r->rgb[2] == 0;
         for (int c = 0; c < 3; c++)

@@ -59,6 +59,12 @@ static void t_lamp(double ax, double ay, double az, double bx, double by, double
     la->f2.x = (int32_t)llround(bx * 65536000);
     la->f2.y = (int32_t)llround(by * 65536000);
     la->f2.z = (int32_t)llround(bz * 65536000);
+    /* scene.h's len, lenr (the reader's rule) */
+    long double dx = (long double)la->f2.x - la->f1.x, dy = (long double)la->f2.y - la->f1.y,
+                dz = (long double)la->f2.z - la->f1.z;
+    long double lu = floorl(sqrtl(dx * dx + dy * dy + dz * dz));
+    la->len = (int32_t)llroundl(lu / 1000);
+    la->lenr = (int32_t)llroundl((lu - 1000.0L * la->len) * 2147483648.0L / 1e3L);
     la->intensity = 100 << 16;
     la->rgb[0] = la->rgb[1] = la->rgb[2] = SCN_RGB_ONE;
 }

@@ -846,6 +846,16 @@ static void test_illum_never_negative(void **st_)
  * plane and matches the closed form there (long double, exact geometry
  * of the stored ends, direction and normal) to 1e-7; without it, the
  * rounding is seen: E is off by up to offset / d. */
+/* scene.h's len and lenr of a lamp with ends f1, f2 (Q16.16 mm): the
+ * reader's rule (scene.c rd_lamp_length) */
+static void fine_len(const struct fx_vec *f1, const struct fx_vec *f2, int32_t *len, int32_t *lenr)
+{
+    ld dx = (ld)f2->x - f1->x, dy = (ld)f2->y - f1->y, dz = (ld)f2->z - f1->z;
+    ld lu = floorl(sqrtl(dx * dx + dy * dy + dz * dz));
+    *len = (int32_t)llroundl(lu / 1000);
+    *lenr = (int32_t)llroundl((lu - 1000.0L * *len) * 2147483648.0L / 1e3L);
+}
+
 static void near_case(const ld n3[3], ld d, ld lean, int *bad_with, int *bad_without)
 {
     /* the plane through v0 = (0, 3, 1.2) m with the unit normal n3; two
@@ -867,10 +877,12 @@ static void near_case(const ld n3[3], ld d, ld lean, int *bad_with, int *bad_wit
     struct fx_vec f2 = {(int32_t)llroundl(e2[0] * 65536000.0L), (int32_t)llroundl(e2[1] * 65536000.0L),
                         (int32_t)llroundl(e2[2] * 65536000.0L)};
     struct lum_lamp l;
-    lum_lamp_init_fine(&l, &f1, &f2, 253 << 16);
+    int32_t ln, lr;
+    fine_len(&f1, &f2, &ln, &lr);
+    lum_lamp_init_fine(&l, &f1, &f2, ln, lr, 253 << 16);
     ld q1[3] = {f1.x / 65536000.0L, f1.y / 65536000.0L, f1.z / 65536000.0L};
     ld L[3] = {(ld)f2.x - f1.x, (ld)f2.y - f1.y, (ld)f2.z - f1.z};
-    ld len = sqrtl(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]) / 65536000.0L;
+    ld len = ((ld)ln * 2147483648.0L + lr) / 140737488355328.0L; /* as held: 2^-47 m */
     /* the firmware's plane: normal nq as stored, through v0 exactly */
     ld N[3] = {nq.x / 1073741824.0L, nq.y / 1073741824.0L, nq.z / 1073741824.0L};
     ld N2 = N[0] * N[0] + N[1] * N[1] + N[2] * N[2];
@@ -924,31 +936,46 @@ static void test_illum_near_plane(void **st_)
     assert_true(bad_without > 20);
 }
 
-/* The fine lamp's length: (len, lenr) within 1e-13 m of the exact length of the
- * stored ends, len its rounding to Q16.16; a part ending at len ends at
- * the lamp's end. */
+/* A part that ends at len ends at the lamp's own end, (len << 31) + lenr
+ * in 2^-47 m, not at len's Q16.16: points near the far end of lamps of
+ * random lengths, each against the closed form over the exact length
+ * (1e-7), and over len's rounding the answer differs (the test can fail). */
 static void test_illum_fine_length(void **st_)
 {
     (void)st_;
+    int checked = 0, differ = 0;
     for (int i = 0; i < 2000; i++) {
-        int32_t lim = 2147418112;
-        struct fx_vec a, b;
-        int32_t *av = &a.x, *bv = &b.x;
-        for (int k = 0; k < 3; k++) {
-            av[k] = (int32_t)((int64_t)(rnd() % (uint64_t)(2 * (int64_t)lim + 1)) - lim);
-            bv[k] = i % 3 ? (int32_t)((int64_t)av[k] / 2 + (int64_t)(rnd() % 200000) - 100000)
-                          : (int32_t)((int64_t)(rnd() % (uint64_t)(2 * (int64_t)lim + 1)) - lim);
-        }
-        if (a.x == b.x && a.y == b.y && a.z == b.z)
-            continue;
+        struct fx_vec a = {(int32_t)(rnd() % 2000000) - 1000000, (int32_t)(rnd() % 2000000) - 1000000,
+                           100000000};
+        struct fx_vec b = {a.x + (int32_t)(rnd() % 80000000) + 1000000, a.y, a.z};
+        int32_t ln, lr;
+        fine_len(&a, &b, &ln, &lr);
         struct lum_lamp l;
-        lum_lamp_init_fine(&l, &a, &b, 1 << 16);
-        ld dx = (ld)b.x - a.x, dy = (ld)b.y - a.y, dz = (ld)b.z - a.z;
-        ld len = sqrtl(dx * dx + dy * dy + dz * dz) / 65536000.0L;
-        ld lenx = ((ld)l.len * 17179869184.0L + (ld)l.lenr * 8) / 1125899906842624.0L;
-        assert_true(fabsl(lenx - len) < 1e-13L);
-        assert_true(fabsl(l.len / 65536.0L - len) <= 0.5L / 65536.0L + 1e-12L);
+        lum_lamp_init_fine(&l, &a, &b, ln, lr, 253 << 16);
+        /* the true length of the held ends, not len and lenr's */
+        ld exact = ((ld)b.x - a.x) / 65536000.0L;
+        /* a point 20 um beyond the far end, 50 um below the lamp: E
+         * there hangs on where the lamp ends */
+        struct fx_vec p = {(int32_t)llroundl((b.x / 65536000.0L + 2e-5L) * 65536), 0,
+                           (int32_t)llroundl((b.z / 65536000.0L - 5e-5L) * 65536)};
+        p.y = (int32_t)llroundl(b.y / 65536000.0L * 65536);
+        struct fx_vec n = {0, 0, 1 << 30};
+        struct lum_point pt;
+        lum_point_init(&pt, &l, &p, &n, 0);
+        ld got = lum_part(&pt, &l, 0, l.len, LUM_EXACT) / 16777216.0L;
+        ld q1[3] = {a.x / 65536000.0L, a.y / 65536000.0L, a.z / 65536000.0L};
+        ld L[3] = {l.dir.x, l.dir.y, l.dir.z};
+        ld pp[3] = {p.x / 65536.0L, p.y / 65536.0L, p.z / 65536.0L}, N[3] = {0, 0, 1};
+        ld E, Es, E16, Es16;
+        if (!lum_closed_ld(q1, L, pp, N, 253, 0, exact, &E, &Es) ||
+            !lum_closed_ld(q1, L, pp, N, 253, 0, ln / 65536.0L, &E16, &Es16))
+            continue;
+        checked++;
+        assert_true(fabsl(got - E) <= 1e-7L * E + 1e-12L * Es + 4.0L / 16777216.0L);
+        differ += fabsl(E16 - E) > 1e-5L * E;
     }
+    assert_true(checked > 1500);
+    assert_true(differ > 100);
 }
 
 int main(void)

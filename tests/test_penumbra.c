@@ -567,6 +567,7 @@ static void test_penumbra_same_as_previous_implementation(void **state)
             T_lamp[0].q2 = q2;
             T_lamp[0].f1 = pl.f1;
             T_lamp[0].f2 = pl.f2;
+            T_lamp[0].len = pl.len;
             uint32_t tw = pen_tables_words(&T_fw, 1u << 20);
             assert_true(tw <= sizeof tblk / sizeof tblk[0]);
             pen_tables_fill(&T_fw, tblk, tw);
