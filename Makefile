@@ -13,6 +13,10 @@
 # (else it links all three libraries) and extra linker flags with
 #   /* test-ldflags: -Wl,--wrap=libusb_open */
 
+# `make` alone is `make all` (rules above `all:` -- the 68020 linker script's
+# -- must not become the default goal)
+.DEFAULT_GOAL := all
+
 BUILD ?= build
 CC ?= cc
 CLANG ?= clang

@@ -10,22 +10,23 @@
  *    for rounding); per-line work decides exactly;
  *  - on a line, depth[i] is the largest key of 1/z (2^50 / z, z metres
  *    along f; hsr_key) over the faces drawn so far at pixel i, 0 for none,
- *    and face[i] is that face's number + 1 (lower number on equal key).
+ *    and face[i] is that face's number + 1 (lower number on equal key);
+ *  - ownership at a span's ends is decided, not estimated: the pixel at
+ *    each end that a face edge gives, and the one beyond it, are tested
+ *    with that edge's integer edge function at the pixel's sample ray,
+ *    E = D(i, j) . (A x (B - A)) (hsr_inside: D exact from the ray basis,
+ *    A the edge's first vertex relative to the eye in 2^-16 mm, B - A in
+ *    mm: all exact, E in 128 bits), >= 0 inside a front face (clockwise
+ *    seen from the eye); a ray exactly on an edge's plane (E = 0) belongs
+ *    to the face whose inside lies right of the edge or, for an edge along
+ *    the row, below it (top-left: of two faces sharing the edge, exactly
+ *    one takes the pixel).  Where a vertex lies on the scan plane (to the
+ *    rounding of the bases), every edge is tested at both ends.  Ends that
+ *    a clip of the view made (near plane, sides) are not edges and keep
+ *    the estimate.
  * Camera coordinates are Q26.38 (view.h); the cut points of a face's edges
  * with the scan plane are interpolated with a Q0.40 parameter (position
  * error < 2^-40 of the edge plus 1 unit).
- *  - ownership at a span's ends is decided, not estimated: the pixels
- *    at and next to each end that a face edge gives are tested with that
- *    edge's integer edge function at the pixel's sample ray, E = D(i, j) .
- *    (A x (B - A)) (hsr_inside: D exact from the ray basis, A the edge's
- *    first vertex relative to the eye in 2^-16 mm, B - A in mm: all
- *    exact, E in 128 bits), >= 0 inside a front face (clockwise seen from
- *    the eye); a ray exactly on an edge's plane (E = 0) belongs to the face
- *    whose inside lies right of the edge or, for an edge along the row,
- *    below it (top-left: of two faces sharing the edge, exactly one takes
- *    the pixel).  Ends that a
- *    clip of the view made (near plane, sides) are not edges and keep the
- *    estimate.
  */
 #include "hsr.h"
 #include "core.h"

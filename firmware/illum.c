@@ -2,8 +2,13 @@
  * illum.c -- direct illuminance from a linear source (PAPER.md 3.5.1).
  *
  * Geometry (lum_point_init, once per point and lamp).  d = P - Q1, L the
- * lamp's unit direction, N the unit normal.  The foot of the perpendicular
- * is F = Q1 + t0 L with t0 = d.L; c = d x L is exact in Q46 and |c| = rho.
+ * lamp's unit direction, N the unit normal.  Q1 and P are in the fine unit
+ * u = 2^-16 mm (illum.h), so d is exact.  The foot of the perpendicular
+ * is F = Q1 + t0 L with t0 = d.L; c = d x L is exact in u 2^-30 and |c| =
+ * rho.  Given the receiving plane's point V0, P is first moved along N
+ * onto the plane (t0 and c corrected), so that h, the lamp's height over
+ * the plane at F, is the exact plane's; the per-lamp factors (1/|L|, the
+ * unit conversions) are lum_lamp_set's.
  * (The geometry divides by the stored direction's length |L| = 1 +- 4e-9.)
  * P - F = L x c, so h = N.(F - P) = -c.(N x L), eta = h / rho, g = N.L.
  * A lamp point s metres from Q1 is at x = s - t0 along L from F.
