@@ -13,6 +13,10 @@
 # (else it links all three libraries) and extra linker flags with
 #   /* test-ldflags: -Wl,--wrap=libusb_open */
 
+# `make` alone is `make all` (rules above `all:` -- the 68020 linker script's
+# -- must not become the default goal)
+.DEFAULT_GOAL := all
+
 BUILD ?= build
 CC ?= cc
 CLANG ?= clang
@@ -45,8 +49,6 @@ PROG_SRC := $(wildcard emu/senko-*.c host/senko-*.c)
 PROGS := $(patsubst %.c,$(BUILD)/%,$(notdir $(PROG_SRC)))
 TEST_SRC := $(wildcard tests/test_*.c)
 TESTS := $(patsubst tests/%.c,$(BUILD)/san/%,$(TEST_SRC))
-
-.DEFAULT_GOAL := all
 
 # ---- the 68020 image ----------------------------------------------------------
 # The same firmware sources, built for the 68020 (freestanding, soft-float so

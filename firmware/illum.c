@@ -2,8 +2,13 @@
  * illum.c -- direct illuminance from a linear source (PAPER.md 3.5.1).
  *
  * Geometry (lum_point_init, once per point and lamp).  d = P - Q1, L the
- * lamp's unit direction, N the unit normal.  The foot of the perpendicular
- * is F = Q1 + t0 L with t0 = d.L; c = d x L is exact in Q46 and |c| = rho.
+ * lamp's unit direction, N the unit normal.  Q1 and P are in the fine unit
+ * u = 2^-16 mm (illum.h), so d is exact.  The foot of the perpendicular
+ * is F = Q1 + t0 L with t0 = d.L; c = d x L is exact in u 2^-30 and |c| =
+ * rho.  Given the receiving plane's point V0, P is first moved along N
+ * onto the plane (t0 and c corrected), so that h, the lamp's height over
+ * the plane at F, is the exact plane's; the per-lamp factors (1/|L|, the
+ * unit conversions) are lum_lamp_set's.
  * (The geometry divides by the stored direction's length |L| = 1 +- 4e-9.)
  * P - F = L x c, so h = N.(F - P) = -c.(N x L), eta = h / rho, g = N.L.
  * A lamp point s metres from Q1 is at x = s - t0 along L from F.
@@ -419,22 +424,6 @@ static inline struct lum_fl fl_q60(int64_t v) { return fl_make(v, -60); }
 
 /* --- set-up --------------------------------------------------------------------- */
 
-void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
-                   int32_t intensity)
-{
-    int64_t dx = (int64_t)q2->x - q1->x, dy = (int64_t)q2->y - q1->y,
-            dz = (int64_t)q2->z - q1->z;
-    l->q1 = *q1;
-    l->intensity = intensity;
-    if (fx_normalize64(dx, dy, dz, &l->dir) != 0) {
-        l->dir.x = l->dir.y = l->dir.z = 0;
-        l->len = 0;
-        return;
-    }
-    /* |q2 - q1| < 2^24 in Q16.16, so the square fits in 2^49 */
-    l->len = (int32_t)fx_sqrt_q((uint64_t)(dx * dx + dy * dy + dz * dz), 0);
-}
-
 /* An exact non-negative 128-bit value v * 2^e as a lum_fl, rounded to
  * nearest (ties up) on its 62-bit mantissa: relative error <= 2^-62. */
 FL_INLINE struct lum_fl fl_make_u128(fx_u128 v, int32_t e)
@@ -452,22 +441,56 @@ FL_INLINE struct lum_fl fl_make_u128(fx_u128 v, int32_t e)
     return r;
 }
 
-void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
-                    const struct fx_vec *n)
+/* 10^-3 and 10^-6 as lum_fl (rounded: relative 2^-62): the fine unit
+ * (2^-16 mm) to metres */
+static const struct lum_fl lum_k3 = {2361183241434822607LL, -71 - 16};
+static const struct lum_fl lum_k6 = {2417851639229258349LL, -81 - 32};
+
+static void lum_put64(int32_t *w, int64_t v)
 {
-    int64_t d[3] = {(int64_t)p->x - l->q1.x, (int64_t)p->y - l->q1.y, (int64_t)p->z - l->q1.z};
-    const struct fx_vec *L = &l->dir;
-    /* L is unit to 4e-9; its exact length is divided out below so that the
-     * geometry is the stored direction's, whatever its rounding */
-    int64_t L2 = (int64_t)L->x * L->x + (int64_t)L->y * L->y + (int64_t)L->z * L->z;
-    if (L2 == 0) { /* no lamp: lum_part returns 0 for any part (v[1] = 0) */
-        for (int i = 0; i < 8; i++)
-            pt->v[i] = pt->w[i] = 0;
+    w[0] = (int32_t)(uint32_t)((uint64_t)v >> 32);
+    w[1] = (int32_t)(uint32_t)(uint64_t)v;
+}
+
+static int64_t lum_get64(const int32_t *w)
+{
+    return (int64_t)((uint64_t)(uint32_t)w[0] << 32 | (uint32_t)w[1]);
+}
+
+static void lum_put_fl(int32_t *w, struct lum_fl a)
+{
+    lum_put64(w, a.m);
+    w[2] = a.e;
+}
+
+static struct lum_fl lum_get_fl(const int32_t *w)
+{
+    struct lum_fl a;
+    a.m = lum_get64(w);
+    a.e = w[2];
+    return a;
+}
+
+/* The direction and the per-lamp factors of lum_point_init. */
+static void lum_lamp_set(struct lum_lamp *l, int64_t dx, int64_t dy, int64_t dz)
+{
+    for (int i = 0; i < 3; i++)
+        l->k6[i] = l->k3[i] = 0;
+    l->iq[0] = l->iq[1] = l->iqk[0] = l->iqk[1] = 0;
+    if (fx_normalize64(dx, dy, dz, &l->dir) != 0) {
+        l->dir.x = l->dir.y = l->dir.z = 0;
+        l->len = 0;
+        l->lenr = 0;
         return;
     }
-    /* 1/|L| in Q60 (iq): L2 = 2^60 (1 + eps) with |eps| < 2^-27 for a Q2.30
-     * unit vector, so 1 - eps/2 + 3 eps^2/8 is exact to |eps|^3 < 2^-81, i.e.
-     * within 1.5 units of Q60 (fl_rsqrt otherwise: relative 2^-58) */
+    const struct fx_vec *L = &l->dir;
+    /* L is unit to 4e-9; its exact length is divided out (lum_point_init)
+     * so that the geometry is the stored direction's, whatever its
+     * rounding.  1/|L| in Q60 (iq): L2 = 2^60 (1 + eps) with |eps| < 2^-27
+     * for a Q2.30 unit vector, so 1 - eps/2 + 3 eps^2/8 is exact to
+     * |eps|^3 < 2^-81, i.e. within 1.5 units of Q60 (fl_rsqrt otherwise:
+     * relative 2^-58) */
+    int64_t L2 = (int64_t)L->x * L->x + (int64_t)L->y * L->y + (int64_t)L->z * L->z;
     int64_t iq;
     int64_t eps = L2 - FX_Q60_ONE; /* Q60 */
     if (eps > -((int64_t)1 << 34) && eps < ((int64_t)1 << 34)) {
@@ -478,13 +501,70 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     }
     struct lum_fl iL = fl_make(iq, -60);
     struct lum_fl iL2 = fl_mul_pp(iL, iL);
-    /* |d_i| < 2^24, |L_i| <= 2^30 + 2: every product below is exact */
-    int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* Q46, |t0| < 2^55 */
-    /* t0 / |L| in Q50: one rounding (0.5 unit = 2^-51 m) after the 2^-59.4
-     * of iq; < 2^59 (|d| < 2^8.8 m) */
-    pt->v[0] = fx_mulq(t0, iq, 56);
+    lum_put64(l->iq, iq);
+    /* t0 2^-30 u = t0 2^-46 / 1000 m: Q50 is t0 0.016 / |L| (0.016 in Q62
+     * rounded: 2^-60 relative; the product 2^-62) */
+    lum_put64(l->iqk, fx_mulq(iq, 73786976294838206LL, 62));
+    lum_put_fl(l->k6, fl_mul_pp(iL2, lum_k6));
+    lum_put_fl(l->k3, fl_mul_pp(iL2, lum_k3));
+}
+
+void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
+                   int32_t intensity)
+{
+    int64_t dx = (int64_t)q2->x - q1->x, dy = (int64_t)q2->y - q1->y,
+            dz = (int64_t)q2->z - q1->z;
+    l->q1.x = q1->x * 1000; /* Q16.16 m -> Q16.16 mm, exact */
+    l->q1.y = q1->y * 1000;
+    l->q1.z = q1->z * 1000;
+    l->intensity = intensity;
+    /* |q2 - q1| < 2^24 in Q16.16, so the square fits in 2^49 */
+    l->len = (int32_t)fx_sqrt_q((uint64_t)(dx * dx + dy * dy + dz * dz), 0);
+    l->lenr = 0;
+    lum_lamp_set(l, dx, dy, dz);
+}
+
+void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
+                        int32_t len, int32_t lenr, int32_t intensity)
+{
+    l->q1 = *q1;
+    l->intensity = intensity;
+    l->len = len;
+    l->lenr = lenr;
+    lum_lamp_set(l, (int64_t)q2->x - q1->x, (int64_t)q2->y - q1->y, (int64_t)q2->z - q1->z);
+}
+
+/* lum_point_init at P in the fine unit (Q16.16 mm, any int64 value) */
+static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const int64_t *P,
+                           const struct fx_vec *n, const struct fx_vec *v0)
+{
+    /* d = P - Q1 in the fine unit u = 2^-16 mm: exact, |d_i| < 2^32 for
+     * points and lamps within the scene's limits; beyond them (tests of
+     * the kernel alone) d is scaled down by 2^ks to that size */
+    int64_t d[3] = {P[0] - l->q1.x, P[1] - l->q1.y, P[2] - l->q1.z};
+    int ks = 0;
+    {
+        uint64_t big = 0;
+        for (int i = 0; i < 3; i++)
+            big |= d[i] < 0 ? (uint64_t)0 - (uint64_t)d[i] : (uint64_t)d[i];
+        while ((big >> ks) >= ((uint64_t)1 << 32))
+            ks++;
+        if (ks)
+            for (int i = 0; i < 3; i++)
+                d[i] = fx_shr_round(d[i], ks);
+    }
+    const struct fx_vec *L = &l->dir;
+    if (l->iq[0] == 0 && l->iq[1] == 0) { /* no lamp: lum_part returns 0 (v[1] = 0) */
+        for (int i = 0; i < 8; i++)
+            pt->v[i] = pt->w[i] = 0;
+        return;
+    }
+    int64_t iq = lum_get64(l->iq); /* 1/|L|, Q60 (lum_lamp_set) */
+    /* |d| < 2^32.8, |L| <= 2^30 + 2: every dot and cross product below is
+     * exact in int64 (each partial sum is bounded by |d| |L| < 2^62.8) */
+    int64_t t0 = d[0] * L->x + d[1] * L->y + d[2] * L->z; /* u 2^-30 */
     int64_t c[3] = {d[1] * L->z - d[2] * L->y, d[2] * L->x - d[0] * L->z,
-                    d[0] * L->y - d[1] * L->x}; /* Q46, |c_i| < 2^55 */
+                    d[0] * L->y - d[1] * L->x}; /* u 2^-30 */
     /* m = N x L in Q60, exact */
     int64_t m[3] = {(int64_t)n->y * L->z - (int64_t)n->z * L->y,
                     (int64_t)n->z * L->x - (int64_t)n->x * L->z,
@@ -496,28 +576,56 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     int64_t gq = fx_mulq(g, iq, 60);
     gq = gq > 2 * FX_Q60_ONE ? 2 * FX_Q60_ONE : gq < -2 * FX_Q60_ONE ? -2 * FX_Q60_ONE : gq;
     pt->v[5] = gq;
+    /* P onto the receiving plane: e = n . (P - V0) (u 2^-30, exact) is P's
+     * distance off it; P - e n moves d by -e n, so t0 by -e g and c = d x L
+     * by -e m (each product rounded to the unit, 2^-30 u).  Then h below is
+     * the lamp's height over that plane whatever P's rounding, which near
+     * the plane is what E scales with. */
+    if (v0 && !ks) {
+        int64_t ev[3] = {P[0] - v0->x, P[1] - v0->y, P[2] - v0->z};
+        int64_t e = ev[0] * n->x + ev[1] * n->y + ev[2] * n->z;
+        if (e != 0 && e > -((int64_t)1 << 52) && e < ((int64_t)1 << 52)) { /* within 64 mm */
+            /* in native products: e (u 2^-30) brought below 2^31 by a
+             * shift sh (0 for a point within 2 u of the plane, as pass 2's
+             * are; at most 21, 2^-9 u), g and m in Q30 (<= 2^31): each
+             * product <= 2^62, then to u 2^-30 */
+            uint64_t ae = e < 0 ? (uint64_t)0 - (uint64_t)e : (uint64_t)e;
+            int sh = 0;
+            while ((ae >> sh) >= ((uint64_t)1 << 31))
+                sh++;
+            int64_t es = fx_shr_round(e, sh);
+            t0 -= fx_shr_round(es * fx_shr_round(g, 30), 30 - sh);
+            for (int i = 0; i < 3; i++)
+                c[i] -= fx_shr_round(es * fx_shr_round(m[i], 30), 30 - sh);
+        }
+    }
+    /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
+     * t0 2^4 / 1000 = t0 0.016 / |L|: one product with iq 0.016 (Q60, to
+     * 2^-54 relative); |t0| < 2^57 in Q50 (113 m) */
+    pt->v[0] = fx_mulq(t0, lum_get64(l->iqk), 60 - ks);
     if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: v[1] = 0 */
         pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = pt->v[6] = pt->v[7] = 0;
         for (int i = 0; i < 8; i++)
             pt->w[i] = 0;
         return;
     }
-    /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (Q92, < 2^112), one
-     * rounding (2^-62), times iL2 (2^-58.4 from iq, 2^-61 each product) */
+    /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (u^2 2^-60, < 2^126),
+     * one rounding (2^-62), times the lamp's k6 = |L|^-2 10^-6 2^-32 (u^2
+     * to m^2; 2^-58.4 from iq, 2^-61 each product) */
     fx_u128 cc = fx_u128_add(fx_u128_add(fx_i128_as_u(fx_smul128(c[0], c[0])),
                                          fx_i128_as_u(fx_smul128(c[1], c[1]))),
                              fx_i128_as_u(fx_smul128(c[2], c[2])));
-    struct lum_fl rho2 = fl_mul_pp(fl_make_u128(cc, -92), iL2); /* > 0: c != 0 */
+    struct lum_fl rho2 = fl_mul_pp(fl_make_u128(cc, 2 * ks - 60), lum_get_fl(l->k6)); /* > 0 */
     struct lum_fl irho = fl_rsqrt_call(rho2);
     struct lum_fl rho = fl_mul_pp(rho2, irho);
-    /* h = -c.m / |L|^2: 128-bit sum of exact products (Q106, < 2^117) */
+    /* h = -c.m / |L|^2: 128-bit sum of exact products (u 2^-90, < 2^123) */
     fx_i128 hm = fx_i128_add(fx_i128_add(fx_smul128(c[0], m[0]), fx_smul128(c[1], m[1])),
                              fx_smul128(c[2], m[2]));
     fx_u128 ah = fx_i128_as_u(fx_i128_neg_p(hm) ? fx_i128_neg(hm) : hm);
     uint64_t hi = fx_u128_hi(ah), lo = fx_u128_lo(ah);
     int bits = hi ? 128 - __builtin_clzll(hi) : lo ? 64 - __builtin_clzll(lo) : 0;
     int sh = bits > 62 ? bits - 62 : 0;
-    struct lum_fl h = fl_mul(fl_make(-fx_i128_sar64(hm, sh), sh - 106), iL2);
+    struct lum_fl h = fl_mul(fl_make(-fx_i128_sar64(hm, sh), sh + ks - 90), lum_get_fl(l->k3));
     /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
     struct lum_fl etaf = fl_mul(h, irho); /* h = 0 gives m = 0, e = 0 */
     int64_t eta = fl_to_fixed(etaf, 60, 2 * FX_Q60_ONE);
@@ -541,6 +649,20 @@ void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct
     pt->v[7] = gI.m;
     pt->w[4] = (int16_t)gI.e;
     pt->w[5] = pt->w[6] = pt->w[7] = 0;
+}
+
+void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
+                    const struct fx_vec *n, const struct fx_vec *v0)
+{
+    int64_t P[3] = {(int64_t)p->x * 1000, (int64_t)p->y * 1000, (int64_t)p->z * 1000};
+    lum_point_core(pt, l, P, n, v0);
+}
+
+void lum_point_init_fine(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *pf,
+                         const struct fx_vec *n, const struct fx_vec *v0)
+{
+    int64_t P[3] = {pf->x, pf->y, pf->z};
+    lum_point_core(pt, l, P, n, v0);
 }
 
 /* --- the closed form -------------------------------------------------------- */
@@ -923,6 +1045,8 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
      * s 2^34 < 2^58, and |t0| < 2^59: |x1|, |x2| < 2^59.1, |x1 + x2| < 2^60.1 */
     int64_t x1 = (int64_t)s0 * ((int64_t)1 << 34) - pt->v[0];
     int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->v[0];
+    if (s1 >= l->len) /* the lamp's own end */
+        x2 = (int64_t)l->len * ((int64_t)1 << 34) + (int64_t)l->lenr * 8 - pt->v[0];
     if (pt->v[1] == 0) /* on the lamp's line: see the top of the file */
         return (x1 < 0 && x2 > 0) ? LUM_SAT : 0;
     struct lum_geo q;
@@ -946,7 +1070,7 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
      * min(k1, k2), and fl_make of a value with zero low bits rounds as that
      * of the value. */
     q.xs = fl_make(x1 + x2, -50);
-    q.dx = fl_make((int64_t)(s1 - s0), -16);
+    q.dx = fl_make(x2 - x1, -50); /* the part's length, exact */
     struct lum_fl e;
     if (mode == LUM_PAPER) {
         /* the same 1/rho as lum_point_init's (the same fl_rsqrt of the same rho^2) */
