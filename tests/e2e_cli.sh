@@ -129,7 +129,10 @@ assert s["core_words_peak"] == s["stack_words_peak"] + s["heap_words_peak"], s
 assert s["core_need_words"] == int(m.group(1)), (s["core_need_words"], m.group(1))
 assert s["core_free_words"] == int(m.group(2)), (s["core_free_words"], m.group(2))
 assert s["core_need_words"] > s["core_free_words"], s
-assert s["heap_words_peak"] + s["core_free_words"] <= s["heap_words_limit"], s
+# what was in use when the request failed is at most the high-water mark (the firmware frees by
+# lifetime, so the peak may lie earlier), and the free words are what the limit leaves of it
+assert s["heap_words_limit"] - s["core_free_words"] <= s["heap_words_peak"], s
+assert s["core_free_words"] < s["heap_words_limit"], s
 assert s["core_scene_words"] > 0 and s["core_scene_words"] <= s["heap_words_peak"], s
 PY
 then ok; else bad "core exhausted: --stats does not report the peak and the failed request"; fi

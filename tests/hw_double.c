@@ -172,12 +172,6 @@ uint32_t hw_core_words(void) { return hwd.core_words; }
 uint32_t hw_data_base(void) { return hwd.stack_words; }
 void hw_overlay(int n) { (void)n; } /* all code resident, as on the host */
 
-/* overlays: the host build has all code resident (emu/cpu_host.c) */
-void hw_overlay(int n)
-{
-    (void)n;
-}
-
 void hw_halt(int code)
 {
     if (getenv("HWD_ECHO"))
