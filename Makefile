@@ -1,16 +1,43 @@
 # senko -- top-level build.  `make` builds the programs, `make test` runs every
 # test, `make demo` renders scenes/fig7d.scn, `make bench` measures.
 #
-# Layout of the build (BUILD, default build/):
-#   $(BUILD)/fw/*.o      firmware objects (freestanding, no floating point)
-#   $(BUILD)/emu/*.o     the machine          $(BUILD)/host/*.o  host tools
-#   $(BUILD)/lib{fw,emu,host}.a               $(BUILD)/senko-*   programs
-#   $(BUILD)/san/...     the same built with ASan + UBSan; the tests use these
+# ---- the architecture ------------------------------------------------------------
+# Four libraries, one directory each; a library uses only those named after
+# it, so the dependencies run one way (down this table).  Each directory is
+# compiled with its own include path, which allows no more (emu/ cannot
+# include host/), and tests/check_deps.sh checks the built objects and
+# programs (make test runs it; docs/TEAM.md, "The architecture"):
 #
-# A source file named senko-NAME.c is the main of program $(BUILD)/senko-NAME.
+#   library     directory   uses                  what
+#   libhost.a   host/       link/                 the host's programs: display simulator
+#                                                 (sink_*), senko-ref's renderer (ref_*),
+#                                                 mesh and OBJ import
+#   libemu.a    emu/        link/, firmware/hw.h  the machine: core, CPUs (cpu_*), devices
+#                                                 (dev_*), the 68020 image loader
+#   liblink.a   link/       --                    both ends of the link: protocol (proto_*),
+#                                                 transports (xport_*), picture files (img)
+#   libfw.a     firmware/   --                    the renderer: freestanding, integer-only;
+#                                                 its whole view of the machine is hw.h
+#
+# Nothing uses host/; firmware/ uses nothing (hw.h's hw_* are given by emu/'s
+# CPU or a test double).  External libraries: liblink (libpng, libfec,
+# libusb-1.0), libemu (libunicorn, opened at run time), libhost (SDL2).
+#
+# Programs (a source file named senko-NAME.c is the main of $(BUILD)/senko-NAME):
+#   senko-emu          emu/senko-emu.c   + libemu liblink libfw (the host CPU's firmware)
+#   senko-NAME         host/senko-NAME.c + libhost liblink      (senko-host, senko-ref,
+#                                        senko-cmp, senko-obj2scn: no firmware, no machine)
+#   senko-fw.elf       firmware/*.c + firmware/m68k/, built for the 68020 (no library)
+# tests/ may use any library; the fuzz targets (tests/fuzz_*.c) build from sources.
+#
+# Layout of the build (BUILD, default build/):
+#   $(BUILD)/{fw,link,emu,host,tests}/*.o   objects     $(BUILD)/lib{fw,link,emu,host}.a
+#   $(BUILD)/senko-*   programs     $(BUILD)/m68k/  the 68020 image's objects
+#   $(BUILD)/san/...   the same built with ASan + UBSan; the tests use these
+#
 # A test tests/test_NAME.c may name the objects it links with a line
 #   /* test-objs: fw/fixed fw/core emu/machine */
-# (else it links all three libraries) and extra linker flags with
+# (else it links all four libraries) and extra linker flags with
 #   /* test-ldflags: -Wl,--wrap=libusb_open */
 
 # `make` alone is `make all` (rules above `all:` -- the 68020 linker script's
@@ -23,7 +50,13 @@ CLANG ?= clang
 OPT ?= -O2
 
 WARN := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
-BASE_CFLAGS := -std=c11 $(OPT) -g $(WARN) -MMD -MP -Ifirmware -Iemu -Ihost
+BASE_CFLAGS := -std=c11 $(OPT) -g $(WARN) -MMD -MP
+# Each directory's include path: what it may include (the table above).
+INC_fw := -Ifirmware
+INC_link := -Ilink
+INC_emu := -Iemu -Ilink -Ifirmware
+INC_host := -Ihost -Ilink
+INC_tests := -Itests -Ifirmware -Iemu -Ilink -Ihost
 # The firmware is freestanding and integer-only: -mgeneral-regs-only makes any
 # floating point a compile error; -fno-builtin and -fno-tree-loop-distribute-
 # patterns keep the compiler from calling memset/memcpy behind our back.
@@ -43,6 +76,7 @@ LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lp
 TEST_LIBS := -lcmocka $(LIBS)
 
 FW_SRC := $(wildcard firmware/*.c)
+LINK_SRC := $(wildcard link/*.c)
 EMU_SRC := $(filter-out emu/senko-%.c,$(wildcard emu/*.c))
 HOST_SRC := $(filter-out host/senko-%.c,$(wildcard host/*.c))
 PROG_SRC := $(wildcard emu/senko-*.c host/senko-*.c)
@@ -60,7 +94,7 @@ M68K_CC ?= m68k-linux-gnu-gcc
 FW68_OPT ?= -Os
 M68K_CFLAGS := -m68020 $(FW68_OPT) -g -std=c11 $(WARN) -ffreestanding -fno-builtin -msoft-float \
 	-fno-pic -fno-delete-null-pointer-checks -ffunction-sections -fdata-sections \
-	-fno-tree-loop-distribute-patterns -fno-strict-aliasing -fno-common -DFW_SMALL -Ifirmware
+	-fno-tree-loop-distribute-patterns -fno-strict-aliasing -fno-common -DFW_SMALL $(INC_fw)
 # (fixed128.c's wide products come from firmware/m68k/p128.S instead: the
 # same functions by hand, tests/test_p128_m68k.c holds both to __int128)
 M68K_OBJS := $(BUILD)/m68k/crt0.o \
@@ -105,7 +139,7 @@ $(BUILD)/m68k-tests/p128-c.o: firmware/fixed128.c Makefile
 	$(M68K_CC) $(M68K_CFLAGS) -c $< -o $@
 $(BUILD)/san/test_p128_m68k: $(BUILD)/m68k-tests/p128-asm.elf $(BUILD)/m68k-tests/p128-c.elf
 
-.PHONY: all progs deps build-deps test demo bench fuzz clean check-firmware san \
+.PHONY: all progs deps build-deps test demo bench fuzz clean check-firmware check-deps san \
 	install uninstall install-udev uninstall-udev
 # A plain `make` first checks the Debian packages the build needs (and, as
 # root, installs them), so a fresh machine says what is missing instead of
@@ -114,50 +148,53 @@ all: build-deps
 	@$(MAKE) --no-print-directory progs
 progs: $(PROGS) $(BUILD)/senko-fw.elf
 
-# ---- objects: normal and sanitized -------------------------------------------
+# ---- objects, libraries, programs: normal and sanitized ------------------------
 # (every object depends on the Makefile: a change of flags rebuilds it)
 define objrules # $(1) = prefix dir under BUILD ("" or "san/"), $(2) = extra flags
 $(BUILD)/$(1)fw/%.o: firmware/%.c Makefile
 	@mkdir -p $$(@D)
-	$$(CC) $$(BASE_CFLAGS) $$(FW_CFLAGS) $(2) -c $$< -o $$@
+	$$(CC) $$(BASE_CFLAGS) $$(FW_CFLAGS) $$(INC_fw) $(2) -c $$< -o $$@
+$(BUILD)/$(1)link/%.o: link/%.c Makefile
+	@mkdir -p $$(@D)
+	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $$(INC_link) $(2) -c $$< -o $$@
 $(BUILD)/$(1)emu/%.o: emu/%.c Makefile
 	@mkdir -p $$(@D)
-	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $(2) -c $$< -o $$@
+	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $$(INC_emu) $(2) -c $$< -o $$@
 $(BUILD)/$(1)host/%.o: host/%.c Makefile
 	@mkdir -p $$(@D)
-	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $(2) -c $$< -o $$@
+	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $$(INC_host) $(2) -c $$< -o $$@
 $(BUILD)/$(1)tests/%.o: tests/%.c Makefile
 	@mkdir -p $$(@D)
-	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) -Wno-missing-prototypes $(2) -c $$< -o $$@
+	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $$(INC_tests) -Wno-missing-prototypes $(2) -c $$< -o $$@
 $(BUILD)/$(1)libfw.a: $(patsubst firmware/%.c,$(BUILD)/$(1)fw/%.o,$(FW_SRC))
+	@rm -f $$@; ar rcs $$@ $$^
+$(BUILD)/$(1)liblink.a: $(patsubst link/%.c,$(BUILD)/$(1)link/%.o,$(LINK_SRC))
 	@rm -f $$@; ar rcs $$@ $$^
 $(BUILD)/$(1)libemu.a: $(patsubst emu/%.c,$(BUILD)/$(1)emu/%.o,$(EMU_SRC))
 	@rm -f $$@; ar rcs $$@ $$^
 $(BUILD)/$(1)libhost.a: $(patsubst host/%.c,$(BUILD)/$(1)host/%.o,$(HOST_SRC))
 	@rm -f $$@; ar rcs $$@ $$^
-$(BUILD)/$(1)senko-%: $(BUILD)/$(1)emu/senko-%.o $(BUILD)/$(1)libemu.a $(BUILD)/$(1)libhost.a $(BUILD)/$(1)libfw.a
-	$$(CC) $(2) -o $$@ $$^ $$(LIBS)
-$(BUILD)/$(1)senko-%: $(BUILD)/$(1)host/senko-%.o $(BUILD)/$(1)libhost.a $(BUILD)/$(1)libemu.a $(BUILD)/$(1)libfw.a
-	$$(CC) $(2) -o $$@ $$^ $$(LIBS)
-endef
-$(eval $(call objrules,,))
-$(eval $(call objrules,san/,$(SAN_FLAGS)))
-
 # senko-emu links only the libraries it uses (--as-needed drops SDL2, which
 # only senko-host's window needs), and not Unicorn: the 68020 opens it at
 # run time (emu/cpu_m68k.c), so a --cpu host run pays none of its start-up.
 # (A static link saved a little more, but a static program cannot dlopen
 # the emulator.)  EMU_LDFLAGS adds flags.
+$(BUILD)/$(1)senko-emu: $(BUILD)/$(1)emu/senko-emu.o $(BUILD)/$(1)libemu.a $(BUILD)/$(1)liblink.a \
+		$(BUILD)/$(1)libfw.a
+	$$(CC) $(2) $$(EMU_LDFLAGS) -Wl,--as-needed -o $$@ $$^ $$(LIBS)
+$(BUILD)/$(1)senko-%: $(BUILD)/$(1)host/senko-%.o $(BUILD)/$(1)libhost.a $(BUILD)/$(1)liblink.a
+	$$(CC) $(2) -o $$@ $$^ $$(LIBS)
+endef
 EMU_LDFLAGS ?=
-$(BUILD)/senko-emu: $(BUILD)/emu/senko-emu.o $(BUILD)/libemu.a $(BUILD)/libhost.a $(BUILD)/libfw.a
-	$(CC) $(EMU_LDFLAGS) -Wl,--as-needed -o $@ $^ $(LIBS)
+$(eval $(call objrules,,))
+$(eval $(call objrules,san/,$(SAN_FLAGS)))
 
 san: $(patsubst %.c,$(BUILD)/san/%,$(notdir $(PROG_SRC)))
 
 # ---- tests -------------------------------------------------------------------
-# Objects a test names in its test-objs line, else the three libraries.
+# Objects a test names in its test-objs line, else the four libraries.
 test_objs = $(or $(foreach o,$(shell sed -n 's|^/\* *test-objs: *\(.*\)\*/.*|\1|p' $(1)),$(BUILD)/san/$(o).o),\
-	$(BUILD)/san/libemu.a $(BUILD)/san/libhost.a $(BUILD)/san/libfw.a)
+	$(BUILD)/san/libemu.a $(BUILD)/san/libhost.a $(BUILD)/san/liblink.a $(BUILD)/san/libfw.a)
 test_ldflags = $(shell sed -n 's|^/\* *test-ldflags: *\(.*\)\*/.*|\1|p' $(1))
 define testrule
 $(BUILD)/san/$(1): $(BUILD)/san/tests/$(1).o $(call test_objs,tests/$(1).c)
@@ -177,6 +214,9 @@ test: deps
 check-firmware: $(BUILD)/libfw.a
 	@sh tests/check_firmware.sh $(BUILD)
 
+check-deps: progs
+	@sh tests/check_deps.sh $(BUILD)
+
 demo: deps
 	@$(MAKE) --no-print-directory progs
 	@mkdir -p out
@@ -195,38 +235,44 @@ fuzz: deps
 FUZZ_TARGETS := $(BUILD)/fuzz-proto $(BUILD)/fuzz-scene
 FUZZ_FLAGS := -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=fuzzer,address,undefined \
 	-fno-sanitize-recover=undefined
-FUZZ_PROTO_SRC := tests/fuzz_proto.c host/proto_frame.c host/proto_msg.c \
-	host/proto_line.c host/proto_rx.c host/proto_tx.c
+FUZZ_PROTO_SRC := tests/fuzz_proto.c link/proto_frame.c link/proto_msg.c \
+	link/proto_line.c link/proto_rx.c link/proto_tx.c
 FUZZ_SCENE_SRC := tests/fuzz_scene.c firmware/scene.c firmware/lex.c \
 	firmware/core.c firmware/io.c firmware/fixed.c
 # (the CRC, a table loop without decisions, is built without coverage hooks:
 # they were a third of the target's time)
-$(BUILD)/fuzz-proto_crc.o: host/proto_crc.c host/proto.h Makefile
+$(BUILD)/fuzz-proto_crc.o: link/proto_crc.c link/proto.h Makefile
 	@mkdir -p $(@D)
 	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined \
-		-Ihost -c -o $@ $<
-$(BUILD)/fuzz-proto: $(FUZZ_PROTO_SRC) $(BUILD)/fuzz-proto_crc.o host/proto.h Makefile
+		$(INC_link) -c -o $@ $<
+$(BUILD)/fuzz-proto: $(FUZZ_PROTO_SRC) $(BUILD)/fuzz-proto_crc.o link/proto.h Makefile
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) $(BUILD)/fuzz-proto_crc.o -lfec -lpthread
-# (the hw.h double is the harness, not the target: sanitized, but without
-# coverage hooks, so that filling a fresh 48 kW core costs microseconds)
+	$(CLANG) $(FUZZ_FLAGS) $(INC_link) -o $@ $(FUZZ_PROTO_SRC) $(BUILD)/fuzz-proto_crc.o -lfec -lpthread
+# (the hw.h double and the display device it carries are the harness, not
+# the target: sanitized, but without coverage hooks, so that filling a fresh
+# 48 kW core costs microseconds)
+FUZZ_HARNESS := $(BUILD)/fuzz-hw_double.o $(BUILD)/fuzz-dev_display.o
+FUZZ_HARNESS_CC = $(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=address,undefined \
+	-fno-sanitize-recover=undefined $(INC_tests) -c -o $@ $<
 $(BUILD)/fuzz-hw_double.o: tests/hw_double.c tests/hw_double.h firmware/hw.h Makefile
 	@mkdir -p $(@D)
-	$(CLANG) -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=address,undefined -fno-sanitize-recover=undefined \
-		-Ifirmware -Itests -c -o $@ $<
-$(BUILD)/fuzz-scene: $(FUZZ_SCENE_SRC) $(BUILD)/fuzz-hw_double.o $(wildcard firmware/*.h) Makefile
+	$(FUZZ_HARNESS_CC)
+$(BUILD)/fuzz-dev_display.o: emu/dev_display.c emu/dev_display.h emu/machine.h Makefile
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_FLAGS) -Ifirmware -Itests -o $@ $(FUZZ_SCENE_SRC) $(BUILD)/fuzz-hw_double.o
+	$(FUZZ_HARNESS_CC)
+$(BUILD)/fuzz-scene: $(FUZZ_SCENE_SRC) $(FUZZ_HARNESS) $(wildcard firmware/*.h) Makefile
+	@mkdir -p $(@D)
+	$(CLANG) $(FUZZ_FLAGS) $(INC_tests) -o $@ $(FUZZ_SCENE_SRC) $(FUZZ_HARNESS)
 # the same targets with source-based coverage (FUZZ_COVERAGE=1 sh tools/fuzz.sh: line
 # coverage of the corpus with llvm-cov)
 FUZZ_COV_FLAGS := -std=c11 -O1 -g -D_GNU_SOURCE -fsanitize=fuzzer -fprofile-instr-generate \
 	-fcoverage-mapping
-$(BUILD)/fuzz-proto-cov: $(FUZZ_PROTO_SRC) host/proto.h Makefile
+$(BUILD)/fuzz-proto-cov: $(FUZZ_PROTO_SRC) link/proto.h Makefile
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_COV_FLAGS) -Ihost -o $@ $(FUZZ_PROTO_SRC) host/proto_crc.c -lfec -lpthread
-$(BUILD)/fuzz-scene-cov: $(FUZZ_SCENE_SRC) tests/hw_double.c $(wildcard firmware/*.h) Makefile
+	$(CLANG) $(FUZZ_COV_FLAGS) $(INC_link) -o $@ $(FUZZ_PROTO_SRC) link/proto_crc.c -lfec -lpthread
+$(BUILD)/fuzz-scene-cov: $(FUZZ_SCENE_SRC) tests/hw_double.c emu/dev_display.c $(wildcard firmware/*.h) Makefile
 	@mkdir -p $(@D)
-	$(CLANG) $(FUZZ_COV_FLAGS) -Ifirmware -Itests -o $@ $(FUZZ_SCENE_SRC) tests/hw_double.c
+	$(CLANG) $(FUZZ_COV_FLAGS) $(INC_tests) -o $@ $(FUZZ_SCENE_SRC) tests/hw_double.c emu/dev_display.c
 
 # ---- install -------------------------------------------------------------------
 # make install [PREFIX=/usr/local] [DESTDIR=staging]: the programs, the

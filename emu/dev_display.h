@@ -1,8 +1,10 @@
 /*
- * dev_display.h -- the display device's frame memory and change
- * notifications, for observers outside the machine (the serial line,
- * screenshots).  The device's registers are in firmware/hw.h and
- * docs/display.md; this header is the host side of the device.
+ * dev_display.h -- the display device (dev_display.c) as observers outside
+ * the machine see it (the serial line, senko-emu's -o, tests): its frame
+ * memory and its change notifications.  The device's registers are in
+ * firmware/hw.h and docs/display.md; its routines are the machine's
+ * (struct mach_dev dev_display).  Prefix dpy_ (the firmware's display
+ * module, firmware/display.c, is dsp_).
  *
  * Rules for observers:
  *  - Callbacks run on the machine's thread, synchronously, inside the port
@@ -17,7 +19,7 @@
  *    frame_end(ctx, n, complete): it entered HW_PH_DONE (complete = 1), or
  *    halted with the frame still open (complete = 0: a failed run).  Pending
  *    line notifications are sent before either.
- *  - dsp_frame() may be read at any time from the machine's thread, and after
+ *  - dpy_frame() may be read at any time from the machine's thread, and after
  *    the run; the memory stays put until mach_destroy.
  */
 #ifndef SENKO_DEV_DISPLAY_H
@@ -27,7 +29,7 @@
 
 struct machine;
 
-struct dsp_listener {
+struct dpy_listener {
     void *ctx;
     void (*line)(void *ctx, int y);                          /* may be NULL */
     void (*frame_begin)(void *ctx, unsigned n);              /* may be NULL */
@@ -36,17 +38,26 @@ struct dsp_listener {
 
 /* Frame memory: HW_DSP_HEIGHT rows of HW_DSP_WIDTH pixels of R, G, B bytes,
  * row 0 at the top (3 * 512 bytes a row). */
-#define DSP_STRIDE (3 * 512)
-const uint8_t *dsp_frame(const struct machine *m);
+#define DPY_STRIDE (3 * 512)
+const uint8_t *dpy_frame(const struct machine *m);
 
-/* Add an observer (up to 4).  Returns 0, or -1 when the list is full. */
-int dsp_listen(struct machine *m, const struct dsp_listener *l);
+/* The same memory, writable: for a test (or a loader) to set it before the
+ * run.  A change made through it is no change the observers hear of. */
+uint8_t *dpy_frame_memory(struct machine *m);
+
+/* Add an observer (up to DPY_LISTENERS).  Returns 0, or -1 when the list is full. */
+#define DPY_LISTENERS 4
+int dpy_listen(struct machine *m, const struct dpy_listener *l);
 
 /* Frames begun so far, and whether one is open (between PASS1 and DONE). */
-unsigned dsp_frames(const struct machine *m);
-int dsp_frame_open(const struct machine *m);
+unsigned dpy_frames(const struct machine *m);
+int dpy_frame_open(const struct machine *m);
 
 /* Send the pending line notification now (if any). */
-void dsp_flush(struct machine *m);
+void dpy_flush(struct machine *m);
+
+/* The device, for mach_state (machine.c lists it among the standard ones). */
+struct mach_dev;
+extern const struct mach_dev dev_display;
 
 #endif

@@ -3,35 +3,44 @@
  * (--probe values).  Characters go to the printer stream (standard output,
  * which carries nothing else) as they come; flushed at halt.  Write-only.
  */
-#include <string.h>
-
 #include "machine.h"
 
+struct lpt {
+    FILE *out;
+    uint64_t chars;
+};
+
 static const struct mach_reg lpt_regs[] = {
-    MREG("CHARS", lpt.chars, MREG_RO),
+    MREG(struct lpt, "CHARS", chars, MREG_RO),
     MREG_END};
 
-static int lpt_reset(struct machine *m)
+static int lpt_reset(struct machine *m, void *st)
 {
-    memset(&m->lpt, 0, sizeof m->lpt);
-    m->lpt.out = m->cfg.printer;
+    struct lpt *l = st;
+    l->out = m->cfg.printer;
     return MST_OK;
 }
 
-static int lpt_out(struct machine *m, uint16_t port, uint16_t val)
+static int lpt_out(struct machine *m, void *st, uint16_t port, uint16_t val)
 {
+    struct lpt *l = st;
+    (void)m;
     if (port != HW_LPT_DATA)
         return MST_NXP;
-    fputc(val & 0xFF, m->lpt.out);
-    m->lpt.chars++;
+    fputc(val & 0xFF, l->out);
+    l->chars++;
     return MST_OK;
 }
 
-static int lpt_halt(struct machine *m)
+static int lpt_halt(struct machine *m, void *st)
 {
-    fflush(m->lpt.out);
+    struct lpt *l = st;
+    (void)m;
+    fflush(l->out);
     return MST_OK;
 }
 
 const struct mach_dev dev_printer = {
-    "LPT", HW_LPT_DATA, 8, lpt_regs, lpt_reset, NULL, lpt_out, lpt_halt, NULL, NULL};
+    .name = "LPT", .base = HW_LPT_DATA, .nports = 8, .regs = lpt_regs,
+    .size = sizeof(struct lpt), .reset = lpt_reset, .out = lpt_out, .halt = lpt_halt,
+};

@@ -2,10 +2,11 @@
  * dev_reader.c -- the paper-tape reader, two units: unit 0 holds the scene
  * file, unit 1 the probe list.  Each tape is read whole into memory when the
  * machine is created (so a missing file is reported before the run, and the
- * run does no file I/O); a tape longer than RDR_TAPE_MAX is refused.  Each unit keeps its own position: selecting a unit
- * (HW_RDR_UNIT) rewinds only its label.  HW_RDR_DATA gives the next byte or
- * HW_RDR_EOF, for ever, at the end or when no tape is mounted;
- * HW_RDR_NAME gives the label (the file name as given) then 0.
+ * run does no file I/O); a tape longer than RDR_TAPE_MAX is refused.  Each
+ * unit keeps its own position: selecting a unit (HW_RDR_UNIT) rewinds only
+ * its label.  HW_RDR_DATA gives the next byte or HW_RDR_EOF, for ever, at
+ * the end or when no tape is mounted; HW_RDR_NAME gives the label (the file
+ * name as given) then 0.
  */
 #include <errno.h>
 #include <stdlib.h>
@@ -13,11 +14,26 @@
 
 #include "machine.h"
 
+struct rdr_unit {
+    const uint8_t *data;      /* the tape's bytes (owned when `owned`) */
+    size_t len;
+    uint64_t pos;             /* next byte */
+    const char *label;        /* the file name as given */
+    uint32_t label_pos;
+    int owned, mounted;
+};
+
+struct rdr {
+    uint16_t unit;
+    struct rdr_unit u[MACH_TAPES];
+    uint64_t bytes;
+};
+
 static const struct mach_reg rdr_regs[] = {
-    MREG("UNIT", rdr.unit, 0),
-    MREG("POS0", rdr.u[0].pos, 0),
-    MREG("POS1", rdr.u[1].pos, 0),
-    MREG("BYTES", rdr.bytes, MREG_RO),
+    MREG(struct rdr, "UNIT", unit, 0),
+    MREG(struct rdr, "POS0", u[0].pos, 0),
+    MREG(struct rdr, "POS1", u[1].pos, 0),
+    MREG(struct rdr, "BYTES", bytes, MREG_RO),
     MREG_END};
 
 static const char *const rdr_what[MACH_TAPES] = {"scene file", "probe file"};
@@ -26,9 +42,9 @@ static const char *const rdr_what[MACH_TAPES] = {"scene file", "probe file"};
  * a hundred and seventy times the whole of core. */
 #define RDR_TAPE_MAX (16u << 20)
 
-static int rdr_load(struct machine *m, unsigned k)
+static int rdr_load(struct machine *m, struct rdr *r, unsigned k)
 {
-    struct rdr_unit *u = &m->rdr.u[k];
+    struct rdr_unit *u = &r->u[k];
     const char *path = m->cfg.tape[k];
     FILE *f;
     uint8_t *buf = NULL;
@@ -91,38 +107,39 @@ static int rdr_load(struct machine *m, unsigned k)
     return MST_OK;
 }
 
-static void rdr_close(struct machine *m)
+static void rdr_close(struct machine *m, void *st)
 {
+    struct rdr *r = st;
     unsigned k;
+    (void)m;
     for (k = 0; k < MACH_TAPES; k++) {
-        if (m->rdr.u[k].owned)
-            free((void *)m->rdr.u[k].data);
-        m->rdr.u[k].owned = 0;
-        m->rdr.u[k].data = NULL;
+        if (r->u[k].owned)
+            free((void *)r->u[k].data);
+        r->u[k].owned = 0;
+        r->u[k].data = NULL;
     }
 }
 
-static int rdr_reset(struct machine *m)
+static int rdr_reset(struct machine *m, void *st)
 {
+    struct rdr *r = st;
     unsigned k;
-    memset(&m->rdr, 0, sizeof m->rdr);
-    for (k = 0; k < MACH_TAPES; k++) {
-        if (rdr_load(m, k) != MST_OK) {
-            rdr_close(m);
-            return MST_FAULT;
-        }
-    }
+    for (k = 0; k < MACH_TAPES; k++)
+        if (rdr_load(m, r, k) != MST_OK)
+            return MST_FAULT; /* rdr_close frees what was read */
     return MST_OK;
 }
 
-static int rdr_in(struct machine *m, uint16_t port, uint16_t *val)
+static int rdr_in(struct machine *m, void *st, uint16_t port, uint16_t *val)
 {
-    struct rdr_unit *u = &m->rdr.u[m->rdr.unit];
+    struct rdr *r = st;
+    struct rdr_unit *u = &r->u[r->unit];
+    (void)m;
     switch (port) {
     case HW_RDR_DATA:
         if (u->mounted && u->pos < u->len) {
             *val = u->data[u->pos++];
-            m->rdr.bytes++;
+            r->bytes++;
         } else {
             *val = HW_RDR_EOF;
         }
@@ -133,15 +150,16 @@ static int rdr_in(struct machine *m, uint16_t port, uint16_t *val)
             u->label_pos++;
         return MST_OK;
     case HW_RDR_UNIT:
-        *val = m->rdr.unit;
+        *val = r->unit;
         return MST_OK;
     default:
         return MST_NXP;
     }
 }
 
-static int rdr_out(struct machine *m, uint16_t port, uint16_t val)
+static int rdr_out(struct machine *m, void *st, uint16_t port, uint16_t val)
 {
+    struct rdr *r = st;
     if (port != HW_RDR_UNIT)
         return MST_NXP;
     if (val >= MACH_TAPES) {
@@ -149,10 +167,13 @@ static int rdr_out(struct machine *m, uint16_t port, uint16_t val)
                    val);
         return MST_FAULT;
     }
-    m->rdr.unit = val;
-    m->rdr.u[val].label_pos = 0;
+    r->unit = val;
+    r->u[val].label_pos = 0;
     return MST_OK;
 }
 
 const struct mach_dev dev_reader = {
-    "RDR", HW_RDR_UNIT, 8, rdr_regs, rdr_reset, rdr_in, rdr_out, NULL, NULL, rdr_close};
+    .name = "RDR", .base = HW_RDR_UNIT, .nports = 8, .regs = rdr_regs,
+    .size = sizeof(struct rdr), .reset = rdr_reset, .in = rdr_in, .out = rdr_out,
+    .close = rdr_close,
+};

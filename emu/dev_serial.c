@@ -1,9 +1,14 @@
 /*
  * dev_serial.c -- the serial line device: carries the display's frame
- * memory to a host over a link (host/xport.h) speaking the senko link
- * protocol (host/proto.h, docs/protocol.md), with optional emulated baud
+ * memory to a host over a link (link/xport.h) speaking the senko link
+ * protocol (link/proto.h, docs/protocol.md), with optional emulated baud
  * rate (8N1: 10 bit times a byte, both directions) and line noise (bit flips
  * and dropped bytes, deterministic for a seed, both directions).
+ *
+ * A device like the others (struct mach_dev dev_serial), with no ports the
+ * firmware sees: senko-emu adds it to the machine (serial_open calls
+ * mach_add_device), it observes the display (dev_display.h), serves after
+ * the run in its finish routine and closes the link in its close routine.
  *
  * Invariants:
  *  - The firmware never waits for the link.  The display's callbacks (on
@@ -11,9 +16,9 @@
  *    it, under ser.mu, which the link thread holds only for such copies.
  *  - Everything else -- transport, protocol, throttling, noise -- runs on
  *    the link thread; the machine's thread touches it only in serial_open,
- *    serial_finish (which joins the thread) and serial_close.
+ *    ser_finish (which joins the thread) and ser_close.
  *  - Every wait is bounded: the link thread polls in steps of <= 10 ms;
- *    serial_finish waits for a host at most --link-timeout (or
+ *    ser_finish waits for a host at most --link-timeout (or
  *    SENKO_LINK_TIMEOUT) seconds
  *    (default 60; 0 = for ever) with no host attached and talking.
  *  - Pure garbage from the host is a link failure (exit 4) within the
@@ -29,7 +34,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "link.h"
+#include "dev_display.h"
+#include "dev_serial.h"
 #include "machine.h"
 #include "proto.h"
 #include "xport.h"
@@ -42,12 +48,13 @@ struct ser_ev { int type; uint32_t arg; };
 
 struct ser {
     struct machine *m;
+    const uint8_t *frame;        /* the display's frame memory (dpy_frame) */
     struct serial_cfg cfg;
     char spec[256];
     struct xport *x;
     struct proto_tx *tx;
     pthread_t th;
-    int th_started;
+    int th_started, mu_ready;
     /* shared with the machine's thread, under mu */
     pthread_mutex_t mu;
     uint8_t dirty[PROTO_H];
@@ -197,7 +204,7 @@ static void ser_on_line(void *ctx, int y)
     struct ser *s = ctx;
     if (y < 0 || y >= PROTO_H)
         return;
-    const uint8_t *src = dsp_frame(s->m) + (size_t)y * DSP_STRIDE;
+    const uint8_t *src = s->frame + (size_t)y * DPY_STRIDE;
     pthread_mutex_lock(&s->mu);
     memcpy(s->fb + (size_t)y * PROTO_LINE_BYTES, src, PROTO_LINE_BYTES);
     s->dirty[y] = 1;
@@ -286,7 +293,7 @@ static void ser_host_gone(struct ser *s, uint64_t now, const char *why)
         s->rc = 0;
         return;
     }
-    if (!s->x->listening) {
+    if (!xp_listening(s->x)) {
         /* stdio, tty: the line is over; the machine has nobody to serve */
         s->done = 1;
         s->rc = 0;
@@ -342,8 +349,8 @@ static void ser_step(struct ser *s)
             nanosleep(&ts, NULL);
             return;
         }
-        int a = xp_accept(s->x, s->x->listening ? SER_STEP_MS : 0);
-        if (a < 0 && !s->x->listening) {
+        int a = xp_accept(s->x, xp_listening(s->x) ? SER_STEP_MS : 0);
+        if (a < 0 && !xp_listening(s->x)) {
             ser_host_gone(s, now, "went away");
             return;
         }
@@ -475,17 +482,75 @@ static void *ser_thread(void *arg)
 
 /* ---- the device's life ---------------------------------------------------------- */
 
+static const struct mach_reg ser_regs[] = {
+    MREG(struct ser, "BAUD", cfg.baud, MREG_RO),
+    MREG_END};
+
+/* After the firmware halted: serve until a host holds the final frame and
+ * has gone away (or the link failed).  Returns the exit code: 0, or 4. */
+static int ser_finish(struct machine *m, void *st)
+{
+    struct ser *s = st;
+    if (!s->th_started)
+        return 4; /* serial_open failed */
+    pthread_mutex_lock(&s->mu);
+    if (!s->halted) {
+        s->halted = 1;
+        s->halt_code = m->exit_code;
+    }
+    pthread_mutex_unlock(&s->mu);
+    pthread_join(s->th, NULL);
+    s->th_started = 0;
+    struct proto_stats st_;
+    proto_tx_stats(s->tx, &st_);
+    if (s->rc)
+        fprintf(stderr, "senko-emu: %s\n", s->msg);
+    fprintf(stderr, "senko-emu: link: %" PRIu64 " bytes sent (%" PRIu64 " packets, %" PRIu64
+                    " resent), %" PRIu64 " received; rows: %" PRIu64 " pixel bytes in %" PRIu64
+                    " bytes of LINE packets\n",
+            st_.bytes_out, st_.pkts_out, st_.retransmits, st_.bytes_in, st_.line_raw,
+            st_.line_code);
+    return s->rc;
+}
+
+/* Close the link and free it (also after a serial_open that failed half-way). */
+static void ser_close(struct machine *m, void *st)
+{
+    struct ser *s = st;
+    (void)m;
+    if (s->th_started) {
+        pthread_mutex_lock(&s->mu);
+        s->stop = 1;
+        pthread_mutex_unlock(&s->mu);
+        pthread_join(s->th, NULL);
+        s->th_started = 0;
+    }
+    xp_close(s->x);
+    s->x = NULL;
+    proto_tx_free(s->tx);
+    s->tx = NULL;
+    if (s->mu_ready)
+        pthread_mutex_destroy(&s->mu);
+    s->mu_ready = 0;
+}
+
+const struct mach_dev dev_serial = {
+    .name = "SER", .regs = ser_regs, .size = sizeof(struct ser), .finish = ser_finish,
+    .close = ser_close,
+};
+
 int serial_open(struct machine *m, const struct serial_cfg *cfg)
 {
     char err[300];
     if (!cfg->spec)
         return 0;
-    struct ser *s = calloc(1, sizeof *s);
+    struct ser *s = mach_add_device(m, &dev_serial, err, sizeof err);
     if (!s) {
-        fprintf(stderr, "senko-emu: link: out of memory\n");
+        fprintf(stderr, "senko-emu: link: %s\n", err);
         return -1;
     }
     s->m = m;
+    s->frame = dpy_frame(m);
     s->cfg = *cfg;
     snprintf(s->spec, sizeof s->spec, "%s", cfg->spec);
     s->cfg.spec = s->spec;
@@ -498,7 +563,6 @@ int serial_open(struct machine *m, const struct serial_cfg *cfg)
         long v = strtol(t, &end, 10);
         if (*end || v < 0) {
             fprintf(stderr, "senko-emu: SENKO_LINK_TIMEOUT=%s: expected whole seconds\n", t);
-            free(s);
             return -1;
         }
         s->timeout_ms = (uint64_t)v * 1000;
@@ -509,11 +573,11 @@ int serial_open(struct machine *m, const struct serial_cfg *cfg)
     int fec_max = proto_fec_env(fec);
     if (fec_max < -1) {
         fprintf(stderr, "senko-emu: SENKO_LINK_FEC=%s: expected off, 1, 2 or 3\n", fec);
-        free(s);
         return -1;
     }
     pthread_mutex_init(&s->mu, NULL);
-    memcpy(s->fb, dsp_frame(m), PROTO_FRAME_BYTES);
+    s->mu_ready = 1;
+    memcpy(s->fb, s->frame, PROTO_FRAME_BYTES);
     struct proto_tx_cfg tc;
     memset(&tc, 0, sizeof tc);
     tc.read_line = ser_read_line;
@@ -527,73 +591,21 @@ int serial_open(struct machine *m, const struct serial_cfg *cfg)
     s->x = s->tx ? xp_serve(s->spec, err, sizeof err) : NULL;
     if (!s->x) {
         fprintf(stderr, "senko-emu: --link %s\n", s->tx ? err : "out of memory");
-        proto_tx_free(s->tx);
-        pthread_mutex_destroy(&s->mu);
-        free(s);
         return -1;
     }
-    if (!strcmp(s->spec, "pty"))
+    if (!strcmp(xp_kind(s->x), "pty"))
         fprintf(stderr, "senko-emu: link: serving on pty %s\n", xp_path(s->x));
-    else if (!strncmp(s->spec, "tcp:", 4))
-        fprintf(stderr, "senko-emu: link: listening on tcp:%s\n", xp_path(s->x));
-    else if (!strncmp(s->spec, "unix:", 5))
-        fprintf(stderr, "senko-emu: link: listening on unix:%s\n", xp_path(s->x));
-    struct dsp_listener l = { s, ser_on_line, ser_on_begin, ser_on_end };
-    if (dsp_listen(m, &l) != 0) {
+    else if (xp_listening(s->x))
+        fprintf(stderr, "senko-emu: link: listening on %s:%s\n", xp_kind(s->x), xp_path(s->x));
+    struct dpy_listener l = { s, ser_on_line, ser_on_begin, ser_on_end };
+    if (dpy_listen(m, &l) != 0) {
         fprintf(stderr, "senko-emu: link: the display has no room for another observer\n");
-        xp_close(s->x);
-        proto_tx_free(s->tx);
-        pthread_mutex_destroy(&s->mu);
-        free(s);
         return -1;
     }
-    m->serial = s;
     if (pthread_create(&s->th, NULL, ser_thread, s) != 0) {
         fprintf(stderr, "senko-emu: link: cannot start the link thread\n");
-        return -1; /* serial_close frees */
+        return -1;
     }
     s->th_started = 1;
     return 0;
-}
-
-int serial_finish(struct machine *m)
-{
-    struct ser *s = m->serial;
-    if (!s || !s->th_started)
-        return s ? 4 : 0;
-    pthread_mutex_lock(&s->mu);
-    if (!s->halted) {
-        s->halted = 1;
-        s->halt_code = m->exit_code;
-    }
-    pthread_mutex_unlock(&s->mu);
-    pthread_join(s->th, NULL);
-    s->th_started = 0;
-    struct proto_stats st;
-    proto_tx_stats(s->tx, &st);
-    if (s->rc)
-        fprintf(stderr, "senko-emu: %s\n", s->msg);
-    fprintf(stderr, "senko-emu: link: %" PRIu64 " bytes sent (%" PRIu64 " packets, %" PRIu64
-                    " resent), %" PRIu64 " received; rows: %" PRIu64 " pixel bytes in %" PRIu64
-                    " bytes of LINE packets\n",
-            st.bytes_out, st.pkts_out, st.retransmits, st.bytes_in, st.line_raw, st.line_code);
-    return s->rc;
-}
-
-void serial_close(struct machine *m)
-{
-    struct ser *s = m->serial;
-    if (!s)
-        return;
-    if (s->th_started) {
-        pthread_mutex_lock(&s->mu);
-        s->stop = 1;
-        pthread_mutex_unlock(&s->mu);
-        pthread_join(s->th, NULL);
-    }
-    xp_close(s->x);
-    proto_tx_free(s->tx);
-    pthread_mutex_destroy(&s->mu);
-    free(s);
-    m->serial = NULL;
 }

@@ -28,11 +28,7 @@
 #include <time.h>
 #include <unistd.h>
 
-
 #include "machine.h"
-#include "link.h"
-
-#define MACH_FB_BYTES ((size_t)HW_DSP_WIDTH * HW_DSP_HEIGHT * 3)
 
 #if defined(__SANITIZE_ADDRESS__)
 #define MACH_ASAN 1
@@ -47,29 +43,14 @@
 
 #define MACH_GUARD_BYTES (256u * 1024u) /* below word 0: deeper than any frame */
 
-/* --- the device list --------------------------------------------------------
- * The serial line (dev_serial.c, the link engineer's) has no ports the
- * firmware sees; it observes the display and serves after the run.  It is
- * linked in by senko-emu, which calls serial_open; unit tests of the machine
- * may leave it out, hence the weak references. */
-#pragma weak serial_finish
-#pragma weak serial_close
-static int ser_finish(struct machine *m)
-{
-    return serial_finish ? serial_finish(m) : 0;
-}
-static void ser_close(struct machine *m)
-{
-    if (serial_close)
-        serial_close(m);
-}
-static const struct mach_reg ser_regs[] = {{NULL, 0, 0, 0, 0}};
-static const struct mach_dev dev_serial_line = {
-    "SER", 0, 0, ser_regs, NULL, NULL, NULL, NULL, ser_finish, ser_close};
-
-const struct mach_dev *const mach_devices[] = {
-    &dev_console, &dev_reader, &dev_printer, &dev_panel,
-    &dev_clock, &dev_display, &dev_serial_line, NULL};
+/* --- the standard devices ----------------------------------------------------
+ * Every machine has these, in this order (which is also the order of their
+ * halt, finish and close routines).  A front end may add more after
+ * mach_create (mach_add_device: senko-emu's serial line, dev_serial.c). */
+extern const struct mach_dev dev_console, dev_reader, dev_printer, dev_panel, dev_clock,
+    dev_display;
+static const struct mach_dev *const mach_std_devices[] = {
+    &dev_console, &dev_reader, &dev_printer, &dev_panel, &dev_clock, &dev_display, NULL};
 
 struct machine *mach_cur;
 
@@ -120,20 +101,20 @@ void mach_set_service(struct machine *m, void (*fn)(void *ctx), void *ctx, uint6
     m->svc.fn = fn;
     m->svc.ctx = ctx;
     m->svc.every = every ? every : 1;
-    m->svc.next = fn ? m->clk.events + m->svc.every : UINT64_MAX;
+    m->svc.next = fn ? m->events + m->svc.every : UINT64_MAX;
     mach_tick_arm(m);
 }
 
 static int mach_tick_slow(struct machine *m)
 {
-    if (m->cfg.max_events && m->clk.events > m->cfg.max_events) {
+    if (m->cfg.max_events && m->events > m->cfg.max_events) {
         mach_fault(m, MACH_FAULT_EVENTS,
                    "machine fault: event limit reached: the firmware made more than %llu "
                    "port accesses (--max-events)", (unsigned long long)m->cfg.max_events);
         return MST_FAULT;
     }
-    if (m->svc.fn && m->clk.events >= m->svc.next) {
-        m->svc.next = m->clk.events + m->svc.every;
+    if (m->svc.fn && m->events >= m->svc.next) {
+        m->svc.next = m->events + m->svc.every;
         m->svc.fn(m->svc.ctx);
     }
     mach_tick_arm(m);
@@ -143,7 +124,7 @@ static int mach_tick_slow(struct machine *m)
 /* One machine event: counted before the access it is. */
 static inline int mach_tick(struct machine *m)
 {
-    if (++m->clk.events >= m->tick_next)
+    if (++m->events >= m->tick_next)
         return mach_tick_slow(m);
     return MST_OK;
 }
@@ -160,8 +141,8 @@ int mach_port_in(struct machine *m, uint16_t port, uint16_t *val)
         mach_fault(m, MACH_FAULT_PORT, "machine fault: no device at port 0x%04X (read)", port);
         return MST_FAULT;
     }
-    dev = mach_devices[d - 1];
-    st = dev->in ? dev->in(m, port, val) : MST_NXP;
+    dev = m->dev[d - 1];
+    st = dev->in ? dev->in(m, m->st[d - 1], port, val) : MST_NXP;
     if (st == MST_NXP)
         mach_fault(m, MACH_FAULT_PORT, "machine fault: port 0x%04X (%s +%u) cannot be read",
                    port, dev->name, (unsigned)(port - dev->base));
@@ -180,28 +161,28 @@ int mach_port_out(struct machine *m, uint16_t port, uint16_t val)
                    "machine fault: no device at port 0x%04X (write 0x%04X)", port, val);
         return MST_FAULT;
     }
-    dev = mach_devices[d - 1];
-    st = dev->out ? dev->out(m, port, val) : MST_NXP;
+    dev = m->dev[d - 1];
+    st = dev->out ? dev->out(m, m->st[d - 1], port, val) : MST_NXP;
     if (st == MST_NXP)
         mach_fault(m, MACH_FAULT_PORT, "machine fault: port 0x%04X (%s +%u) cannot be written",
                    port, dev->name, (unsigned)(port - dev->base));
     return st;
 }
 
-/* dev_display.c's DMA fast path (its only caller is here) */
-uint32_t dsp_dma_run(struct machine *m, int out, uint16_t *w, uint32_t n);
-
-/* A run of DMA words in host order: through the display's fast path when
- * the port is its data port, the rest word by word. */
+/* A run of DMA words in host order: through the device's fast path as far
+ * as it takes them, the rest word by word. */
 static int mach_dma_words(struct machine *m, uint16_t port, int out, uint16_t *w, uint32_t n)
 {
-    int fast = port == HW_DSP_DATA && m->devport[port >> 3] &&
-               mach_devices[m->devport[port >> 3] - 1] == &dev_display;
+    unsigned d = m->devport[port >> 3];
+    const struct mach_dev *dev = d ? m->dev[d - 1] : NULL;
+    uint32_t (*fast)(struct machine *, void *, uint16_t, int, uint16_t *, uint32_t) =
+        dev ? dev->dma : NULL;
+    void *dst = d ? m->st[d - 1] : NULL;
     uint32_t i = 0;
     int st = MST_OK;
     while (i < n && st == MST_OK) {
         if (fast) {
-            i += dsp_dma_run(m, out, w + i, n - i);
+            i += fast(m, dst, port, out, w + i, n - i);
             if (i >= n)
                 break;
         }
@@ -307,7 +288,7 @@ static int mach_exit_code(struct machine *m)
 int mach_run(struct machine *m)
 {
     uint32_t i;
-    const struct mach_dev *const *d;
+    unsigned k;
 
     if (m->ran) {
         mach_fault(m, MACH_FAULT_HALT, "machine fault: a machine runs only once");
@@ -323,7 +304,6 @@ int mach_run(struct machine *m)
 
     mach_cur = m;
     m->t0_ns = mach_now_ns();
-    m->pnl.phase_t0_ns = m->t0_ns;
     m->running = 1;
     m->cpu->run(m);
     m->running = 0;
@@ -339,24 +319,30 @@ int mach_run(struct machine *m)
     m->heap_touched = i - m->data_base;
 
     m->exit_code = mach_exit_code(m);
-    for (d = mach_devices; *d; d++)
-        if ((*d)->halt)
-            (*d)->halt(m);
+    for (k = 0; k < m->ndevs; k++)
+        if (m->dev[k]->halt)
+            m->dev[k]->halt(m, m->st[k]);
     return m->exit_code;
 }
 
 int mach_finish(struct machine *m)
 {
-    const struct mach_dev *const *d;
     int worst = 0;
-    for (d = mach_devices; *d; d++) {
-        if ((*d)->finish) {
-            int rc = (*d)->finish(m);
+    for (unsigned k = 0; k < m->ndevs; k++) {
+        if (m->dev[k]->finish) {
+            int rc = m->dev[k]->finish(m, m->st[k]);
             if (rc > worst)
                 worst = rc;
         }
     }
     return worst;
+}
+
+void mach_phase(struct machine *m, uint16_t p)
+{
+    for (unsigned k = 0; k < m->ndevs; k++)
+        if (m->dev[k]->phase)
+            m->dev[k]->phase(m, m->st[k], p);
 }
 
 /* --- create / destroy ----------------------------------------------------------- */
@@ -366,7 +352,6 @@ int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, siz
     struct machine *m;
     size_t page = (size_t)sysconf(_SC_PAGESIZE);
     const struct mach_dev *const *d;
-    unsigned k;
 
     *out = NULL;
     if (cfg->core_words < MACH_CORE_MIN || cfg->core_words > MACH_CORE_MAX) {
@@ -423,30 +408,18 @@ int mach_create(struct machine **out, const struct mach_cfg *cfg, char *why, siz
     }
     m->stack_lo = m->image_words;
     m->data_base = m->stack_lo + cfg->stack_words;
-    /* the display's frame memory, its pages taken at once (MAP_POPULATE):
-     * every one is written in a frame, and faulting them in one by one cost
-     * about 0.5 ms a run (docs/benchmarks.md) */
-    m->dsp.fb = mmap(NULL, MACH_FB_BYTES, PROT_READ | PROT_WRITE,
-                     MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
-    if (m->dsp.fb == MAP_FAILED) {
-        m->dsp.fb = NULL;
-        goto nomem;
-    }
     if (!m->cfg.console)
         m->cfg.console = stderr;
     if (!m->cfg.printer)
         m->cfg.printer = stdout;
 
-    for (k = 0, d = mach_devices; *d; d++, k++) {
-        unsigned p;
-        for (p = (*d)->base; p < (unsigned)(*d)->base + (*d)->nports; p += 8)
-            m->devport[p >> 3] = (uint8_t)(k + 1);
-    }
-    for (d = mach_devices; *d; d++) {
-        if ((*d)->reset && (*d)->reset(m) != MST_OK) {
-            snprintf(why, whylen, "%s", m->fault_msg);
+    for (d = mach_std_devices; *d; d++) {
+        if (!mach_add_device(m, *d, why, whylen)) {
+            int rc = m->fault == MACH_FAULT_DEVICE ? MACH_EXIT_SCENE /* only the reader
+                                                                        can fail: a tape */
+                                                  : MACH_EXIT_FAULT;
             mach_destroy(m);
-            return MACH_EXIT_SCENE; /* only the reader can fail: a tape */
+            return rc;
         }
     }
     m->fault = MACH_FAULT_NONE;
@@ -460,14 +433,56 @@ nomem:
     return MACH_EXIT_FAULT;
 }
 
+void *mach_add_device(struct machine *m, const struct mach_dev *d, char *why, size_t whylen)
+{
+    unsigned k = m->ndevs, p;
+    void *st;
+    if (k >= MACH_MAX_DEVS) {
+        snprintf(why, whylen, "cannot add device %s: the machine has room for %u", d->name,
+                 MACH_MAX_DEVS);
+        return NULL;
+    }
+    for (p = d->base; p < (unsigned)d->base + d->nports; p += 8) {
+        if (m->devport[p >> 3]) {
+            snprintf(why, whylen, "cannot add device %s: port 0x%04X is %s's", d->name, p,
+                     m->dev[m->devport[p >> 3] - 1]->name);
+            return NULL;
+        }
+    }
+    st = calloc(1, d->size ? d->size : 1);
+    if (!st) {
+        snprintf(why, whylen, "cannot allocate device %s: %s", d->name, strerror(errno));
+        return NULL;
+    }
+    m->dev[k] = d;
+    m->st[k] = st;
+    m->ndevs = k + 1;
+    for (p = d->base; p < (unsigned)d->base + d->nports; p += 8)
+        m->devport[p >> 3] = (uint8_t)(k + 1);
+    if (d->reset && d->reset(m, st) != MST_OK) {
+        snprintf(why, whylen, "%s", m->fault_msg[0] ? m->fault_msg : "device reset failed");
+        return NULL; /* still listed: mach_destroy closes and frees it */
+    }
+    return st;
+}
+
+void *mach_state(const struct machine *m, const struct mach_dev *d)
+{
+    for (unsigned k = 0; k < m->ndevs; k++)
+        if (m->dev[k] == d)
+            return m->st[k];
+    return NULL;
+}
+
 void mach_destroy(struct machine *m)
 {
-    const struct mach_dev *const *d;
     if (!m)
         return;
-    for (d = mach_devices; *d; d++)
-        if ((*d)->close)
-            (*d)->close(m);
+    for (unsigned k = 0; k < m->ndevs; k++) {
+        if (m->dev[k]->close)
+            m->dev[k]->close(m, m->st[k]);
+        free(m->st[k]);
+    }
     if (m->cpu && m->cpu->destroy)
         m->cpu->destroy(m);
     if (m->map) {
@@ -476,8 +491,6 @@ void mach_destroy(struct machine *m)
 #endif
         munmap(m->map, m->map_len);
     }
-    if (m->dsp.fb)
-        munmap(m->dsp.fb, MACH_FB_BYTES);
     if (mach_cur == m)
         mach_cur = NULL;
     free(m);
@@ -485,33 +498,33 @@ void mach_destroy(struct machine *m)
 
 /* --- register tables ------------------------------------------------------------ */
 
-static const struct mach_reg *mach_find_reg(const char *dev, const char *reg)
+/* Register reg of device dev (names without case): its entry, and where the
+ * table's offsets begin (the device's state, or the machine for MREG_MACH). */
+static const struct mach_reg *mach_find_reg(const struct machine *m, const char *dev,
+                                            const char *reg, const uint8_t **base)
 {
-    const struct mach_dev *const *d;
     const struct mach_reg *r;
-    for (d = mach_devices; *d; d++) {
-        if (strcasecmp((*d)->name, dev) != 0 || !(*d)->regs)
+    for (unsigned k = 0; k < m->ndevs; k++) {
+        if (strcasecmp(m->dev[k]->name, dev) != 0 || !m->dev[k]->regs)
             continue;
-        for (r = (*d)->regs; r->name; r++)
-            if (strcasecmp(r->name, reg) == 0)
+        for (r = m->dev[k]->regs; r->name; r++) {
+            if (strcasecmp(r->name, reg) == 0) {
+                *base = (r->flags & MREG_MACH) ? (const uint8_t *)m : (const uint8_t *)m->st[k];
                 return r;
+            }
+        }
     }
     return NULL;
-}
-
-static uint8_t *mach_reg_loc(const struct machine *m, const struct mach_reg *r, unsigned ix)
-{
-    return (uint8_t *)m + r->offset + (size_t)ix * (r->width / 8);
 }
 
 int mach_examine(const struct machine *m, const char *dev, const char *reg, unsigned ix,
                  uint64_t *val)
 {
-    const struct mach_reg *r = mach_find_reg(dev, reg);
-    const uint8_t *p;
+    const uint8_t *base, *p;
+    const struct mach_reg *r = mach_find_reg(m, dev, reg, &base);
     if (!r || ix >= r->depth)
         return -1;
-    p = mach_reg_loc(m, r, ix);
+    p = base + r->offset + (size_t)ix * (r->width / 8);
     switch (r->width) {
     case 8: *val = *p; break;
     case 16: { uint16_t v; memcpy(&v, p, 2); *val = v; break; }
@@ -523,11 +536,12 @@ int mach_examine(const struct machine *m, const char *dev, const char *reg, unsi
 
 int mach_deposit(struct machine *m, const char *dev, const char *reg, unsigned ix, uint64_t val)
 {
-    const struct mach_reg *r = mach_find_reg(dev, reg);
+    const uint8_t *base;
+    const struct mach_reg *r = mach_find_reg(m, dev, reg, &base);
     uint8_t *p;
     if (!r || ix >= r->depth || (r->flags & MREG_RO))
         return -1;
-    p = mach_reg_loc(m, r, ix);
+    p = (uint8_t *)(uintptr_t)base + r->offset + (size_t)ix * (r->width / 8);
     switch (r->width) {
     case 8: *p = (uint8_t)val; break;
     case 16: { uint16_t v = (uint16_t)val; memcpy(p, &v, 2); break; }
@@ -539,23 +553,28 @@ int mach_deposit(struct machine *m, const char *dev, const char *reg, unsigned i
 
 void mach_dump_regs(const struct machine *m, FILE *f)
 {
-    const struct mach_dev *const *d;
     const struct mach_reg *r;
-    for (d = mach_devices; *d; d++) {
-        if (!(*d)->regs)
+    for (unsigned k = 0; k < m->ndevs; k++) {
+        const struct mach_dev *d = m->dev[k];
+        if (!d->regs)
             continue;
-        for (r = (*d)->regs; r->name; r++) {
+        for (r = d->regs; r->name; r++) {
             uint64_t v;
-            if (r->depth != 1 || mach_examine(m, (*d)->name, r->name, 0, &v) != 0)
+            if (r->depth != 1 || mach_examine(m, d->name, r->name, 0, &v) != 0)
                 continue;
-            fprintf(f, "%s.%s=%llu\n", (*d)->name, r->name, (unsigned long long)v);
+            fprintf(f, "%s.%s=%llu\n", d->name, r->name, (unsigned long long)v);
         }
     }
 }
 
 uint32_t mach_heap_peak(const struct machine *m)
 {
-    return (m->pnl.measured & (1u << HW_MK_HEAP_PEAK)) ? m->pnl.measure[HW_MK_HEAP_PEAK] : 0;
+    uint64_t measured = 0, v = 0;
+    if (mach_examine(m, "PNL", "MEASURED", 0, &measured) != 0 ||
+        !(measured & (1u << HW_MK_HEAP_PEAK)) ||
+        mach_examine(m, "PNL", "MEASURE", HW_MK_HEAP_PEAK, &v) != 0)
+        return 0;
+    return (uint32_t)v;
 }
 
 uint32_t mach_core_peak(const struct machine *m)

@@ -15,7 +15,8 @@
  *   mach_cfg_default(&cfg); ... set fields ...     senko-emu or a test
  *   mach_create(&m, &cfg, why, sizeof why)        once; allocates core, loads
  *                                                 the image, reads tapes
- *   serial_open(m, ...) / dsp_listen(m, ...)       optional: attach observers
+ *   serial_open(m, ...) / dpy_listen(m, ...)       optional: add a device (the
+ *                                                 serial line), attach observers
  *   mach_run(m)                                   once; runs the firmware until
  *                                                 it halts or faults
  *   mach_finish(m)                                after the run: devices that serve
@@ -23,10 +24,14 @@
  *   mach_destroy(m)
  *
  * Every device has the same shape (struct mach_dev: name, ports, register
- * table, handlers) and sits in one list (mach_devices[], machine.c).  Device
- * state lives in struct machine, one sub-struct a device, so each register
- * table can describe it by offset (mach_examine / mach_deposit work on any
- * device without its help).  Time inside the machine is counted in events
+ * table, the size of its state, routines) and sits in one list: the
+ * standard devices (machine.c) and any the front end adds (mach_add_device:
+ * senko-emu's serial line).  A device's state is its own file's type; the
+ * machine allocates it and its register table describes it by offset, so
+ * mach_examine / mach_deposit work on any device without its help.  The
+ * devices hear of each other only through the machine: DMA goes to the
+ * device's own fast path, a phase the panel records goes to every device
+ * that listens (mach_phase).  Time inside the machine is counted in events
  * (every port access and every DMA word is one), so a run is deterministic;
  * wall-clock time is only measured, for --stats.
  *
@@ -46,7 +51,6 @@
 #include <stdio.h>
 
 #include "hw.h"
-#include "dev_display.h"
 
 /* --- settings ------------------------------------------------------------- */
 
@@ -105,7 +109,8 @@ enum mach_fault {
     MACH_FAULT_BUS,         /* 68020: an access outside core and the device windows */
     MACH_FAULT_CPU,         /* 68020: an exception (illegal instruction, address
                                error, divide by zero, ...) */
-    MACH_FAULT_INSNS        /* 68020: more instructions than cfg.max_insns */
+    MACH_FAULT_INSNS,       /* 68020: more instructions than cfg.max_insns */
+    MACH_FAULT_NOMEM        /* no host memory for the machine (at create) */
 };
 
 /* --- devices -------------------------------------------------------------- */
@@ -117,101 +122,53 @@ struct machine;
 #define MST_NXP 1   /* this register does not exist / not in that direction */
 #define MST_FAULT 2 /* the device set a fault message (mach_fault) */
 
-/* One entry of a device's register table: a field of struct machine. */
+/* One entry of a device's register table: a field of the device's state
+ * (the block the machine keeps for it), or with MREG_MACH a field of
+ * struct machine that the device shows (the clock's event count). */
 struct mach_reg {
     const char *name;
-    size_t offset;      /* offsetof(struct machine, ...) */
+    size_t offset;      /* offsetof(the device's state type, field) */
     unsigned width;     /* bits: 8, 16, 32 or 64 */
     unsigned depth;     /* elements: 1 for a scalar */
     unsigned flags;     /* MREG_* */
 };
 #define MREG_RO 1       /* examine only */
-#define MREG_FIELD(f) (((struct machine *)0)->f)
-#define MREG(n, f, fl) {n, offsetof(struct machine, f), 8 * sizeof MREG_FIELD(f), 1, fl}
-#define MREGA(n, f, fl) {n, offsetof(struct machine, f), 8 * sizeof MREG_FIELD(f)[0], \
-        sizeof MREG_FIELD(f) / sizeof MREG_FIELD(f)[0], fl}
+#define MREG_MACH 2     /* offset into struct machine, not the device's state */
+#define MREG_FIELD(T, f) (((T *)0)->f)
+#define MREG(T, n, f, fl) {n, offsetof(T, f), 8 * sizeof MREG_FIELD(T, f), 1, fl}
+#define MREGA(T, n, f, fl) {n, offsetof(T, f), 8 * sizeof MREG_FIELD(T, f)[0], \
+        sizeof MREG_FIELD(T, f) / sizeof MREG_FIELD(T, f)[0], fl}
 #define MREG_END {NULL, 0, 0, 0, 0}
 
+/* A device: every one has this shape, and the machine knows no other.  Its
+ * state is a block of `size` bytes that the machine allocates (zeroed) and
+ * hands to every routine as `st`; the type of that block is the device
+ * file's own.  Every routine may be NULL. */
 struct mach_dev {
     const char *name;             /* "CON", "RDR", ... */
     uint16_t base, nports;        /* ports [base, base + nports); 0 ports: none */
     const struct mach_reg *regs;  /* ends with a NULL name */
-    int (*reset)(struct machine *m);                        /* at create */
-    int (*in)(struct machine *m, uint16_t port, uint16_t *val);
-    int (*out)(struct machine *m, uint16_t port, uint16_t val);
-    int (*halt)(struct machine *m);   /* the firmware stopped: flush */
-    int (*finish)(struct machine *m); /* after the run; returns an exit code */
-    void (*close)(struct machine *m); /* at destroy: free */
+    size_t size;                  /* bytes of state */
+    int (*reset)(struct machine *m, void *st);              /* when attached */
+    int (*in)(struct machine *m, void *st, uint16_t port, uint16_t *val);
+    int (*out)(struct machine *m, void *st, uint16_t port, uint16_t val);
+    /* A block transfer's fast path (mach_dma): move up to n words between w
+     * and the port, exactly as n accesses of in/out would, each counted as
+     * a machine event (m->events) just before it, stopping before the event
+     * at m->tick_next (the machine's work); returns the words done, 0 when
+     * it does not take this port or this state (the machine then makes
+     * one access through in/out and asks again). */
+    uint32_t (*dma)(struct machine *m, void *st, uint16_t port, int out, uint16_t *w,
+                    uint32_t n);
+    /* The firmware entered a phase (HW_PH_*): the panel tells the machine
+     * (mach_phase), the machine tells every device that has this. */
+    void (*phase)(struct machine *m, void *st, uint16_t phase);
+    int (*halt)(struct machine *m, void *st);   /* the firmware stopped: flush */
+    int (*finish)(struct machine *m, void *st); /* after the run; returns an exit code */
+    void (*close)(struct machine *m, void *st); /* at destroy: free what it holds */
 };
 
-extern const struct mach_dev *const mach_devices[]; /* NULL-terminated */
-
-/* --- device state (one struct a device; see each dev_*.c) ------------------ */
-
-struct con_state {            /* dev_console.c */
-    FILE *out;
-    char line[256];
-    uint32_t len;             /* characters waiting for the end of the line */
-    uint64_t chars;
-};
-
-struct rdr_unit {
-    const uint8_t *data;      /* the tape's bytes (owned when `owned`) */
-    size_t len;
-    uint64_t pos;             /* next byte */
-    const char *label;        /* the file name as given */
-    uint32_t label_pos;
-    int owned, mounted;
-};
-struct rdr_state {            /* dev_reader.c */
-    uint16_t unit;
-    struct rdr_unit u[MACH_TAPES];
-    uint64_t bytes;
-};
-
-struct lpt_state {            /* dev_printer.c */
-    FILE *out;
-    uint64_t chars;
-};
-
-struct pnl_state {            /* dev_panel.c */
-    uint16_t switches;
-    uint16_t dial_sel;        /* the dial HW_PNL_DIAL reads */
-    uint16_t dial[HW_DIALS];
-    uint16_t phase;
-    uint16_t val_lo, val_hi;
-    uint32_t measure[HW_MK_COUNT];
-    uint32_t measured;        /* bit k: key k was recorded */
-    uint64_t phase_t0_ns;     /* when the current phase began */
-    uint64_t phase_e0;        /* event count then */
-    uint64_t phase_ns[HW_PH_COUNT];     /* wall time spent in each phase */
-    uint64_t phase_events[HW_PH_COUNT]; /* events in each phase */
-    uint64_t phase_i0;        /* instruction count when the current phase began */
-    uint64_t phase_insns[HW_PH_COUNT];  /* instructions in each phase (68020) */
-    uint32_t phase_entries[HW_PH_COUNT];
-};
-
-struct clk_state {            /* dev_clock.c */
-    uint64_t events;          /* every port access and DMA word */
-    uint16_t latch;           /* high half latched by a read of CLK_LO */
-};
-
-#define DSP_LISTENERS 4
-struct dsp_state {            /* dev_display.c */
-    uint8_t *fb;              /* HW_DSP_WIDTH * HW_DSP_HEIGHT * 3, RGB row-major */
-    uint16_t csr;             /* AUTOINC | FMT bits as written */
-    uint16_t x, y, mask;
-    uint16_t half;            /* RGB2: 1 after the first word of a pixel */
-    uint16_t latch_rg, latch_b;
-    int32_t dirty_row;        /* row with unannounced changes, -1: none */
-    uint32_t frame;           /* frames begun */
-    int32_t frame_open;
-    uint64_t reads, writes;   /* pixels */
-    uint64_t erases, range_errors;
-    uint64_t line_notes;      /* line notifications sent */
-    struct dsp_listener lis[DSP_LISTENERS];
-    uint32_t nlis;
-};
+#define MACH_MAX_DEVS 16
 
 /* --- the machine ---------------------------------------------------------- */
 
@@ -228,21 +185,19 @@ struct machine {
     uint32_t image_words;     /* words [0, image_words): the firmware image (68020) */
     uint32_t stack_lo;        /* the stack: words [stack_lo, data_base) */
     uint32_t data_base;       /* first word of the firmware's data (hw_data_base) */
-    uint8_t devport[8192];    /* port >> 3 -> 1 + index in mach_devices, 0: none */
 
-    struct con_state con;
-    struct rdr_state rdr;
-    struct lpt_state lpt;
-    struct pnl_state pnl;
-    struct clk_state clk;
-    struct dsp_state dsp;
-    void *serial;             /* the serial line's state (dev_serial.c owns it) */
+    /* the devices: the standard list, then any the front end added */
+    unsigned ndevs;
+    const struct mach_dev *dev[MACH_MAX_DEVS];
+    void *st[MACH_MAX_DEVS];  /* each one's state */
+    uint8_t devport[8192];    /* port >> 3 -> 1 + index in dev[], 0: none */
+    uint64_t events;          /* every port access and DMA word (the clock shows it) */
+    uint64_t tick_next;       /* events count at which the service or limit is due */
     struct {                  /* mach_set_service */
         void (*fn)(void *ctx);
         void *ctx;
         uint64_t every, next;
     } svc;
-    uint64_t tick_next;       /* events count at which the service or limit is due */
 
     /* the run */
     int ran, running, halt_code, exit_code;
@@ -364,17 +319,30 @@ static inline void mach_core_set(struct machine *m, uint32_t i, uint16_t v)
     m->core[i] = m->core_be ? (uint16_t)(v << 8 | v >> 8) : v;
 }
 
-/* Device-to-device hooks (called by the panel when the firmware enters a
- * phase, and by the machine at halt). */
-void dsp_phase(struct machine *m, uint16_t phase);
-void dsp_halt(struct machine *m, int complete);
+/* --- for devices -------------------------------------------------------------- */
+
+/* Machine events so far (every port access and DMA word). */
+static inline uint64_t mach_events(const struct machine *m)
+{
+    return m->events;
+}
+
+/* The panel: the firmware entered phase p; every device with a phase
+ * routine hears of it, in list order. */
+void mach_phase(struct machine *m, uint16_t p);
+
+/* Add device d to a machine after mach_create and before mach_run (the
+ * standard ones are there already): its state is allocated and zeroed,
+ * its ports mapped, its reset run.  Returns its state, or NULL with a
+ * one-line reason in why (no room, ports taken, no memory, reset failed). */
+void *mach_add_device(struct machine *m, const struct mach_dev *d, char *why, size_t whylen);
+
+/* The state of device d in m, NULL when m has no such device (for a
+ * device's own functions that observers call, e.g. dpy_frame). */
+void *mach_state(const struct machine *m, const struct mach_dev *d);
 
 /* Derived numbers for --stats. */
 uint32_t mach_heap_peak(const struct machine *m);   /* HW_MK_HEAP_PEAK, 0 if unset */
 uint32_t mach_core_peak(const struct machine *m);   /* stack peak + heap peak */
-
-/* The devices (one file each). */
-extern const struct mach_dev dev_console, dev_reader, dev_printer, dev_panel,
-    dev_clock, dev_display;
 
 #endif

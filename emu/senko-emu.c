@@ -21,9 +21,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "dev_display.h"
+#include "dev_serial.h"
 #include "hw.h"
 #include "img.h"
-#include "link.h"
 #include "machine.h"
 #include "xport_spec.h"
 
@@ -41,6 +42,7 @@ struct emu_opts {
     uint32_t scale_q16, contours;
     unsigned long core_words, stack_words, max_events, max_insns;
     struct serial_cfg ser;
+    int link_kind;               /* --link's enum xps_kind, 0 without */
 };
 
 static void emu_usage(FILE *f)
@@ -307,6 +309,7 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
             if (xps_parse(val, XPS_SERVE, &spec, err, sizeof err) != 0)
                 return emu_bad("%s", err);
             o->ser.spec = val;
+            o->link_kind = spec.kind;
         } else if (!strcmp(name, "--baud")) {
             unsigned long b;
             if (emu_number(name, val, 1, 100000000ul, &b))
@@ -348,8 +351,7 @@ static int emu_parse(int argc, char **argv, struct emu_opts *o)
         return emu_bad1("%s: only with --view falsecolor", o->scale_given ? "--scale" : "--contours");
     if (!o->contours_given)
         o->contours = 8;
-    if (o->ser.spec && strcmp(o->ser.spec, "stdio") == 0 && o->stats &&
-        strcmp(o->stats, "-") == 0)
+    if (o->link_kind == XPS_STDIO && o->stats && strcmp(o->stats, "-") == 0)
         return emu_bad("--stats -: standard output is the link (--link stdio)");
     if (o->stats && o->out && strcmp(o->stats, o->out) == 0)
         return emu_bad("--stats and -o name the same file %s", o->out);
@@ -367,7 +369,7 @@ static int emu_write_picture(const struct machine *m, const char *path)
         fprintf(stderr, "senko-emu: cannot write %s: name too long\n", path);
         return -1;
     }
-    if (wr(tmp, HW_DSP_WIDTH, HW_DSP_HEIGHT, dsp_frame(m), DSP_STRIDE) != 0) {
+    if (wr(tmp, HW_DSP_WIDTH, HW_DSP_HEIGHT, dpy_frame(m), DPY_STRIDE) != 0) {
         fprintf(stderr, "senko-emu: cannot write %s: %s\n", path, img_error());
         img_discard(tmp, path);
         return -1;
@@ -453,9 +455,22 @@ static uint64_t emu_cpu_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
+/* A device register (docs/machine.md: the register tables), 0 if none. */
+static uint64_t emu_reg(const struct machine *m, const char *dev, const char *reg, unsigned ix)
+{
+    uint64_t v = 0;
+    return mach_examine(m, dev, reg, ix, &v) == 0 ? v : 0;
+}
+
+/* Whether the firmware recorded measurement key k on the front panel. */
+static int emu_measured(const struct machine *m, unsigned key)
+{
+    return (emu_reg(m, "PNL", "MEASURED", 0) >> key) & 1;
+}
+
 static uint32_t emu_measure(const struct machine *m, unsigned key)
 {
-    return (m->pnl.measured & (1u << key)) ? m->pnl.measure[key] : 0;
+    return emu_measured(m, key) ? (uint32_t)emu_reg(m, "PNL", "MEASURE", key) : 0;
 }
 
 /* A lux value (Q40.24) measured as two halves, keys lo and lo + 1. */
@@ -469,7 +484,6 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
 {
     static const char *const phase[HW_PH_COUNT] = {"boot", "read", "prepare", "pass1",
                                                    "pass2", "probe", "done"};
-    const struct pnl_state *p = &m->pnl;
     unsigned k;
     fprintf(f, "{\n");
     fprintf(f, "  \"scene\": \"");
@@ -518,7 +532,7 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
             fprintf(f, "  \"phase_insns\": {");
             for (k = 0; k < HW_PH_COUNT; k++)
                 fprintf(f, "%s\"%s\": %llu", k ? ", " : "", phase[k],
-                        (unsigned long long)p->phase_insns[k]);
+                        (unsigned long long)emu_reg(m, "PNL", "PHASE_INSNS", k));
             fprintf(f, "},\n");
             /* a 1984-class 68020: docs/machine.md gives the clock and the
              * instruction rate these figures assume */
@@ -528,7 +542,7 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
             fprintf(f, "  \"m68020_est_phase_ms\": {");
             for (k = 0; k < HW_PH_COUNT; k++)
                 fprintf(f, "%s\"%s\": %.1f", k ? ", " : "", phase[k],
-                        emu_m68020_ms(p->phase_insns[k]));
+                        emu_m68020_ms(emu_reg(m, "PNL", "PHASE_INSNS", k)));
             fprintf(f, "},\n");
         }
     }
@@ -550,11 +564,12 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     fprintf(f, "  \"core_poly_words\": %u,\n", emu_measure(m, HW_MK_CORE_POLY));
     fprintf(f, "  \"core_loops_words\": %u,\n", emu_measure(m, HW_MK_CORE_LOOPS));
     fprintf(f, "  \"render_ms\": %.3f,\n", emu_ms(m->run_ns));
-    fprintf(f, "  \"read_ms\": %.3f,\n", emu_ms(p->phase_ns[HW_PH_READ]));
-    fprintf(f, "  \"prepare_ms\": %.3f,\n", emu_ms(p->phase_ns[HW_PH_PREPARE]));
-    fprintf(f, "  \"pass1_ms\": %.3f,\n", emu_ms(p->phase_ns[HW_PH_PASS1]));
-    fprintf(f, "  \"pass2_ms\": %.3f,\n", emu_ms(p->phase_ns[HW_PH_PASS2]));
-    fprintf(f, "  \"probe_ms\": %.3f,\n", emu_ms(p->phase_ns[HW_PH_PROBE]));
+    fprintf(f, "  \"read_ms\": %.3f,\n", emu_ms(emu_reg(m, "PNL", "PHASE_NS", HW_PH_READ)));
+    fprintf(f, "  \"prepare_ms\": %.3f,\n",
+            emu_ms(emu_reg(m, "PNL", "PHASE_NS", HW_PH_PREPARE)));
+    fprintf(f, "  \"pass1_ms\": %.3f,\n", emu_ms(emu_reg(m, "PNL", "PHASE_NS", HW_PH_PASS1)));
+    fprintf(f, "  \"pass2_ms\": %.3f,\n", emu_ms(emu_reg(m, "PNL", "PHASE_NS", HW_PH_PASS2)));
+    fprintf(f, "  \"probe_ms\": %.3f,\n", emu_ms(emu_reg(m, "PNL", "PHASE_NS", HW_PH_PROBE)));
     fprintf(f, "  \"output_ms\": %.3f,\n", o->out_ms);
     fprintf(f, "  \"output_cpu_ms\": %.3f,\n", o->out_cpu_ms);
     fprintf(f, "  \"objects\": %u,\n", emu_measure(m, HW_MK_OBJECTS));
@@ -564,7 +579,7 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     fprintf(f, "  \"pixels_penumbra\": %u,\n", emu_measure(m, HW_MK_PIXELS_PENUMBRA));
     fprintf(f, "  \"pixels_umbra\": %u,\n", emu_measure(m, HW_MK_PIXELS_UMBRA));
     fprintf(f, "  \"view\": \"%s\",\n", o->falsecolor ? "falsecolor" : "normal");
-    if (o->grid && (p->measured & (1u << HW_MK_GRID_POINTS))) {
+    if (o->grid && emu_measured(m, HW_MK_GRID_POINTS)) {
         double em = emu_lux(m, HW_MK_GRID_EM_LO), lo = emu_lux(m, HW_MK_GRID_EMIN_LO),
                hi = emu_lux(m, HW_MK_GRID_EMAX_LO);
         fprintf(f, "  \"grid_points\": %u,\n", emu_measure(m, HW_MK_GRID_POINTS));
@@ -573,30 +588,37 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
         fprintf(f, "  \"grid_emax\": %.9g,\n", hi);
         fprintf(f, "  \"grid_u0\": %.9g,\n", em > 0 ? lo / em : 0);
     }
-    fprintf(f, "  \"fb_reads\": %llu,\n", (unsigned long long)m->dsp.reads);
-    fprintf(f, "  \"fb_writes\": %llu,\n", (unsigned long long)m->dsp.writes);
-    fprintf(f, "  \"fb_erases\": %llu,\n", (unsigned long long)m->dsp.erases);
-    fprintf(f, "  \"fb_out_of_range\": %llu,\n", (unsigned long long)m->dsp.range_errors);
-    fprintf(f, "  \"frames\": %u,\n", m->dsp.frame);
-    fprintf(f, "  \"events\": %llu,\n", (unsigned long long)m->clk.events);
+    fprintf(f, "  \"fb_reads\": %llu,\n", (unsigned long long)emu_reg(m, "DSP", "READS", 0));
+    fprintf(f, "  \"fb_writes\": %llu,\n", (unsigned long long)emu_reg(m, "DSP", "WRITES", 0));
+    fprintf(f, "  \"fb_erases\": %llu,\n", (unsigned long long)emu_reg(m, "DSP", "ERASES", 0));
+    fprintf(f, "  \"fb_out_of_range\": %llu,\n",
+            (unsigned long long)emu_reg(m, "DSP", "RANGE_ERRORS", 0));
+    fprintf(f, "  \"frames\": %u,\n", dpy_frames(m));
+    fprintf(f, "  \"events\": %llu,\n", (unsigned long long)mach_events(m));
     fprintf(f, "  \"phase_events\": {");
     for (k = 0; k < HW_PH_COUNT; k++)
         fprintf(f, "%s\"%s\": %llu", k ? ", " : "", phase[k],
-                (unsigned long long)p->phase_events[k]);
+                (unsigned long long)emu_reg(m, "PNL", "PHASE_EVENTS", k));
     fprintf(f, "},\n");
     fprintf(f, "  \"phase_ms\": {");
     for (k = 0; k < HW_PH_COUNT; k++)
-        fprintf(f, "%s\"%s\": %.3f", k ? ", " : "", phase[k], emu_ms(p->phase_ns[k]));
+        fprintf(f, "%s\"%s\": %.3f", k ? ", " : "", phase[k],
+                emu_ms(emu_reg(m, "PNL", "PHASE_NS", k)));
     fprintf(f, "},\n");
     fprintf(f, "  \"measurements\": {");
-    for (k = 1; k < HW_MK_COUNT; k++)
-        if (p->measured & (1u << k))
-            fprintf(f, "%s\"%u\": %u", (p->measured & ((1u << k) - 1)) ? ", " : "", k,
-                    p->measure[k]);
+    {
+        uint64_t measured = emu_reg(m, "PNL", "MEASURED", 0);
+        for (k = 1; k < HW_MK_COUNT; k++)
+            if (measured & (1u << k))
+                fprintf(f, "%s\"%u\": %u", (measured & ((1u << k) - 1)) ? ", " : "", k,
+                        emu_measure(m, k));
+    }
     fprintf(f, "},\n");
-    fprintf(f, "  \"reader_bytes\": %llu,\n", (unsigned long long)m->rdr.bytes);
-    fprintf(f, "  \"console_chars\": %llu,\n", (unsigned long long)m->con.chars);
-    fprintf(f, "  \"printer_chars\": %llu\n", (unsigned long long)m->lpt.chars);
+    fprintf(f, "  \"reader_bytes\": %llu,\n", (unsigned long long)emu_reg(m, "RDR", "BYTES", 0));
+    fprintf(f, "  \"console_chars\": %llu,\n",
+            (unsigned long long)emu_reg(m, "CON", "CHARS", 0));
+    fprintf(f, "  \"printer_chars\": %llu\n",
+            (unsigned long long)emu_reg(m, "LPT", "CHARS", 0));
     fprintf(f, "}\n");
 }
 
@@ -667,7 +689,7 @@ int main(int argc, char **argv)
     cfg.tape[1] = o.probe;
     /* --link stdio: standard output is the line, so the printer goes to
      * standard error rather than into the frame stream */
-    if (o.ser.spec && strcmp(o.ser.spec, "stdio") == 0)
+    if (o.link_kind == XPS_STDIO)
         cfg.printer = stderr;
     rc = mach_create(&m, &cfg, why, sizeof why);
     if (rc != MACH_EXIT_OK) {

@@ -25,7 +25,6 @@
 
 #include "proto.h"
 #include "sink.h"
-#include "usb.h"
 #include "xport.h"
 #include "xport_spec.h"
 
@@ -640,11 +639,6 @@ static int host_parse(struct host *h, int argc, char **argv)
         char err[400];
         if (xps_parse(h->link, XPS_ATTACH, &spec, err, sizeof err) < 0)
             return host_usage_error("%s", err);
-        /* (the same parser, through usb.h: this call also links the USB
-         * transport in, which xport.h only knows as a weak symbol) */
-        struct usb_id id;
-        if (spec.kind == XPS_USB && usb_parse_spec(h->link, &id, err, sizeof err) < 0)
-            return host_usage_error("%s", err);
     }
     return -1;
 }
@@ -712,8 +706,8 @@ int main(int argc, char **argv)
     int child = -1;
     if (h->x && h->cmd && ok)
         child = xp_child_status(h->x, 5000);
-    else if (h->x && h->cmd && h->x->child > 0 && xp_child_status(h->x, 300) < 0)
-        kill(h->x->child, SIGTERM);   /* a failed run: don't wait on a mad or mute machine */
+    else if (h->x && h->cmd && xp_child_status(h->x, 300) < 0)
+        xp_child_signal(h->x, SIGTERM); /* a failed run: don't wait on a mad or mute machine */
     xp_close(h->x);
     h->x = NULL;
     if (h->verbose || (ok && child > 0)) {

@@ -1,15 +1,21 @@
 /*
  * hw_double.c -- test implementation of firmware/hw.h (see hw_double.h).
  * All state is in one static struct; hwd_reset() rebuilds it.  Buffers grow
- * as needed.  Unknown ports read 0 and ignore writes, as on a bus.
+ * as needed.  Unknown ports read 0 and ignore writes, as on a bus.  The
+ * display is the machine's own device (emu/dev_display.c), not a copy.
  */
 #include "hw_double.h"
+#include "dev_display.h"
 #include "hw.h"
+#include "machine.h"
 
 #include <setjmp.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+static struct machine hwd_bench; /* the display's machine (below) */
 
 struct hwd_buf {
     char *s;
@@ -22,8 +28,6 @@ struct hwd_tape {
     char *name;
     size_t name_pos;
 };
-
-#define HWD_FRAME_BYTES ((size_t)HW_DSP_WIDTH * HW_DSP_HEIGHT * 3)
 
 static struct {
     uint16_t *core;
@@ -42,11 +46,6 @@ static struct {
     uint64_t clock;
     uint16_t clk_hi;
     uint32_t core_cap;    /* words allocated (>= core_words) */
-    /* display */
-    uint8_t *frame;       /* HWD_FRAME_BYTES, kept across resets */
-    int frame_used;       /* written or read since the last reset */
-    uint16_t csr, x, y, mask;
-    int half; /* RGB2: 1 after the R<<8|G word of a pixel */
     jmp_buf *halt_jmp;
 } hwd;
 
@@ -64,24 +63,19 @@ static void buf_putc(struct hwd_buf *b, char ch)
 
 void hwd_reset(uint32_t core_words, uint32_t stack_words)
 {
-    /* the core and the frame memory are kept and refilled, not reallocated
-     * (a fuzzer resets the machine thousands of times a second) */
+    /* the core and the display are kept and refilled, not reallocated (a
+     * fuzzer resets the machine thousands of times a second) */
     uint16_t *core = hwd.core;
     uint32_t cap = hwd.core_cap;
-    int frame_used = hwd.frame_used;
     for (int u = 0; u < 2; u++) {
         free(hwd.tape[u].data);
         free(hwd.tape[u].name);
     }
     free(hwd.con.s);
     free(hwd.lpt.s);
-    uint8_t *frame = hwd.frame;
     memset(&hwd, 0, sizeof hwd);
-    hwd.frame = frame;
-    if (!hwd.frame && !(hwd.frame = calloc(1, HWD_FRAME_BYTES)))
+    if (hwd_bench.ndevs && dev_display.reset(&hwd_bench, hwd_bench.st[0]) != MST_OK)
         abort();
-    if (frame_used)
-        memset(hwd.frame, 0, HWD_FRAME_BYTES);
     if (!core || cap < core_words) {
         free(core);
         cap = core_words ? core_words : 1;
@@ -94,7 +88,6 @@ void hwd_reset(uint32_t core_words, uint32_t stack_words)
     memset(hwd.core, 0xA5, (size_t)core_words * sizeof(uint16_t)); /* every word 0xA5A5 */
     hwd.core_words = core_words;
     hwd.stack_words = stack_words;
-    hwd.mask = HW_DSP_R | HW_DSP_G | HW_DSP_B;
     hwd.phase = HW_PH_BOOT;
 }
 
@@ -143,12 +136,12 @@ uint16_t hwd_phase(void) { return hwd.phase; }
 unsigned hwd_phase_count(uint16_t p) { return p < HW_PH_COUNT ? hwd.phase_count[p] : 0; }
 uint64_t hwd_phase_clock(uint16_t p) { return p < HW_PH_COUNT ? hwd.phase_clock[p] : 0; }
 uint64_t hwd_clock(void) { return hwd.clock; }
-uint8_t *hwd_frame(void)
+static void *hwd_display(void);
+
+const uint8_t *hwd_frame(void)
 {
-    if (!hwd.frame && !(hwd.frame = calloc(1, HWD_FRAME_BYTES)))
-        abort();
-    hwd.frame_used = 1;
-    return hwd.frame;
+    hwd_display();
+    return dpy_frame(&hwd_bench);
 }
 
 int hwd_run(void (*fn)(void *), void *arg)
@@ -184,86 +177,70 @@ void hw_halt(int code)
     longjmp(*hwd.halt_jmp, code + 1); /* +1: code 0 must not look like setjmp's 0 */
 }
 
-/* The display: pixel (x, y), plane p (0 R, 1 G, 2 B). */
-static uint8_t *dsp_px(void)
-{
-    hwd.frame_used = 1;
-    return &hwd.frame[((size_t)(hwd.y % HW_DSP_HEIGHT) * HW_DSP_WIDTH + hwd.x % HW_DSP_WIDTH) * 3];
-}
+/* --- the display: emu/dev_display.c itself, on a bench -------------------------
+ * A struct machine with no core, no CPU and the one device, and the two
+ * machine services the device calls (mach_fault, mach_state; machine.c is
+ * not linked).  Created when the firmware first touches the display, so a
+ * test (or the fuzzer) that never does pays nothing for it. */
 
-static void dsp_step(void)
+void mach_fault(struct machine *m, enum mach_fault f, const char *fmt, ...)
 {
-    hwd.half = 0;
-    if (!(hwd.csr & HW_DSP_CSR_AUTOINC))
+    va_list ap;
+    if (m->fault != MACH_FAULT_NONE)
         return;
-    if (++hwd.x >= HW_DSP_WIDTH) {
-        hwd.x = 0;
-        hwd.y = (uint16_t)((hwd.y + 1) % HW_DSP_HEIGHT);
-    }
+    m->fault = f;
+    va_start(ap, fmt);
+    vsnprintf(m->fault_msg, sizeof m->fault_msg, fmt, ap);
+    va_end(ap);
 }
 
-static void dsp_put(int plane, uint8_t v)
+void *mach_state(const struct machine *m, const struct mach_dev *d)
 {
-    if (hwd.mask & (1 << plane))
-        dsp_px()[plane] = v;
+    for (unsigned k = 0; k < m->ndevs; k++)
+        if (m->dev[k] == d)
+            return m->st[k];
+    return NULL;
 }
 
-static void dsp_write(uint16_t v)
+static void *hwd_display(void)
 {
-    switch (hwd.csr & HW_DSP_CSR_FMT_MASK) {
-    case HW_DSP_FMT_RG16:
-        dsp_put(0, (uint8_t)(v >> 8));
-        dsp_put(1, (uint8_t)v);
-        dsp_step();
-        break;
-    case HW_DSP_FMT_RGB2:
-        if (!hwd.half) {
-            dsp_put(0, (uint8_t)(v >> 8));
-            dsp_put(1, (uint8_t)v);
-            hwd.half = 1;
-        } else {
-            dsp_put(2, (uint8_t)v);
-            dsp_step();
-        }
-        break;
-    default: /* PLANE */
-        for (int p = 0; p < 3; p++)
-            dsp_put(p, (uint8_t)v);
-        dsp_step();
-        break;
+    if (!hwd_bench.ndevs) {
+        void *st = calloc(1, dev_display.size);
+        hwd_bench.tick_next = UINT64_MAX;
+        hwd_bench.dev[0] = &dev_display;
+        hwd_bench.st[0] = st;
+        hwd_bench.ndevs = 1;
+        if (!st || dev_display.reset(&hwd_bench, st) != MST_OK)
+            abort();
     }
+    return hwd_bench.st[0];
 }
 
-static uint16_t dsp_read(void)
+/* A display register access: the device's own routine; a fault (a reserved
+ * format, a register it does not have) ends the test, as it stops the
+ * machine. */
+static void hwd_display_st(int st, uint16_t port, const char *dir)
 {
-    uint8_t *px = dsp_px();
-    uint16_t v;
-    switch (hwd.csr & HW_DSP_CSR_FMT_MASK) {
-    case HW_DSP_FMT_RG16:
-        v = (uint16_t)(px[0] << 8 | px[1]);
-        dsp_step();
-        return v;
-    case HW_DSP_FMT_RGB2:
-        if (!hwd.half) {
-            hwd.half = 1;
-            return (uint16_t)(px[0] << 8 | px[1]);
-        }
-        v = px[2];
-        dsp_step();
-        return v;
-    default:
-        v = 0;
-        for (int p = 2; p >= 0; p--)
-            if (hwd.mask & (1 << p))
-                v = px[p];
-        dsp_step();
-        return v;
-    }
+    if (st == MST_OK)
+        return;
+    fprintf(stderr, "hw_double: display port 0x%04X (%s): %s\n", port, dir,
+            st == MST_NXP ? "no such register in that direction" : hwd_bench.fault_msg);
+    abort();
+}
+
+static int hwd_is_display(uint16_t port)
+{
+    return port >= dev_display.base && port < dev_display.base + dev_display.nports;
 }
 
 uint16_t hw_in(uint16_t port)
 {
     hwd.clock++;
+    if (hwd_is_display(port)) {
+        uint16_t v = 0;
+        hwd_display_st(dev_display.in(&hwd_bench, hwd_display(), port, &v), port, "read");
+        return v;
+    }
     struct hwd_tape *t = &hwd.tape[hwd.unit];
     switch (port) {
     case HW_RDR_DATA:
@@ -279,16 +256,6 @@ uint16_t hw_in(uint16_t port)
         return (uint16_t)hwd.clock;
     case HW_CLK_HI:
         return hwd.clk_hi;
-    case HW_DSP_CSR:
-        return (uint16_t)((hwd.csr & ~HW_DSP_CSR_ERASE) | HW_DSP_CSR_READY);
-    case HW_DSP_X:
-        return hwd.x;
-    case HW_DSP_Y:
-        return hwd.y;
-    case HW_DSP_MASK:
-        return hwd.mask;
-    case HW_DSP_DATA:
-        return dsp_read();
     default:
         return 0;
     }
@@ -297,6 +264,10 @@ uint16_t hw_in(uint16_t port)
 void hw_out(uint16_t port, uint16_t value)
 {
     hwd.clock++;
+    if (hwd_is_display(port)) {
+        hwd_display_st(dev_display.out(&hwd_bench, hwd_display(), port, value), port, "write");
+        return;
+    }
     switch (port) {
     case HW_CON_DATA:
         buf_putc(&hwd.con, (char)value);
@@ -331,28 +302,6 @@ void hw_out(uint16_t port, uint16_t value)
             hwd.measure[value] = (uint32_t)hwd.val_hi << 16 | hwd.val_lo;
             hwd.measured[value] = 1;
         }
-        break;
-    case HW_DSP_CSR:
-        hwd.csr = value & (HW_DSP_CSR_AUTOINC | HW_DSP_CSR_FMT_MASK);
-        hwd.half = 0;
-        if (value & HW_DSP_CSR_ERASE)
-            for (size_t i = 0; i < HWD_FRAME_BYTES; i++)
-                if (hwd.mask & (1 << (i % 3)))
-                    hwd.frame[i] = 0;
-        break;
-    case HW_DSP_X:
-        hwd.x = value % HW_DSP_WIDTH;
-        hwd.half = 0;
-        break;
-    case HW_DSP_Y:
-        hwd.y = value % HW_DSP_HEIGHT;
-        hwd.half = 0;
-        break;
-    case HW_DSP_MASK:
-        hwd.mask = value & 7;
-        break;
-    case HW_DSP_DATA:
-        dsp_write(value);
         break;
     default:
         break;

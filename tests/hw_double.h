@@ -9,8 +9,10 @@
  *   panel     switches (hwd_set_switches), dials (hwd_set_dial), phases
  *             and measurements recorded;
  *   clock     one event per port access or DMA word, as in the machine;
- *   display   a 512x512 RGB frame memory with the HW_DSP_* registers
- *             (formats RG16, RGB2, PLANE, plane mask, autoincrement, erase);
+ *   display   the machine's own display device (emu/dev_display.c: link
+ *             the test with emu/dev_display), on a bench of the double's: a
+ *             register it lacks or a reserved format aborts the test, as it
+ *             would stop the machine;
  *   hw_halt   longjmps back into hwd_run(), which returns the halt code.
  *
  * Any function that may call hw_halt (the scene reader, core_alloc, lex_*)
@@ -58,7 +60,7 @@ uint64_t hwd_phase_clock(uint16_t phase);
 uint64_t hwd_clock(void);
 
 /* The frame memory: 512*512*3 bytes, RGB, row-major, row 0 at the top. */
-uint8_t *hwd_frame(void);
+const uint8_t *hwd_frame(void);
 
 /* Run fn(arg).  Returns the code given to hw_halt, or -1 when fn returned. */
 int hwd_run(void (*fn)(void *), void *arg);

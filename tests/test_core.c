@@ -1,4 +1,4 @@
-/* test-objs: fw/core fw/io tests/hw_double */
+/* test-objs: fw/core fw/io tests/hw_double emu/dev_display */
 /*
  * test_core.c -- the lifetime-stack allocator (firmware/core.c) on the
  * hw_double machine.

@@ -20,6 +20,7 @@
 #include <string.h>
 
 #include "hw.h"
+#include "dev_display.h"
 #include "machine.h"
 
 static char image[4096];
@@ -91,10 +92,19 @@ static int teardown(void **state)
     return 0;
 }
 
+/* Register reg[ix] of device dev, through the register tables. */
+static uint64_t reg(const char *dev, const char *r, unsigned ix)
+{
+    uint64_t v = 0;
+    if (mach_examine(M, dev, r, ix, &v) != 0)
+        fail_msg("no register %s.%s[%u]", dev, r, ix);
+    return v;
+}
+
 static uint32_t measure(unsigned k)
 {
-    assert_true(M->pnl.measured & (1u << k));
-    return M->pnl.measure[k];
+    assert_true(reg("PNL", "MEASURED", 0) & (1u << k));
+    return (uint32_t)reg("PNL", "MEASURE", k);
 }
 
 static void expect_fault(unsigned sw, enum mach_fault f, const char *text)
@@ -124,25 +134,25 @@ static void test_cpu68k_ports_reach_every_device(void **st)
     /* the clock: the accesses before it and itself (switches 1, console 3,
      * printer 2, reader 2, printer 1, measurement 3, phase 1, CLK_LO 1) */
     assert_int_equal(measure(2), 14);
-    assert_int_equal(M->clk.events, 14 + 1 + 3 + 4 + 4 + 1); /* + CLK_HI, key 2, display, DMA, phase */
-    assert_int_equal(M->pnl.phase, HW_PH_DONE);
-    assert_int_equal(M->pnl.phase_entries[HW_PH_READ], 1);
+    assert_int_equal(mach_events(M), 14 + 1 + 3 + 4 + 4 + 1); /* + CLK_HI, key 2, display, DMA, phase */
+    assert_int_equal(reg("PNL", "PHASE", 0), HW_PH_DONE);
+    assert_int_equal(reg("PNL", "PHASE_ENTRIES", HW_PH_READ), 1);
     /* the DMA of 4 words to row 3, RG16: R = high byte, G = low */
-    const uint8_t *fb = dsp_frame(M);
+    const uint8_t *fb = dpy_frame(M);
     for (int i = 0; i < 4; i++) {
-        const uint8_t *px = fb + (size_t)3 * DSP_STRIDE + (size_t)i * 3;
+        const uint8_t *px = fb + (size_t)3 * DPY_STRIDE + (size_t)i * 3;
         assert_int_equal(px[0], 2 * i + 1);
         assert_int_equal(px[1], 2 * i + 2);
         assert_int_equal(px[2], 0);
     }
-    assert_int_equal(M->dsp.writes, 4);
+    assert_int_equal(reg("DSP", "WRITES", 0), 4);
     /* the counted work: every access an event, every instruction counted */
     assert_true(mach_insns(M) > 50 && mach_insns(M) < 500);
     uint64_t sum = 0;
     for (int p = 0; p < HW_PH_COUNT; p++)
-        sum += M->pnl.phase_insns[p];
+        sum += reg("PNL", "PHASE_INSNS", p);
     assert_true(sum == mach_insns(M)); /* the phases share out every one */
-    assert_true(M->pnl.phase_insns[HW_PH_BOOT] > 0); /* to a block: the counts move at block starts */
+    assert_true(reg("PNL", "PHASE_INSNS", HW_PH_BOOT) > 0); /* to a block: the counts move at block starts */
 }
 
 static void test_cpu68k_scu_reports_the_settings(void **st)

@@ -23,6 +23,17 @@
 static struct machine *M;
 static uint32_t seen[64];
 
+/* Register reg of the display (or another device), through the register
+ * tables: the test sees the device as the framework does. */
+static uint64_t reg_of(const char *dev, const char *r)
+{
+    uint64_t v = 0;
+    if (mach_examine(M, dev, r, 0, &v) != 0)
+        fail_msg("no register %s.%s", dev, r);
+    return v;
+}
+#define DSP(r) reg_of("DSP", r)
+
 /* --- observer that records what it hears ----------------------------------- */
 
 struct note { char kind; int a, b; };
@@ -38,7 +49,7 @@ static void on_line(void *ctx, int y)
     if (nnotes < 4096)
         notes[nnotes++] = (struct note){'L', y, 0};
     /* the change is visible when told of */
-    if (y == 3 && dsp_frame(M)[3 * DSP_STRIDE] == 0x33)
+    if (y == 3 && dpy_frame(M)[3 * DPY_STRIDE] == 0x33)
         row_ok = 1;
 }
 static void on_begin(void *ctx, unsigned n)
@@ -64,7 +75,7 @@ static int run(void (*entry)(void))
 {
     struct mach_cfg c;
     char why[256];
-    static const struct dsp_listener lis = {NULL, on_line, on_begin, on_end};
+    static const struct dpy_listener lis = {NULL, on_line, on_begin, on_end};
     mach_cfg_default(&c);
     c.entry = entry;
     c.core_words = 16384;
@@ -73,7 +84,7 @@ static int run(void (*entry)(void))
     row_ok = 0;
     memset(seen, 0, sizeof seen);
     assert_int_equal(mach_create(&M, &c, why, sizeof why), 0);
-    assert_int_equal(dsp_listen(M, &lis), 0);
+    assert_int_equal(dpy_listen(M, &lis), 0);
     return mach_run(M);
 }
 
@@ -87,7 +98,7 @@ static int teardown(void **state)
 
 static const uint8_t *px(int x, int y)
 {
-    return dsp_frame(M) + (size_t)y * DSP_STRIDE + (size_t)x * 3;
+    return dpy_frame(M) + (size_t)y * DPY_STRIDE + (size_t)x * 3;
 }
 
 static void at(uint16_t x, uint16_t y)
@@ -313,19 +324,20 @@ static uint32_t row_hash(int y)
     uint32_t h = 2166136261u;
     if (y < 0 || y >= HW_DSP_HEIGHT)
         return 0;
-    for (int i = 0; i < DSP_STRIDE; i++)
-        h = (h ^ dsp_frame(M)[(size_t)y * DSP_STRIDE + (size_t)i]) * 16777619u;
+    for (int i = 0; i < DPY_STRIDE; i++)
+        h = (h ^ dpy_frame(M)[(size_t)y * DPY_STRIDE + (size_t)i]) * 16777619u;
     return h;
 }
 
 static void trace_add(char kind, int a)
 {
-    const struct dsp_state *d = &M->dsp;
     if (ntrace >= TRACE_MAX)
         return;
-    trace[ntrace++] = (struct trace){kind, a, d->x, d->y, d->half, d->latch_rg, d->latch_b,
-                                     M->clk.events, d->reads, d->writes, d->range_errors,
-                                     row_hash(kind == 'L' ? a : d->y)};
+    trace[ntrace++] = (struct trace){kind, a, (uint16_t)DSP("X"), (uint16_t)DSP("Y"),
+                                     (uint16_t)DSP("HALF"), (uint16_t)DSP("LATCH_RG"),
+                                     (uint16_t)DSP("LATCH_B"), mach_events(M), DSP("READS"),
+                                     DSP("WRITES"), DSP("RANGE_ERRORS"),
+                                     row_hash(kind == 'L' ? a : (int)DSP("Y"))};
 }
 
 static int dma_poke; /* the service marks row 99 dirty (white box: a state
@@ -336,7 +348,7 @@ static void on_service(void *ctx)
     (void)ctx;
     trace_add('S', 0);
     if (dma_poke)
-        M->dsp.dirty_row = 99;
+        assert_int_equal(mach_deposit(M, "DSP", "DIRTY_ROW", 0, 99), 0);
 }
 
 /* the pattern the frame memory starts with */
@@ -491,9 +503,12 @@ static void e_dma_script(void)
 /* What an observer could see after one run of the script. */
 struct dma_seen {
     int exit;
-    uint8_t fb[512 * DSP_STRIDE];
+    uint8_t fb[512 * DPY_STRIDE];
     uint16_t core[8192];
-    struct dsp_state dsp;
+    struct {                   /* the display's registers */
+        uint64_t x, y, csr, mask, half, latch_rg, latch_b, dirty_row, reads, writes,
+            range_errors, line_notes;
+    } dsp;
     uint64_t events;
     int ntrace;
     struct trace trace[TRACE_MAX];
@@ -505,7 +520,7 @@ static void run_script(struct dma_seen *s, int words, uint64_t every, uint64_t m
 {
     struct mach_cfg c;
     char why[256];
-    static const struct dsp_listener lis = {NULL, on_line, on_begin, on_end};
+    static const struct dpy_listener lis = {NULL, on_line, on_begin, on_end};
     if (M) {
         mach_destroy(M);
         M = NULL;
@@ -520,18 +535,30 @@ static void run_script(struct dma_seen *s, int words, uint64_t every, uint64_t m
     dma_words = words;
     dma_poke = poke;
     assert_int_equal(mach_create(&M, &c, why, sizeof why), 0);
-    assert_int_equal(dsp_listen(M, &lis), 0);
+    assert_int_equal(dpy_listen(M, &lis), 0);
     for (int y = 0; y < 512; y++)
         for (int x = 0; x < 512; x++)
             for (int k = 0; k < 3; k++)
-                M->dsp.fb[(size_t)y * DSP_STRIDE + (size_t)x * 3 + (size_t)k] = pat(x, y, k);
+                dpy_frame_memory(M)[(size_t)y * DPY_STRIDE + (size_t)x * 3 + (size_t)k] =
+                    pat(x, y, k);
     if (every)
         mach_set_service(M, on_service, NULL, every);
     s->exit = mach_run(M);
-    memcpy(s->fb, dsp_frame(M), (size_t)512 * DSP_STRIDE);
+    memcpy(s->fb, dpy_frame(M), (size_t)512 * DPY_STRIDE);
     memcpy(s->core, M->core + c.stack_words, sizeof s->core);
-    s->dsp = M->dsp;
-    s->events = M->clk.events;
+    s->dsp.x = DSP("X");
+    s->dsp.y = DSP("Y");
+    s->dsp.csr = DSP("CSR");
+    s->dsp.mask = DSP("MASK");
+    s->dsp.half = DSP("HALF");
+    s->dsp.latch_rg = DSP("LATCH_RG");
+    s->dsp.latch_b = DSP("LATCH_B");
+    s->dsp.dirty_row = DSP("DIRTY_ROW");
+    s->dsp.reads = DSP("READS");
+    s->dsp.writes = DSP("WRITES");
+    s->dsp.range_errors = DSP("RANGE_ERRORS");
+    s->dsp.line_notes = DSP("LINE_NOTES");
+    s->events = mach_events(M);
     s->ntrace = ntrace;
     memcpy(s->trace, trace, sizeof trace);
 }
@@ -560,10 +587,10 @@ static void seen_compare(const struct dma_seen *a, const struct dma_seen *b, con
     SAME_FIELD(dsp.range_errors);
     SAME_FIELD(dsp.line_notes);
     SAME_FIELD(ntrace);
-    for (size_t i = 0; i < (size_t)512 * DSP_STRIDE; i++)
+    for (size_t i = 0; i < (size_t)512 * DPY_STRIDE; i++)
         if (a->fb[i] != b->fb[i])
-            fail_msg("%s: frame memory differs at row %zu, byte %zu", what, i / DSP_STRIDE,
-                     i % DSP_STRIDE);
+            fail_msg("%s: frame memory differs at row %zu, byte %zu", what, i / DPY_STRIDE,
+                     i % DPY_STRIDE);
     for (size_t i = 0; i < sizeof a->core / sizeof a->core[0]; i++)
         if (a->core[i] != b->core[i])
             fail_msg("%s: core word %zu: 0x%04X by DMA, 0x%04X word by word", what, i,
@@ -610,10 +637,10 @@ static void test_display_reset_state_and_register_readback(void **state)
     assert_int_equal(seen[5], 7);
     assert_int_equal(seen[6], 300);
     assert_int_equal(seen[7], 400);
-    for (size_t i = 0; i < (size_t)512 * DSP_STRIDE; i++)
-        if (dsp_frame(M)[i])
+    for (size_t i = 0; i < (size_t)512 * DPY_STRIDE; i++)
+        if (dpy_frame(M)[i])
             fail_msg("frame memory not clear at %zu", i);
-    assert_int_equal(M->dsp.erases, 1);
+    assert_int_equal(DSP("ERASES"), 1);
 }
 
 static void test_display_rg16_autoinc_wraps_and_reads_back(void **state)
@@ -630,8 +657,8 @@ static void test_display_rg16_autoinc_wraps_and_reads_back(void **state)
     assert_int_equal(seen[4], 0x5566);
     assert_int_equal(seen[5], 5);
     assert_int_equal(seen[6], 0xBBCC);
-    assert_int_equal(M->dsp.writes, 5);
-    assert_int_equal(M->dsp.reads, 4);
+    assert_int_equal(DSP("WRITES"), 5);
+    assert_int_equal(DSP("READS"), 4);
 }
 
 static void test_display_rgb2_two_words_a_pixel(void **state)
@@ -648,8 +675,8 @@ static void test_display_rgb2_two_words_a_pixel(void **state)
     assert_int_equal(seen[5], 0x06);
     assert_memory_equal(px(9, 9), "\x08\x09\x0A", 3);
     assert_memory_equal(px(2, 1), "\x00\x00\x00", 3); /* the forgotten half */
-    assert_int_equal(M->dsp.writes, 3);
-    assert_int_equal(M->dsp.reads, 2);
+    assert_int_equal(DSP("WRITES"), 3);
+    assert_int_equal(DSP("READS"), 2);
 }
 
 static void test_display_plane_format_and_write_mask(void **state)
@@ -675,8 +702,8 @@ static void test_display_erase_clears_masked_planes(void **state)
     assert_int_equal(seen[1], HW_DSP_CSR_READY | HW_DSP_FMT_PLANE);
     assert_memory_equal(px(0, 10), "\x00\x00\x00", 3);
     assert_memory_equal(px(0, 20), "\x00\x00\x00", 3);
-    assert_int_equal(M->dsp.erases, 2);
-    assert_int_equal(M->dsp.writes, 2); /* erase is not counted as pixel writes */
+    assert_int_equal(DSP("ERASES"), 2);
+    assert_int_equal(DSP("WRITES"), 2); /* erase is not counted as pixel writes */
     /* rows 10 and 20 announced after being written (the address left row 10;
      * erase flushed row 20), row 10 again by the first erase (R, G changed),
      * both by the second (B) */
@@ -696,9 +723,9 @@ static void test_display_out_of_range_is_dropped_and_counted(void **state)
     assert_int_equal(seen[3], 1);
     assert_int_equal(seen[4], 0);
     assert_memory_equal(px(0, 0), "\x00\x00\x00", 3);
-    assert_int_equal(M->dsp.writes, 1);
-    assert_int_equal(M->dsp.reads, 0);
-    assert_int_equal(M->dsp.range_errors, 3);
+    assert_int_equal(DSP("WRITES"), 1);
+    assert_int_equal(DSP("READS"), 0);
+    assert_int_equal(DSP("RANGE_ERRORS"), 3);
 }
 
 static void test_display_reserved_format_and_bad_port_fault(void **state)
@@ -722,17 +749,17 @@ static void test_display_line_notices_batched_per_row(void **state)
     assert_int_equal(seen[12], 1);
     assert_int_equal(seen[13], 2 << 8 | 5); /* row 1 */
     assert_int_equal(count_lines(-1), 9);
-    assert_int_equal(M->dsp.line_notes, 9);
-    assert_int_equal(M->dsp.writes, 8 * 512 + 512 + 74);
-    assert_int_equal(M->dsp.reads, 512);
+    assert_int_equal(DSP("LINE_NOTES"), 9);
+    assert_int_equal(DSP("WRITES"), 8 * 512 + 512 + 74);
+    assert_int_equal(DSP("READS"), 512);
     /* frame begin first, end last, complete */
     assert_int_equal(notes[0].kind, 'B');
     assert_int_equal(notes[0].a, 1);
     assert_int_equal(notes[nnotes - 1].kind, 'E');
     assert_int_equal(notes[nnotes - 1].a, 1);
     assert_int_equal(notes[nnotes - 1].b, 1);
-    assert_int_equal(dsp_frames(M), 1);
-    assert_false(dsp_frame_open(M));
+    assert_int_equal(dpy_frames(M), 1);
+    assert_false(dpy_frame_open(M));
 }
 
 static void test_display_unfinished_frame_ends_incomplete_at_halt(void **state)
@@ -752,13 +779,13 @@ static void test_display_listener_list_is_bounded(void **state)
     (void)state;
     struct mach_cfg c;
     char why[256];
-    struct dsp_listener l = {NULL, NULL, NULL, NULL};
+    struct dpy_listener l = {NULL, NULL, NULL, NULL};
     mach_cfg_default(&c);
     c.entry = e_reset_state;
     assert_int_equal(mach_create(&M, &c, why, sizeof why), 0);
-    for (int i = 0; i < DSP_LISTENERS; i++)
-        assert_int_equal(dsp_listen(M, &l), 0);
-    assert_int_equal(dsp_listen(M, &l), -1);
+    for (int i = 0; i < DPY_LISTENERS; i++)
+        assert_int_equal(dpy_listen(M, &l), 0);
+    assert_int_equal(dpy_listen(M, &l), -1);
 }
 
 static void test_display_dma_is_the_words_one_by_one(void **state)
@@ -781,7 +808,7 @@ static void test_display_dma_is_the_words_one_by_one(void **state)
      * the one at X = 600 before it steps to (0, 62) */
     assert_int_equal(a->dsp.range_errors, 4 + 2 + 1);
     assert_int_equal(a->events, 7580);      /* the script's length, for the next test */
-    assert_memory_equal(a->fb + 40 * DSP_STRIDE, b->fb + 40 * DSP_STRIDE, DSP_STRIDE);
+    assert_memory_equal(a->fb + 40 * DPY_STRIDE, b->fb + 40 * DPY_STRIDE, DPY_STRIDE);
 }
 
 static void test_display_dma_stops_at_the_machines_work(void **state)

@@ -1,4 +1,4 @@
-/* test-objs: fw/falsecolor fw/view fw/core fw/io fw/fixed tests/hw_double tests/render_fix tests/stub_scene */
+/* test-objs: fw/falsecolor fw/view fw/core fw/io fw/fixed tests/hw_double emu/dev_display tests/render_fix tests/stub_scene */
 /*
  * test_falsecolor.c -- the false-colour view's parts (firmware/falsecolor.c):
  * the ramp (its ends, luminance rising with E at every step), the legend's

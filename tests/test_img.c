@@ -1,6 +1,6 @@
-/* test-objs: host/img */
+/* test-objs: link/img */
 /*
- * test_img.c -- host/img.c: PNG and PPM written through the callback into
+ * test_img.c -- link/img.c: PNG and PPM written through the callback into
  * memory and to files, read back equal; strides; bad input refused.
  */
 #include <stdarg.h>

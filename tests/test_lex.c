@@ -1,4 +1,4 @@
-/* test-objs: fw/lex fw/io tests/hw_double */
+/* test-objs: fw/lex fw/io tests/hw_double emu/dev_display */
 /*
  * test_lex.c -- the tape tokenizer (firmware/lex.c): tokens, positions,
  * comments, errors, and exact decimal-to-fixed conversion checked against an

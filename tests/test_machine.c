@@ -20,6 +20,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "dev_display.h"
 #include "hw.h"
 #include "machine.h"
 
@@ -63,6 +64,16 @@ static int run(void (*entry)(void))
 {
     struct mach_cfg c = cfg_for(entry);
     return run_cfg(&c);
+}
+
+/* Register reg[ix] of device dev (the register tables: the test sees the
+ * devices as the framework does). */
+static uint64_t reg(const char *dev, const char *r, unsigned ix)
+{
+    uint64_t v = 0;
+    if (mach_examine(M, dev, r, ix, &v) != 0)
+        fail_msg("no register %s.%s[%u]", dev, r, ix);
+    return v;
 }
 
 static int teardown(void **state)
@@ -510,7 +521,7 @@ static void test_machine_clock_counts_events_deterministically(void **state)
     assert_int_equal(seen[1], 3);
     assert_int_equal(seen[3], 7);
     assert_int_equal(seen[4], 10);
-    assert_int_equal(M->clk.events, 10);
+    assert_int_equal(mach_events(M), 10);
     memcpy(first, seen, sizeof first);
     teardown(state);
     memset(seen, 0, sizeof seen);
@@ -526,23 +537,23 @@ static void test_machine_panel_switches_phases_measurements(void **state)
     assert_int_equal(run_cfg(&c), 0);
     assert_int_equal(seen[0], HW_SW_PROBE | HW_SW_NO_SHADOWS);
     assert_int_equal(seen[1], HW_PH_DONE);
-    assert_int_equal(M->pnl.measure[HW_MK_OBJECTS], 3);
-    assert_true(M->pnl.measured & (1u << HW_MK_OBJECTS));
-    assert_false(M->pnl.measured & (1u << HW_MK_FACES));
+    assert_int_equal(reg("PNL", "MEASURE", HW_MK_OBJECTS), 3);
+    assert_true(reg("PNL", "MEASURED", 0) & (1u << HW_MK_OBJECTS));
+    assert_false(reg("PNL", "MEASURED", 0) & (1u << HW_MK_FACES));
     assert_int_equal(mach_heap_peak(M), 123456);
     assert_int_equal(mach_core_peak(M), M->stack_peak + 123456);
-    assert_int_equal(M->pnl.phase_entries[HW_PH_PASS1], 2);
-    assert_int_equal(M->pnl.phase_entries[HW_PH_DONE], 1);
+    assert_int_equal(reg("PNL", "PHASE_ENTRIES", HW_PH_PASS1), 2);
+    assert_int_equal(reg("PNL", "PHASE_ENTRIES", HW_PH_DONE), 1);
     /* READ spans the two measurements: 6 events + the PREPARE write */
-    assert_int_equal(M->pnl.phase_events[HW_PH_READ], 7);
+    assert_int_equal(reg("PNL", "PHASE_EVENTS", HW_PH_READ), 7);
     uint64_t total = 0, ns = 0;
-    for (int p = 0; p < HW_PH_COUNT; p++) {
-        total += M->pnl.phase_events[p];
-        ns += M->pnl.phase_ns[p];
+    for (unsigned p = 0; p < HW_PH_COUNT; p++) {
+        total += reg("PNL", "PHASE_EVENTS", p);
+        ns += reg("PNL", "PHASE_NS", p);
     }
-    assert_int_equal(total, M->clk.events);
+    assert_int_equal(total, mach_events(M));
     assert_true(ns <= M->run_ns);
-    assert_int_equal(dsp_frames(M), 1); /* PASS1 twice: still one frame */
+    assert_int_equal(dpy_frames(M), 1); /* PASS1 twice: still one frame */
 }
 
 static void test_machine_dma_moves_words_in_order(void **state)
@@ -576,7 +587,7 @@ static void svc(void *ctx)
 {
     assert_ptr_equal(ctx, &svc_n);
     if (svc_n < 8)
-        svc_at[svc_n] = M->clk.events;
+        svc_at[svc_n] = mach_events(M);
     svc_n++;
 }
 
@@ -592,7 +603,7 @@ static void test_machine_service_runs_every_n_events(void **state)
     assert_int_equal(svc_at[0], 3);
     assert_int_equal(svc_at[1], 6);
     assert_int_equal(svc_at[2], 9);
-    assert_int_equal(mach_finish(M), 0); /* no serial line linked: nothing to serve */
+    assert_int_equal(mach_finish(M), 0); /* no serial line added: nothing to serve */
 }
 
 static void test_machine_event_limit_is_a_fault(void **state)
@@ -610,7 +621,7 @@ static void test_machine_event_limit_is_a_fault(void **state)
     assert_int_equal(mach_run(M), MACH_EXIT_FAULT);
     assert_int_equal(M->fault, MACH_FAULT_EVENTS);
     assert_non_null(strstr(mach_fault_msg(M), "more than 9 port accesses (--max-events)"));
-    assert_int_equal(M->clk.events, 10);
+    assert_int_equal(mach_events(M), 10);
     assert_int_equal(svc_n, 2);
     fflush(con_f);
     assert_string_equal(con_buf, "x"); /* event 9 was done */
@@ -626,19 +637,20 @@ static void test_machine_register_tables_examine_and_deposit(void **state)
     assert_int_equal(v, 10);
     assert_int_equal(mach_examine(M, "clk", "events", 0, &v), 0);
     assert_int_equal(mach_deposit(M, "DSP", "X", 0, 77), 0);
-    assert_int_equal(M->dsp.x, 77);
+    assert_int_equal(reg("DSP", "X", 0), 77);
     assert_int_equal(mach_deposit(M, "DSP", "WRITES", 0, 1), -1); /* read-only */
     assert_int_equal(mach_examine(M, "DSP", "NOPE", 0, &v), -1);
     assert_int_equal(mach_examine(M, "PNL", "MEASURE", 31, &v), 0);
     assert_int_equal(mach_examine(M, "PNL", "MEASURE", 32, &v), -1);
-    /* every device is in the one list, with a name and a register table */
-    int n = 0;
-    for (const struct mach_dev *const *d = mach_devices; *d; d++, n++) {
-        assert_non_null((*d)->name);
-        assert_non_null((*d)->regs);
-        assert_int_equal((*d)->base % 8, 0);
+    /* every device is in the one list, with a name, a register table and
+     * its state */
+    for (unsigned k = 0; k < M->ndevs; k++) {
+        assert_non_null(M->dev[k]->name);
+        assert_non_null(M->dev[k]->regs);
+        assert_int_equal(M->dev[k]->base % 8, 0);
+        assert_ptr_equal(mach_state(M, M->dev[k]), M->st[k]);
     }
-    assert_int_equal(n, 7);
+    assert_int_equal(M->ndevs, 6); /* the standard ones: CON RDR LPT PNL CLK DSP */
     char *dump;
     size_t len;
     FILE *f = open_memstream(&dump, &len);
@@ -647,6 +659,144 @@ static void test_machine_register_tables_examine_and_deposit(void **state)
     assert_non_null(strstr(dump, "CLK.EVENTS=10\n"));
     assert_non_null(strstr(dump, "DSP.MASK=7\n"));
     free(dump);
+}
+
+/* --- a device added by the front end (as senko-emu adds the serial line) ---- */
+
+#define TST_PORT 0x30
+struct tst {
+    uint16_t last;            /* the last word written */
+    uint32_t outs, dma_words, dma_calls, phases[HW_PH_COUNT];
+    int halted, finished;
+};
+static struct tst *tst_seen; /* the state mach_add_device gave */
+static int tst_closes;
+
+static int tst_out(struct machine *m, void *st, uint16_t port, uint16_t val)
+{
+    struct tst *t = st;
+    (void)m;
+    if (port != TST_PORT)
+        return MST_NXP;
+    t->last = val;
+    t->outs++;
+    return MST_OK;
+}
+
+/* takes a run of 4 words or more whole, counting each word as an event;
+ * shorter ones the machine's word-by-word path serves */
+static uint32_t tst_dma(struct machine *m, void *st, uint16_t port, int out, uint16_t *w,
+                        uint32_t n)
+{
+    struct tst *t = st;
+    t->dma_calls++;
+    if (port != TST_PORT || !out || n < 4)
+        return 0;
+    m->events += n;
+    t->dma_words += n;
+    t->last = w[n - 1];
+    return n;
+}
+
+static void tst_phase(struct machine *m, void *st, uint16_t p)
+{
+    (void)m;
+    ((struct tst *)st)->phases[p]++;
+}
+
+static int tst_halt(struct machine *m, void *st)
+{
+    (void)m;
+    ((struct tst *)st)->halted++;
+    return MST_OK;
+}
+
+static int tst_finish(struct machine *m, void *st)
+{
+    (void)m;
+    ((struct tst *)st)->finished++;
+    return 4;
+}
+
+static void tst_close(struct machine *m, void *st)
+{
+    (void)m;
+    assert_ptr_equal(st, tst_seen);
+    tst_closes++;
+}
+
+static const struct mach_reg tst_regs[] = {
+    MREG(struct tst, "LAST", last, MREG_RO),
+    MREG(struct tst, "OUTS", outs, MREG_RO),
+    MREG_END};
+static const struct mach_dev dev_test = {
+    .name = "TST", .base = TST_PORT, .nports = 8, .regs = tst_regs, .size = sizeof(struct tst),
+    .out = tst_out, .dma = tst_dma, .phase = tst_phase, .halt = tst_halt,
+    .finish = tst_finish, .close = tst_close,
+};
+
+static void e_test_device(void)
+{
+    uint16_t *core = hw_core();
+    uint32_t base = hw_data_base();
+    for (unsigned i = 0; i < 8; i++)
+        core[base + i] = (uint16_t)(100 + i);
+    hw_out(TST_PORT, 7);
+    hw_out(HW_PNL_PHASE, HW_PH_READ);
+    hw_dma(TST_PORT, HW_DMA_OUT, (uint16_t)base, 8);     /* the fast path, whole */
+    hw_dma(TST_PORT, HW_DMA_OUT, (uint16_t)base, 3);     /* word by word */
+    hw_out(HW_PNL_PHASE, HW_PH_PASS1);
+    hw_out(HW_PNL_PHASE, HW_PH_DONE);
+    seen[0] = hw_in(HW_CLK_LO);
+    hw_halt(HW_HALT_OK);
+}
+
+static void test_machine_added_device_hears_phases_and_takes_dma(void **state)
+{
+    (void)state;
+    struct mach_cfg c = cfg_for(e_test_device);
+    char why[128];
+    assert_int_equal(make(&c), 0);
+    struct tst *t = tst_seen = mach_add_device(M, &dev_test, why, sizeof why);
+    assert_non_null(t);
+    assert_ptr_equal(mach_state(M, &dev_test), t);
+    assert_int_equal(mach_run(M), 0);
+    assert_int_equal(t->outs, 1 + 3);                /* one port write, 3 DMA words */
+    assert_int_equal(t->dma_words, 8);
+    assert_int_equal(t->last, 102);
+    assert_int_equal(reg("TST", "OUTS", 0), 4);
+    assert_int_equal(t->phases[HW_PH_READ], 1);
+    assert_int_equal(t->phases[HW_PH_PASS1], 1);
+    assert_int_equal(t->phases[HW_PH_DONE], 1);
+    assert_int_equal(t->phases[HW_PH_BOOT], 0);
+    /* 1 + 1 + 8 + 3 + 1 + 1 port accesses and DMA words, then the clock's read */
+    assert_int_equal(seen[0], 16);
+    assert_int_equal(t->halted, 1);
+    assert_int_equal(mach_finish(M), 4);             /* the worst of the devices' */
+    assert_int_equal(t->finished, 1);
+    /* the display heard of the same phases */
+    assert_int_equal(dpy_frames(M), 1);
+    tst_closes = 0;
+    mach_destroy(M);
+    M = NULL;
+    assert_int_equal(tst_closes, 1);
+}
+
+static void test_machine_added_device_refused(void **state)
+{
+    (void)state;
+    struct mach_cfg c = cfg_for(e_clock);
+    char why[128];
+    static const struct mach_dev on_display = {.name = "BAD", .base = HW_DSP_CSR, .nports = 8};
+    static const struct mach_dev portless = {.name = "NIL"};
+    assert_int_equal(make(&c), 0);
+    assert_null(mach_add_device(M, &on_display, why, sizeof why));
+    assert_string_equal(why, "cannot add device BAD: port 0x0040 is DSP's");
+    while (M->ndevs < MACH_MAX_DEVS)
+        assert_non_null(mach_add_device(M, &portless, why, sizeof why));
+    assert_null(mach_add_device(M, &portless, why, sizeof why));
+    assert_non_null(strstr(why, "room for 16"));
+    assert_int_equal(mach_run(M), 0); /* devices without routines are no trouble */
 }
 
 int main(void)
@@ -671,6 +821,8 @@ int main(void)
         cmocka_unit_test_teardown(test_machine_service_runs_every_n_events, teardown),
         cmocka_unit_test_teardown(test_machine_event_limit_is_a_fault, teardown),
         cmocka_unit_test_teardown(test_machine_register_tables_examine_and_deposit, teardown),
+        cmocka_unit_test_teardown(test_machine_added_device_hears_phases_and_takes_dma, teardown),
+        cmocka_unit_test_teardown(test_machine_added_device_refused, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

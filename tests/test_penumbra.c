@@ -1,4 +1,4 @@
-/* test-objs: fw/penumbra fw/fixed fw/core fw/io tests/hw_double */
+/* test-objs: fw/penumbra fw/fixed fw/core fw/io tests/hw_double emu/dev_display */
 /*
  * test_penumbra.c -- visible parts of a lamp seen from a point (penumbra.c,
  * PAPER.md 3.5.3) against an exact double-precision computation: the set of

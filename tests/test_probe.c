@@ -1,4 +1,4 @@
-/* test-objs: fw/probe fw/shadow fw/volume fw/loops fw/hsr fw/tube fw/display fw/sections fw/penumbra fw/classify fw/view fw/scene fw/lex fw/illum fw/core fw/io fw/fixed tests/hw_double */
+/* test-objs: fw/probe fw/shadow fw/volume fw/loops fw/hsr fw/tube fw/display fw/sections fw/penumbra fw/classify fw/view fw/scene fw/lex fw/illum fw/core fw/io fw/fixed tests/hw_double emu/dev_display */
 /*
  * test_probe.c -- the lux meter (probe.c): probe text in, one E a line out
  * (7 significant digits), against the closed form of PAPER.md 3.5.1 over

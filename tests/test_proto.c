@@ -5,7 +5,7 @@
  * -> proto_rx and back) under loss, corruption, drops and reordering with a
  * fake clock, delivering frames identical to the frame memory.
  */
-/* test-objs: host/proto_crc host/proto_frame host/proto_msg host/proto_line host/proto_rx host/proto_tx */
+/* test-objs: link/proto_crc link/proto_frame link/proto_msg link/proto_line link/proto_rx link/proto_tx */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>

@@ -1,4 +1,4 @@
-/* test-objs: host/ref_scene host/ref_geom host/ref_render host/ref_img host/img */
+/* test-objs: host/ref_scene host/ref_geom host/ref_render host/ref_img link/img */
 /*
  * test_ref.c -- validates the reference renderer (host/ref_*.c) against
  * independent, slower algorithms:

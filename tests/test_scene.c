@@ -1,4 +1,4 @@
-/* test-objs: fw/scene fw/lex fw/core fw/io fw/fixed tests/hw_double */
+/* test-objs: fw/scene fw/lex fw/core fw/io fw/fixed tests/hw_double emu/dev_display */
 /*
  * test_scene.c -- the scene reader (firmware/scene.c): every error SPEC
  * names (message, line:col, exit code 2), defaults, box expansion, planes,

@@ -1,4 +1,4 @@
-/* test-objs: fw/shadow fw/volume fw/loops fw/sections fw/penumbra fw/classify fw/illum fw/view fw/hsr fw/tube fw/display fw/scene fw/lex fw/core fw/io fw/fixed tests/hw_double */
+/* test-objs: fw/shadow fw/volume fw/loops fw/sections fw/penumbra fw/classify fw/illum fw/view fw/hsr fw/tube fw/display fw/scene fw/lex fw/core fw/io fw/fixed tests/hw_double emu/dev_display */
 /*
  * test_shadow.c -- the accelerations of shadow.c (polyhedra, per-face
  * occluder lists, loops and sections) never change the answer: on real

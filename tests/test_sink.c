@@ -3,7 +3,7 @@
  * pixels read back), the progress line (arithmetic, terminal-only drawing),
  * and the window (SDL's dummy video driver: no display needed).
  */
-/* test-objs: host/sink_png host/sink_progress host/sink_window host/img */
+/* test-objs: host/sink_png host/sink_progress host/sink_window link/img */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>

@@ -1,4 +1,4 @@
-/* test-objs: fw/tube fw/hsr fw/scene fw/lex fw/view fw/display fw/fixed fw/core fw/io tests/hw_double host/ref_scene host/ref_geom host/ref_render */
+/* test-objs: fw/tube fw/hsr fw/scene fw/lex fw/view fw/display fw/fixed fw/core fw/io tests/hw_double emu/dev_display host/ref_scene host/ref_geom host/ref_render */
 /*
  * test_tube.c -- the lamps drawn as luminous cylinders (firmware/tube.c,
  * pass 1): on scenes read by the firmware's reader, every pixel's "tube or

@@ -1,11 +1,11 @@
 /*
- * test_usb.c -- the USB transport (host/xport_usb.c) against a mocked
+ * test_usb.c -- the USB transport (link/xport_usb.c) against a mocked
  * libusb.  These machines have no USB bus, so libusb is replaced at its seam
  * by -Wl,--wrap: the mocks return libusb's own codes (LIBUSB_ERROR_*), the
  * call sequence is scripted with will_return, and a small fake bus supplies
  * device and configuration descriptors.
  */
-/* test-objs: host/xport_usb host/xport_spec */
+/* test-objs: link/xport_usb link/xport_spec link/xport link/xport_fd link/xport_attach link/xport_tcp link/xport_unix link/xport_tty */
 /* test-ldflags: -Wl,--wrap=libusb_init,--wrap=libusb_exit,--wrap=libusb_get_device_list,--wrap=libusb_free_device_list,--wrap=libusb_get_device_descriptor,--wrap=libusb_open,--wrap=libusb_close,--wrap=libusb_get_string_descriptor_ascii,--wrap=libusb_get_active_config_descriptor,--wrap=libusb_free_config_descriptor,--wrap=libusb_set_auto_detach_kernel_driver,--wrap=libusb_claim_interface,--wrap=libusb_release_interface,--wrap=libusb_bulk_transfer,--wrap=libusb_clear_halt */
 #include <stdarg.h>
 #include <stddef.h>
@@ -659,25 +659,28 @@ static void test_usb_xport_attach_read_write_unplug(void **state)
     add_dev(0x0403, 0x6001, NULL);
     queue_open_ok();
     char err[256];
-    struct xport *x = xp_usb_attach("usb:0403:6001", 300, err, sizeof err);
+    struct xport *x = xp_attach("usb:0403:6001", 300, err, sizeof err);
     assert_non_null(x);
-    assert_string_equal(x->ops->name, "usb");
-    assert_int_equal(x->fd, -1);               /* nothing to poll: reads time out */
+    assert_string_equal(xp_kind(x), "usb");
+    assert_int_equal(xp_fd(x), -1);            /* nothing to poll: reads time out */
+    assert_int_equal(xp_connected(x), 1);      /* until it fails */
+    assert_int_equal(xp_accept(x, 0), 1);
+    assert_string_equal(xp_path(x), "0403:6001");
     unsigned char buf[8];
     queue_bulk(LIBUSB_ERROR_TIMEOUT, 0, NULL);
-    assert_int_equal(x->ops->read(x, buf, sizeof buf, 0), 0);
+    assert_int_equal(xp_read(x, buf, sizeof buf, 0), 0);
     assert_int_equal(fk_last_timeout, 1);      /* "don't wait" is not libusb's 0 = forever */
     queue_bulk(LIBUSB_ERROR_TIMEOUT, 0, NULL);
     queue_bulk(LIBUSB_ERROR_TIMEOUT, 0, NULL);
     queue_bulk(0, 4, "SNKO");
-    assert_int_equal(x->ops->read(x, buf, sizeof buf, -1), 4);   /* -1: until data */
+    assert_int_equal(xp_read(x, buf, sizeof buf, -1), 4);   /* -1: until data */
     queue_bulk(0, -1, NULL);
-    assert_int_equal(x->ops->write(x, "ack", 3, 100), 3);
+    assert_int_equal(xp_write(x, "ack", 3, 100), 3);
     assert_int_equal(fk_last_timeout, 100);
     queue_bulk(LIBUSB_ERROR_NO_DEVICE, 0, NULL);
-    assert_int_equal(x->ops->read(x, buf, sizeof buf, 10), XP_EOF);
-    assert_non_null(strstr(x->err, "unplugged"));
-    x->ops->close(x);
+    assert_int_equal(xp_read(x, buf, sizeof buf, 10), XP_EOF);
+    assert_non_null(strstr(xp_error(x), "unplugged"));
+    xp_close(x);
     assert_cleaned_up();
     (void)err;
 }
@@ -686,11 +689,11 @@ static void test_usb_xport_attach_failure_message(void **state)
 {
     (void)state;
     char err[256] = "";
-    assert_null(xp_usb_attach("usb:zz", 300, err, sizeof err));
-    assert_non_null(strstr(err, "bad link SPEC"));
+    assert_null(xp_attach("usb:zz", 300, err, sizeof err));
+    assert_non_null(strstr(err, "usb:zz"));              /* the one parser's sentence */
     will_return(__wrap_libusb_init, 0);
     will_return(__wrap_libusb_get_device_list, 0);
-    assert_null(xp_usb_attach("usb", 300, err, sizeof err));
+    assert_null(xp_attach("usb", 300, err, sizeof err));
     assert_non_null(strstr(err, "1209:0001"));
     assert_non_null(strstr(err, "not found"));
     assert_cleaned_up();

@@ -1,4 +1,4 @@
-/* test-objs: fw/view fw/fixed fw/core fw/io tests/hw_double tests/render_fix tests/stub_scene */
+/* test-objs: fw/view fw/fixed fw/core fw/io tests/hw_double emu/dev_display tests/render_fix tests/stub_scene */
 /*
  * test_view.c -- the camera (firmware/view.c) against the SPEC.md picture
  * conventions computed in double precision.

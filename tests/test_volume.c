@@ -1,4 +1,4 @@
-/* test-objs: fw/volume fw/penumbra fw/fixed fw/core fw/io tests/hw_double */
+/* test-objs: fw/volume fw/penumbra fw/fixed fw/core fw/io tests/hw_double emu/dev_display */
 /*
  * test_volume.c -- penumbra and umbra polyhedra (volume.c, PAPER.md 3.4.1):
  * cases A and B, critical vertices, storage, and the polyhedra against the

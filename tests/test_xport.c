@@ -5,7 +5,7 @@
  * (EOF) and coming back, error messages; and a whole frame through the
  * protocol over each.
  */
-/* test-objs: host/xport_fd host/xport_spec host/xport_stdio host/xport_pty host/xport_tty host/xport_tcp host/xport_unix host/proto_crc host/proto_frame host/proto_msg host/proto_line host/proto_rx host/proto_tx */
+/* test-objs: link/xport link/xport_serve link/xport_attach link/xport_fd link/xport_spec link/xport_stdio link/xport_pty link/xport_tty link/xport_tcp link/xport_unix link/xport_usb link/proto_crc link/proto_frame link/proto_msg link/proto_line link/proto_rx link/proto_tx */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>

@@ -1,6 +1,6 @@
-/* test-objs: host/xport_spec */
+/* test-objs: link/xport_spec */
 /*
- * test_xport_spec.c -- the one link SPEC parser (host/xport_spec.c): every
+ * test_xport_spec.c -- the one link SPEC parser (link/xport_spec.c): every
  * form on each side, the TCP port bounds (nothing wraps), path and baud
  * limits, and that every refusal names the SPEC and the accepted form.
  */

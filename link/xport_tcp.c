@@ -3,8 +3,7 @@
  * one; xp_path says which), one host at a time, the next accepted when the
  * current one is dropped.  Attaching: connect within the timeout.  ADDR may
  * be a name, an IPv4 address or an IPv6 one in brackets.  TCP_NODELAY on
- * both ends (packets are small and latency drives the ARQ).  Also the
- * accept/drop/connect helpers the unix transport shares.
+ * both ends (packets are small and latency drives the ARQ).
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -20,60 +19,6 @@
 
 #include "xport_impl.h"
 
-int xpi_sock_accept(struct xport *x, int timeout_ms)
-{
-    if (x->fd >= 0)
-        return 1;
-    short rev;
-    int r = xpi_poll1(x->lfd, POLLIN, timeout_ms, &rev);
-    if (r < 0) {
-        xp_seterr(x, "poll: %s", strerror(errno));
-        return XP_ERR;
-    }
-    if (r == 0)
-        return 0;
-    int fd = accept4(x->lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC);
-    if (fd < 0) {
-        if (errno == EAGAIN || errno == EINTR || errno == ECONNABORTED)
-            return 0;
-        xp_seterr(x, "accept: %s", strerror(errno));
-        return XP_ERR;
-    }
-    int one = 1;
-    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one); /* fails quietly on unix */
-    x->fd = x->wfd = fd;
-    return 1;
-}
-
-void xpi_sock_drop(struct xport *x)
-{
-    if (x->fd >= 0)
-        close(x->fd);
-    x->fd = x->wfd = -1;
-}
-
-int xpi_connect(int fd, const void *sa, unsigned salen, int timeout_ms)
-{
-    if (connect(fd, sa, (socklen_t)salen) == 0)
-        return 0;
-    if (errno != EINPROGRESS && errno != EAGAIN)
-        return -1;
-    short rev;
-    int r = xpi_poll1(fd, POLLOUT, timeout_ms < 0 ? 30000 : timeout_ms, &rev);
-    if (r <= 0) {
-        errno = r == 0 ? ETIMEDOUT : errno;
-        return -1;
-    }
-    int e = 0;
-    socklen_t el = sizeof e;
-    getsockopt(fd, SOL_SOCKET, SO_ERROR, &e, &el);
-    if (e) {
-        errno = e;
-        return -1;
-    }
-    return 0;
-}
-
 static void sock_close(struct xport *x)
 {
     xpi_sock_drop(x);
@@ -83,10 +28,12 @@ static void sock_close(struct xport *x)
 }
 
 static const struct xport_ops tcp_serve_ops = {
-    "tcp", xpi_fd_read, xpi_fd_write, xpi_sock_accept, xpi_sock_drop, sock_close,
+    .name = "tcp", .read = xpi_fd_read, .write = xpi_fd_write, .accept = xpi_sock_accept,
+    .drop = xpi_sock_drop, .close = sock_close,
 };
 static const struct xport_ops tcp_attach_ops = {
-    "tcp", xpi_fd_read, xpi_fd_write, NULL, xpi_sock_drop, sock_close,
+    .name = "tcp", .read = xpi_fd_read, .write = xpi_fd_write, .drop = xpi_sock_drop,
+    .close = sock_close,
 };
 
 /* "ADDR:PORT" as given, for messages (IPv6 in brackets) */

@@ -43,7 +43,8 @@ static void tty_close(struct xport *x)
 }
 
 static const struct xport_ops tty_ops = {
-    "tty", xpi_fd_read, xpi_fd_write, NULL, tty_drop, tty_close,
+    .name = "tty", .read = xpi_fd_read, .write = xpi_fd_write, .drop = tty_drop,
+    .close = tty_close,
 };
 
 struct xport *xpi_tty_open(const char *path, long baud, char *err, size_t errlen)

@@ -3,8 +3,8 @@
  * for both ends of a link.  senko-emu (the serving side) and senko-host (the
  * attaching side) call it while they read their command lines, so that a
  * malformed SPEC is a usage error (exit 1) at once, before anything is
- * opened; xp_serve and xp_attach (xport_fd.c) take its result, and
- * usb_parse_spec (xport_usb.c) is a wrapper of it.
+ * opened; xp_serve and xp_attach (xport_serve.c, xport_attach.c) take its
+ * result, and usb_parse_spec (xport_usb.c) is a wrapper of it.
  *
  * Self-contained: no I/O, no sockets, no libusb; it only checks syntax and
  * ranges.  What only the system can tell (a host name that does not

@@ -17,12 +17,6 @@
 
 #include "xport_impl.h"
 
-int xpi_set_nonblock(int fd)
-{
-    int fl = fcntl(fd, F_GETFL);
-    return fl < 0 ? -1 : fcntl(fd, F_SETFL, fl | O_NONBLOCK);
-}
-
 static void stdio_drop(struct xport *x)
 {
     x->fd = x->wfd = -1; /* stdio cannot come back */
@@ -34,7 +28,8 @@ static void stdio_close(struct xport *x)
 }
 
 static const struct xport_ops stdio_ops = {
-    "stdio", xpi_fd_read, xpi_fd_write, NULL, stdio_drop, stdio_close,
+    .name = "stdio", .read = xpi_fd_read, .write = xpi_fd_write, .drop = stdio_drop,
+    .close = stdio_close,
 };
 
 struct xport *xpi_stdio_serve(char *err, size_t errlen)
@@ -75,6 +70,11 @@ int xp_child_status(struct xport *x, int timeout_ms)
     }
 }
 
+int xp_child_signal(struct xport *x, int sig)
+{
+    return x->child > 0 ? kill(x->child, sig) : -1;
+}
+
 static void spawn_drop(struct xport *x)
 {
     if (x->fd >= 0)
@@ -98,7 +98,8 @@ static void spawn_close(struct xport *x)
 }
 
 static const struct xport_ops spawn_ops = {
-    "stdio", xpi_fd_read, xpi_fd_write, NULL, spawn_drop, spawn_close,
+    .name = "stdio", .read = xpi_fd_read, .write = xpi_fd_write, .drop = spawn_drop,
+    .close = spawn_close,
 };
 
 struct xport *xp_spawn(char *const argv[], char *err, size_t errlen)

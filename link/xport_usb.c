@@ -22,8 +22,7 @@
 #include <libusb.h>
 
 #include "usb.h"
-#include "xport.h"
-#include "xport_spec.h"
+#include "xport_impl.h"
 
 struct usb_link {
     libusb_context *ctx;
@@ -361,7 +360,7 @@ void usb_close(struct usb_link *u)
     free(u);
 }
 
-/* ---- the xport face (xport.h) ------------------------------------------------ */
+/* ---- the xport face (xport.h, xport_impl.h) ------------------------------------------------ */
 
 /* XP_EOF for an unplugged device (the peer went away; x->err says so),
  * XP_ERR for the rest, with usb_explain's sentence in x->err. */
@@ -405,25 +404,28 @@ static void xpu_close(struct xport *x)
     free(x);
 }
 
+/* attached until it fails (the device has no fd to watch) */
+static int xpu_connected(const struct xport *x)
+{
+    (void)x;
+    return 1;
+}
+
 static const struct xport_ops xpu_ops = {
-    .name = "usb", .read = xpu_read, .write = xpu_write, .close = xpu_close,
+    .name = "usb", .read = xpu_read, .write = xpu_write, .connected = xpu_connected,
+    .close = xpu_close,
 };
 
-struct xport *xp_usb_attach(const char *arg, int timeout_ms, char *err, size_t errlen)
+struct xport *xpi_usb_attach(const struct xps *s, int timeout_ms, char *err, size_t errlen)
 {
-    char spec[128];
-    if (!arg || !*arg)
-        snprintf(spec, sizeof spec, "usb");
-    else if (strncmp(arg, "usb", 3) == 0)
-        snprintf(spec, sizeof spec, "%s", arg);
-    else
-        snprintf(spec, sizeof spec, "usb:%s", arg);
     struct usb_id id;
-    if (usb_parse_spec(spec, &id, err, errlen) < 0)
-        return NULL;
-    struct xport *x = calloc(1, sizeof *x);
+    memset(&id, 0, sizeof id);
+    id.vid = s->vid;
+    id.pid = s->pid;
+    snprintf(id.serial, sizeof id.serial, "%s", s->serial);
+    struct xport *x = xpi_new(&xpu_ops);
     if (!x) {
-        snprintf(err, errlen, "%s: out of memory", spec);
+        snprintf(err, errlen, "usb: out of memory");
         return NULL;
     }
     struct usb_link *u = NULL;
@@ -431,9 +433,6 @@ struct xport *xp_usb_attach(const char *arg, int timeout_ms, char *err, size_t e
         free(x);
         return NULL;
     }
-    x->ops = &xpu_ops;
-    x->fd = x->wfd = x->lfd = -1;
-    x->child_status = -1;
     x->priv = u;
     snprintf(x->path, sizeof x->path, "%04x:%04x", id.vid, id.pid);
     return x;

@@ -23,7 +23,7 @@ static int pty_live(struct xport *x)
     return !(r > 0 && (rev & POLLHUP)); /* HUP: no slave (pending bytes are lost) */
 }
 
-int xpi_pty_accept(struct xport *x, int timeout_ms)
+static int pty_accept(struct xport *x, int timeout_ms)
 {
     uint64_t end = xpi_now_ms() + (uint64_t)(timeout_ms < 0 ? 0 : timeout_ms);
     for (;;) {
@@ -36,6 +36,16 @@ int xpi_pty_accept(struct xport *x, int timeout_ms)
             return 0;
         xpi_sleep_ms(10);
     }
+}
+
+/* No slave: gone -- but not while its last bytes (an ACK, BYE) wait to be
+ * read: they say whether it left holding the final frame. */
+static int pty_connected(const struct xport *x)
+{
+    short rev;
+    if (x->fd < 0)
+        return 0;
+    return !(xpi_poll1(x->fd, POLLIN, 0, &rev) > 0 && (rev & POLLHUP) && !(rev & POLLIN));
 }
 
 static long pty_read(struct xport *x, void *buf, size_t n, int timeout_ms)
@@ -59,7 +69,8 @@ static void pty_close(struct xport *x)
 }
 
 static const struct xport_ops pty_ops = {
-    "pty", pty_read, xpi_fd_write, xpi_pty_accept, pty_drop, pty_close,
+    .name = "pty", .read = pty_read, .write = xpi_fd_write, .accept = pty_accept,
+    .connected = pty_connected, .drop = pty_drop, .close = pty_close,
 };
 
 struct xport *xpi_pty_serve(char *err, size_t errlen)

@@ -25,10 +25,12 @@ static void unix_close(struct xport *x)
 }
 
 static const struct xport_ops unix_serve_ops = {
-    "unix", xpi_fd_read, xpi_fd_write, xpi_sock_accept, xpi_sock_drop, unix_close,
+    .name = "unix", .read = xpi_fd_read, .write = xpi_fd_write, .accept = xpi_sock_accept,
+    .drop = xpi_sock_drop, .close = unix_close,
 };
 static const struct xport_ops unix_attach_ops = {
-    "unix", xpi_fd_read, xpi_fd_write, NULL, xpi_sock_drop, unix_close,
+    .name = "unix", .read = xpi_fd_read, .write = xpi_fd_write, .drop = xpi_sock_drop,
+    .close = unix_close,
 };
 
 static int unix_addr(const char *path, struct sockaddr_un *sa, char *err, size_t errlen)

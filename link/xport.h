@@ -1,8 +1,9 @@
 /*
- * xport.h -- byte-stream transports for the senko link (host/xport_*.c).
+ * xport.h -- byte-stream transports for the senko link (link/xport_*.c).
  *
  * A transport moves bytes, nothing else: no framing, no protocol (that is
- * proto.h).  Both ends use the same object:
+ * proto.h).  Both ends use the same object, which is opaque: its state is
+ * the transport's own (link/xport_impl.h), reached through these calls.
  *
  *   machine (serving side, emu/dev_serial.c):
  *       x = xp_serve("tcp:127.0.0.1:5000", err, sizeof err);
@@ -17,7 +18,7 @@
  *       xp_read / xp_write as above; xp_close(x) (waits for a spawned child,
  *       see xp_child_status).
  *
- * SPECs (docs/protocol.md, SPEC.md):
+ * SPECs (docs/protocol.md, SPEC.md; parsed by xport_spec.h, the one parser):
  *   stdio            serve: fds 0/1.  attach: not valid (use xp_spawn).
  *   pty              serve: create a pty; xp_path() is the slave path to
  *                    give the host (the caller prints it).
@@ -28,7 +29,7 @@
  *                    socket file is replaced).  attach: connect.
  *   tty:PATH[@BAUD]  both: open a serial device, termios raw 8N1, no flow
  *                    control, BAUD (default 115200) set on the line.
- *   usb[:VID:PID]    attach only: host/xport_usb.c (xp_usb_attach).
+ *   usb[:VID:PID]    attach only: link/xport_usb.c (libusb; usb.h).
  *
  * Return conventions: xp_read/xp_write return bytes moved (> 0), 0 when the
  * timeout passed with nothing moved, XP_EOF when the peer went away (EOF,
@@ -41,55 +42,23 @@
 #define SENKO_XPORT_H
 
 #include <stddef.h>
-#include <sys/types.h>
 
 #define XP_EOF (-1)
 #define XP_ERR (-2)
 
 struct xport;
 
-/* A transport's implementation (one table per kind; xport_usb.c defines
- * its own).  Every member may be NULL except read, write and close. */
-struct xport_ops {
-    const char *name;                                     /* "tcp", "usb"... */
-    long (*read)(struct xport *x, void *buf, size_t n, int timeout_ms);
-    long (*write)(struct xport *x, const void *buf, size_t n, int timeout_ms);
-    int (*accept)(struct xport *x, int timeout_ms);       /* serving side */
-    void (*drop)(struct xport *x);                        /* forget the peer */
-    void (*close)(struct xport *x);                       /* free everything */
-};
-
-/* The common part of every transport.  Implementations may allocate a
- * larger struct with this first, or hang their state on `priv`. */
-struct xport {
-    const struct xport_ops *ops;
-    int fd;            /* data fd (-1: no peer yet / none, e.g. usb) */
-    int wfd;           /* fd written (== fd except stdio / spawn) */
-    int lfd;           /* listening fd, -1 if not a listening kind */
-    int listening;     /* 1: tcp/unix/pty serving side (peers come and go) */
-    pid_t child;       /* xp_spawn: the child's pid, else 0 */
-    int child_status;  /* its wait status once reaped, else -1 */
-    void *priv;        /* implementation's own state */
-    char path[256];    /* pty slave path, "ADDR:PORT" listened on, socket path */
-    char err[256];     /* last error message */
-};
-
-/* Serving side (the machine): open SPEC.  NULL on failure, with a message
- * in err (e.g. "tcp:1.2.3.4:99: bind: Address in use"). */
+/* Serving side (the machine): open SPEC (xport_serve.c).  NULL on failure,
+ * with a message in err (e.g. "tcp:1.2.3.4:99: bind: Address in use"). */
 struct xport *xp_serve(const char *spec, char *err, size_t errlen);
 
-/* Attaching side (the host): open SPEC, connecting within timeout_ms
- * (-1: the OS default).  NULL on failure, with a message in err. */
+/* Attaching side (the host): open SPEC, connecting within timeout_ms (-1:
+ * the OS default) (xport_attach.c).  NULL on failure, with a message in err. */
 struct xport *xp_attach(const char *spec, int timeout_ms, char *err, size_t errlen);
 
 /* Attaching side: start argv[0] with argv (PATH searched) with its stdin and
  * stdout on our pipes; its stderr is ours.  The link is its stdio. */
 struct xport *xp_spawn(char *const argv[], char *err, size_t errlen);
-
-/* Implemented in host/xport_usb.c (host-application engineer).  Declared
- * weak: when it is not linked in, xp_attach("usb...") says so. */
-struct xport *xp_usb_attach(const char *arg, int timeout_ms, char *err, size_t errlen)
-    __attribute__((weak));
 
 /* Serving side: wait up to timeout_ms for a host.  1 attached (or already
  * attached, or a kind that is always attached: stdio, tty), 0 timeout,
@@ -98,6 +67,11 @@ int xp_accept(struct xport *x, int timeout_ms);
 
 /* 1 when a peer is attached (bytes can flow), else 0. */
 int xp_connected(const struct xport *x);
+
+/* 1 for a serving kind whose peers come and go (tcp, unix, pty): after a
+ * peer leaves, xp_accept waits for the next.  0 for a line that is over
+ * when its peer goes (stdio, tty, an attaching side). */
+int xp_listening(const struct xport *x);
 
 long xp_read(struct xport *x, void *buf, size_t n, int timeout_ms);
 
@@ -114,18 +88,24 @@ void xp_drop(struct xport *x);
 void xp_close(struct xport *x);
 
 /* For a spawned machine: wait up to timeout_ms for it to exit and return
- * its exit code (0..255), 128+signal if killed, or -1 if still running. */
+ * its exit code (0..255), 128+signal if killed, or -1 if still running
+ * (or not a spawned machine). */
 int xp_child_status(struct xport *x, int timeout_ms);
+
+/* For a spawned machine still running: send it signal sig.  0, or -1 when
+ * there is no such child (not spawned, or already reaped). */
+int xp_child_signal(struct xport *x, int sig);
 
 /* The fd to poll() for readability, or -1 (usb, or no peer). */
 int xp_fd(const struct xport *x);
+
+/* The transport's kind, as SPECs name it: "stdio", "pty", "tcp", "unix",
+ * "tty", "usb". */
+const char *xp_kind(const struct xport *x);
 
 /* pty: slave path; tcp: "ADDR:PORT" actually bound; unix: socket path. */
 const char *xp_path(const struct xport *x);
 
 const char *xp_error(const struct xport *x);
-
-/* Helpers for implementations (xport_usb.c too): printf into x->err. */
-void xp_seterr(struct xport *x, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
 #endif

@@ -1,24 +1,28 @@
 /*
- * xport_fd.c -- what every fd-based transport shares: SPEC dispatch
- * (xp_serve, xp_attach; the SPEC parsed by xport_spec.c), the read/write/poll loop, and the common entry
- * points.  Invariants: no call blocks past its timeout (fds are polled
+ * xport_fd.c -- the helpers the transports share (xport_impl.h): a new
+ * transport, its error message, the clock, the read/write/poll loop on fds,
+ * and the socket accept/drop/connect of tcp and unix.  It names no
+ * transport.  Invariants: no call blocks past its timeout (fds are polled
  * before every read and write, and written in chunks the kernel takes at
  * once); SIGPIPE is ignored, so a vanished peer is XP_EOF, never a signal.
  */
 #include <errno.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
-#include "xport.h"
 #include "xport_impl.h"
 
-void xp_seterr(struct xport *x, const char *fmt, ...)
+void xpi_seterr(struct xport *x, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -86,7 +90,7 @@ long xpi_fd_read(struct xport *x, void *buf, size_t n, int timeout_ms)
     short rev;
     int r = xpi_poll1(x->fd, POLLIN, timeout_ms, &rev);
     if (r < 0) {
-        xp_seterr(x, "poll: %s", strerror(errno));
+        xpi_seterr(x, "poll: %s", strerror(errno));
         return XP_ERR;
     }
     if (r == 0)
@@ -105,7 +109,7 @@ long xpi_fd_read(struct xport *x, void *buf, size_t n, int timeout_ms)
             return 0;
         if (errno == EIO || errno == ECONNRESET || errno == EPIPE || errno == ENOTCONN)
             return XP_EOF;
-        xp_seterr(x, "read: %s", strerror(errno));
+        xpi_seterr(x, "read: %s", strerror(errno));
         return XP_ERR;
     }
 }
@@ -121,7 +125,7 @@ long xpi_fd_write(struct xport *x, const void *buf, size_t n, int timeout_ms)
         short rev;
         int r = xpi_poll1(x->wfd, POLLOUT, left_ms(end, timeout_ms), &rev);
         if (r < 0) {
-            xp_seterr(x, "poll: %s", strerror(errno));
+            xpi_seterr(x, "poll: %s", strerror(errno));
             return XP_ERR;
         }
         if (r == 0)
@@ -144,109 +148,70 @@ long xpi_fd_write(struct xport *x, const void *buf, size_t n, int timeout_ms)
         }
         if (k < 0 && (errno == EPIPE || errno == ECONNRESET || errno == EIO || errno == ENOTCONN))
             return done ? (long)done : XP_EOF;
-        xp_seterr(x, "write: %s", k < 0 ? strerror(errno) : "wrote nothing");
+        xpi_seterr(x, "write: %s", k < 0 ? strerror(errno) : "wrote nothing");
         return XP_ERR;
     }
     return (long)done;
 }
 
-/* ---- the public entry points ------------------------------------------- */
-
-struct xport *xp_serve(const char *spec, char *err, size_t errlen)
+int xpi_set_nonblock(int fd)
 {
-    struct xps s;
-    if (xps_parse(spec, XPS_SERVE, &s, err, errlen) < 0)
-        return NULL;
-    switch (s.kind) {
-    case XPS_STDIO: return xpi_stdio_serve(err, errlen);
-    case XPS_PTY: return xpi_pty_serve(err, errlen);
-    case XPS_TCP: return xpi_tcp_serve(&s, err, errlen);
-    case XPS_UNIX: return xpi_unix_serve(s.path, err, errlen);
-    default: return xpi_tty_open(s.path, s.baud, err, errlen);
-    }
+    int fl = fcntl(fd, F_GETFL);
+    return fl < 0 ? -1 : fcntl(fd, F_SETFL, fl | O_NONBLOCK);
 }
 
-struct xport *xp_attach(const char *spec, int timeout_ms, char *err, size_t errlen)
-{
-    struct xps s;
-    if (xps_parse(spec, XPS_ATTACH, &s, err, errlen) < 0)
-        return NULL;
-    switch (s.kind) {
-    case XPS_TCP: return xpi_tcp_attach(&s, timeout_ms, err, errlen);
-    case XPS_UNIX: return xpi_unix_attach(s.path, timeout_ms, err, errlen);
-    case XPS_USB:
-        if (xp_usb_attach)
-            return xp_usb_attach(spec, timeout_ms, err, errlen);
-        if (err && errlen)
-            snprintf(err, errlen, "%s: this build has no USB transport", spec);
-        return NULL;
-    case XPS_PTY: return xpi_tty_open(s.path, XPS_BAUD_DEFAULT, err, errlen);
-    default: return xpi_tty_open(s.path, s.baud, err, errlen);
-    }
-}
+/* ---- listening sockets (tcp, unix) ---------------------------------------- */
 
-/* Kinds without fds (usb) are attached until they fail. */
-static int fd_based(const struct xport *x)
+int xpi_sock_accept(struct xport *x, int timeout_ms)
 {
-    return !x->ops->name || strcmp(x->ops->name, "usb") != 0;
-}
-
-int xp_accept(struct xport *x, int timeout_ms)
-{
-    if (!x->ops->accept)
-        return x->fd >= 0 || !fd_based(x) ? 1 : XP_ERR;
-    return x->ops->accept(x, timeout_ms);
-}
-
-int xp_connected(const struct xport *x)
-{
-    if (!fd_based(x))
+    if (x->fd >= 0)
         return 1;
-    if (x->fd < 0)
-        return 0;
-    if (x->ops->accept == xpi_pty_accept) {
-        /* no slave: gone -- but not while its last bytes (an ACK, BYE) wait
-         * to be read: they say whether it left holding the final frame */
-        short rev;
-        if (xpi_poll1(x->fd, POLLIN, 0, &rev) > 0 && (rev & POLLHUP) && !(rev & POLLIN))
-            return 0;
+    short rev;
+    int r = xpi_poll1(x->lfd, POLLIN, timeout_ms, &rev);
+    if (r < 0) {
+        xpi_seterr(x, "poll: %s", strerror(errno));
+        return XP_ERR;
     }
+    if (r == 0)
+        return 0;
+    int fd = accept4(x->lfd, NULL, NULL, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0) {
+        if (errno == EAGAIN || errno == EINTR || errno == ECONNABORTED)
+            return 0;
+        xpi_seterr(x, "accept: %s", strerror(errno));
+        return XP_ERR;
+    }
+    int one = 1;
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one); /* fails quietly on unix */
+    x->fd = x->wfd = fd;
     return 1;
 }
 
-long xp_read(struct xport *x, void *buf, size_t n, int timeout_ms)
+void xpi_sock_drop(struct xport *x)
 {
-    return x->ops->read(x, buf, n, timeout_ms);
+    if (x->fd >= 0)
+        close(x->fd);
+    x->fd = x->wfd = -1;
 }
 
-long xp_write(struct xport *x, const void *buf, size_t n, int timeout_ms)
+int xpi_connect(int fd, const void *sa, unsigned salen, int timeout_ms)
 {
-    return x->ops->write(x, buf, n, timeout_ms);
-}
-
-void xp_drop(struct xport *x)
-{
-    if (x->ops->drop)
-        x->ops->drop(x);
-}
-
-void xp_close(struct xport *x)
-{
-    if (x)
-        x->ops->close(x);
-}
-
-int xp_fd(const struct xport *x)
-{
-    return fd_based(x) ? x->fd : -1;
-}
-
-const char *xp_path(const struct xport *x)
-{
-    return x->path;
-}
-
-const char *xp_error(const struct xport *x)
-{
-    return x->err;
+    if (connect(fd, sa, (socklen_t)salen) == 0)
+        return 0;
+    if (errno != EINPROGRESS && errno != EAGAIN)
+        return -1;
+    short rev;
+    int r = xpi_poll1(fd, POLLOUT, timeout_ms < 0 ? 30000 : timeout_ms, &rev);
+    if (r <= 0) {
+        errno = r == 0 ? ETIMEDOUT : errno;
+        return -1;
+    }
+    int e = 0;
+    socklen_t el = sizeof e;
+    getsockopt(fd, SOL_SOCKET, SO_ERROR, &e, &el);
+    if (e) {
+        errno = e;
+        return -1;
+    }
+    return 0;
 }

@@ -1,9 +1,9 @@
 /*
  * usb.h -- the link over USB: a vendor-specific interface with one bulk IN
  * and one bulk OUT endpoint (docs/usb.md), driven through libusb-1.0.
- * Implemented in host/xport_usb.c; used by the `usb[:VID:PID[:SERIAL]]` link
- * SPEC of senko-host, and by tests/test_usb.c through -Wl,--wrap mocks of
- * libusb (the only seam).
+ * Implemented in link/xport_usb.c; it is the transport of the
+ * `usb[:VID:PID[:SERIAL]]` link SPEC (xp_attach), and tests/test_usb.c
+ * drives it through -Wl,--wrap mocks of libusb (the only seam).
  *
  * Every call that can fail returns 0 (or a byte count) or a negative libusb
  * error code (LIBUSB_ERROR_*), and writes one sentence saying what went wrong
