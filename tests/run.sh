@@ -2,7 +2,10 @@
 # run.sh -- runs every test binary and end-to-end check, and ends with one
 # line summing them all: "N passed, N failed".
 # Each cmocka binary reports on stderr; each tests/e2e_*.sh prints its own
-# "NAME: N passed, N failed" line.
+# "NAME: N passed, N failed" line.  Only tests whose source is in the tree
+# run (a binary left in BUILD by a test since deleted does not), each under
+# a timeout (TEST_TIMEOUT seconds, default 900): one that is not built, or
+# that runs out of time, counts as failed.
 set -u
 B=${BUILD:-build}
 export BUILD=$B
@@ -15,11 +18,16 @@ add() { total_pass=$((total_pass + $1)); total_fail=$((total_fail + $2)); }
 export SENKO_CPU=${SENKO_CPU:-host}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-for t in "$B"/san/test_*; do
-    [ -x "$t" ] || continue
-    n=$(basename "$t")
-    "$t" >"$LOG/$n.out" 2>"$LOG/$n.err"
+TO=${TEST_TIMEOUT:-900}
+for src in tests/test_*.c; do
+    n=$(basename "$src" .c)
+    t=$B/san/$n
+    if [ ! -x "$t" ]; then
+        echo "$n: 0 passed, 1 failed"; echo "---- $n: $t is not built ----"; add 0 1; continue
+    fi
+    timeout -k 10 "$TO" "$t" >"$LOG/$n.out" 2>"$LOG/$n.err"
     rc=$?
+    [ "$rc" = 124 ] && echo "$n: timed out after $TO s" >>"$LOG/$n.err"
     p=$(sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' "$LOG/$n.err" "$LOG/$n.out" | head -1)
     f=$(sed -n 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p' "$LOG/$n.err" "$LOG/$n.out" | head -1)
     p=${p:-0}; f=${f:-0}
@@ -28,11 +36,12 @@ for t in "$B"/san/test_*; do
     [ "$f" != 0 ] && { echo "---- $n ----"; tail -40 "$LOG/$n.err"; tail -20 "$LOG/$n.out"; }
     add "$p" "$f"
 done
-for e in tests/check_firmware.sh tests/e2e_*.sh; do
+for e in tests/check_firmware.sh tests/check_deps.sh tests/e2e_*.sh; do
     [ -f "$e" ] || continue
     n=$(basename "$e" .sh)
-    sh "$e" "$B" >"$LOG/$n.out" 2>"$LOG/$n.err"
+    timeout -k 10 "$TO" sh "$e" "$B" >"$LOG/$n.out" 2>"$LOG/$n.err"
     rc=$?
+    [ "$rc" = 124 ] && echo "$n: timed out after $TO s" >>"$LOG/$n.err"
     line=$(grep -E '[0-9]+ passed, [0-9]+ failed' "$LOG/$n.out" | tail -1)
     p=$(echo "$line" | sed -n 's/.*\b\([0-9][0-9]*\) passed.*/\1/p'); p=${p:-0}
     f=$(echo "$line" | sed -n 's/.* \([0-9][0-9]*\) failed.*/\1/p'); f=${f:-0}
