@@ -333,7 +333,7 @@ if command -v pgrep >/dev/null 2>&1; then
         else ok "stdio host killed mid-frame: the machine exited by itself in $((n / 10)).$((n % 10)) s"; fi
     fi
 else
-    echo "skip: pgrep not installed; the orphaned-machine case did not run"
+    ko "pgrep is not installed (procps): the orphaned-machine case cannot run"
 fi
 
 # ---- faults -------------------------------------------------------------------------

@@ -4,7 +4,8 @@
 # frame is verified its pixels are exactly the machine's frame memory (a
 # screenshot of the root window with xwd, decoded, the window found in it
 # and compared pixel for pixel with the machine's own -o output).
-# Skips cleanly, with a line saying why, when Xvfb or xwd is not installed.
+# Fails, with a line saying why, when Xvfb or xwd is not installed (tools/deps.sh
+# lists them among the test packages).
 # Last line: "e2e_window: N passed, M failed"; exit status 1 on failure.
 set -u
 B=${1:-build}
@@ -35,7 +36,7 @@ show() { [ -f "$1" ] && tail -8 "$1" | sed 's/^/     | /'; }
 
 for tool in Xvfb xwd python3; do
     if ! command -v "$tool" >/dev/null 2>&1; then
-        echo "skip: $tool is not installed (apt-get install xvfb x11-apps); the window test did not run"
+        ko "$tool is not installed (apt-get install xvfb x11-apps): the window test cannot run"
         finish
     fi
 done
@@ -49,7 +50,7 @@ XPID=$!
 n=0
 while [ ! -s "$T/display" ] && [ "$n" -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
 if [ ! -s "$T/display" ]; then
-    echo "skip: Xvfb did not start: $(tail -1 "$T/xvfb.err")"
+    ko "Xvfb did not start: $(tail -1 "$T/xvfb.err")"
     finish
 fi
 export DISPLAY=":$(cat "$T/display")"

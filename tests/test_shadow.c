@@ -260,10 +260,8 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
 static void t_scene_file(const char *path, int per_face)
 {
     char *text = t_slurp(path);
-    if (!text) {
-        fprintf(stderr, "%s: not found, skipped\n", path);
-        return;
-    }
+    if (!text)
+        fail_msg("%s: not found (the tests run from the source tree's top)", path);
     int rc = t_load_text(path, text);
     free(text);
     assert_int_equal(rc, -1);
@@ -412,10 +410,8 @@ static void test_shadow_lit_until_is_conservative(void **state)
                                    "scenes/fig7d.scn", "scenes/fig7e.scn", "scenes/office30.scn"};
     for (unsigned k = 0; k < sizeof scenes / sizeof scenes[0]; k++) {
         char *text = t_slurp(scenes[k]);
-        if (!text) {
-            fprintf(stderr, "%s: not found, skipped\n", scenes[k]);
-            continue;
-        }
+        if (!text)
+            fail_msg("%s: not found (the tests run from the source tree's top)", scenes[k]);
         int rc = t_load_text(scenes[k], text);
         free(text);
         assert_int_equal(rc, -1);

@@ -275,8 +275,7 @@ static void test_sink_window_shows_lines_as_they_arrive(void **state)
     char err[256];
     struct sink *s = sink_window_new(0, err, sizeof err);
     if (!s) {
-        print_message("SDL dummy video unavailable: %s\n", err);
-        skip();
+        fail_msg("SDL's dummy video driver is unavailable: %s", err);
     }
     uint8_t *fb = test_frame(6), *snap = malloc(SINK_H * SINK_STRIDE);
     s->frame_begin(s, 1);
