@@ -1,7 +1,8 @@
 /*
  * render_fix.h -- test fixture for the renderer's tests (test_view,
- * test_hsr, test_classify, test_shade): builds a scene straight into core
- * in the layout of firmware/scene.h (no reader needed), and gives the
+ * test_hsr, test_classify, test_shade, test_falsecolor): writes a scene
+ * described in C as scene text (docs/scene.md) and reads it with the real
+ * reader (firmware/scene.c: the one set of scene accessors), and gives the
  * SPEC.md camera in double precision for reference computations.
  */
 #ifndef SENKO_RENDER_FIX_H
@@ -39,8 +40,12 @@ void rf_defaults(struct rf_scene *s);
  * seen from outside. */
 void rf_box(struct rf_obj *o, double x0, double y0, double z0, double x1, double y1, double z1);
 
-/* core_init fw on the hw_double machine (hwd_reset it first), build s
- * into core (fw->scene), then vw_setup.  Run it inside hwd_run. */
+/* core_init fw on the hw_double machine (hwd_reset it first), write s as
+ * scene text on tape unit 0, read it (scn_read: fw->scene), then vw_setup.
+ * Run it inside hwd_run; a scene the reader refuses halts (code 2) with
+ * the reader's message in hwd_console().  Objects are polyhedra with s's
+ * vertices and faces in order (faces clockwise seen from outside); lamps
+ * have diameter 0 (the tube is not drawn). */
 void rf_build(struct fw *fw, const struct rf_scene *s);
 
 /* The SPEC camera in double: unit f, r, u and s = tan(fov/2) from the

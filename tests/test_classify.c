@@ -1,4 +1,4 @@
-/* test-objs: fw/classify fw/illum fw/view fw/fixed fw/core fw/io tests/hw_double emu/dev_display tests/render_fix tests/stub_scene */
+/* test-objs: fw/classify fw/illum fw/view fw/fixed fw/core fw/io tests/hw_double emu/dev_display tests/render_fix fw/scene fw/lex */
 /*
  * test_classify.c -- face classes against lamps (firmware/classify.c,
  * PAPER.md 3.3) against the same computation in double precision: classes

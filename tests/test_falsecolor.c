@@ -1,4 +1,4 @@
-/* test-objs: fw/falsecolor fw/view fw/core fw/io fw/fixed tests/hw_double emu/dev_display tests/render_fix tests/stub_scene */
+/* test-objs: fw/falsecolor fw/view fw/core fw/io fw/fixed tests/hw_double emu/dev_display tests/render_fix fw/scene fw/lex */
 /*
  * test_falsecolor.c -- the false-colour view's parts (firmware/falsecolor.c):
  * the ramp (its ends, luminance rising with E at every step), the legend's
@@ -103,6 +103,7 @@ static void setup_fc(void *arg)
 static int start(uint16_t scale_lux, uint16_t lines)
 {
     rf_defaults(&S);
+    S.eye[1] = -10; /* a camera the reader takes (eye != look) */
     S.exposure = 400;
     hwd_reset(49152, 4096);
     hwd_set_dial(HW_DIAL_FC_SCALE_HI, scale_lux);

@@ -1,4 +1,4 @@
-/* test-objs: fw/hsr fw/tube fw/view fw/display fw/fixed fw/core fw/io tests/hw_double emu/dev_display tests/render_fix tests/stub_scene */
+/* test-objs: fw/hsr fw/tube fw/view fw/display fw/fixed fw/core fw/io tests/hw_double emu/dev_display tests/render_fix fw/scene fw/lex */
 /*
  * test_hsr.c -- pass 1 (firmware/hsr.c) on the hw_double machine: every
  * pixel's face number in frame memory against a double-precision ray cast

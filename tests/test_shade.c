@@ -1,4 +1,4 @@
-/* test-objs: fw/shade fw/falsecolor fw/hsr fw/tube fw/classify fw/illum fw/view fw/display fw/fixed fw/core fw/io tests/stub_shadow tests/hw_double emu/dev_display tests/render_fix tests/stub_scene */
+/* test-objs: fw/shade fw/falsecolor fw/hsr fw/tube fw/classify fw/illum fw/view fw/display fw/fixed fw/core fw/io tests/stub_shadow tests/hw_double emu/dev_display tests/render_fix fw/scene fw/lex */
 /*
  * test_shade.c -- pass 2 (firmware/shade.c) without shadows: every pixel's
  * colour against the SPEC formula computed here in double precision (the

@@ -1,4 +1,4 @@
-/* test-objs: fw/view fw/fixed fw/core fw/io tests/hw_double emu/dev_display tests/render_fix tests/stub_scene */
+/* test-objs: fw/view fw/fixed fw/core fw/io tests/hw_double emu/dev_display tests/render_fix fw/scene fw/lex */
 /*
  * test_view.c -- the camera (firmware/view.c) against the SPEC.md picture
  * conventions computed in double precision.
@@ -48,7 +48,10 @@ static void build(void *arg)
 static void setup_cam(const struct cam_arg *c)
 {
     hwd_reset(8192, 1024);
-    assert_int_equal(hwd_run(build, (void *)c), -1);
+    int rc = hwd_run(build, (void *)c);
+    if (rc != -1)
+        fprintf(stderr, "%s", hwd_console()); /* the reader's message */
+    assert_int_equal(rc, -1);
 }
 
 static void random_cam(struct cam_arg *c, int vertical)
