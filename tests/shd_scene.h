@@ -1,10 +1,14 @@
 /*
- * shd_scene.h -- for the shadow tests (test_penumbra, test_volume,
- * test_shadow): the scene accessors of scene.h on host arrays (faces
- * clockwise seen from outside, vertices in whole millimetres, planes from
- * appendix 1), builders for boxes, tetrahedra and prisms, and the exact
- * double-precision hidden interval (triangle P-Q1-Q2 clipped by the face
- * planes, as senko-ref computes it).  Include once, after cmocka.h.
+ * shd_scene.h -- for the shadow tests (test_penumbra, test_volume): small
+ * scenes described in C (faces clockwise seen from outside, vertices in
+ * whole millimetres) -- builders for boxes, tetrahedra, prisms and barrels,
+ * lamps -- that the firmware sees through the real reader: t_fw() writes
+ * the description as scene text and reads it (scn_read, firmware/scene.c,
+ * the one set of scene accessors) whenever it changed, and then copies the
+ * planes and lamps as the reader holds them back into T_plane and T_lamp;
+ * and the exact double-precision hidden interval (triangle P-Q1-Q2 clipped
+ * by the face planes, as senko-ref computes it).  Include once, after
+ * cmocka.h; link fw/scene fw/lex and tests/hw_double.
  */
 #ifndef SENKO_SHD_SCENE_H
 #define SENKO_SHD_SCENE_H
@@ -14,7 +18,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core.h"
 #include "fw.h"
+#include "hw.h"
+#include "hw_double.h"
 #include "penumbra.h"
 #include "scene.h"
 
@@ -36,16 +43,15 @@ static struct scn_plane T_plane[T_MAXF];
 static struct fw T_fw;
 static struct scn_lamp T_lamp[8];
 
-struct scn_lamp *scn_lamp(struct fw *fw, unsigned i)
-{
-    (void)fw;
-    return &T_lamp[i];
-}
+static int T_dirty = 1;                 /* the description changed since t_fw() read it */
+static unsigned T_loaded_nlamps;
+static struct scn_lamp T_loaded_lamp[8]; /* the lamps as the reader holds them */
 
 static void t_lamp(double ax, double ay, double az, double bx, double by, double bz)
 {
     struct scn_lamp *la = &T_lamp[T_sc.nlamps++];
     memset(la, 0, sizeof *la);
+    T_dirty = 1;
     la->q1.x = (int32_t)llround(ax * 65536);
     la->q1.y = (int32_t)llround(ay * 65536);
     la->q1.z = (int32_t)llround(az * 65536);
@@ -69,48 +75,18 @@ static void t_lamp(double ax, double ay, double az, double bx, double by, double
     la->rgb[0] = la->rgb[1] = la->rgb[2] = SCN_RGB_ONE;
 }
 
-struct scn_scene *scn_get(struct fw *fw)
-{
-    (void)fw;
-    return &T_sc;
-}
-struct scn_object *scn_object(struct fw *fw, unsigned i)
-{
-    (void)fw;
-    return &T_obj[i];
-}
-struct scn_face *scn_face(struct fw *fw, unsigned i)
-{
-    (void)fw;
-    return T_face[i];
-}
-struct scn_vtx *scn_vertex(struct fw *fw, const struct scn_object *o, unsigned v)
-{
-    (void)fw;
-    return &T_vtx[o - T_obj][v];
-}
+/* mm to Q16.16 m, rounded as the reader's scn_vertex_m */
 static int32_t t_mm_to_q16(int v)
 {
     int64_t n = (int64_t)v * 65536;
     return (int32_t)(n >= 0 ? (n + 500) / 1000 : -((-n + 500) / 1000));
-}
-void scn_vertex_m(struct fw *fw, const struct scn_object *o, unsigned v, struct fx_vec *out)
-{
-    struct scn_vtx *p = scn_vertex(fw, o, v);
-    out->x = t_mm_to_q16(p->x);
-    out->y = t_mm_to_q16(p->y);
-    out->z = t_mm_to_q16(p->z);
-}
-void scn_plane(struct fw *fw, unsigned f, struct scn_plane *out)
-{
-    (void)fw;
-    *out = T_plane[f];
 }
 
 static void t_reset(void)
 {
     memset(&T_sc, 0, sizeof T_sc);
     T_facetop = 0;
+    T_dirty = 1;
 }
 
 /* Add a convex polyhedron: nv vertices (mm), nf faces given as vertex
@@ -119,6 +95,7 @@ static unsigned t_poly(int nv, const int (*v)[3], int nf, const int *fn, const i
 {
     unsigned o = T_sc.nobjects++;
     struct scn_object *ob = &T_obj[o];
+    T_dirty = 1;
     memset(ob, 0, sizeof *ob);
     ob->nverts = (uint16_t)nv;
     ob->first_face = T_sc.nfaces;
@@ -263,6 +240,105 @@ static unsigned t_barrel(int cx, int cy, int r, int z0, int dz, int nr, int n)
             fv[at++] = (k + 1) * n + i;
         }
     return t_poly(nv, (const int(*)[3])v, nf, fn, fv);
+}
+
+/* --- the description as the firmware sees it -------------------------------- */
+
+static void t_put_mm(char **at, int mm)
+{
+    *at += sprintf(*at, " %s%d.%03d", mm < 0 ? "-" : "", abs(mm) / 1000, abs(mm) % 1000);
+}
+
+/* A lamp end at 2^-16 mm, in metres (exact to far below the unit). */
+static void t_put_fine(char **at, int32_t f)
+{
+    *at += sprintf(*at, " %.12f", f / 65536000.0);
+}
+
+static char *t_text(void)
+{
+    size_t cap = 4096 + (size_t)T_sc.nlamps * 256 + (size_t)T_sc.nobjects * 128 +
+                 (size_t)T_facetop * 8;
+    for (unsigned o = 0; o < T_sc.nobjects; o++)
+        cap += (size_t)T_obj[o].nverts * 40;
+    char *t = malloc(cap), *at = t;
+    if (!t)
+        abort();
+    at += sprintf(at, "senko 1\n");
+    for (unsigned l = 0; l < T_sc.nlamps; l++) {
+        const struct scn_lamp *la = &T_lamp[l];
+        at += sprintf(at, "lamp l%u from", l);
+        t_put_fine(&at, la->f1.x), t_put_fine(&at, la->f1.y), t_put_fine(&at, la->f1.z);
+        at += sprintf(at, " to");
+        t_put_fine(&at, la->f2.x), t_put_fine(&at, la->f2.y), t_put_fine(&at, la->f2.z);
+        at += sprintf(at, " intensity 100\n");
+    }
+    for (unsigned o = 0; o < T_sc.nobjects; o++) {
+        const struct scn_object *ob = &T_obj[o];
+        if (ob->flags & SCN_OBJ_BOX) {
+            /* the reader's box: the same vertices and faces as t_sbox's */
+            at += sprintf(at, "box o%u min", o);
+            t_put_mm(&at, ob->bmin.x), t_put_mm(&at, ob->bmin.y), t_put_mm(&at, ob->bmin.z);
+            at += sprintf(at, " max");
+            t_put_mm(&at, ob->bmax.x), t_put_mm(&at, ob->bmax.y), t_put_mm(&at, ob->bmax.z);
+            at += sprintf(at, " color 1 1 1\n");
+            continue;
+        }
+        at += sprintf(at, "polyhedron o%u color 1 1 1\n", o);
+        for (unsigned k = 0; k < ob->nverts; k++) {
+            at += sprintf(at, "  v");
+            t_put_mm(&at, T_vtx[o][k].x), t_put_mm(&at, T_vtx[o][k].y), t_put_mm(&at, T_vtx[o][k].z);
+            at += sprintf(at, "\n");
+        }
+        for (unsigned f = 0; f < ob->nfaces; f++) {
+            const struct scn_face *fc = T_face[ob->first_face + f];
+            const uint16_t *iv = scn_face_verts((struct scn_face *)fc);
+            at += sprintf(at, "  f");
+            for (unsigned k = 0; k < fc->nverts; k++)
+                at += sprintf(at, " %u", iv[k] + 1u);
+            at += sprintf(at, "\n");
+        }
+    }
+    at += sprintf(at, "end\n");
+    return t;
+}
+
+static void t_read(void *arg)
+{
+    (void)arg;
+    memset(&T_fw, 0, sizeof T_fw);
+    core_init(&T_fw.core, hw_core(), hw_core_words(), hw_data_base());
+    T_fw.scene = scn_read(&T_fw);
+}
+
+/* Read the description into a fresh machine (core reset) now. */
+static struct fw *t_load(void)
+{
+    char *text = t_text();
+    hwd_reset(49152, 2048);
+    hwd_set_tape_text(0, "shd_scene.scn", text);
+    free(text);
+    int rc = hwd_run(t_read, NULL);
+    if (rc != -1)
+        fail_msg("the reader refused the test scene (halt %d): %s", rc, hwd_console());
+    for (unsigned f = 0; f < T_sc.nfaces; f++)
+        scn_plane(&T_fw, f, &T_plane[f]);
+    for (unsigned l = 0; l < T_sc.nlamps; l++)
+        T_lamp[l] = *scn_lamp(&T_fw, l);
+    memcpy(T_loaded_lamp, T_lamp, sizeof T_lamp);
+    T_loaded_nlamps = T_sc.nlamps;
+    T_dirty = 0;
+    return &T_fw;
+}
+
+/* The firmware's view of the description: read again when it changed (a
+ * builder ran, or a test wrote T_lamp / T_sc.nlamps). */
+static struct fw *t_fw(void)
+{
+    if (T_dirty || T_sc.nlamps != T_loaded_nlamps ||
+        memcmp(T_lamp, T_loaded_lamp, T_sc.nlamps * sizeof T_lamp[0]) != 0)
+        return t_load();
+    return &T_fw;
 }
 
 /* --- the exact computation, in double --------------------------------------- */

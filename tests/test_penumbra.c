@@ -1,4 +1,4 @@
-/* test-objs: fw/penumbra fw/fixed fw/core fw/io tests/hw_double emu/dev_display */
+/* test-objs: fw/penumbra fw/fixed fw/core fw/io tests/hw_double emu/dev_display fw/scene fw/lex */
 /*
  * test_penumbra.c -- visible parts of a lamp seen from a point (penumbra.c,
  * PAPER.md 3.5.3) against an exact double-precision computation: the set of
@@ -46,7 +46,7 @@ static double t_check(double px, double py, double pz, double ax, double ay, dou
     t_vec(&q1, ax, ay, az);
     t_vec(&q2, bx, by, bz);
     pen_lamp_init(&pl, &q1, &q2);
-    enum shd_state st = pen_visible_all(&T_fw, &pl, &p, 0, pl.len, skip, parts, &np);
+    enum shd_state st = pen_visible_all(t_fw(), &pl, &p, 0, pl.len, skip, parts, &np);
     assert_true(np >= 0 && np <= SHD_MAX_PARTS);
     for (int k = 0; k < np; k++) {
         assert_true(parts[k].s0 < parts[k].s1);
@@ -568,17 +568,25 @@ static void test_penumbra_same_as_previous_implementation(void **state)
             T_lamp[0].f1 = pl.f1;
             T_lamp[0].f2 = pl.f2;
             T_lamp[0].len = pl.len;
-            uint32_t tw = pen_tables_words(&T_fw, 1u << 20);
+            /* the lamp as the reader holds it (its length from the ends at
+             * 2^-16 mm, which may differ from pen_lamp_init's by a unit) */
+            t_fw();
+            pen_lamp_scene(&pl, &T_lamp[0]);
+            if (hi > pl.len)
+                hi = pl.len;
+            if (lo > hi)
+                lo = hi;
+            uint32_t tw = pen_tables_words(t_fw(), 1u << 20);
             assert_true(tw <= sizeof tblk / sizeof tblk[0]);
-            pen_tables_fill(&T_fw, tblk, tw);
-            pen_lamp_of(&T_fw, tblk, tw, 0, &pt);
+            pen_tables_fill(t_fw(), tblk, tw);
+            pen_lamp_of(t_fw(), tblk, tw, 0, &pt);
             assert_non_null(pt.pofs);
             assert_int_equal(pt.len, pl.len);
             for (unsigned o = 0; o < T_sc.nobjects; o++) {
                 int32_t a0 = -7, a1 = -7, b0 = -7, b1 = -7, t0 = -7, t1 = -7;
-                int a = pen_hidden(&T_fw, o, &pl, &p, lo, hi, &a0, &a1);
-                int b = r_hidden(&T_fw, o, &pl, &p, lo, hi, &b0, &b1);
-                int tt = pen_hidden(&T_fw, o, &pt, &p, lo, hi, &t0, &t1);
+                int a = pen_hidden(t_fw(), o, &pl, &p, lo, hi, &a0, &a1);
+                int b = r_hidden(t_fw(), o, &pl, &p, lo, hi, &b0, &b1);
+                int tt = pen_hidden(t_fw(), o, &pt, &p, lo, hi, &t0, &t1);
                 assert_int_equal(a, b);
                 assert_int_equal(a, tt);
                 if (a) {
@@ -590,7 +598,7 @@ static void test_penumbra_same_as_previous_implementation(void **state)
                 if (T_obj[o].flags & SCN_OBJ_BOX) {
                     /* the flagged box and its unflagged twin (o + 1) */
                     int32_t c0 = -7, c1 = -7;
-                    int c = pen_hidden(&T_fw, o + 1, &pl, &p, lo, hi, &c0, &c1);
+                    int c = pen_hidden(t_fw(), o + 1, &pl, &p, lo, hi, &c0, &c1);
                     assert_int_equal(a, c);
                     if (a) {
                         assert_int_equal(a0, c0);
@@ -598,7 +606,7 @@ static void test_penumbra_same_as_previous_implementation(void **state)
                     }
                     box_cases++;
                 }
-                assert_int_equal(pen_box_may_hide(&T_fw, o, &pl, &p),
+                assert_int_equal(pen_box_may_hide(t_fw(), o, &pl, &p),
                                  r_box_may_hide(&T_obj[o], &pl, &p));
                 cases++;
                 hidden += a;
@@ -616,8 +624,8 @@ static void test_penumbra_box_test_thresholds(void **state)
     (void)state;
     srand(77);
     t_reset();
-    t_box(0, 0, 0, 1, 1, 1);
-    struct scn_object *o = &T_obj[0];
+    t_box(0, 0, 0, 1000, 1000, 1000);
+    struct scn_object *o = &T_obj[0], *co = scn_object(t_fw(), 0); /* its bounds are set below */
     long agree = 0;
     for (int t = 0; t < 20000; t++) {
         struct fx_vec p, q1, q2;
@@ -641,7 +649,9 @@ static void test_penumbra_box_test_thresholds(void **state)
                 continue;
             o->bmin.x = o->bmin.y = o->bmin.z = (int16_t)lo;
             o->bmax.x = o->bmax.y = o->bmax.z = (int16_t)hi;
-            assert_int_equal(pen_box_may_hide(&T_fw, 0, &pl, &p), r_box_may_hide(o, &pl, &p));
+            co->bmin = o->bmin; /* pen_box_may_hide reads only the bounds */
+            co->bmax = o->bmax;
+            assert_int_equal(pen_box_may_hide(t_fw(), 0, &pl, &p), r_box_may_hide(o, &pl, &p));
             agree++;
         }
     }
@@ -692,16 +702,16 @@ static void test_penumbra_tables_same_answers(void **state)
             for (int l = 0; l < 3; l++) /* lamp 1 is the one tested */
                 t_lamp(ax + l - 1, ay, az, ax + (along ? 0 : d) + l - 1, ay + (along ? d : 0), az);
             /* with the face planes (room), without them (a little room) */
-            uint32_t tw = pen_tables_words(&T_fw, t % 2 ? 1u << 20 : 200u);
+            uint32_t tw = pen_tables_words(t_fw(), t % 2 ? 1u << 20 : 200u);
             assert_true(tw > 0 && tw <= 2 * sizeof blk / sizeof blk[0]);
             assert_int_equal(tw % 2, 0);
             memset(blk, 0x55, sizeof blk);
-            pen_tables_fill(&T_fw, blk, tw);
+            pen_tables_fill(t_fw(), blk, tw);
             with_planes += tw > 200;
             struct pen_lamp pl, pt;
             struct fx_vec p;
             pen_lamp_scene(&pl, &T_lamp[1]);
-            pen_lamp_of(&T_fw, blk, tw, 1, &pt);
+            pen_lamp_of(t_fw(), blk, tw, 1, &pt);
             assert_memory_equal(&pl.q1, &pt.q1, sizeof pl.q1);
             assert_memory_equal(&pl.q2, &pt.q2, sizeof pl.q2);
             assert_int_equal(pl.len, pt.len);
@@ -722,8 +732,8 @@ static void test_penumbra_tables_same_answers(void **state)
             unsigned skip = rand() % 3 ? 0 : (unsigned)(rand() % T_sc.nobjects);
             struct shd_part a[SHD_MAX_PARTS], b[SHD_MAX_PARTS];
             int na = -1, nb = -1;
-            enum shd_state sa = pen_visible_all(&T_fw, &pl, &p, 0, pl.len, skip, a, &na);
-            enum shd_state sb = pen_visible_all(&T_fw, &pt, &p, 0, pt.len, skip, b, &nb);
+            enum shd_state sa = pen_visible_all(t_fw(), &pl, &p, 0, pl.len, skip, a, &na);
+            enum shd_state sb = pen_visible_all(t_fw(), &pt, &p, 0, pt.len, skip, b, &nb);
             assert_int_equal(sa, sb);
             assert_int_equal(na, nb);
             for (int k = 0; k < na; k++) {
@@ -780,7 +790,7 @@ void t_debug_case(double px, double py, double pz, double ax, double ay, double 
     for (unsigned o = 0; o < T_sc.nobjects; o++) {
         int32_t h0, h1;
         struct d_iv iv;
-        int a = pen_hidden(&T_fw, o, &pl, &p, 0, pl.len, &h0, &h1);
+        int a = pen_hidden(t_fw(), o, &pl, &p, 0, pl.len, &h0, &h1);
         int b = d_hidden(o, P, Q1, Q2, L, &iv);
         if (a || b)
             fprintf(stderr, "obj %u (nv %d): fw %d [%.6f %.6f]  exact %d [%.6f %.6f]\n", o,

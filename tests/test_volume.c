@@ -1,4 +1,4 @@
-/* test-objs: fw/volume fw/penumbra fw/fixed fw/core fw/io tests/hw_double emu/dev_display */
+/* test-objs: fw/volume fw/penumbra fw/fixed fw/core fw/io tests/hw_double emu/dev_display fw/scene fw/lex */
 /*
  * test_volume.c -- penumbra and umbra polyhedra (volume.c, PAPER.md 3.4.1):
  * cases A and B, critical vertices, storage, and the polyhedra against the
@@ -24,9 +24,7 @@
 
 static core_ix t_build(unsigned l, uint32_t *words)
 {
-    hwd_reset(49152, 2048);
-    core_init(&T_fw.core, hw_core(), hw_core_words(), hw_data_base());
-    return vol_build(&T_fw, l, words);
+    return vol_build(t_load(), l, words); /* a fresh machine, the scene read */
 }
 
 /* exact: 0 lit, 1 penumbra, 2 umbra, as far as object o alone goes */
@@ -79,10 +77,10 @@ static void t_clip_check(unsigned l, core_ix blk, unsigned o, const struct fx_ve
     for (int u = 0; u < 2; u++) {
         for (int k = 0; k < 3; k++)
             a[k] = tri[k];
-        int n = vol_clip(&T_fw, l, blk, o, u, u ? -128 : 128, a, 3, tmp, 32);
+        int n = vol_clip(t_fw(), l, blk, o, u, u ? -128 : 128, a, 3, tmp, 32);
         assert_true(n >= 0);
         if (!u) {
-            if (!vol_inside(&T_fw, l, blk, o, &c, 0, 64))
+            if (!vol_inside(t_fw(), l, blk, o, &c, 0, 64))
                 continue;
             assert_true(n >= 3);
             /* c inside the cut polygon: on the inner side of each edge, in
@@ -116,7 +114,7 @@ static void t_clip_check(unsigned l, core_ix blk, unsigned o, const struct fx_ve
             t_clip_pen++;
         } else {
             for (int k = 0; k < n; k++)
-                assert_true(vol_inside(&T_fw, l, blk, o, &a[k], 1, -64));
+                assert_true(vol_inside(t_fw(), l, blk, o, &a[k], 1, -64));
             t_clip_umb += n > 0;
         }
     }
@@ -130,7 +128,7 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
                                 int *pen_seen, int *umb_seen)
 {
     struct vol_frame fr;
-    vol_frame_of_lamp(&T_fw, l, &fr);
+    vol_frame_of_lamp(t_fw(), l, &fr);
     srand(seed);
     for (int t = 0; t < npts; t++) {
         double P[3] = {(rand() % 20001 - 10000) / 10000.0 * span,
@@ -149,23 +147,23 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
             /* eq. 7 at the point: an object left out hides nothing, to the
              * exact firmware test (pen_hidden) and to the double clip */
             uint16_t g;
-            if (vol_point_gamma(&T_fw, l, &fr, &p, &g) && !vol_span_holds(&T_fw, blk, o, g)) {
+            if (vol_point_gamma(t_fw(), l, &fr, &p, &g) && !vol_span_holds(t_fw(), blk, o, g)) {
                 struct pen_lamp pl;
                 int32_t h0, h1;
                 pen_lamp_scene(&pl, &T_lamp[l]);
-                assert_int_equal(pen_hidden(&T_fw, o, &pl, &p, 0, pl.len, &h0, &h1), 0);
+                assert_int_equal(pen_hidden(t_fw(), o, &pl, &p, 0, pl.len, &h0, &h1), 0);
                 assert_int_equal(ex, 0);
                 t_span_dropped++;
             }
-            int inpen = vol_inside(&T_fw, l, blk, o, &p, 0, 64);
-            int inumb = vol_inside(&T_fw, l, blk, o, &p, 1, -64);
+            int inpen = vol_inside(t_fw(), l, blk, o, &p, 0, 64);
+            int inumb = vol_inside(t_fw(), l, blk, o, &p, 1, -64);
             t_clip_check(l, blk, o, &p, inpen);
             if (ex > 0 && !inpen)
                 fprintf(stderr, "P %.4f %.4f %.4f obj %u: exact %d, not in penumbra poly (case %d)\n",
-                        P[0], P[1], P[2], o, ex, vol_get(&T_fw, blk, o)->vcase);
+                        P[0], P[1], P[2], o, ex, vol_get(t_fw(), blk, o)->vcase);
             if (inumb && ex != 2)
                 fprintf(stderr, "P %.4f %.4f %.4f obj %u: in umbra poly, exact %d (case %d)\n",
-                        P[0], P[1], P[2], o, ex, vol_get(&T_fw, blk, o)->vcase);
+                        P[0], P[1], P[2], o, ex, vol_get(t_fw(), blk, o)->vcase);
             assert_true(ex == 0 || inpen);
             assert_true(!inumb || ex == 2);
             *pen_seen += ex == 1;
@@ -183,7 +181,7 @@ static void test_volume_case_a_critical_vertices(void **state)
     t_lamp(-1, 0.4, 2, 1, 0.6, 2.1);
     uint32_t words;
     core_ix blk = t_build(0, &words);
-    const struct vol_rec *r = vol_get(&T_fw, blk, 0);
+    const struct vol_rec *r = vol_get(t_fw(), blk, 0);
     assert_int_equal(r->vcase, VOL_A);
     assert_true(r->n1 >= 4 && r->n1 <= 6 && r->n2 >= 4 && r->n2 <= 6);
     /* P_L and P_R are the same vertices on both silhouettes */
@@ -212,7 +210,7 @@ static void test_volume_case_b_swap(void **state)
     t_lamp(-1, 0, 2, 1, 0, 2);
     uint32_t words;
     core_ix blk = t_build(0, &words);
-    const struct vol_rec *r0 = vol_get(&T_fw, blk, 0), *r1 = vol_get(&T_fw, blk, 1);
+    const struct vol_rec *r0 = vol_get(t_fw(), blk, 0), *r1 = vol_get(t_fw(), blk, 1);
     assert_int_equal(r0->vcase, VOL_B);
     assert_int_equal(r0->swap, 1);
     assert_int_equal(r1->vcase, VOL_B);
@@ -230,10 +228,10 @@ static void test_volume_lamp_through_object(void **state)
     t_lamp(-1, 0, 2, 1, 0, 2);
     uint32_t words;
     core_ix blk = t_build(0, &words);
-    assert_int_equal(vol_get(&T_fw, blk, 0)->vcase, VOL_THROUGH);
+    assert_int_equal(vol_get(t_fw(), blk, 0)->vcase, VOL_THROUGH);
     struct fx_vec p = {0, 3 << 16, 0};
-    assert_true(vol_inside(&T_fw, 0, blk, 0, &p, 0, 0));
-    assert_false(vol_inside(&T_fw, 0, blk, 0, &p, 1, 0));
+    assert_true(vol_inside(t_fw(), 0, blk, 0, &p, 0, 0));
+    assert_false(vol_inside(t_fw(), 0, blk, 0, &p, 1, 0));
 }
 
 /* lamp parallel to an edge (several critical vertices), coplanar with a
@@ -305,8 +303,8 @@ static void test_volume_spans_separate_only_unshadowing_pairs(void **state)
     t_lamp(-1, 0, 2, 1, 0, 2);
     uint32_t words;
     core_ix blk = t_build(0, &words);
-    const struct vol_rec *r0 = vol_get(&T_fw, blk, 0), *r1 = vol_get(&T_fw, blk, 1),
-                         *r2 = vol_get(&T_fw, blk, 2);
+    const struct vol_rec *r0 = vol_get(t_fw(), blk, 0), *r1 = vol_get(t_fw(), blk, 1),
+                         *r2 = vol_get(t_fw(), blk, 2);
     assert_int_equal(r0->vcase, VOL_A);
     assert_int_equal(r1->vcase, VOL_A);
     assert_false(vol_spans_overlap(r0, r1));
@@ -337,7 +335,7 @@ static void test_volume_spans_are_conservative(void **state)
         pen_lamp_scene(&pl, &T_lamp[0]);
         for (unsigned i = 0; i < T_sc.nobjects; i++)
             for (unsigned j = 0; j < T_sc.nobjects; j++) {
-                const struct vol_rec *ri = vol_get(&T_fw, blk, i), *rj = vol_get(&T_fw, blk, j);
+                const struct vol_rec *ri = vol_get(t_fw(), blk, i), *rj = vol_get(t_fw(), blk, j);
                 if (i == j || ri->vcase != VOL_A || rj->vcase != VOL_A ||
                     vol_spans_overlap(ri, rj))
                     continue;
@@ -353,14 +351,14 @@ static void test_volume_spans_are_conservative(void **state)
                             sum += (w[q] = rand() % 100 + 1);
                         for (int q = 0; q < 4; q++) {
                             struct fx_vec v;
-                            scn_vertex_m(&T_fw, o, iv[q], &v);
+                            scn_vertex_m(t_fw(), scn_object(t_fw(), i), iv[q], &v);
                             x[0] += v.x * w[q] / sum;
                             x[1] += v.y * w[q] / sum;
                             x[2] += v.z * w[q] / sum;
                         }
                         struct fx_vec p = {(int32_t)x[0], (int32_t)x[1], (int32_t)x[2]};
                         int32_t h0, h1;
-                        assert_false(pen_hidden(&T_fw, j, &pl, &p, 0, pl.len, &h0, &h1));
+                        assert_false(pen_hidden(t_fw(), j, &pl, &p, 0, pl.len, &h0, &h1));
                     }
                 }
             }
@@ -378,7 +376,7 @@ static void test_volume_wide_object(void **state)
     t_lamp(-1, 0.3, 2.2, 1, 0.6, 2.3);
     uint32_t words;
     core_ix blk = t_build(0, &words);
-    const struct vol_rec *r = vol_get(&T_fw, blk, 0);
+    const struct vol_rec *r = vol_get(t_fw(), blk, 0);
     assert_int_equal(r->wide, 1);
     assert_int_equal(r->vcase, VOL_A);
     assert_true(r->n1 >= 60 && r->n2 >= 60);
@@ -408,7 +406,7 @@ static void test_volume_lamp_in_face_plane_ties(void **state)
         t_lamp(lamps[k][0], lamps[k][1], lamps[k][2], lamps[k][3], lamps[k][4], lamps[k][5]);
         uint32_t words;
         core_ix blk = t_build(0, &words);
-        assert_int_equal(vol_get(&T_fw, blk, 0)->vcase, VOL_A);
+        assert_int_equal(vol_get(t_fw(), blk, 0)->vcase, VOL_A);
         int pen = 0, umb = 0;
         t_vol_against_exact(0, blk, 1500, 300 + k, 2.5, &pen, &umb);
         assert_true(pen > 0);
