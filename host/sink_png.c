@@ -1,6 +1,6 @@
 /*
  * sink_png.c -- verified frames to picture files (.png or .ppm), through
- * host/img.h's writer.
+ * link/img.h's writer.
  *
  * Invariants: only frame_end writes, so only a frame whose CRC-32 matched the
  * machine's ever reaches a file; each file is written under a temporary name

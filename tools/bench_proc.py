@@ -88,7 +88,7 @@ def paired(a, b, runs):
 
 def _part(name):
     """The part of a whole run a symbol (with its file or object) belongs to."""
-    if "libz.so" in name or "libpng" in name or "host/img.c" in name or \
+    if "libz.so" in name or "libpng" in name or "link/img.c" in name or \
             re.search(r"\b(deflate|adler32|crc32|png_|fill_window|longest_match|compress_block|"
                       r"send_tree|build_tree|slide_hash|_tr_|pqdownheap|gen_bitlen|gen_codes|"
                       r"scan_tree|read_buf|bi_flush|zcalloc)", name):
