@@ -782,6 +782,21 @@ static void test_machine_added_device_hears_phases_and_takes_dma(void **state)
     assert_int_equal(tst_closes, 1);
 }
 
+static int brk_reset(struct machine *m, void *st)
+{
+    (void)st;
+    mach_fault(m, MACH_FAULT_DEVICE, "machine fault: BRK would not reset");
+    return MST_FAULT;
+}
+static void brk_close(struct machine *m, void *st)
+{
+    (void)m;
+    (void)st;
+    tst_closes++;
+}
+static const struct mach_dev wont_reset = {.name = "BRK", .size = 64, .reset = brk_reset,
+                                           .close = brk_close};
+
 static void test_machine_added_device_refused(void **state)
 {
     (void)state;
@@ -797,6 +812,16 @@ static void test_machine_added_device_refused(void **state)
     assert_null(mach_add_device(M, &portless, why, sizeof why));
     assert_non_null(strstr(why, "room for 16"));
     assert_int_equal(mach_run(M), 0); /* devices without routines are no trouble */
+    /* a device whose reset fails: refused with its reason, still freed at
+     * destroy (its close runs: ASan would see the leak) */
+    teardown(NULL);
+    assert_int_equal(make(&c), 0);
+    tst_closes = 0;
+    assert_null(mach_add_device(M, &wont_reset, why, sizeof why));
+    assert_string_equal(why, "machine fault: BRK would not reset");
+    mach_destroy(M);
+    M = NULL;
+    assert_int_equal(tst_closes, 1);
 }
 
 int main(void)
