@@ -593,10 +593,8 @@ int serial_open(struct machine *m, const struct serial_cfg *cfg)
         fprintf(stderr, "senko-emu: --link %s\n", s->tx ? err : "out of memory");
         return -1;
     }
-    if (!strcmp(xp_kind(s->x), "pty"))
-        fprintf(stderr, "senko-emu: link: serving on pty %s\n", xp_path(s->x));
-    else if (xp_listening(s->x))
-        fprintf(stderr, "senko-emu: link: listening on %s:%s\n", xp_kind(s->x), xp_path(s->x));
+    if (xp_serving(s->x))
+        fprintf(stderr, "senko-emu: link: %s\n", xp_serving(s->x));
     struct dpy_listener l = { s, ser_on_line, ser_on_begin, ser_on_end };
     if (dpy_listen(m, &l) != 0) {
         fprintf(stderr, "senko-emu: link: the display has no room for another observer\n");

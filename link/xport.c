@@ -62,6 +62,11 @@ const char *xp_path(const struct xport *x)
     return x->path;
 }
 
+const char *xp_serving(const struct xport *x)
+{
+    return x->serving[0] ? x->serving : NULL;
+}
+
 const char *xp_error(const struct xport *x)
 {
     return x->err;

@@ -108,4 +108,10 @@ const char *xp_path(const struct xport *x);
 
 const char *xp_error(const struct xport *x);
 
+/* Serving side: the line to tell the user where the machine can be
+ * reached ("serving on pty /dev/pts/3", "listening on tcp:127.0.0.1:5000",
+ * "listening on unix:PATH"), NULL for a kind with nothing to say (stdio,
+ * tty) and on the attaching side. */
+const char *xp_serving(const struct xport *x);
+
 #endif

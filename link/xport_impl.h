@@ -38,6 +38,7 @@ struct xport {
     void *priv;        /* implementation's own state */
     char path[256];    /* pty slave path, "ADDR:PORT" listened on, socket path */
     char err[256];     /* last error message */
+    char serving[320]; /* what the serving side announces (xp_serving), "" none */
 };
 
 /* ---- xport_fd.c: the shared helpers --------------------------------------- */

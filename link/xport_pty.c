@@ -98,6 +98,7 @@ struct xport *xpi_pty_serve(char *err, size_t errlen)
     x->listening = 1;
     const char *name = ptsname(m);
     snprintf(x->path, sizeof x->path, "%s", name ? name : "?");
+    snprintf(x->serving, sizeof x->serving, "serving on pty %s", x->path);
     /* open and close the slave once: from then on "no slave" polls as
      * POLLHUP (a fresh pty would look attached) */
     int s = name ? open(name, O_RDWR | O_NOCTTY | O_CLOEXEC) : -1;

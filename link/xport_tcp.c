@@ -92,6 +92,7 @@ struct xport *xpi_tcp_serve(const struct xps *s, char *err, size_t errlen)
     if (getsockname(fd, (struct sockaddr *)&ss, &sl) == 0)
         getnameinfo((struct sockaddr *)&ss, sl, hb, sizeof hb, pb, sizeof pb, NI_NUMERICHOST | NI_NUMERICSERV);
     snprintf(x->path, sizeof x->path, "%s:%s", hb, pb);
+    snprintf(x->serving, sizeof x->serving, "listening on tcp:%s", x->path);
     return x;
 }
 

@@ -75,6 +75,7 @@ struct xport *xpi_unix_serve(const char *path, char *err, size_t errlen)
     x->lfd = fd;
     x->listening = 1;
     snprintf(x->path, sizeof x->path, "%s", path);
+    snprintf(x->serving, sizeof x->serving, "listening on unix:%s", x->path);
     return x;
 }
 

@@ -149,9 +149,13 @@ static void test_xport_tcp_both_ways_eof_and_reattach(void **state)
     char spec[300];
     snprintf(spec, sizeof spec, "tcp:%s", xp_path(m));
     assert_non_null(strstr(spec, "127.0.0.1:"));
+    char said[320];
+    snprintf(said, sizeof said, "listening on %s", spec);
+    assert_string_equal(xp_serving(m), said);
     for (int round = 0; round < 2; round++) {
         struct xport *h = xp_attach(spec, 2000, err, sizeof err);
         assert_non_null(h);
+        assert_null(xp_serving(h)); /* the attaching side announces nothing */
         assert_int_equal(xp_accept(m, 2000), 1);
         assert_int_equal(xp_connected(m), 1);
         exchange(m, h);
@@ -220,6 +224,9 @@ static void test_xport_pty_raw_bytes_eof_and_reattach(void **state)
     struct xport *m = xp_serve("pty", err, sizeof err);
     assert_non_null(m);
     assert_non_null(strstr(xp_path(m), "/dev/pts/"));
+    char said[320];
+    snprintf(said, sizeof said, "serving on pty %s", xp_path(m));
+    assert_string_equal(xp_serving(m), said);
     assert_int_equal(xp_connected(m), 0);
     assert_int_equal(xp_accept(m, 50), 0); /* no slave open yet */
     snprintf(spec, sizeof spec, "pty:%s", xp_path(m));
