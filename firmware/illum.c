@@ -46,13 +46,8 @@
  *
  * LUM_PAPER: see lum_paper() below for eq. 11-14 and their thresholds.
  *
- * lum_point fields (lum_fl as m in v[], e in the int16 w[]; I2 = I / 2):
- *   v[0] t0, Q50 metres (int64)       v[1], w[0]  rho          (lum_fl)
- *   v[2], w[1] rho^2  (lum_fl)        v[3], w[2]  I2 eta / rho (lum_fl)
- *   v[4] eta = h/rho, Q60             v[5] g = N.L, Q60 (both |.| <= 1 + 4e-9)
- *   v[6], w[3] I2 eta (lum_fl)        v[7], w[4]  I2 g rho     (lum_fl)
- *   w[5..7] unused (0).  v[1] == 0 when rho == 0 (P on the lamp's line).
- *   LUM_PAPER's 1/rho is fl_rsqrt(rho^2) again, in lum_part.
+ * lum_point's fields: illum.h.  LUM_PAPER's 1/rho is fl_rsqrt(rho^2)
+ * again, in lum_part.
  */
 #include "illum.h"
 
@@ -534,6 +529,13 @@ void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struc
     lum_lamp_set(l, (int64_t)q2->x - q1->x, (int64_t)q2->y - q1->y, (int64_t)q2->z - q1->z);
 }
 
+/* t0 and g as given, every other field 0 (rho_m = 0: lum_part's "on the
+ * lamp's line") */
+static void lum_point_clear(struct lum_point *pt, int64_t t0, int64_t g)
+{
+    *pt = (struct lum_point){.t0 = t0, .g = g};
+}
+
 /* lum_point_init at P in the fine unit (Q16.16 mm, any int64 value) */
 static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const int64_t *P,
                            const struct fx_vec *n, const struct fx_vec *v0)
@@ -554,9 +556,8 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
                 d[i] = fx_shr_round(d[i], ks);
     }
     const struct fx_vec *L = &l->dir;
-    if (l->iq[0] == 0 && l->iq[1] == 0) { /* no lamp: lum_part returns 0 (v[1] = 0) */
-        for (int i = 0; i < 8; i++)
-            pt->v[i] = pt->w[i] = 0;
+    if (l->iq[0] == 0 && l->iq[1] == 0) { /* no lamp: lum_part returns 0 (rho_m = 0) */
+        lum_point_clear(pt, 0, 0);
         return;
     }
     int64_t iq = lum_get64(l->iq); /* 1/|L|, Q60 (lum_lamp_set) */
@@ -575,7 +576,6 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
      * normal parallel to the lamp) */
     int64_t gq = fx_mulq(g, iq, 60);
     gq = gq > 2 * FX_Q60_ONE ? 2 * FX_Q60_ONE : gq < -2 * FX_Q60_ONE ? -2 * FX_Q60_ONE : gq;
-    pt->v[5] = gq;
     /* P onto the receiving plane: e = n . (P - V0) (u 2^-30, exact) is P's
      * distance off it; P - e n moves d by -e n, so t0 by -e g and c = d x L
      * by -e m (each product rounded to the unit, 2^-30 u).  Then h below is
@@ -602,13 +602,9 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
      * t0 2^4 / 1000 = t0 0.016 / |L|: one product with iq 0.016 (Q60, to
      * 2^-54 relative); |t0| < 2^57 in Q50 (113 m) */
-    pt->v[0] = fx_mulq(t0, lum_get64(l->iqk), 60 - ks);
-    if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: v[1] = 0 */
-        pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = pt->v[6] = pt->v[7] = 0;
-        for (int i = 0; i < 8; i++)
-            pt->w[i] = 0;
+    lum_point_clear(pt, fx_mulq(t0, lum_get64(l->iqk), 60 - ks), gq);
+    if (c[0] == 0 && c[1] == 0 && c[2] == 0) /* on the lamp's line: rho_m = 0 */
         return;
-    }
     /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (u^2 2^-60, < 2^126),
      * one rounding (2^-62), times the lamp's k6 = |L|^-2 10^-6 2^-32 (u^2
      * to m^2; 2^-58.4 from iq, 2^-61 each product) */
@@ -629,11 +625,11 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
     struct lum_fl etaf = fl_mul(h, irho); /* h = 0 gives m = 0, e = 0 */
     int64_t eta = fl_to_fixed(etaf, 60, 2 * FX_Q60_ONE);
-    pt->v[1] = rho.m;
-    pt->w[0] = (int16_t)rho.e;
-    pt->v[2] = rho2.m;
-    pt->w[1] = (int16_t)rho2.e;
-    pt->v[4] = eta;
+    pt->rho_m = rho.m;
+    pt->rho_e = (int16_t)rho.e;
+    pt->rho2_m = rho2.m;
+    pt->rho2_e = (int16_t)rho2.e;
+    pt->eta = eta;
     /* lum_exact's three per-point factors, each with the intensity folded
      * in (I2 = I / 2 exact; I <= 0 never reaches lum_exact): fl_mul's 2^-61
      * per product; a zero (eta = 0 or g = 0) has m = 0 and some e in
@@ -642,13 +638,12 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     struct lum_fl eA = fl_mul_z(I2, etaf);         /* I2 eta */
     struct lum_fl ei = fl_mul_z(eA, irho);         /* I2 eta / rho */
     struct lum_fl gI = fl_mul_z(fl_mul_z(fl_make(gq, -60), rho), I2); /* I2 g rho */
-    pt->v[3] = ei.m;
-    pt->w[2] = (int16_t)ei.e;
-    pt->v[6] = eA.m;
-    pt->w[3] = (int16_t)eA.e;
-    pt->v[7] = gI.m;
-    pt->w[4] = (int16_t)gI.e;
-    pt->w[5] = pt->w[6] = pt->w[7] = 0;
+    pt->ei_m = ei.m;
+    pt->ei_e = (int16_t)ei.e;
+    pt->ea_m = eA.m;
+    pt->ea_e = (int16_t)eA.e;
+    pt->gi_m = gI.m;
+    pt->gi_e = (int16_t)gI.e;
 }
 
 void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
@@ -1043,25 +1038,25 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
         return 0;
     /* Q50: s <= len < 2^24 units (|q2 - q1| < 2^24, lum_lamp_init), so
      * s 2^34 < 2^58, and |t0| < 2^59: |x1|, |x2| < 2^59.1, |x1 + x2| < 2^60.1 */
-    int64_t x1 = (int64_t)s0 * ((int64_t)1 << 34) - pt->v[0];
-    int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->v[0];
+    int64_t x1 = (int64_t)s0 * ((int64_t)1 << 34) - pt->t0;
+    int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->t0;
     if (s1 >= l->len) /* the lamp's own end */
-        x2 = (int64_t)l->len * ((int64_t)1 << 34) + (int64_t)l->lenr * 8 - pt->v[0];
-    if (pt->v[1] == 0) /* on the lamp's line: see the top of the file */
+        x2 = (int64_t)l->len * ((int64_t)1 << 34) + (int64_t)l->lenr * 8 - pt->t0;
+    if (pt->rho_m == 0) /* on the lamp's line: see the top of the file */
         return (x1 < 0 && x2 > 0) ? LUM_SAT : 0;
     struct lum_geo q;
-    q.rho.m = pt->v[1];
-    q.rho.e = pt->w[0];
-    q.rho2.m = pt->v[2];
-    q.rho2.e = pt->w[1];
-    q.ei.m = pt->v[3];
-    q.ei.e = pt->w[2];
-    q.eA.m = pt->v[6];
-    q.eA.e = pt->w[3];
-    q.gI.m = pt->v[7];
-    q.gI.e = pt->w[4];
-    q.eta = pt->v[4];
-    q.g = pt->v[5];
+    q.rho.m = pt->rho_m;
+    q.rho.e = pt->rho_e;
+    q.rho2.m = pt->rho2_m;
+    q.rho2.e = pt->rho2_e;
+    q.ei.m = pt->ei_m;
+    q.ei.e = pt->ei_e;
+    q.eA.m = pt->ea_m;
+    q.eA.e = pt->ea_e;
+    q.gI.m = pt->gi_m;
+    q.gI.e = pt->gi_e;
+    q.eta = pt->eta;
+    q.g = pt->g;
     q.x1 = fl_make(x1, -50);
     q.x2 = fl_make(x2, -50);
     /* fl_add(q.x1, q.x2) == fl_make(x1 + x2, -50): each fl_make above is an

@@ -45,11 +45,22 @@ struct lum_lamp {
  * is an exact integer. */
 #define LUM_FINE_PER_MM 65536
 
-/* Per receiving point: everything lum_part needs, derived once.  Field
- * meanings and formats are illum.c's business. */
+/* Per receiving point: everything lum_part needs, derived once
+ * (lum_point_init).  The small floats (illum.c's lum_fl, value m 2^e) are
+ * held as their mantissa _m here and their exponent _e below, so the
+ * record packs in 80 bytes; I2 = I / 2.  rho_m == 0: P on the lamp's line
+ * (or no lamp), when only t0 and g are set and the rest is 0. */
 struct lum_point {
-    int64_t v[8];
-    int16_t w[8];
+    int64_t t0;     /* P's foot along the lamp from q1, Q50 metres */
+    int64_t rho_m;  /* rho, P's distance from the lamp's line */
+    int64_t rho2_m; /* rho^2 */
+    int64_t ei_m;   /* I2 eta / rho */
+    int64_t eta;    /* h / rho, Q60 (h: the lamp's line height over P's plane) */
+    int64_t g;      /* N . L, Q60 (|eta|, |g| <= 1 + 4e-9) */
+    int64_t ea_m;   /* I2 eta */
+    int64_t gi_m;   /* I2 g rho */
+    int16_t rho_e, rho2_e, ei_e, ea_e, gi_e;
+    int16_t pad[3]; /* 0 */
 };
 
 /* Ends in metres Q16.16 (tests), or in Q16.16 mm with the length as the

@@ -322,7 +322,7 @@ static void test_illum_parallel_case(void **st_)
         ld n[3] = {0, 0, 1};
         struct cfg c;
         cfg_setup(&c, q1, q2, p, n, 253);
-        assert_true(c.pt.v[5] == 0); /* g is exactly 0 */
+        assert_true(c.pt.g == 0); /* g is exactly 0 */
         int32_t lo, hi;
         assert_true(cfg_front(&c, &lo, &hi));
         int32_t a = lo, b = hi;
@@ -813,7 +813,7 @@ static void test_illum_golden_hash(void **st_)
         struct lum_point pt;
         lum_lamp_init(&l, &q1, &q2, I);
         lum_point_init(&pt, &l, &p, &nv, 0);
-        int32_t len = l.len, t0 = (int32_t)(pt.v[0] >> 34); /* Q50 -> Q16 */
+        int32_t len = l.len, t0 = (int32_t)(pt.t0 >> 34); /* Q50 -> Q16 */
         int32_t a = len ? (int32_t)(GOLDEN_RND() % (uint64_t)len) : 0;
         int32_t b = a + (int32_t)(GOLDEN_RND() % (uint64_t)(len - a + 1));
         int32_t f0 = t0 - (int32_t)(GOLDEN_RND() % 4096), f1 = t0 + (int32_t)(GOLDEN_RND() % 4096);
