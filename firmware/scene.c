@@ -474,91 +474,91 @@ static int rd_find_edge(struct scn_rd *rd, unsigned nfaces, unsigned from, uint1
     return -1;
 }
 
-/* Everything SPEC asks of a polyhedron, then its planes and bounding box. */
-static void rd_finish_poly(struct scn_rd *rd)
+/* A polyhedron under rd_finish_poly's checks: its vertices, and scratch
+ * above the scene (per face a plane, d = mean offset in Q15 mm; then the
+ * directed edge keys, a << 16 | b). */
+struct rd_poly {
+    const struct scn_vtx *V;
+    struct scn_plane *pl;
+    uint32_t *edge;
+    uint32_t ne;
+    unsigned nv, nf;
+};
+
+/* An error at face k's line: "face K" begun. */
+static void rd_begin_face(struct scn_rd *rd, unsigned k)
 {
-    if (!rd->poly)
-        return;
-    struct scn_object *o = (struct scn_object *)rd_w(rd, rd->poly);
-    rd_pad(rd);
-    if (!rd->poly_faces)
-        rd->poly_faces = rd->used;
-    unsigned nv = o->nverts, nf = o->nfaces;
-    if (nv < 4 || nf < 4) {
-        rd_begin_poly(rd, rd->poly_line, rd->poly_col);
-        conu(nv < 4 ? nv : nf);
-        con(nv < 4 ? " vertices: a solid needs at least 4" : " faces: a closed solid needs at least 4");
+    uint32_t line, col;
+    rd_face_pos(rd, rd_face_off(rd, k), &line, &col);
+    rd_begin_poly(rd, line, col);
+    con("face ");
+    conu(k + 1);
+}
+
+/* Sum over face vertices vn[0..m) of n . v (Q2.30 x mm). */
+static int64_t rd_face_sum(const struct rd_poly *P, const struct fx_vec *n, const uint16_t *vn,
+                           unsigned m)
+{
+    int64_t sum = 0;
+    for (unsigned i = 0; i < m; i++) {
+        const struct scn_vtx *a = &P->V[vn[i]];
+        sum += (int64_t)n->x * a->x + (int64_t)n->y * a->y + (int64_t)n->z * a->z;
+    }
+    return sum;
+}
+
+/* Step 1, face k: Newell normal, degenerate, planar; its edges to the keys. */
+static void rd_poly_face(struct scn_rd *rd, struct rd_poly *P, unsigned k)
+{
+    const uint16_t *w = rd_w(rd, rd_face_off(rd, k));
+    unsigned m = w[SCN_PLANE_W];
+    const uint16_t *vn = w + SCN_PFACE_W;
+    const struct scn_vtx *V = P->V, *p0 = &V[vn[0]];
+    struct scn_plane *pl = &P->pl[k];
+    int64_t nx = 0, ny = 0, nz = 0;
+    for (unsigned i = 0; i < m; i++) {
+        const struct scn_vtx *a = &V[vn[i]], *b = &V[vn[(i + 1) % m]];
+        int64_t ay = a->y - p0->y, az = a->z - p0->z, ax = a->x - p0->x;
+        int64_t by = b->y - p0->y, bz = b->z - p0->z, bx = b->x - p0->x;
+        nx += (ay - by) * (az + bz);
+        ny += (az - bz) * (ax + bx);
+        nz += (ax - bx) * (ay + by);
+        P->edge[P->ne++] = (uint32_t)vn[i] << 16 | vn[(i + 1) % m];
+    }
+    /* Newell's vector follows the right-hand rule; the face is listed
+     * clockwise from outside, so the outward normal is its opposite
+     * (PAPER 3.1: n = (P1 - P2) x (P3 - P2)) */
+    if (fx_normalize64(-nx, -ny, -nz, &pl->n) != 0) {
+        rd_begin_face(rd, k);
+        con(" is degenerate (no area: its vertices are collinear)");
         lex_error_end();
     }
-    const struct scn_vtx *V = (const struct scn_vtx *)rd_w(rd, rd->poly + SCN_OBJ_W);
-    uint32_t nedges = 0;
-    for (unsigned k = 0; k < nf; k++)
-        nedges += rd_w(rd, rd_face_off(rd, k))[SCN_PLANE_W];
-    /* scratch: nf planes (d = mean offset, Q15 mm), then the edge keys */
-    rd_room(rd, nf * (uint32_t)SCN_PLANE_W + 2 * nedges);
-    struct scn_plane *pl = (struct scn_plane *)rd_w(rd, rd->used);
-    uint32_t *edge = (uint32_t *)(pl + nf);
-    uint32_t ne = 0;
-
-    /* 1. each face: Newell normal, degenerate, planar */
-    for (unsigned k = 0; k < nf; k++) {
-        uint32_t fo = rd_face_off(rd, k), line, col;
-        rd_face_pos(rd, fo, &line, &col);
-        const uint16_t *w = rd_w(rd, fo);
-        unsigned m = w[SCN_PLANE_W];
-        const uint16_t *vn = w + SCN_PFACE_W;
-        const struct scn_vtx *p0 = &V[vn[0]];
-        int64_t nx = 0, ny = 0, nz = 0;
-        for (unsigned i = 0; i < m; i++) {
-            const struct scn_vtx *a = &V[vn[i]], *b = &V[vn[(i + 1) % m]];
-            int64_t ay = a->y - p0->y, az = a->z - p0->z, ax = a->x - p0->x;
-            int64_t by = b->y - p0->y, bz = b->z - p0->z, bx = b->x - p0->x;
-            nx += (ay - by) * (az + bz);
-            ny += (az - bz) * (ax + bx);
-            nz += (ax - bx) * (ay + by);
-            edge[ne++] = (uint32_t)vn[i] << 16 | vn[(i + 1) % m];
-        }
-        /* Newell's vector follows the right-hand rule; the face is listed
-         * clockwise from outside, so the outward normal is its opposite
-         * (PAPER 3.1: n = (P1 - P2) x (P3 - P2)) */
-        if (fx_normalize64(-nx, -ny, -nz, &pl[k].n) != 0) {
-            rd_begin_poly(rd, line, col);
-            con("face ");
-            conu(k + 1);
-            con(" is degenerate (no area: its vertices are collinear)");
+    pl->d = (int32_t)fx_div_shl(rd_face_sum(P, &pl->n, vn, m), (int64_t)m << 15, 0);
+    for (unsigned i = 0; i < m; i++) {
+        int64_t off = rd_off(pl, &V[vn[i]]);
+        if (off > SCN_TOL_Q30 || off < -SCN_TOL_Q30) {
+            rd_begin_face(rd, k);
+            con(" is not planar (vertex ");
+            conu(vn[i] + 1u);
+            con(" is ");
+            con_mm(off);
+            con(" mm off its plane; the tolerance is ");
+            con_mm(SCN_TOL_Q30);
+            con(" mm)");
             lex_error_end();
         }
-        int64_t sum = 0;
-        for (unsigned i = 0; i < m; i++) {
-            const struct scn_vtx *a = &V[vn[i]];
-            sum += (int64_t)pl[k].n.x * a->x + (int64_t)pl[k].n.y * a->y + (int64_t)pl[k].n.z * a->z;
-        }
-        pl[k].d = (int32_t)fx_div_shl(sum, (int64_t)m << 15, 0);
-        for (unsigned i = 0; i < m; i++) {
-            int64_t off = rd_off(&pl[k], &V[vn[i]]);
-            if (off > SCN_TOL_Q30 || off < -SCN_TOL_Q30) {
-                rd_begin_poly(rd, line, col);
-                con("face ");
-                conu(k + 1);
-                con(" is not planar (vertex ");
-                conu(vn[i] + 1u);
-                con(" is ");
-                con_mm(off);
-                con(" mm off its plane; the tolerance is ");
-                con_mm(SCN_TOL_Q30);
-                con(" mm)");
-                lex_error_end();
-            }
-        }
     }
+}
 
-    /* 2. orientation: a face with the whole solid in front of it is listed
-     * counter-clockwise (for a convex solid, exactly those) */
+/* Step 2, orientation: a face with the whole solid in front of it is
+ * listed counter-clockwise (for a convex solid, exactly those). */
+static void rd_poly_orient(struct scn_rd *rd, const struct rd_poly *P)
+{
     unsigned nrev = 0, first_rev = 0;
-    for (unsigned k = 0; k < nf; k++) {
+    for (unsigned k = 0; k < P->nf; k++) {
         int64_t hi = INT64_MIN, lo = INT64_MAX;
-        for (unsigned i = 0; i < nv; i++) {
-            int64_t off = rd_off(&pl[k], &V[i]);
+        for (unsigned i = 0; i < P->nv; i++) {
+            int64_t off = rd_off(&P->pl[k], &P->V[i]);
             hi = off > hi ? off : hi;
             lo = off < lo ? off : lo;
         }
@@ -570,32 +570,32 @@ static void rd_finish_poly(struct scn_rd *rd)
         if (hi > SCN_TOL_Q30 && lo >= -SCN_TOL_Q30 && nrev++ == 0)
             first_rev = k;
     }
-    if (nrev == nf) {
+    if (nrev == P->nf) {
         rd_begin_poly(rd, rd->poly_line, rd->poly_col);
         con("the faces seem listed counter-clockwise seen from outside; list them clockwise "
             "(reverse each face's vertex order)");
         lex_error_end();
     }
     if (nrev) {
-        uint32_t line, col;
-        rd_face_pos(rd, rd_face_off(rd, first_rev), &line, &col);
-        rd_begin_poly(rd, line, col);
-        con("face ");
-        conu(first_rev + 1);
+        rd_begin_face(rd, first_rev);
         con(" seems listed counter-clockwise seen from outside (the solid is in front of it); "
             "faces go clockwise seen from outside");
         lex_error_end();
     }
+}
 
-    /* 3. closed: every directed edge once, its reverse once */
+/* Step 3, closed: every directed edge once, its reverse once. */
+static void rd_poly_closed(struct scn_rd *rd, const struct rd_poly *P)
+{
+    uint32_t *edge = P->edge, ne = P->ne;
     rd_sort(edge, ne);
     for (uint32_t i = 0; i < ne; i++) {
         uint16_t a = (uint16_t)(edge[i] >> 16), b = (uint16_t)edge[i];
         int twice = i + 1 < ne && edge[i + 1] == edge[i];
         if (!twice && rd_has_edge(edge, ne, (uint32_t)b << 16 | a))
             continue;
-        int f1 = rd_find_edge(rd, nf, 0, a, b);
-        int f2 = twice ? rd_find_edge(rd, nf, (unsigned)f1 + 1, a, b) : f1;
+        int f1 = rd_find_edge(rd, P->nf, 0, a, b);
+        int f2 = twice ? rd_find_edge(rd, P->nf, (unsigned)f1 + 1, a, b) : f1;
         uint32_t line, col;
         rd_face_pos(rd, rd_face_off(rd, (unsigned)f2), &line, &col);
         rd_begin_poly(rd, line, col);
@@ -621,11 +621,14 @@ static void rd_finish_poly(struct scn_rd *rd)
         }
         lex_error_end();
     }
+}
 
-    /* 4. convex: every vertex on or behind every face's plane */
-    for (unsigned k = 0; k < nf; k++)
-        for (unsigned i = 0; i < nv; i++) {
-            int64_t off = rd_off(&pl[k], &V[i]);
+/* Step 4, convex: every vertex on or behind every face's plane. */
+static void rd_poly_convex(struct scn_rd *rd, const struct rd_poly *P)
+{
+    for (unsigned k = 0; k < P->nf; k++)
+        for (unsigned i = 0; i < P->nv; i++) {
+            int64_t off = rd_off(&P->pl[k], &P->V[i]);
             if (off > SCN_TOL_Q30) {
                 uint32_t line, col;
                 rd_face_pos(rd, rd_face_off(rd, k), &line, &col);
@@ -642,26 +645,26 @@ static void rd_finish_poly(struct scn_rd *rd)
                 lex_error_end();
             }
         }
+}
 
-    /* 5. the planes, d in metres Q16.16 from the vertex sum */
-    for (unsigned k = 0; k < nf; k++) {
+/* Step 5: the planes, d in metres Q16.16 from the vertex sum, over each
+ * face's record; the bounding box. */
+static void rd_poly_planes(struct scn_rd *rd, const struct rd_poly *P, struct scn_object *o)
+{
+    for (unsigned k = 0; k < P->nf; k++) {
         uint16_t *w = rd_w(rd, rd_face_off(rd, k));
         unsigned m = w[SCN_PLANE_W];
-        const uint16_t *vn = w + SCN_PFACE_W;
         struct scn_plane *out = (struct scn_plane *)w;
-        int64_t sum = 0;
-        for (unsigned i = 0; i < m; i++) {
-            const struct scn_vtx *a = &V[vn[i]];
-            sum += (int64_t)pl[k].n.x * a->x + (int64_t)pl[k].n.y * a->y + (int64_t)pl[k].n.z * a->z;
-        }
-        out->n.x = pl[k].n.x;
-        out->n.y = pl[k].n.y;
-        out->n.z = pl[k].n.z;
+        int64_t sum = rd_face_sum(P, &P->pl[k].n, w + SCN_PFACE_W, m);
+        out->n.x = P->pl[k].n.x;
+        out->n.y = P->pl[k].n.y;
+        out->n.z = P->pl[k].n.z;
         out->d = (int32_t)fx_div_shl(sum, (int64_t)m * 1000 << 14, 0);
     }
+    const struct scn_vtx *V = P->V;
     o->bmin = V[0];
     o->bmax = V[0];
-    for (unsigned i = 1; i < nv; i++) {
+    for (unsigned i = 1; i < P->nv; i++) {
         const struct scn_vtx *a = &V[i];
         o->bmin.x = a->x < o->bmin.x ? a->x : o->bmin.x;
         o->bmin.y = a->y < o->bmin.y ? a->y : o->bmin.y;
@@ -670,6 +673,41 @@ static void rd_finish_poly(struct scn_rd *rd)
         o->bmax.y = a->y > o->bmax.y ? a->y : o->bmax.y;
         o->bmax.z = a->z > o->bmax.z ? a->z : o->bmax.z;
     }
+}
+
+/* Everything SPEC asks of a polyhedron (steps 1-4, each an error that
+ * names the face and vertex), then its planes and bounding box (step 5). */
+static void rd_finish_poly(struct scn_rd *rd)
+{
+    if (!rd->poly)
+        return;
+    struct scn_object *o = (struct scn_object *)rd_w(rd, rd->poly);
+    rd_pad(rd);
+    if (!rd->poly_faces)
+        rd->poly_faces = rd->used;
+    struct rd_poly P;
+    P.nv = o->nverts;
+    P.nf = o->nfaces;
+    if (P.nv < 4 || P.nf < 4) {
+        rd_begin_poly(rd, rd->poly_line, rd->poly_col);
+        conu(P.nv < 4 ? P.nv : P.nf);
+        con(P.nv < 4 ? " vertices: a solid needs at least 4" : " faces: a closed solid needs at least 4");
+        lex_error_end();
+    }
+    P.V = (const struct scn_vtx *)rd_w(rd, rd->poly + SCN_OBJ_W);
+    uint32_t nedges = 0;
+    for (unsigned k = 0; k < P.nf; k++)
+        nedges += rd_w(rd, rd_face_off(rd, k))[SCN_PLANE_W];
+    rd_room(rd, P.nf * (uint32_t)SCN_PLANE_W + 2 * nedges);
+    P.pl = (struct scn_plane *)rd_w(rd, rd->used);
+    P.edge = (uint32_t *)(P.pl + P.nf);
+    P.ne = 0;
+    for (unsigned k = 0; k < P.nf; k++)
+        rd_poly_face(rd, &P, k);
+    rd_poly_orient(rd, &P);
+    rd_poly_closed(rd, &P);
+    rd_poly_convex(rd, &P);
+    rd_poly_planes(rd, &P, o);
     rd->poly = 0;
     rd->poly_faces = 0;
 }
