@@ -304,6 +304,171 @@ void vol_frame_of_lamp(struct fw *fw, unsigned l, struct vol_frame *fr)
 
 }
 
+/* One object's record under construction (vol_build): the lamp ends in
+ * the record's order, the lamp axis u = Q2 - Q1 as the scene has it, the
+ * frame of eq. 7, and the silhouettes C1 (from q1) and C2 (from q2) in
+ * scratch past the record (n1, n2: their lengths, <= 0 when none). */
+struct vol_obj {
+    struct fw *fw;
+    const struct scn_object *ob;
+    struct vol_rec *r;
+    struct fx_vec q1, q2, u;
+    const struct vol_frame *fr;
+    uint16_t *scratch, *s1, *s2;
+    int n1, n2;
+};
+
+/* Both silhouettes, C2 only when C1 closes. */
+static void vol_silhouettes(struct vol_obj *c)
+{
+    c->n1 = vol_silhouette(c->fw, c->ob, &c->q1, c->scratch, c->s1);
+    c->n2 = c->n1 > 0 ? vol_silhouette(c->fw, c->ob, &c->q2, c->scratch, c->s2) : -1;
+}
+
+/* Case B (the lamp's line meets V, its segment does not); eq. 6: Q2 inside
+ * the pyramid from Q1 over C1 exactly when V lies beyond Q2 on the line --
+ * then swap. */
+static void vol_case_b(struct vol_obj *c, int beyond2)
+{
+    if (beyond2) {
+        struct fx_vec t = c->q1;
+        c->r->swap = 1;
+        c->q1 = c->q2;
+        c->q2 = t;
+    }
+    vol_silhouettes(c);
+    if (c->n1 > 0 && c->n2 > 0)
+        c->r->vcase = VOL_B;
+}
+
+/* Case A's extreme vertices in angle around the lamp axis (eqs. 4-5):
+ * vmin (number *imin) and vmax, every vertex of V turning from vmin
+ * towards vmax by less than half a turn; 0 when V does not lie in such a
+ * wedge. */
+static int vol_extremes(const struct vol_obj *c, unsigned *imin, struct fx_vec *vmin,
+                        unsigned *imax, struct fx_vec *vmax)
+{
+    struct fx_vec a;
+    const struct fx_vec *q1 = &c->q1, *u = &c->u;
+    *imin = *imax = 0;
+    scn_vertex_m(c->fw, c->ob, 0, vmin);
+    *vmax = *vmin;
+    for (unsigned v = 1; v < c->ob->nverts; v++) {
+        scn_vertex_m(c->fw, c->ob, v, &a);
+        if (vol_turn(q1, u, &a, vmin) > 0) {
+            *vmin = a;
+            *imin = v;
+        }
+        if (vol_turn(q1, u, vmax, &a) > 0) {
+            *vmax = a;
+            *imax = v;
+        }
+    }
+    if (vol_turn(q1, u, vmin, vmax) <= 0)
+        return 0;
+    for (unsigned v = 0; v < c->ob->nverts; v++) {
+        scn_vertex_m(c->fw, c->ob, v, &a);
+        if (vol_turn(q1, u, vmin, &a) < 0 || vol_turn(q1, u, &a, vmax) < 0)
+            return 0;
+    }
+    return 1;
+}
+
+/* Case A with both silhouettes: the critical vertices P_L, P_R on both
+ * (their positions in C1, C2) and the span of eq. 7; the record stays
+ * VOL_THROUGH when they are not on both. */
+static void vol_critical(struct vol_obj *c, unsigned imin, const struct fx_vec *vmin,
+                         unsigned imax, const struct fx_vec *vmax)
+{
+    const uint16_t *s1 = c->s1, *s2 = c->s2;
+    int n1 = c->n1, n2 = c->n2;
+    /* P_L: V on the positive side of [Q1, Q2, P_L] (eq. 4),
+     * F_S = (X - Q1) . ((Q1 - Q2) x (P - Q2)) (app. 1) */
+    struct fx_vec d12, dp, dx;
+    struct vol_v64 m;
+    fx_sub(&c->q1, &c->q2, &d12);
+    fx_sub(vmin, &c->q2, &dp);
+    vol_cross(&d12, &dp, &m);
+    fx_sub(vmax, &c->q1, &dx);
+    unsigned il = imin, ir = imax;
+    if (vol_dot(&m, &dx) < 0) {
+        il = imax;
+        ir = imin;
+    }
+    int p1 = vol_find(s1, n1, il), p2 = vol_find(s1, n1, ir);
+    int p3 = vol_find(s2, n2, il), p4 = vol_find(s2, n2, ir);
+    /* ties (a face of V in a plane through the lamp: several vertices
+     * extreme in angle): the paper picks any; take one that lies on both
+     * silhouettes */
+    if (p1 < 0 || p3 < 0) {
+        il = vol_tied(c->fw, c->ob, &c->q1, &c->q2, &c->u, il, s1, n1, s2, n2);
+        p1 = vol_find(s1, n1, il);
+        p3 = vol_find(s2, n2, il);
+    }
+    if (p2 < 0 || p4 < 0) {
+        ir = vol_tied(c->fw, c->ob, &c->q1, &c->q2, &c->u, ir, s1, n1, s2, n2);
+        p2 = vol_find(s1, n1, ir);
+        p4 = vol_find(s2, n2, ir);
+    }
+    if (p1 < 0 || p2 < 0 || p3 < 0 || p4 < 0)
+        return;
+    struct vol_rec *r = c->r;
+    r->vcase = VOL_A;
+    r->il1 = (uint16_t)p1;
+    r->ir1 = (uint16_t)p2;
+    r->il2 = (uint16_t)p3;
+    r->ir2 = (uint16_t)p4;
+    uint16_t g0 = vol_gamma(&c->q1, &c->fr->ev, &c->fr->eh, vmin);
+    uint16_t g1 = vol_gamma(&c->q1, &c->fr->ev, &c->fr->eh, vmax);
+    /* vmax is counterclockwise of vmin: the span runs from the smaller
+     * binary angle in that sense; widened */
+    uint16_t s = g0, w = (uint16_t)(g1 - g0);
+    if (w > 0x8000) { /* rounding put them the other way */
+        s = g1;
+        w = (uint16_t)(g0 - g1);
+    }
+    r->gl = (uint16_t)(s - 4);
+    r->gw = (uint16_t)(w + 8);
+}
+
+/* Case A (the lamp's line misses V): the extremes, both silhouettes, the
+ * critical vertices. */
+static void vol_case_a(struct vol_obj *c)
+{
+    struct fx_vec vmin, vmax;
+    unsigned imin, imax;
+    if (!vol_extremes(c, &imin, &vmin, &imax, &vmax)) {
+        c->n1 = c->n2 = -1;
+        return;
+    }
+    vol_silhouettes(c);
+    if (c->n1 > 0 && c->n2 > 0)
+        vol_critical(c, imin, &vmin, imax, &vmax);
+}
+
+/* The record's header for its case, and C1, C2 copied forward into it
+ * (s1, s2 lie past where the lists go); returns its size in words. */
+static unsigned vol_close(const struct vol_obj *c, int wide)
+{
+    struct vol_rec *r = c->r;
+    int n1 = c->n1, n2 = c->n2;
+    if (r->vcase == VOL_THROUGH || n1 <= 0 || n2 <= 0) {
+        r->vcase = VOL_THROUGH;
+        r->n1 = r->n2 = 0;
+        r->swap = 0;
+        r->gl = 0;
+        r->gw = 0xFFFF;
+    } else {
+        r->n1 = (uint16_t)n1;
+        r->n2 = (uint16_t)n2;
+        for (int k = 0; k < n1; k++)
+            vol_put(r, (unsigned)k, c->s1[k]);
+        for (int k = 0; k < n2; k++)
+            vol_put(r, (unsigned)(n1 + k), c->s2[k]);
+    }
+    return vol_rec_words((unsigned)(r->n1 + r->n2), wide);
+}
+
 core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
 {
     struct scn_scene *sc = scn_get(fw);
@@ -312,22 +477,21 @@ core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
     uint32_t top = (no + 1) & ~1u; /* the offset table, then the records */
     core_ix blk = core_alloc(&fw->core, CORE_LAMP, top, "shadow polyhedra");
 
-    struct fx_vec u, ev, eh;
     struct vol_frame fr;
-    fx_sub(&la->q2, &la->q1, &u);
+    struct vol_obj c;
+    c.fw = fw;
+    c.fr = &fr;
+    fx_sub(&la->q2, &la->q1, &c.u);
     vol_frame_of_lamp(fw, l, &fr);
-    ev = fr.ev;
-    eh = fr.eh;
     for (unsigned o = 0; o < no; o++) {
-        struct scn_object *ob = scn_object(fw, o);
+        const struct scn_object *ob = scn_object(fw, o);
         unsigned nv = ob->nverts;
         int wide = nv > 256;
         /* room: header, both silhouettes (<= nv each), scratch next[] */
         uint32_t need = (uint32_t)(sizeof(struct vol_rec) / 2) + 3 * nv + 2;
-        /* short of core: a bare VOL_THROUGH record (always a candidate) */
-        int room = core_free_words(&fw->core) >= need + VOL_RESERVE + 3u * sc->nfaces;
-        if (!room) {
-            /* no record at all: offset 0 reads as vol_through (ROM) */
+        /* short of core: no record at all; offset 0 reads as vol_through
+         * (ROM), always a candidate */
+        if (core_free_words(&fw->core) < need + VOL_RESERVE + 3u * sc->nfaces) {
             ((uint16_t *)core_ptr(&fw->core, blk))[o] = 0;
             continue;
         }
@@ -335,125 +499,28 @@ core_ix vol_build(struct fw *fw, unsigned l, uint32_t *words)
         uint16_t *base = (uint16_t *)core_ptr(&fw->core, blk);
         base[o] = (uint16_t)top;
         struct vol_rec *r = (struct vol_rec *)(base + top);
-        uint16_t *scratch = base + top + need - nv;
-        uint16_t *s1 = scratch - 2 * nv, *s2 = scratch - nv;
+        c.ob = ob;
+        c.r = r;
+        c.scratch = base + top + need - nv;
+        c.s1 = c.scratch - 2 * nv;
+        c.s2 = c.scratch - nv;
+        c.n1 = c.n2 = -1;
+        c.q1 = la->q1;
+        c.q2 = la->q2;
         r->vcase = VOL_THROUGH;
         r->swap = 0;
         r->wide = (uint8_t)wide;
         r->n1 = r->n2 = 0;
         r->gl = 0;
         r->gw = 0xFFFF;
-        struct fx_vec q1 = la->q1, q2 = la->q2;
         int beyond2 = 0;
-        int n1 = -1, n2 = -1;
-        if (vol_line_meets(fw, ob, &q1, &q2, 0, 0)) {
-            /* the segment meets V: VOL_THROUGH */
-        } else if (vol_line_meets(fw, ob, &q1, &q2, 1, &beyond2)) {
-            /* case B; eq. 6: Q2 inside the pyramid from Q1 over C1 exactly
-             * when V lies beyond Q2 on the line -- then swap */
-            if (beyond2) {
-                r->swap = 1;
-                q1 = la->q2;
-                q2 = la->q1;
-            }
-            n1 = vol_silhouette(fw, ob, &q1, scratch, s1);
-            n2 = n1 > 0 ? vol_silhouette(fw, ob, &q2, scratch, s2) : -1;
-            if (n1 > 0 && n2 > 0)
-                r->vcase = VOL_B;
-        } else {
-            /* case A: the critical vertices are the extreme vertices in
-             * angle around the lamp axis (eqs. 4-5) */
-            struct fx_vec a, vmin, vmax;
-            unsigned imin = 0, imax = 0;
-            int ok = 1;
-            scn_vertex_m(fw, ob, 0, &vmin);
-            vmax = vmin;
-            for (unsigned v = 1; v < nv; v++) {
-                scn_vertex_m(fw, ob, v, &a);
-                if (vol_turn(&q1, &u, &a, &vmin) > 0) {
-                    vmin = a;
-                    imin = v;
-                }
-                if (vol_turn(&q1, &u, &vmax, &a) > 0) {
-                    vmax = a;
-                    imax = v;
-                }
-            }
-            if (vol_turn(&q1, &u, &vmin, &vmax) <= 0)
-                ok = 0;
-            for (unsigned v = 0; v < nv && ok; v++) {
-                scn_vertex_m(fw, ob, v, &a);
-                if (vol_turn(&q1, &u, &vmin, &a) < 0 || vol_turn(&q1, &u, &a, &vmax) < 0)
-                    ok = 0;
-            }
-            n1 = ok ? vol_silhouette(fw, ob, &q1, scratch, s1) : -1;
-            n2 = n1 > 0 ? vol_silhouette(fw, ob, &q2, scratch, s2) : -1;
-            if (n1 > 0 && n2 > 0) {
-                /* P_L: V on the positive side of [Q1, Q2, P_L] (eq. 4),
-                 * F_S = (X - Q1) . ((Q1 - Q2) x (P - Q2)) (app. 1) */
-                struct fx_vec d12, dp, dx;
-                struct vol_v64 m;
-                fx_sub(&q1, &q2, &d12);
-                fx_sub(&vmin, &q2, &dp);
-                vol_cross(&d12, &dp, &m);
-                fx_sub(&vmax, &q1, &dx);
-                unsigned il = imin, ir = imax;
-                if (vol_dot(&m, &dx) < 0) {
-                    il = imax;
-                    ir = imin;
-                }
-                int p1 = vol_find(s1, n1, il), p2 = vol_find(s1, n1, ir);
-                int p3 = vol_find(s2, n2, il), p4 = vol_find(s2, n2, ir);
-                /* ties (a face of V in a plane through the lamp: several
-                 * vertices extreme in angle): the paper picks any; take one
-                 * that lies on both silhouettes */
-                if (p1 < 0 || p3 < 0) {
-                    il = vol_tied(fw, ob, &q1, &q2, &u, il, s1, n1, s2, n2);
-                    p1 = vol_find(s1, n1, il);
-                    p3 = vol_find(s2, n2, il);
-                }
-                if (p2 < 0 || p4 < 0) {
-                    ir = vol_tied(fw, ob, &q1, &q2, &u, ir, s1, n1, s2, n2);
-                    p2 = vol_find(s1, n1, ir);
-                    p4 = vol_find(s2, n2, ir);
-                }
-                if (p1 >= 0 && p2 >= 0 && p3 >= 0 && p4 >= 0) {
-                    r->vcase = VOL_A;
-                    r->il1 = (uint16_t)p1;
-                    r->ir1 = (uint16_t)p2;
-                    r->il2 = (uint16_t)p3;
-                    r->ir2 = (uint16_t)p4;
-                    uint16_t g0 = vol_gamma(&q1, &ev, &eh, &vmin);
-                    uint16_t g1 = vol_gamma(&q1, &ev, &eh, &vmax);
-                    /* vmax is counterclockwise of vmin: the span runs from
-                     * the smaller binary angle in that sense; widened */
-                    uint16_t s = (uint16_t)(g0 - 0), w = (uint16_t)(g1 - g0);
-                    if (w > 0x8000) { /* rounding put them the other way */
-                        s = g1;
-                        w = (uint16_t)(g0 - g1);
-                    }
-                    r->gl = (uint16_t)(s - 4);
-                    r->gw = (uint16_t)(w + 8);
-                }
-            }
-        }
-        if (r->vcase == VOL_THROUGH || n1 <= 0 || n2 <= 0) {
-            r->vcase = VOL_THROUGH;
-            r->n1 = r->n2 = 0;
-            r->swap = 0;
-            r->gl = 0;
-            r->gw = 0xFFFF;
-        } else {
-            r->n1 = (uint16_t)n1;
-            r->n2 = (uint16_t)n2;
-            /* s1, s2 lie past where the lists go: copy forward in order */
-            for (int k = 0; k < n1; k++)
-                vol_put(r, (unsigned)k, s1[k]);
-            for (int k = 0; k < n2; k++)
-                vol_put(r, (unsigned)(n1 + k), s2[k]);
-        }
-        unsigned rw = vol_rec_words((unsigned)(r->n1 + r->n2), wide);
-        top += rw;
+        if (vol_line_meets(fw, ob, &c.q1, &c.q2, 0, 0))
+            ; /* the segment meets V: VOL_THROUGH */
+        else if (vol_line_meets(fw, ob, &c.q1, &c.q2, 1, &beyond2))
+            vol_case_b(&c, beyond2);
+        else
+            vol_case_a(&c);
+        top += vol_close(&c, wide);
         core_shrink(&fw->core, blk, top);
     }
     *words = top;
