@@ -324,6 +324,9 @@ struct shade_ctx {
     int j;
     struct shade_hint *hint; /* [3], the interpolated pixels' last levels */
     core_ix fc;          /* the false-colour state (falsecolor.h), or CORE_NIL */
+    int noshadows;       /* HW_SW_NO_SHADOWS: every lamp lights every pixel */
+    int perpix;          /* every pixel evaluated exactly (HW_SW_PER_PIXEL, false colour) */
+    uint16_t bg0, bg1;   /* the background's two line words */
 };
 
 static inline void shade_hint_set(const struct shade_ctx *cx, struct shade_hint *h, int lv)
@@ -811,23 +814,38 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
     }
 }
 
-/* Pixels i .. i + cnt - 1 join the run of fully lit pixels waiting for
- * interpolation (starting at *r0, *rn long); a full run is shaded at once
- * (the runs are those of deferring the pixels one by one). */
-static void shade_defer(const struct shade_ctx *cx, const struct shade_face *sf, int i, int cnt,
-                        int *r0, int *rn)
+/* The row being shaded: the current face, its run of pixels, and the run
+ * of fully lit pixels waiting for interpolation. */
+struct shade_row {
+    struct shade_face sf; /* sf.f = -1: none */
+    int r0, rn;           /* the pending run: pixels r0 .. r0 + rn - 1 */
+    int fend;             /* the last pixel of face sf.f's run on the row */
+    int64_t m;            /* 511 - 2j: the row's ray offset */
+    const uint16_t *fline;
+};
+
+/* Shade the pending run, if any. */
+static void shade_pend(const struct shade_ctx *cx, struct shade_row *rw)
 {
+    shade_flush(cx, &rw->sf, rw->r0, rw->rn);
+    rw->rn = 0;
+}
+
+/* Pixels i .. i + cnt - 1, lit wholly by every lamp and smooth, are
+ * counted lit and join the pending run; a full run is shaded at once (the
+ * runs are those of deferring the pixels one by one). */
+static void shade_defer(const struct shade_ctx *cx, struct shade_row *rw, int i, int cnt)
+{
+    cx->fw->pixels_lit += (uint32_t)cnt;
     while (cnt > 0) {
-        if (*rn == 0)
-            *r0 = i;
-        int take = SHADE_RUN - *rn < cnt ? SHADE_RUN - *rn : cnt;
-        *rn += take;
+        if (rw->rn == 0)
+            rw->r0 = i;
+        int take = SHADE_RUN - rw->rn < cnt ? SHADE_RUN - rw->rn : cnt;
+        rw->rn += take;
         i += take;
         cnt -= take;
-        if (*rn == SHADE_RUN) {
-            shade_flush(cx, sf, *r0, *rn);
-            *rn = 0;
-        }
+        if (rw->rn == SHADE_RUN)
+            shade_pend(cx, rw);
     }
 }
 
@@ -847,20 +865,207 @@ static int shade_lit_query(const struct shade_ctx *cx, const struct shade_face *
     return e;
 }
 
-void shade_pass2(struct fw *fw)
+/* Pixel i starts face f's run on the row: its face data, lamp ranges and
+ * the run's end (faces ahead are still unread by the colours: 512 + k >
+ * 2i + 1 for k > i). */
+static void shade_enter(const struct shade_ctx *cx, struct shade_row *rw, int f, int i)
+{
+    shade_pend(cx, rw);
+    shade_face_set(cx->fw, cx->v, f, rw->m, &rw->sf, cx->lamps, cx->nl);
+    int fend = i;
+    while (fend + 1 < HW_DSP_WIDTH && rw->fline[fend + 1] == rw->fline[i])
+        fend++;
+    rw->fend = fend;
+    if (!cx->noshadows)
+        shd_run_range(cx->fw, (unsigned)f, i, fend);
+}
+
+/* The certified span at pixel i: the last pixel of the span from i that
+ * every lamp certainly lights wholly (shade_lit_query), none of whose rays
+ * grazes -- what shade_exact would find there (SHD_LIT with the whole
+ * range from every lamp: lit, smooth, deferred), without the points; i - 1
+ * when pixel i is not certified (or every pixel is evaluated). */
+static int shade_certified(const struct shade_ctx *cx, struct shade_row *rw, int i)
+{
+    struct shade_lamp *lamps = cx->lamps;
+    if (cx->perpix || shade_graze(&rw->sf, i))
+        return i - 1;
+    for (unsigned l = 0; l < cx->nl; l++) {
+        if (!shade_lamp_on(&lamps[l]))
+            continue;
+        if (lamps[l].lit < i && lamps[l].hold <= i)
+            lamps[l].lit = cx->noshadows ? INT16_MAX : shade_lit_query(cx, &rw->sf, l, i);
+        if (lamps[l].lit < i)
+            return i - 1;
+    }
+    /* the pixels up to the first end of a certified span are lit alike,
+     * unless one grazes: none does between two that do not (den is linear
+     * in i) */
+    int end = rw->fend;
+    for (unsigned l = 0; l < cx->nl; l++)
+        if (shade_lamp_on(&lamps[l]) && lamps[l].lit < end)
+            end = lamps[l].lit;
+    if (end > i && shade_graze(&rw->sf, end))
+        end = i;
+    return end;
+}
+
+/* Lamp l's visible parts at p (pixel i of face f) and their state. */
+static enum shd_state shade_visible(const struct shade_ctx *cx, unsigned l, int f, int i,
+                                    const struct fx_vec *p, struct shd_part *parts, int *np)
+{
+    if (!cx->noshadows)
+        return shd_visible(cx->fw, l, (unsigned)f, i, p, parts, np);
+    parts[0].s0 = cx->lamps[l].s0;
+    parts[0].s1 = cx->lamps[l].s1;
+    *np = 1;
+    return SHD_LIT;
+}
+
+/* Pixel i evaluated exactly: its point, every lamp's visible parts, its
+ * count; a smooth pixel (no graze, every lamp SHD_LIT whole) is deferred
+ * to the run's interpolation, any other is put after the pending run. */
+static void shade_exact(const struct shade_ctx *cx, struct shade_row *rw, int i)
+{
+    const struct shade_face *sf = &rw->sf;
+    struct shade_lamp *lamps = cx->lamps;
+    struct fx_vec p, pf;
+    int smooth = !shade_point(sf, cx->v, i, cx->j, &p, &pf) && !cx->perpix;
+    fx_lux e[3] = {cx->ambient, cx->ambient, cx->ambient};
+    int pen = 0, could = 0, hidden = 0;
+    for (unsigned l = 0; l < cx->nl; l++) {
+        if (!shade_lamp_on(&lamps[l]))
+            continue;
+        struct shd_part parts[SHD_MAX_PARTS];
+        int np;
+        enum shd_state st = shade_visible(cx, l, sf->f, i, &p, parts, &np);
+        if (st != SHD_DARK)
+            could++;
+        if (st == SHD_PENUMBRA)
+            pen = 1;
+        if (st == SHD_UMBRA)
+            hidden++;
+        int whole = st == SHD_LIT && np == 1 && parts[0].s0 == lamps[l].s0 &&
+                    parts[0].s1 == lamps[l].s1;
+        if (smooth && whole)
+            continue; /* deferred: the run's interpolation */
+        if (smooth) {
+            /* not smooth after all: the lamps before l were lit wholly;
+             * their share now */
+            smooth = 0;
+            for (unsigned l2 = 0; l2 < l; l2++) {
+                if (!shade_lamp_on(&lamps[l2]))
+                    continue;
+                struct shd_part part;
+                part.s0 = lamps[l2].s0;
+                part.s1 = lamps[l2].s1;
+                shade_add(cx, l2, shade_lamp_lux(cx, l2, &pf, sf, &part, 1), e);
+            }
+        }
+        if (st == SHD_DARK || np <= 0)
+            continue;
+        shade_add(cx, l, shade_lamp_lux(cx, l, &pf, sf, parts, np), e);
+    }
+    if (smooth) { /* then every lamp was SHD_LIT: a lit pixel */
+        shade_defer(cx, rw, i, 1);
+        return;
+    }
+    if (pen)
+        cx->fw->pixels_penumbra++;
+    else if (could > 0 && hidden == could)
+        cx->fw->pixels_umbra++;
+    else
+        cx->fw->pixels_lit++;
+    shade_pend(cx, rw);
+    if (cx->fc)
+        fc_pixel(cx->fw, cx->fc, cx->j, i, (unsigned)sf->f, e[0], &cx->cline[2 * i]);
+    else
+        shade_put(cx, sf, i, e);
+}
+
+/* A pixel that shows no face: the background, or a lamp's tube (tube.h) in
+ * full white; the face it hides part of may go on after it: its run
+ * starts anew. */
+static void shade_no_face(const struct shade_ctx *cx, struct shade_row *rw, int i, unsigned fn)
+{
+    shade_pend(cx, rw);
+    cx->cline[2 * i] = cx->bg0;
+    cx->cline[2 * i + 1] = cx->bg1;
+    if (cx->fc)
+        fc_pixel(cx->fw, cx->fc, cx->j, i, FC_FACE_NONE, 0, 0);
+    if (fn == TUBE_PIXEL) {
+        cx->cline[2 * i] = 0xFFFF;
+        cx->cline[2 * i + 1] = 0xFF;
+        rw->sf.f = -1;
+    }
+}
+
+/* Row j: its faces in, its colours out. */
+static void shade_row(struct shade_ctx *cx, int j)
+{
+    struct fw *fw = cx->fw;
+    unsigned nfaces = scn_get(fw)->nfaces, nl = cx->nl;
+    /* the shadow code first: it may remake its band of loops, which needs
+     * no CORE_LINE block held */
+    if (!cx->noshadows)
+        shd_line(fw, j);
+    /* one line of 1024 words: the faces are read into its upper half, pixel
+     * i's colour goes to words 2i, 2i+1 -- which only ever overwrites faces
+     * of pixels already read (512 + i' <= 2i + 1 means i' <= i); a deferred
+     * run of pixels before i is written before or at pixel i, so the same
+     * holds */
+    core_ix cix = core_alloc(&fw->core, CORE_LINE, 2 * HW_DSP_WIDTH, "pass 2 line");
+    core_ix fix = (core_ix)(cix + HW_DSP_WIDTH);
+    core_ix lix = core_alloc(&fw->core, CORE_LINE,
+                             (uint32_t)(sizeof(struct shade_lamp) / 2) * (nl ? nl : 1),
+                             "pass 2 lamp ranges");
+    dsp_read_faces(j, fix);
+    struct shade_row rw;
+    rw.fline = (const uint16_t *)core_ptr(&fw->core, fix);
+    cx->cline = (uint16_t *)core_ptr(&fw->core, cix);
+    cx->lamps = (struct shade_lamp *)core_ptr(&fw->core, lix);
+    cx->j = j;
+    rw.m = 511 - 2 * j;
+    rw.sf.f = -1;
+    rw.rn = 0;
+    rw.fend = -1;
+    for (int i = 0; i < HW_DSP_WIDTH; i++) {
+        unsigned fn = rw.fline[i]; /* read before cline[2i], cline[2i+1] */
+        if (fn == 0 || fn > nfaces) {
+            shade_no_face(cx, &rw, i, fn);
+            continue;
+        }
+        if ((int)fn - 1 != rw.sf.f)
+            shade_enter(cx, &rw, (int)fn - 1, i);
+        int end = shade_certified(cx, &rw, i);
+        if (end >= i) {
+            shade_defer(cx, &rw, i, end - i + 1);
+            i = end;
+        } else {
+            shade_exact(cx, &rw, i);
+        }
+    }
+    shade_pend(cx, &rw);
+    if (cx->fc)
+        fc_legend_row(fw, cx->fc, j, cx->cline);
+    dsp_write_rgb(j, cix);
+    core_release(&fw->core, CORE_LINE);
+}
+
+/* The frame's set-up: switches, lamps in illum.h form, level thresholds,
+ * the channel hints (hint[3]). */
+static void shade_frame(struct fw *fw, struct shade_ctx *cx, struct shade_hint *hint)
 {
     struct scn_scene *sc = scn_get(fw);
-    struct shade_ctx cx;
-    cx.fw = fw;
-    cx.v = vw_get(fw);
     unsigned nl = sc->nlamps;
-    cx.nl = nl;
-    cx.mode = (fw->switches & HW_SW_SHADING_PAPER) ? LUM_PAPER : LUM_EXACT;
-    int noshadows = (fw->switches & HW_SW_NO_SHADOWS) != 0;
+    cx->fw = fw;
+    cx->v = vw_get(fw);
+    cx->nl = nl;
+    cx->mode = (fw->switches & HW_SW_SHADING_PAPER) ? LUM_PAPER : LUM_EXACT;
+    cx->noshadows = (fw->switches & HW_SW_NO_SHADOWS) != 0;
     /* false colour evaluates every pixel (its lines need each pixel's E) */
-    cx.fc = (fw->switches & HW_SW_FALSECOLOR) ? fc_setup(fw) : CORE_NIL;
-    int perpix = (fw->switches & HW_SW_PER_PIXEL) != 0 || cx.fc;
-    /* per frame: lamps in illum.h form, thresholds */
+    cx->fc = (fw->switches & HW_SW_FALSECOLOR) ? fc_setup(fw) : CORE_NIL;
+    cx->perpix = (fw->switches & HW_SW_PER_PIXEL) != 0 || cx->fc;
     uint32_t lw = (uint32_t)(sizeof(struct lum_lamp) / 2);
     core_ix llix = core_alloc(&fw->core, CORE_FRAME, lw * (nl ? nl : 1), "pass 2 lamps");
     struct lum_lamp *ll = (struct lum_lamp *)core_ptr(&fw->core, llix);
@@ -868,187 +1073,34 @@ void shade_pass2(struct fw *fw)
         const struct scn_lamp *la = scn_lamp(fw, l);
         lum_lamp_init_fine(&ll[l], &la->f1, &la->f2, la->len, la->lenr, la->intensity);
     }
-    cx.ll = ll;
-    const int64_t *tab = 0;
+    cx->ll = ll;
+    cx->tab = 0;
     if (sc->gamma != FX_LEN_ONE) {
         core_ix tix = core_alloc(&fw->core, CORE_FRAME, 4 * SHADE_TAB_LEN + 2,
                                  "pass 2 level thresholds");
         int64_t *t = (int64_t *)vw_align64(core_ptr(&fw->core, tix));
         shade_thresholds(sc->gamma, sc->exposure, t);
-        tab = t;
+        cx->tab = t;
     }
-    cx.tab = tab;
-    cx.exposure = sc->exposure;
-    cx.tolx = (fx_lux)sc->exposure * 256;
-    cx.tolg = sc->gamma;
-    uint16_t bg0 = (uint16_t)(sc->background[0] << 8 | sc->background[1]);
-    uint16_t bg1 = sc->background[2];
-    fx_lux ambient = (fx_lux)sc->ambient * 256; /* Q16.16 -> Q40.24 */
-    cx.ambient = ambient;
-    struct shade_hint hint[3];
+    cx->exposure = sc->exposure;
+    cx->tolx = (fx_lux)sc->exposure * 256;
+    cx->tolg = sc->gamma;
+    cx->bg0 = (uint16_t)(sc->background[0] << 8 | sc->background[1]);
+    cx->bg1 = sc->background[2];
+    cx->ambient = (fx_lux)sc->ambient * 256; /* Q16.16 -> Q40.24 */
     for (int c = 0; c < 3; c++) {
         hint[c].lv = -1;
         hint[c].xa = INT64_MAX;
         hint[c].xb = INT64_MIN;
     }
-    cx.hint = hint;
-    for (int j = 0; j < HW_DSP_HEIGHT; j++) {
-        /* the shadow code first: it may remake its band of loops, which
-         * needs no CORE_LINE block held */
-        if (!noshadows)
-            shd_line(fw, j);
-        /* one line of 1024 words: the faces are read into its upper half,
-         * pixel i's colour goes to words 2i, 2i+1 -- which only ever
-         * overwrites faces of pixels already read (512 + i' <= 2i + 1
-         * means i' <= i); a deferred run of pixels before i is written
-         * before or at pixel i, so the same holds */
-        core_ix cix = core_alloc(&fw->core, CORE_LINE, 2 * HW_DSP_WIDTH, "pass 2 line");
-        core_ix fix = (core_ix)(cix + HW_DSP_WIDTH);
-        core_ix lix = core_alloc(&fw->core, CORE_LINE,
-                                 (uint32_t)(sizeof(struct shade_lamp) / 2) * (nl ? nl : 1),
-                                 "pass 2 lamp ranges");
-        uint16_t *fline = (uint16_t *)core_ptr(&fw->core, fix);
-        uint16_t *cline = (uint16_t *)core_ptr(&fw->core, cix);
-        struct shade_lamp *lamps = (struct shade_lamp *)core_ptr(&fw->core, lix);
-        dsp_read_faces(j, fix);
-        fline = (uint16_t *)core_ptr(&fw->core, fix);
-        cline = (uint16_t *)core_ptr(&fw->core, cix);
-        lamps = (struct shade_lamp *)core_ptr(&fw->core, lix);
-        cx.cline = cline;
-        cx.lamps = lamps;
-        cx.j = j;
-        int64_t m = 511 - 2 * j;
-        struct shade_face sf;
-        sf.f = -1;
-        int r0 = 0, rn = 0; /* the pending run of fully lit pixels */
-        int fend = -1;      /* the last pixel of face sf.f's run on the row */
-        for (int i = 0; i < HW_DSP_WIDTH; i++) {
-            unsigned fn = fline[i]; /* read before cline[2i], cline[2i+1] */
-            if (fn == 0 || fn > sc->nfaces) {
-                shade_flush(&cx, &sf, r0, rn);
-                rn = 0;
-                cline[2 * i] = bg0;
-                cline[2 * i + 1] = bg1;
-                if (cx.fc)
-                    fc_pixel(fw, cx.fc, j, i, FC_FACE_NONE, 0, 0);
-                if (fn == TUBE_PIXEL) {
-                    /* a lamp's tube (tube.h) shows full white; the face it
-                     * hides part of may go on after it: its run starts anew */
-                    cline[2 * i] = 0xFFFF;
-                    cline[2 * i + 1] = 0xFF;
-                    sf.f = -1;
-                }
-                continue;
-            }
-            int f = (int)fn - 1;
-            if (f != sf.f) {
-                shade_flush(&cx, &sf, r0, rn);
-                rn = 0;
-                shade_face_set(fw, cx.v, f, m, &sf, lamps, nl);
-                /* the face's run on the row (faces ahead are still unread
-                 * by the colours: 512 + k > 2i + 1 for k > i) */
-                fend = i;
-                while (fend + 1 < HW_DSP_WIDTH && fline[fend + 1] == fn)
-                    fend++;
-                if (!noshadows)
-                    shd_run_range(fw, (unsigned)f, i, fend);
-            }
-            /* inside a span that every lamp certainly lights wholly
-             * (shade_lit_query): what the loop below would find (SHD_LIT
-             * with the whole range from every lamp: a lit, smooth,
-             * deferred pixel), without the point */
-            if (!perpix && !shade_graze(&sf, i)) {
-                int lit = 1;
-                for (unsigned l = 0; lit && l < nl; l++) {
-                    if (!shade_lamp_on(&lamps[l]))
-                        continue;
-                    if (lamps[l].lit < i && lamps[l].hold <= i)
-                        lamps[l].lit = noshadows ? INT16_MAX : shade_lit_query(&cx, &sf, l, i);
-                    lit = lamps[l].lit >= i;
-                }
-                if (lit) {
-                    /* the pixels up to the first end of a certified span
-                     * are lit alike, unless one grazes: none does between
-                     * two that do not (den is linear in i) */
-                    int end = fend;
-                    for (unsigned l = 0; l < nl; l++)
-                        if (shade_lamp_on(&lamps[l]) && lamps[l].lit < end)
-                            end = lamps[l].lit;
-                    if (end > i && shade_graze(&sf, end))
-                        end = i;
-                    fw->pixels_lit += (uint32_t)(end - i + 1);
-                    shade_defer(&cx, &sf, i, end - i + 1, &r0, &rn);
-                    i = end;
-                    continue;
-                }
-            }
-            /* the point on the face */
-            struct fx_vec p, pf;
-            int smooth = !shade_point(&sf, cx.v, i, j, &p, &pf) && !perpix;
-            fx_lux e[3] = {ambient, ambient, ambient};
-            int pen = 0, could = 0, hidden = 0;
-            for (unsigned l = 0; l < nl; l++) {
-                if (!shade_lamp_on(&lamps[l]))
-                    continue;
-                struct shd_part parts[SHD_MAX_PARTS];
-                int np;
-                enum shd_state st;
-                if (noshadows) {
-                    parts[0].s0 = lamps[l].s0;
-                    parts[0].s1 = lamps[l].s1;
-                    np = 1;
-                    st = SHD_LIT;
-                } else {
-                    st = shd_visible(fw, l, (unsigned)f, i, &p, parts, &np);
-                }
-                if (st != SHD_DARK)
-                    could++;
-                if (st == SHD_PENUMBRA)
-                    pen = 1;
-                if (st == SHD_UMBRA)
-                    hidden++;
-                int whole = st == SHD_LIT && np == 1 && parts[0].s0 == lamps[l].s0 &&
-                            parts[0].s1 == lamps[l].s1;
-                if (smooth && whole)
-                    continue; /* deferred: the run's interpolation */
-                if (smooth) {
-                    /* not smooth after all: the lamps before l were lit
-                     * wholly; their share now */
-                    smooth = 0;
-                    for (unsigned l2 = 0; l2 < l; l2++) {
-                        if (!shade_lamp_on(&lamps[l2]))
-                            continue;
-                        struct shd_part part;
-                        part.s0 = lamps[l2].s0;
-                        part.s1 = lamps[l2].s1;
-                        shade_add(&cx, l2, shade_lamp_lux(&cx, l2, &pf, &sf, &part, 1), e);
-                    }
-                }
-                if (st == SHD_DARK || np <= 0)
-                    continue;
-                shade_add(&cx, l, shade_lamp_lux(&cx, l, &pf, &sf, parts, np), e);
-            }
-            if (pen)
-                fw->pixels_penumbra++;
-            else if (could > 0 && hidden == could)
-                fw->pixels_umbra++;
-            else
-                fw->pixels_lit++;
-            if (smooth) {
-                shade_defer(&cx, &sf, i, 1, &r0, &rn);
-                continue;
-            }
-            shade_flush(&cx, &sf, r0, rn);
-            rn = 0;
-            if (cx.fc)
-                fc_pixel(fw, cx.fc, j, i, (unsigned)f, e[0], &cline[2 * i]);
-            else
-                shade_put(&cx, &sf, i, e);
-        }
-        shade_flush(&cx, &sf, r0, rn);
-        if (cx.fc)
-            fc_legend_row(fw, cx.fc, j, cline);
-        dsp_write_rgb(j, cix);
-        core_release(&fw->core, CORE_LINE);
-    }
+    cx->hint = hint;
+}
+
+void shade_pass2(struct fw *fw)
+{
+    struct shade_ctx cx;
+    struct shade_hint hint[3];
+    shade_frame(fw, &cx, hint);
+    for (int j = 0; j < HW_DSP_HEIGHT; j++)
+        shade_row(&cx, j);
 }
