@@ -197,35 +197,44 @@ static int hsr_rows(struct fw *fw, const struct vw_view *v, unsigned f, int *y0,
 }
 
 
-/* Draw face f into row j's lines (m = 511 - 2j). */
-static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t m,
-                     uint16_t *fline, uint32_t *depth)
+/* A face being drawn into a row (hsr_span): its vertices, the row. */
+struct hsr_face {
+    struct fw *fw;
+    const struct vw_view *v;
+    const struct scn_object *o;
+    const uint16_t *vn;
+    unsigned nv;
+    int64_t m;           /* 511 - 2j */
+};
+
+/* The face's cuts with the scan plane: up to two points where an edge
+ * changes side (edge of cut k from vertex cute[k] - 1), returned as their
+ * count; and the vertices on the scan plane to the bases' rounding (the
+ * first and the last, touch[0..1]), *ntouch = 1 when there is one. */
+static int hsr_cuts(const struct hsr_face *hf, struct hsr_pt *cut, unsigned *cute,
+                    struct hsr_pt *touch, int *ntouch)
 {
-    struct scn_face *fc = scn_face(fw, f);
-    struct scn_object *o = scn_object(fw, fc->object);
-    uint16_t *vn = scn_face_verts(fc);
-    unsigned nv = fc->nverts;
-    struct hsr_pt cut[2], touch[2];
-    unsigned cute[2] = {0, 0}; /* the edge of each cut: from vertex cute - 1 */
-    int ncut = 0, ntouch = 0;
+    const struct vw_view *v = hf->v;
+    int ncut = 0;
     int64_t px = 0, pz = 0, pw = 0, x0 = 0, z0 = 0, w0 = 0;
-    for (unsigned e = 0; e <= nv; e++) {
+    *ntouch = 0;
+    for (unsigned e = 0; e <= hf->nv; e++) {
         int64_t x, y, z, w;
-        if (e < nv) {
+        if (e < hf->nv) {
             struct fx_vec rel;
-            vw_rel_mm(v, scn_vertex(fw, o, vn[e]), &rel);
+            vw_rel_mm(v, scn_vertex(hf->fw, hf->o, hf->vn[e]), &rel);
             vw_cam(v, &rel, &x, &y, &z);
-            w = 512 * y - m * z; /* > 0 above the scan plane */
+            w = 512 * y - hf->m * z; /* > 0 above the scan plane */
             /* a vertex on the scan plane to the bases' rounding: the rows'
              * sample rays may meet the face there although no edge changes
              * side (a face whose edge lies along the row) */
             int64_t aw = w < 0 ? -w : w, ay = y < 0 ? -y : y, az = z < 0 ? -z : z;
             if (aw <= ((512 * ay + 512 * az) >> 20) && z >= v->near_zf) {
-                touch[ntouch ? 1 : 0].x = x;
-                touch[ntouch ? 1 : 0].z = z;
-                if (!ntouch)
+                touch[*ntouch ? 1 : 0].x = x;
+                touch[*ntouch ? 1 : 0].z = z;
+                if (!*ntouch)
                     touch[1] = touch[0];
-                ntouch = 1;
+                *ntouch = 1;
             }
         } else {
             x = x0;
@@ -247,7 +256,104 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
         pz = z;
         pw = w;
     }
-    int from_edges = ncut == 2;
+    return ncut;
+}
+
+/* The span's pixel ends [*i0, *i1] decided exactly (see the top): at an
+ * end that edge cute[side]'s cut gave (ea, eb), the estimate is within a
+ * hair of the edge, so only the pixel at the end and the one beyond can
+ * change; with a vertex on the scan plane (touch), every edge holds both
+ * ends.  Not clamped to the row. */
+static void hsr_ends(const struct hsr_face *hf, const unsigned *cute, int ea, int eb, int touch,
+                     int64_t *i0, int64_t *i1)
+{
+    const struct vw_view *v = hf->v;
+    const uint16_t *vn = hf->vn;
+    unsigned nv = hf->nv;
+    int j = (511 - (int)hf->m) / 2;
+    for (int side = 0; side < 2; side++) {
+        if (!(side ? eb : ea))
+            continue;
+        unsigned e = cute[side];
+        int64_t n[3];
+        hsr_edge_n(v, scn_vertex(hf->fw, hf->o, vn[e - 1]),
+                   scn_vertex(hf->fw, hf->o, vn[e < nv ? e : 0]), n);
+        int64_t *end = side ? i1 : i0;
+        int64_t out = side ? *end + 1 : *end - 1; /* the pixel beyond the end */
+        if (*end >= 0 && *end <= HW_DSP_WIDTH - 1 && !hsr_inside(v, (int)*end, j, n))
+            *end = side ? *end - 1 : *end + 1;
+        else if (out >= 0 && out <= HW_DSP_WIDTH - 1 && hsr_inside(v, (int)out, j, n))
+            *end = out;
+    }
+    if (*i0 < 0)
+        *i0 = 0;
+    if (*i1 > HW_DSP_WIDTH - 1)
+        *i1 = HW_DSP_WIDTH - 1;
+    /* where a vertex lies on the scan plane to within 1e-6 of its distance
+     * (the bases' rounding and the vertices' in camera coordinates are
+     * 1e-8), an edge that does not cross it may bound the row too: then
+     * every edge must hold both ends, hence (E is linear along the row)
+     * every pixel between.  Elsewhere the two crossing edges bound it. */
+    for (unsigned e = 0; touch && e < nv && *i0 <= *i1; e++) {
+        int64_t n[3];
+        hsr_edge_n(v, scn_vertex(hf->fw, hf->o, vn[e]),
+                   scn_vertex(hf->fw, hf->o, vn[e + 1 < nv ? e + 1 : 0]), n);
+        while (*i0 <= *i1 && !hsr_inside(v, (int)*i0, j, n))
+            (*i0)++;
+        while (*i0 <= *i1 && !hsr_inside(v, (int)*i1, j, n))
+            (*i1)--;
+    }
+}
+
+/* Face number fn into pixels i0 .. i1 (i0 <= i1) where its key of 1/z
+ * (zv at i0, step per pixel) is the nearest so far. */
+static void hsr_fill(uint16_t *fline, uint32_t *depth, uint16_t fn, int64_t i0, int64_t i1,
+                     int64_t zv, int64_t step)
+{
+    /* the depth is linear along the span: when both ends are positive with
+     * the same key shift, so is every pixel between (the exact end value,
+     * in 128 bits, is below 2^63, so no partial sum overflows), and the
+     * key is (zv >> sh) + (sh << 26) throughout */
+    fx_i128 zend = fx_i128_add64(fx_smul128(step, i1 - i0), zv);
+    if (zv > 0 && fx_i128_lt(fx_i128_of(0), zend) && fx_i128_lt(zend, fx_i128_pow2(63)) &&
+        hsr_key_shift(zv) == hsr_key_shift(fx_i128_lo(zend))) {
+        int sh = hsr_key_shift(zv);
+        uint32_t kb = (uint32_t)sh << 26;
+        for (int64_t i = i0; i <= i1; i++, zv += step) {
+            uint32_t key = (uint32_t)((uint64_t)zv >> sh) + kb;
+            if (key > depth[i] || (key == depth[i] && fn < fline[i])) {
+                depth[i] = key;
+                fline[i] = fn;
+            }
+        }
+        return;
+    }
+    for (int64_t i = i0; i <= i1; i++, zv += step) {
+        uint32_t key = hsr_key(zv);
+        if (key > depth[i] || (key == depth[i] && fn < fline[i])) {
+            depth[i] = key;
+            fline[i] = fn;
+        }
+    }
+}
+
+/* Draw face f into row j's lines (m = 511 - 2j): its cuts with the scan
+ * plane, clipped to the view, the ends decided, the depths compared. */
+static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t m,
+                     uint16_t *fline, uint32_t *depth)
+{
+    struct scn_face *fc = scn_face(fw, f);
+    struct hsr_face hf;
+    hf.fw = fw;
+    hf.v = v;
+    hf.o = scn_object(fw, fc->object);
+    hf.vn = scn_face_verts(fc);
+    hf.nv = fc->nverts;
+    hf.m = m;
+    struct hsr_pt cut[2], touch[2];
+    unsigned cute[2] = {0, 0}; /* the edge of each cut: from vertex cute - 1 */
+    int ntouch;
+    int from_edges = hsr_cuts(&hf, cut, cute, touch, &ntouch) == 2;
     if (!from_edges) { /* only the touching vertices: the edges decide below */
         if (!ntouch)
             return;
@@ -289,40 +395,7 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
     /* pixel centres k = 2i - 511 in [k1, k2] */
     int64_t lo = k1 + ((int64_t)511 << 30), hi = k2 + ((int64_t)511 << 30);
     int64_t i0 = -((-lo) >> 31), i1 = hi >> 31;
-    int j = (511 - (int)m) / 2;
-    /* the ends decided exactly (see the top): the estimate is within a
-     * hair of the edge, so only the pixel at the end and the one beyond
-     * can change */
-    for (int side = 0; side < 2; side++) {
-        if (!(side ? eb : ea))
-            continue;
-        unsigned e = cute[side];
-        int64_t n[3];
-        hsr_edge_n(v, scn_vertex(fw, o, vn[e - 1]), scn_vertex(fw, o, vn[e < nv ? e : 0]), n);
-        int64_t *end = side ? &i1 : &i0;
-        int64_t out = side ? *end + 1 : *end - 1; /* the pixel beyond the end */
-        if (*end >= 0 && *end <= HW_DSP_WIDTH - 1 && !hsr_inside(v, (int)*end, j, n))
-            *end = side ? *end - 1 : *end + 1;
-        else if (out >= 0 && out <= HW_DSP_WIDTH - 1 && hsr_inside(v, (int)out, j, n))
-            *end = out;
-    }
-    if (i0 < 0)
-        i0 = 0;
-    if (i1 > HW_DSP_WIDTH - 1)
-        i1 = HW_DSP_WIDTH - 1;
-    /* where a vertex lies on the scan plane to within 1e-6 of its distance
-     * (the bases' rounding and the vertices' in camera coordinates are
-     * 1e-8), an edge that does not cross it may bound the row too: then
-     * every edge must hold both ends, hence (E is linear along the row)
-     * every pixel between.  Elsewhere the two crossing edges bound it. */
-    for (unsigned e = 0; ntouch && e < nv && i0 <= i1; e++) {
-        int64_t n[3];
-        hsr_edge_n(v, scn_vertex(fw, o, vn[e]), scn_vertex(fw, o, vn[e + 1 < nv ? e + 1 : 0]), n);
-        while (i0 <= i1 && !hsr_inside(v, (int)i0, j, n))
-            i0++;
-        while (i0 <= i1 && !hsr_inside(v, (int)i1, j, n))
-            i1--;
-    }
+    hsr_ends(&hf, cute, ea, eb, ntouch, &i0, &i1);
     if (i0 > i1)
         return;
     int64_t zv, step = 0;
@@ -335,32 +408,7 @@ static void hsr_span(struct fw *fw, const struct vw_view *v, unsigned f, int64_t
     } else {
         zv = iz1 > iz2 ? iz1 : iz2;
     }
-    uint16_t fn = (uint16_t)(f + 1);
-    /* the depth is linear along the span: when both ends are positive with
-     * the same key shift, so is every pixel between (the exact end value,
-     * in 128 bits, is below 2^63, so no partial sum overflows), and the
-     * key is (zv >> sh) + (sh << 26) throughout */
-    fx_i128 zend = fx_i128_add64(fx_smul128(step, i1 - i0), zv);
-    if (zv > 0 && fx_i128_lt(fx_i128_of(0), zend) && fx_i128_lt(zend, fx_i128_pow2(63)) &&
-        hsr_key_shift(zv) == hsr_key_shift(fx_i128_lo(zend))) {
-        int sh = hsr_key_shift(zv);
-        uint32_t kb = (uint32_t)sh << 26;
-        for (int64_t i = i0; i <= i1; i++, zv += step) {
-            uint32_t key = (uint32_t)((uint64_t)zv >> sh) + kb;
-            if (key > depth[i] || (key == depth[i] && fn < fline[i])) {
-                depth[i] = key;
-                fline[i] = fn;
-            }
-        }
-        return;
-    }
-    for (int64_t i = i0; i <= i1; i++, zv += step) {
-        uint32_t key = hsr_key(zv);
-        if (key > depth[i] || (key == depth[i] && fn < fline[i])) {
-            depth[i] = key;
-            fline[i] = fn;
-        }
-    }
+    hsr_fill(fline, depth, (uint16_t)(f + 1), i0, i1, zv, step);
 }
 
 int hsr_face_rows(struct fw *fw, unsigned f, int *y0, int *y1)
