@@ -457,128 +457,178 @@ static uint32_t loop_line_need(unsigned nl, uint32_t npairs, uint32_t maxlist)
     return LOOP_LINE_WORDS_PAIR * npairs + (nl + 1u) * maxlist + 8u;
 }
 
+/* A band being filled (loop_band_fill): where, the rows, the running
+ * totals its lines will need. */
+struct loop_fill {
+    struct fw *fw;
+    const struct vw_view *v;
+    core_ix lists, bb;
+    const core_ix *vol_blk;
+    int j0, j1;
+    unsigned nl;
+    uint32_t reserve;
+    uint32_t top, npairs, maxlist; /* the band's size, pairs, longest list */
+    int16_t pts[4 * LOOP_MAXV];
+};
+
+/* Whether list entry e (its two words) may have loops on the band's rows. */
+static int loop_fill_wants(const struct loop_fill *bf, const uint16_t *e)
+{
+    return !(e[0] & LOOP_E_EMPTY) &&
+           (!(e[0] & LOOP_E_KNOWN) || loop_rows_meet(e[1], bf->j0, bf->j1));
+}
+
+/* Entry k of face f's lists (from lamp l's, ent before it) into the band
+ * at slot of the face's record at start: its loop made, the entry marked
+ * with its rows, the loop's data stored.  Returns 1 stored, 0 none on the
+ * rows, -1 the loop cannot be made, -2 core ran short. */
+static int loop_fill_entry(struct loop_fill *bf, unsigned f, unsigned l, uint32_t ent, uint32_t start,
+                           uint32_t slot, unsigned n)
+{
+    struct fw *fw = bf->fw;
+    unsigned nl = bf->nl;
+    uint16_t *e = loop_frec(fw, bf->lists, f) + 2 + nl + 2 * ent;
+    if (!loop_fill_wants(bf, e))
+        return 0;
+    unsigned o = e[0] & LOOP_E_OBJ, np = 0, nu = 0;
+    uint16_t flags;
+    int r = loop_make(fw, bf->v, l, bf->vol_blk[l], f, o, 1, bf->pts, &np, &nu, &flags);
+    if (r < 0)
+        return -1;
+    e = loop_frec(fw, bf->lists, f) + 2 + nl + 2 * ent;
+    if (r == 0) {
+        e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY;
+        return 0;
+    }
+    int ymin, ymax;
+    uint16_t rows = loop_rows_of(bf->pts, np + nu, &ymin, &ymax);
+    if (rows == 0xFFFFu) {
+        e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY; /* between two rows' bands */
+        return 0;
+    }
+    e[1] = rows;
+    e[0] |= LOOP_E_KNOWN;
+    if (!loop_rows_meet(e[1], bf->j0, bf->j1))
+        return 0;
+    uint32_t dw = ((uint32_t)(sizeof(struct loop_head) / 2) + 2u * (np + nu) + 1u) & ~1u;
+    uint32_t mx = n + 1 > bf->maxlist ? n + 1 : bf->maxlist;
+    if (core_free_words(&fw->core) < bf->reserve + dw + loop_line_need(nl, bf->npairs + 1, mx))
+        return -2;
+    core_grow(&fw->core, bf->bb, dw, "shadow band");
+    uint16_t *bp = (uint16_t *)core_ptr(&fw->core, bf->bb);
+    struct loop_head *hd = (struct loop_head *)(bp + bf->top);
+    hd->np = (uint16_t)np;
+    hd->nu = (uint16_t)nu;
+    hd->ymin = (int16_t)ymin;
+    hd->ymax = (int16_t)ymax;
+    int16_t *dst = (int16_t *)(hd + 1);
+    for (unsigned q = 0; q < 2 * (np + nu); q++)
+        dst[q] = bf->pts[q];
+    struct loop_entry *le = (struct loop_entry *)(bp + start + slot);
+    le->obj = (uint16_t)o;
+    le->flags = flags;
+    le->pair = (uint16_t)bf->npairs++;
+    le->data = (uint16_t)bf->top;
+    bf->top += dw;
+    return 1;
+}
+
+/* Face f's record in the band: per lamp its list of the loops on the
+ * rows.  Returns 1 made, 0 none (its loops cannot be made: the exact
+ * test), -1 core ran short; without a record the band is as before. */
+static int loop_fill_face(struct loop_fill *bf, unsigned f)
+{
+    struct fw *fw = bf->fw;
+    unsigned nl = bf->nl;
+    uint16_t *fr = loop_frec(fw, bf->lists, f);
+    /* slots: the entries whose loops may reach the rows */
+    uint32_t slots = 0, ent = 0;
+    for (unsigned l = 0; l < nl; l++) {
+        const uint16_t *e = fr + 2 + nl + 2 * ent;
+        for (unsigned k = 0; k < fr[2 + l]; k++, e += 2)
+            slots += (uint32_t)loop_fill_wants(bf, e);
+        ent += fr[2 + l];
+    }
+    uint32_t start = bf->top, hw = (2u + 2u * nl + 1u) & ~1u;
+    uint32_t rw = hw + 4u * slots;
+    uint32_t save_pairs = bf->npairs, save_max = bf->maxlist;
+    if (core_free_words(&fw->core) <
+        bf->reserve + rw +
+            loop_line_need(nl, bf->npairs + slots, bf->maxlist > slots ? bf->maxlist : slots))
+        return -1;
+    core_grow(&fw->core, bf->bb, rw, "shadow band");
+    bf->top += rw;
+    uint16_t *rec = (uint16_t *)core_ptr(&fw->core, bf->bb) + start;
+    rec[0] = (uint16_t)f;
+    uint32_t slot = hw;
+    int ok = 1;
+    ent = 0;
+    for (unsigned l = 0; l < nl && ok > 0; l++) {
+        unsigned cnt = loop_frec(fw, bf->lists, f)[2 + l], n = 0;
+        rec = (uint16_t *)core_ptr(&fw->core, bf->bb) + start;
+        rec[2 + 2 * l + 1] = (uint16_t)slot;
+        for (unsigned k = 0; k < cnt && ok > 0; k++) {
+            ok = loop_fill_entry(bf, f, l, ent + k, start, slot, n);
+            if (ok == 1) {
+                slot += 4;
+                n++;
+            }
+            ok = ok >= 0 ? 1 : ok;
+        }
+        rec = (uint16_t *)core_ptr(&fw->core, bf->bb) + start;
+        rec[2 + 2 * l] = (uint16_t)n;
+        if (n > bf->maxlist)
+            bf->maxlist = n;
+        ent += cnt;
+    }
+    if (ok < 0) {
+        /* this face gets no record in the band */
+        core_shrink(&fw->core, bf->bb, start);
+        bf->top = start;
+        bf->npairs = save_pairs;
+        bf->maxlist = save_max;
+        return ok == -2 ? -1 : 0;
+    }
+    rec = (uint16_t *)core_ptr(&fw->core, bf->bb) + start;
+    rec[1] = (uint16_t)(bf->top - start);
+    loop_frec(fw, bf->lists, f)[1] = (uint16_t)start;
+    return 1;
+}
+
 /* Fill band block bb (its header only) for rows [j0, j1).  Returns 1 when
  * every face on those rows got its record, 0 when core ran short (the
  * records made so far stay). */
 static int loop_band_fill(struct fw *fw, core_ix lists, const core_ix *vol_blk, core_ix bb,
                           int j0, int j1, uint32_t reserve)
 {
-    const struct vw_view *v = vw_get(fw);
+    struct loop_fill bf;
+    bf.fw = fw;
+    bf.v = vw_get(fw);
+    bf.lists = lists;
+    bf.bb = bb;
+    bf.vol_blk = vol_blk;
+    bf.j0 = j0;
+    bf.j1 = j1;
+    bf.reserve = reserve;
+    bf.top = LOOP_BHDR;
+    bf.npairs = bf.maxlist = 0;
     struct loop_lists *lh = loop_hdr(fw, lists);
-    unsigned nl = lh->nlamps, nf = lh->nfaces;
-    uint32_t top = LOOP_BHDR, npairs = 0, maxlist = 0, nrec = 0;
-    int16_t pts[4 * LOOP_MAXV];
+    unsigned nf = lh->nfaces;
+    bf.nl = lh->nlamps;
+    uint32_t nrec = 0;
     for (unsigned f = 0; f < nf; f++) {
         uint16_t *fr = loop_frec(fw, lists, f);
         if (!fr || !loop_rows_meet(fr[0], j0, j1))
             continue;
-        /* slots: the entries whose loops may reach the rows */
-        uint32_t slots = 0, ent = 0;
-        for (unsigned l = 0; l < nl; l++) {
-            const uint16_t *e = fr + 2 + nl + 2 * ent;
-            for (unsigned k = 0; k < fr[2 + l]; k++, e += 2)
-                if (!(e[0] & LOOP_E_EMPTY) &&
-                    (!(e[0] & LOOP_E_KNOWN) || loop_rows_meet(e[1], j0, j1)))
-                    slots++;
-            ent += fr[2 + l];
-        }
-        uint32_t start = top, hw = (2u + 2u * nl + 1u) & ~1u;
-        uint32_t rw = hw + 4u * slots;
-        uint32_t save_pairs = npairs, save_max = maxlist;
-        if (core_free_words(&fw->core) <
-            reserve + rw + loop_line_need(nl, npairs + slots, maxlist > slots ? maxlist : slots))
-            return 0;
-        core_grow(&fw->core, bb, rw, "shadow band");
-        top += rw;
-        uint16_t *rec = (uint16_t *)core_ptr(&fw->core, bb) + start;
-        rec[0] = (uint16_t)f;
-        uint32_t slot = hw;
-        int ok = 1;
-        ent = 0;
-        for (unsigned l = 0; l < nl && ok; l++) {
-            unsigned cnt = fr[2 + l], n = 0;
-            rec = (uint16_t *)core_ptr(&fw->core, bb) + start;
-            rec[2 + 2 * l + 1] = (uint16_t)slot;
-            uint32_t first = slot;
-            for (unsigned k = 0; k < cnt && ok; k++) {
-                fr = loop_frec(fw, lists, f);
-                uint16_t *e = fr + 2 + nl + 2 * (ent + k);
-                if ((e[0] & LOOP_E_EMPTY) ||
-                    ((e[0] & LOOP_E_KNOWN) && !loop_rows_meet(e[1], j0, j1)))
-                    continue;
-                unsigned o = e[0] & LOOP_E_OBJ, np = 0, nu = 0;
-                uint16_t flags;
-                int r = loop_make(fw, v, l, vol_blk[l], f, o, 1, pts, &np, &nu, &flags);
-                if (r < 0) {
-                    ok = 0;
-                    break;
-                }
-                fr = loop_frec(fw, lists, f);
-                e = fr + 2 + nl + 2 * (ent + k);
-                if (r == 0) {
-                    e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY;
-                    continue;
-                }
-                int ymin, ymax;
-                uint16_t rows = loop_rows_of(pts, np + nu, &ymin, &ymax);
-                if (rows == 0xFFFFu) {
-                    e[0] |= LOOP_E_KNOWN | LOOP_E_EMPTY; /* between two rows' bands */
-                    continue;
-                }
-                e[1] = rows;
-                e[0] |= LOOP_E_KNOWN;
-                if (!loop_rows_meet(e[1], j0, j1))
-                    continue;
-                uint32_t dw = ((uint32_t)(sizeof(struct loop_head) / 2) + 2u * (np + nu) + 1u) & ~1u;
-                uint32_t mx = n + 1 > maxlist ? n + 1 : maxlist;
-                if (core_free_words(&fw->core) < reserve + dw + loop_line_need(nl, npairs + 1, mx)) {
-                    ok = -1;
-                    break;
-                }
-                core_grow(&fw->core, bb, dw, "shadow band");
-                uint16_t *bp = (uint16_t *)core_ptr(&fw->core, bb);
-                struct loop_head *hd = (struct loop_head *)(bp + top);
-                hd->np = (uint16_t)np;
-                hd->nu = (uint16_t)nu;
-                hd->ymin = (int16_t)ymin;
-                hd->ymax = (int16_t)ymax;
-                int16_t *dst = (int16_t *)(hd + 1);
-                for (unsigned q = 0; q < 2 * (np + nu); q++)
-                    dst[q] = pts[q];
-                struct loop_entry *le = (struct loop_entry *)(bp + start + slot);
-                le->obj = (uint16_t)o;
-                le->flags = flags;
-                le->pair = (uint16_t)npairs++;
-                le->data = (uint16_t)top;
-                top += dw;
-                slot += 4;
-                n++;
-            }
-            rec = (uint16_t *)core_ptr(&fw->core, bb) + start;
-            rec[2 + 2 * l] = (uint16_t)n;
-            (void)first;
-            if (n > maxlist)
-                maxlist = n;
-            ent += cnt;
-        }
-        if (ok <= 0) {
-            /* this face gets no record in the band */
-            core_shrink(&fw->core, bb, start);
-            top = start;
-            npairs = save_pairs;
-            maxlist = save_max;
-            if (ok < 0)
-                return 0; /* core ran short */
-            continue;     /* its loops cannot be made: the exact test */
-        }
-        rec = (uint16_t *)core_ptr(&fw->core, bb) + start;
-        rec[1] = (uint16_t)(top - start);
-        fr = loop_frec(fw, lists, f);
-        fr[1] = (uint16_t)start;
+        int r = loop_fill_face(&bf, f);
+        if (r < 0)
+            return 0; /* core ran short */
+        if (r == 0)
+            continue;
         nrec++;
         struct loop_band *bh = (struct loop_band *)core_ptr(&fw->core, bb);
-        bh->npairs = (uint16_t)npairs;
-        bh->maxlist = (uint16_t)maxlist;
+        bh->npairs = (uint16_t)bf.npairs;
+        bh->maxlist = (uint16_t)bf.maxlist;
         bh->nrec = (uint16_t)nrec;
     }
     return 1;
