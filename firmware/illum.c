@@ -536,6 +536,49 @@ static void lum_point_clear(struct lum_point *pt, int64_t t0, int64_t g)
     *pt = (struct lum_point){.t0 = t0, .g = g};
 }
 
+/* d (the fine unit) scaled down by 2^ks to below 2^32 in every component,
+ * rounding; returns ks (0 within the scene's limits). */
+static int lum_point_scale(int64_t *d)
+{
+    uint64_t big = 0;
+    int ks = 0;
+    for (int i = 0; i < 3; i++)
+        big |= d[i] < 0 ? (uint64_t)0 - (uint64_t)d[i] : (uint64_t)d[i];
+    while ((big >> ks) >= ((uint64_t)1 << 32))
+        ks++;
+    if (ks)
+        for (int i = 0; i < 3; i++)
+            d[i] = fx_shr_round(d[i], ks);
+    return ks;
+}
+
+/* P onto the receiving plane through v0: e = n . (P - V0) (u 2^-30,
+ * exact) is P's distance off it; P - e n moves d by -e n, so t0 by -e g
+ * and c = d x L by -e m (g = N . L, m = N x L in Q60; each product rounded
+ * to the unit, 2^-30 u).  Then lum_point_core's h is the lamp's height
+ * over that plane whatever P's rounding, which near the plane is what E
+ * scales with.  Only within 64 mm of the plane. */
+static void lum_point_onto(const int64_t *P, const struct fx_vec *n, const struct fx_vec *v0,
+                           int64_t g, const int64_t *m, int64_t *t0, int64_t *c)
+{
+    int64_t ev[3] = {P[0] - v0->x, P[1] - v0->y, P[2] - v0->z};
+    int64_t e = ev[0] * n->x + ev[1] * n->y + ev[2] * n->z;
+    if (e == 0 || e <= -((int64_t)1 << 52) || e >= ((int64_t)1 << 52))
+        return;
+    /* in native products: e (u 2^-30) brought below 2^31 by a shift sh (0
+     * for a point within 2 u of the plane, as pass 2's are; at most 21,
+     * 2^-9 u), g and m in Q30 (<= 2^31): each product <= 2^62, then to u
+     * 2^-30 */
+    uint64_t ae = e < 0 ? (uint64_t)0 - (uint64_t)e : (uint64_t)e;
+    int sh = 0;
+    while ((ae >> sh) >= ((uint64_t)1 << 31))
+        sh++;
+    int64_t es = fx_shr_round(e, sh);
+    *t0 -= fx_shr_round(es * fx_shr_round(g, 30), 30 - sh);
+    for (int i = 0; i < 3; i++)
+        c[i] -= fx_shr_round(es * fx_shr_round(m[i], 30), 30 - sh);
+}
+
 /* lum_point_init at P in the fine unit (Q16.16 mm, any int64 value) */
 static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const int64_t *P,
                            const struct fx_vec *n, const struct fx_vec *v0)
@@ -544,17 +587,7 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
      * points and lamps within the scene's limits; beyond them (tests of
      * the kernel alone) d is scaled down by 2^ks to that size */
     int64_t d[3] = {P[0] - l->q1.x, P[1] - l->q1.y, P[2] - l->q1.z};
-    int ks = 0;
-    {
-        uint64_t big = 0;
-        for (int i = 0; i < 3; i++)
-            big |= d[i] < 0 ? (uint64_t)0 - (uint64_t)d[i] : (uint64_t)d[i];
-        while ((big >> ks) >= ((uint64_t)1 << 32))
-            ks++;
-        if (ks)
-            for (int i = 0; i < 3; i++)
-                d[i] = fx_shr_round(d[i], ks);
-    }
+    int ks = lum_point_scale(d);
     const struct fx_vec *L = &l->dir;
     if (l->iq[0] == 0 && l->iq[1] == 0) { /* no lamp: lum_part returns 0 (rho_m = 0) */
         lum_point_clear(pt, 0, 0);
@@ -576,29 +609,8 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
      * normal parallel to the lamp) */
     int64_t gq = fx_mulq(g, iq, 60);
     gq = gq > 2 * FX_Q60_ONE ? 2 * FX_Q60_ONE : gq < -2 * FX_Q60_ONE ? -2 * FX_Q60_ONE : gq;
-    /* P onto the receiving plane: e = n . (P - V0) (u 2^-30, exact) is P's
-     * distance off it; P - e n moves d by -e n, so t0 by -e g and c = d x L
-     * by -e m (each product rounded to the unit, 2^-30 u).  Then h below is
-     * the lamp's height over that plane whatever P's rounding, which near
-     * the plane is what E scales with. */
-    if (v0 && !ks) {
-        int64_t ev[3] = {P[0] - v0->x, P[1] - v0->y, P[2] - v0->z};
-        int64_t e = ev[0] * n->x + ev[1] * n->y + ev[2] * n->z;
-        if (e != 0 && e > -((int64_t)1 << 52) && e < ((int64_t)1 << 52)) { /* within 64 mm */
-            /* in native products: e (u 2^-30) brought below 2^31 by a
-             * shift sh (0 for a point within 2 u of the plane, as pass 2's
-             * are; at most 21, 2^-9 u), g and m in Q30 (<= 2^31): each
-             * product <= 2^62, then to u 2^-30 */
-            uint64_t ae = e < 0 ? (uint64_t)0 - (uint64_t)e : (uint64_t)e;
-            int sh = 0;
-            while ((ae >> sh) >= ((uint64_t)1 << 31))
-                sh++;
-            int64_t es = fx_shr_round(e, sh);
-            t0 -= fx_shr_round(es * fx_shr_round(g, 30), 30 - sh);
-            for (int i = 0; i < 3; i++)
-                c[i] -= fx_shr_round(es * fx_shr_round(m[i], 30), 30 - sh);
-        }
-    }
+    if (v0 && !ks)
+        lum_point_onto(P, n, v0, g, m, &t0, c);
     /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
      * t0 2^4 / 1000 = t0 0.016 / |L|: one product with iq 0.016 (Q60, to
      * 2^-54 relative); |t0| < 2^57 in Q50 (113 m) */
