@@ -1,32 +1,21 @@
 /*
- * hsr.c -- pass 1, scan-line hidden-surface removal (see hsr.h).
+ * hsr.c -- pass 1, scan-line hidden-surface removal (hsr.h).
  *
+ * Owns: the frame's row list of front faces (hsr_rows), each face's span
+ * on a row (hsr_span: cuts with the scan plane, the clip to the view, the
+ * ends decided, the depths) and the depth key of 1/z (hsr_key).
  * Invariants:
- *  - a face enters the row list only if the eye is strictly in front of
- *    its plane (n . (eye - P0) > 0, exact in Q8.24 x Q2.30) and part of it
- *    lies in front of the near plane within the view's sides;
- *  - the row range [y0, y1] of a listed face holds every row whose scan
- *    plane meets the face in front of the near plane (one row of margin
- *    for rounding); per-line work decides exactly;
- *  - on a line, depth[i] is the largest key of 1/z (2^50 / z, z metres
- *    along f; hsr_key) over the faces drawn so far at pixel i, 0 for none,
- *    and face[i] is that face's number + 1 (lower number on equal key);
- *  - ownership at a span's ends is decided, not estimated: the pixel at
- *    each end that a face edge gives, and the one beyond it, are tested
- *    with that edge's integer edge function at the pixel's sample ray,
- *    E = D(i, j) . (A x (B - A)) (hsr_inside: D exact from the ray basis,
- *    A the edge's first vertex relative to the eye in 2^-16 mm, B - A in
- *    mm: all exact, E in 128 bits), >= 0 inside a front face (clockwise
- *    seen from the eye); a ray exactly on an edge's plane (E = 0) belongs
- *    to the face whose inside lies right of the edge or, for an edge along
- *    the row, below it (top-left: of two faces sharing the edge, exactly
- *    one takes the pixel).  Where a vertex lies on the scan plane (to the
- *    rounding of the bases), every edge is tested at both ends.  Ends that
- *    a clip of the view made (near plane, sides) are not edges and keep
+ *  - a face is listed only if the eye is strictly in front of its plane
+ *    and part of it lies in front of the near plane within the view; its
+ *    rows [y0, y1] hold every row whose scan plane meets it there;
+ *  - depth[i] is the largest key over the faces drawn at pixel i (0 for
+ *    none), face[i] that face's number + 1, the lower number on a tie;
+ *  - a span's ends that face edges give are decided by the edge's exact
+ *    integer edge function at the pixel's ray (top-left: of two faces
+ *    sharing an edge exactly one takes the pixel); ends a clip made keep
  *    the estimate.
- * Camera coordinates are Q26.38 (view.h); the cut points of a face's edges
- * with the scan plane are interpolated with a Q0.40 parameter (position
- * error < 2^-40 of the edge plus 1 unit).
+ * Error: cut points within 2^-40 of the edge plus 1 unit of Q26.38.
+ * Derivation: docs/algorithm.md, "hsr.c: ownership at a span's ends".
  */
 #include "hsr.h"
 #include "core.h"
@@ -66,7 +55,7 @@ static void hsr_edge_n(const struct vw_view *v, const struct scn_vtx *a, const s
 }
 
 /* Whether pixel (i, j)'s sample ray is on the inner side of the edge with
- * normal n (see the top): exact, D . n < 2^41 2^51 3 in 128 bits. */
+ * normal n (docs/algorithm.md, "hsr.c"): exact, D . n < 2^41 2^51 3 in 128 bits. */
 static int hsr_inside(const struct vw_view *v, int i, int j, const int64_t n[3])
 {
     int64_t d[3];
@@ -259,7 +248,7 @@ static int hsr_cuts(const struct hsr_face *hf, struct hsr_pt *cut, unsigned *cut
     return ncut;
 }
 
-/* The span's pixel ends [*i0, *i1] decided exactly (see the top): at an
+/* The span's pixel ends [*i0, *i1] decided exactly (docs/algorithm.md, "hsr.c"): at an
  * end that edge cute[side]'s cut gave (ea, eb), the estimate is within a
  * hair of the edge, so only the pixel at the end and the one beyond can
  * change; with a vertex on the scan plane (touch), every edge holds both

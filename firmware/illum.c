@@ -1,53 +1,19 @@
 /*
- * illum.c -- direct illuminance from a linear source (PAPER.md 3.5.1).
+ * illum.c -- direct illuminance from a linear source (PAPER.md 3.5.1;
+ * the interface is illum.h).
  *
- * Geometry (lum_point_init, once per point and lamp).  d = P - Q1, L the
- * lamp's unit direction, N the unit normal.  Q1 and P are in the fine unit
- * u = 2^-16 mm (illum.h), so d is exact.  The foot of the perpendicular
- * is F = Q1 + t0 L with t0 = d.L; c = d x L is exact in u 2^-30 and |c| =
- * rho.  Given the receiving plane's point V0, P is first moved along N
- * onto the plane (t0 and c corrected), so that h, the lamp's height over
- * the plane at F, is the exact plane's; the per-lamp factors (1/|L|, the
- * unit conversions) are lum_lamp_set's.
- * (The geometry divides by the stored direction's length |L| = 1 +- 4e-9.)
- * P - F = L x c, so h = N.(F - P) = -c.(N x L), eta = h / rho, g = N.L.
- * A lamp point s metres from Q1 is at x = s - t0 along L from F.
- *
- * The closed form (LUM_EXACT).  With alpha = atan(x / rho) the integral is
- *   E = (I / rho) Int (eta cos^2 a + g sin a cos a) da
- *     = (I / 2) [ eta T1 + (eta A + g sin S) T2 ]
- * where D = a2 - a1, S = a1 + a2, r_i^2 = x_i^2 + rho^2, R = r1 r2 and
- *   T2 = sin D / rho = (x2 - x1) / R          (no cancellation: x2 - x1 is
- *                                              the part's length, exact)
- *   sin S = rho (x1 + x2) / R
- *   A = 1 + cos S = (R - x1 x2 + rho^2) / R, and when x1 x2 > 0 (both ends on
- *       one side of F) R - x1 x2 = rho^2 (x1^2 + x2^2 + rho^2) / (R + x1 x2)
- *   T1 = (D - sin D) / rho, tan D = rho (x2 - x1) / (rho^2 + x1 x2); for
- *       tan D <= 1/16 by the series z^3 (1/6 - 7 z^2/40 + ...), else D - sin D
- *       from D = lum_angle(sin D, cos D).
- * Every quantity is a sum of terms of one sign, so it keeps full relative
- * precision whatever the scale: rho -> 0, u = x/rho up to any size, tiny
- * parts, far points.  (Algebraically identical to PAPER.md's
- * [(h/2rho^2)(rho x/(x^2+rho^2) + atan(x/rho)) - g rho/(2(x^2+rho^2))].)
- * The arithmetic is a small binary floating point (struct lum_fl: a 62-bit
- * integer mantissa and an exponent) built on fixed.h's 128-bit products and
- * Newton steps; per part at most one divide instruction (fl_recip_pp's
- * 32-bit estimate, when both ends lie on one side of the foot), and D comes
- * from sin D = rho dx / R and cos D = (rho^2 + x1 x2) / R by a table
- * (lum_angle), not by atan2.  It is evaluated as (I2 eta / rho)(D - sin D)
- * + (I2 eta) Anum W + (I2 g rho)(x1 + x2) W with Anum = A R and W = T2 / R,
- * the three factors in brackets made once per point (lum_point_init); the
- * error budget is above lum_part.
- *
- * rho == 0 (P on the lamp's line): every element sees P along its own axis,
- * where a diffuse tube emits nothing (I sin(theta) = 0), so E = 0 outside
- * the segment; a point on the segment itself gets LUM_SAT (the integral
- * diverges).  rho > 0 but tiny gives the right limit continuously.
- *
- * LUM_PAPER: see lum_paper() below for eq. 11-14 and their thresholds.
- *
- * lum_point's fields: illum.h.  LUM_PAPER's 1/rho is fl_rsqrt(rho^2)
- * again, in lum_part.
+ * Owns: the per-lamp factors (lum_lamp_init*), the per-point ones (struct
+ * lum_point, lum_point_init*), the closed form LUM_EXACT and the paper's
+ * numerics LUM_PAPER (lum_part), and the small binary floating point both
+ * are computed in (struct lum_fl: a 62-bit mantissa and an exponent).
+ * Invariants: Q1 and P are held in the fine unit (2^-16 mm), so d = P - Q1
+ * is exact; P is moved onto the receiving plane before the lamp's height
+ * over it is taken; every sum of the closed form has terms of one sign
+ * (full relative precision at any scale); one divide instruction per part
+ * at most; rho = 0 (P on the lamp's line) gives 0 off the segment and
+ * LUM_SAT on it.
+ * Error: LUM_EXACT <= 1e-9 E + 1e-12 Es + 2^-23 lux of eq. 8 (illum.h).
+ * Derivation and budget: docs/algorithm.md, "illum.c: the closed form".
  */
 #include "illum.h"
 
@@ -1019,30 +985,8 @@ static struct lum_fl lum_paper(const struct lum_geo *q)
     return lum_simpson(q); /* eq. 14 */
 }
 
-/* Error bound (illum.h states it for callers): LUM_EXACT is within
- * 1e-9 E + 1e-12 Es + 2^-23 lux of eq. 8 for the stored geometry.  Budget,
- * relative to the term it enters:
- *   per point: 1/|L| 2^-59.4; rho^2, rho, 1/rho <= 2^-57 (products 2^-61,
- *     fl_rsqrt 2^-58); h 2^-57.4 (its truncation to 62 bits, 1/|L|^2);
- *     I2 eta = I2 h / rho <= 2^-56.5, I2 eta / rho <= 2^-56, I2 g rho
- *     2^-56.5 plus g's 2^-61 absolute (I2 exact; each product 2^-61); the
- *     eta and g terms feed the cancelling sum below, so count against Es;
- *   t0 to 2^-51 m (Q50): shifting both ends by d moves E by at most
- *     d Int |f'| <= 5 d Es / rho (f the integrand, |f'| <= 5 I rho / r^4):
- *     <= 1e-12 Es for rho >= 2.2 mm, and below 1e-9 of E (facing) for rho
- *     >= 2.2 um; measured <= 2.1e-10 E down to rho ~ 1e-6 m;
- *   per part: x1, x2, x1 + x2, dx exact; each product 2^-61, sums of one
- *     sign 2^-62, iR 2^-58, 1/(R + x1 x2) 2^-59.4, so T1's series path,
- *     W and Anum W within 2^-55; D - sin D 2^-40.6 (lum_angle's note), the
- *     only step above 2^-55: I2 eta (T1 + Anum W), a sum of two terms of
- *     eta's sign, within 2^-40.5; I2 g rho (x1 + x2) W within 2^-54;
- *   the last sum I2 eta (..) + I2 g rho (x1 + x2) W may cancel: its terms
- *     are each <= Es in size, so 2^-40.5 of them is < 1e-12 Es;
- *   the output's rounding to Q40.24: 2^-25 lux.
- * Total: <= 2^-40.4 E + 1e-12 Es + 2^-25 lux (+ the t0 term), inside the
- * stated bound.  LUM_PAPER within 0.5% E + 1e-6 Es + 2^-23 lux (eq. 11's
- * 1e-4, the 0.2% difference test, Simpson at LUM_STEP = 1/4, and the 2^-20
- * flatness thresholds).  tests/test_illum.c asserts both. */
+/* Error bound: illum.h; the budget behind it is in docs/algorithm.md,
+ * "illum.c: the closed form".  tests/test_illum.c asserts both modes'. */
 fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0, int32_t s1,
                 enum lum_mode mode)
 {
@@ -1054,7 +998,7 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
     int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->t0;
     if (s1 >= l->len) /* the lamp's own end */
         x2 = (int64_t)l->len * ((int64_t)1 << 34) + (int64_t)l->lenr * 8 - pt->t0;
-    if (pt->rho_m == 0) /* on the lamp's line: see the top of the file */
+    if (pt->rho_m == 0) /* on the lamp's line: LUM_SAT on the segment, else 0 */
         return (x1 < 0 && x2 > 0) ? LUM_SAT : 0;
     struct lum_geo q;
     q.rho.m = pt->rho_m;

@@ -1,67 +1,25 @@
 /*
- * shade.c -- pass 2 (see shade.h).
+ * shade.c -- pass 2 (shade.h): per row, per face pixel, E and its levels.
  *
+ * Owns: the frame's set-up (shade_frame), the row (shade_row), the
+ * certified span (shade_certified: pixels shd_lit_sections proves lit by
+ * every lamp's whole range, taken without their points), the exact pixel
+ * (shade_exact), the interpolation of runs of smooth pixels (shade_flush)
+ * and the levels (shade_level, shade_thresholds).
  * Invariants:
- *  - the point P of pixel (i, j) on face f is eye + t D(i, j) with
- *    t = h / (-n . D): h = n . (eye - P0) (Q8.24 x Q2.30, exact), n . D
- *    from n . fc, n . rs, n . us rounded to Q2.30 (so n . D is off by < 800
- *    units of 2^-30 in 2^39: relative 2e-9 for a ray not grazing the face),
- *    t (Q20.44) to a relative 2^-29 (shade_t: one native division), so P
- *    is off by < 2e-9 of its distance before its rounding to Q16.16
- *    (7.6 um); P is a pure function of (face, i, j) (shade_point);
- *  - per row, face data (plane, eye height, n . D) and the per-lamp lit
- *    ranges are computed once per run of pixels of one face;
- *  - lamp parts given to lum_part lie within [0, len] of the illum.h lamp;
- *  - levels are computed by shade_level only;
- *  - shd_visible is asked for every lamp at every face pixel that the
- *    per-span queries (shd_lit_sections) do not certify
- *    as SHD_LIT with the whole range for every lamp; certified pixels whose
- *    ray does not graze are counted lit and deferred, as those answers
- *    would have made them, without their point (under HW_SW_PER_PIXEL
- *    every pixel asks), so the pixel counts are the per-pixel ones
- *    whatever the interpolation does.
- *
- * Span interpolation (unless HW_SW_PER_PIXEL).  A pixel is "smooth" when
- * its ray does not graze the face and every lamp with a lit range is
- * SHD_LIT with its whole range as the one visible part: then its E_c
- * (ambient + sum of lamps) is the closed form of a point moving smoothly
- * with i on one plane, the same function for a whole run of smooth pixels
- * of one face on one row.  Such pixels are deferred; a run (at most
- * SHADE_RUN pixels) is shaded when it ends:
- *  1. knots: the run's ends and points every <= SHADE_S (16) pixels
- *     (at least 4 knots), evaluated exactly (the per-pixel arithmetic);
- *  2. per interval between knots, the cubic through the 4 nearest knots
- *     (Newton form, integer, 2^-16 of a Q40.24 unit; its rounding is < 1
- *     unit of 2^-24 lux) is checked at the interval's midpoint against the
- *     exact value there; it passes when every channel is within
- *        tol_c = gamma min(E_c, exposure) / (255 * 64)
- *     which is at most 1/64 of an output level: dv/dE = v/(gamma E) (v <=
- *     255, rho <= 1) for gamma >= 1 and <= 255 rho/(gamma X) otherwise, so
- *     |dE| <= tol_c moves v by <= 1/64 to first order -- in the linear lux
- *     domain, and relative to E, so near black, where gamma makes the
- *     levels steep, the tolerance shrinks with E;
- *  3. if it fails, the interval is halved (the midpoint becomes a knot) down
- *     to SHADE_MINI pixels, then evaluated pixel by pixel;
- *  4. an interpolated pixel is written only when every value within
- *     +-SHADE_MARGIN/4 tol_c of it gives the same level in every channel
- *     (so an exact value within that distance would give the same
- *     picture); otherwise it is evaluated exactly.
- * Cost, not result: the interpolant is stepped pixel to pixel by forward
- * differences (exact in integers, the same bits as evaluating it), the
- * divided differences divide by multiplying with exact reciprocals, and
- * each channel keeps the x range of its last level (struct shade_hint), so
- * most pixels take their level by two comparisons instead of a search;
- * spans that shd_lit_* certify are deferred whole. 
- * The error of a verified cubic elsewhere in its interval is of the order
- * of its midpoint error (the cubic's error term is largest near the middle
- * of the central interval; 7% more on an end interval), and the per-pixel
- * values themselves carry the jitter of P's Q16.16 rounding (relative
- * ~1e-5), so step 4 makes the span picture equal the per-pixel one except
- * where the exact value lies within ~1/64 of a level of a rounding
- * boundary *and* the interpolant is on its other side: on the shipped
- * scenes the frames are byte-identical (tests/e2e_span.sh, test_shade).
- * Penumbra and umbra pixels, and every pixel under HW_SW_PER_PIXEL, are
- * evaluated exactly from their visible parts.
+ *  - pixel (i, j)'s point on face f is a pure function of (f, i, j)
+ *    (shade_point): pixels may be evaluated in any order;
+ *  - face data and lamp ranges are made once per run of a face on a row;
+ *    lamp parts given to lum_part lie within [0, len];
+ *  - levels come from shade_level only; an interpolated pixel is written
+ *    only when every value within SHADE_MARGIN/4 tol of it has its level;
+ *  - a certified span is counted and deferred as shade_exact would count
+ *    and defer its pixels (one shade_defer), so the counts are the
+ *    per-pixel ones; under HW_SW_PER_PIXEL every pixel takes shade_exact.
+ * Error: P to 2e-9 of its distance; span = per-pixel but within ~1/64
+ * level of a tie.
+ * Derivation: docs/algorithm.md, "shade.c: the ray point and span
+ * interpolation".
  */
 #include "shade.h"
 #include "classify.h"
@@ -442,7 +400,7 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
     cx->cline[2 * i + 1] = (uint16_t)lv[2];
 }
 
-/* ---- span interpolation (see the top of the file) ---- */
+/* ---- span interpolation (docs/algorithm.md, "shade.c") ---- */
 
 #define SHADE_NF 16      /* fraction bits of the Newton coefficients */
 #define SHADE_NK 4       /* knots per interpolant: a cubic */
@@ -588,7 +546,7 @@ static inline void shade_fd_step(struct shade_fd *fd)
 }
 
 /* The tolerance for channel values near want (Q40.24): 1/SHADE_TOL_LV of
- * a level or less (see the top of the file) */
+ * a level or less (docs/algorithm.md, "shade.c") */
 #define SHADE_TOL_LV 64
 #define SHADE_MARGIN 4
 static void shade_tol(const struct shade_ctx *cx, const fx_lux *want, int64_t *tol)

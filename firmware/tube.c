@@ -1,32 +1,14 @@
 /*
- * tube.c -- the lamps' tubes in pass 1 (see tube.h).
+ * tube.c -- the lamps' tubes in pass 1 (tube.h).
  *
- * Per pixel (tube_hit), in eye-relative metres: with the unit ray d, the
- * axis a, w = eye - A and w' = w - (w.a) a (Q8.24):
- *   the cylinder: d' = d - (d.a) a, lam = |d'|, e = d'/lam; the ray's
- *     foot on the axis plane is at distance b = w'.e along e, its distance
- *     from the axis h = |w' x e|; it is inside for t in
- *     ((-b -+ sqrt(r^2 - h^2)) / lam) when h <= r (any t when lam < 2^-20
- *     and |w'| <= r);
- *   the slab 0 <= (w + t d).a <= L: t between -w.a / d.a and (L - w.a) / d.a
- *     (any t when |d.a| < 2^-20 and 0 <= w.a <= L);
- *   the entry is the later start, a hit when it is positive and before
- *   the earlier end.
- * h is good to ~1e-7 m (w' and e rounded to Q24 / Q30, the cross product
- * rounded to Q24), so a silhouette moves by < 1e-4 pixel.
- *
- * Which pixels of row j to test (tube_row): an entry point X lies within r
- * of the axis point P(s) of its own axial coordinate, so within r of the
- * scan plane; hence s is in the part [s0, s1] of the axis within r' (r +
- * margin) of row j's scan plane.  For P in front of the eye by 4 r or more
- * (zf >= 4 r sn, plus the near distance), a point within r of P is off P's
- * column k = 512 xr / zf by at most
- *   (4/3) r (512 cs + |k| sn) / zf          (|X - P| <= r, zf' >= 3 zf / 4)
- * and k is monotone along a segment in front of the eye, so the columns of
- * [s0, s1]'s ends, widened by that bound at the ends' largest |k| and least
- * zf (plus 4 units), hold every hit.  Where [s0, s1] has axis points
- * nearer than that (but not so far behind that no point of the tube is in
- * front of the near plane), the whole row is tested.
+ * Owns: the ray-tube test (tube_hit: the cylinder about the axis cut by
+ * the end slab) and the choice of a row's pixels to test (tube_row).
+ * Invariants: every pixel whose ray meets a tube in front of the near
+ * plane is among those tested (the end columns are widened by a bound,
+ * or the whole row is tested); a hit is the later entry, positive and
+ * before the earlier exit.
+ * Error: h to ~1e-7 m: a silhouette moves by < 1e-4 pixel.
+ * Derivation: docs/algorithm.md, "tube.c: the tube test and its columns".
  */
 #include "tube.h"
 #include "core.h"
