@@ -499,7 +499,11 @@ void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struc
  * lamp's line") */
 static void lum_point_clear(struct lum_point *pt, int64_t t0, int64_t g)
 {
-    *pt = (struct lum_point){.t0 = t0, .g = g};
+    pt->t0 = t0;
+    pt->g = g;
+    pt->rho_m = pt->rho2_m = pt->ei_m = pt->eta = pt->ea_m = pt->gi_m = 0;
+    pt->rho_e = pt->rho2_e = pt->ei_e = pt->ea_e = pt->gi_e = 0;
+    pt->pad[0] = pt->pad[1] = pt->pad[2] = 0;
 }
 
 /* d (the fine unit) scaled down by 2^ks to below 2^32 in every component,
@@ -580,9 +584,14 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
      * t0 2^4 / 1000 = t0 0.016 / |L|: one product with iq 0.016 (Q60, to
      * 2^-54 relative); |t0| < 2^57 in Q50 (113 m) */
-    lum_point_clear(pt, fx_mulq(t0, lum_get64(l->iqk), 60 - ks), gq);
-    if (c[0] == 0 && c[1] == 0 && c[2] == 0) /* on the lamp's line: rho_m = 0 */
+    t0 = fx_mulq(t0, lum_get64(l->iqk), 60 - ks);
+    if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: rho_m = 0 */
+        lum_point_clear(pt, t0, gq);
         return;
+    }
+    pt->t0 = t0;
+    pt->g = gq;
+    pt->pad[0] = pt->pad[1] = pt->pad[2] = 0;
     /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (u^2 2^-60, < 2^126),
      * one rounding (2^-62), times the lamp's k6 = |L|^-2 10^-6 2^-32 (u^2
      * to m^2; 2^-58.4 from iq, 2^-61 each product) */
