@@ -1153,10 +1153,9 @@ static void rd_near_planes(struct scn_rd *rd)
 
 /* --- the reader ----------------------------------------------------------------- */
 
-core_ix scn_read(struct fw *fw)
+/* The reader's state, and the scene block with its header's defaults. */
+static void rd_start(struct fw *fw, struct scn_rd *rd)
 {
-    struct scn_rd rd_s, *rd = &rd_s;
-    struct lex *lx = &rd->lx;
     rd->fw = fw;
     rd->stage = ST_HEADER;
     rd->last_kw[0] = 0;
@@ -1169,15 +1168,17 @@ core_ix scn_read(struct fw *fw)
     rd->names = rd->cap = SCN_GROW_CHUNK;
     rd_append(rd, SCN_HDR_W);
     fw->scene = rd->blk;
-    {
-        struct scn_scene *sc = (struct scn_scene *)rd_w(rd, 0);
-        sc->eye.y = -10 * FX_LEN_ONE;
-        sc->fov = 40 * FX_LEN_ONE;
-        sc->exposure = 1000 * FX_LEN_ONE;
-        sc->gamma = FX_LEN_ONE;
-    }
+    struct scn_scene *sc = (struct scn_scene *)rd_w(rd, 0);
+    sc->eye.y = -10 * FX_LEN_ONE;
+    sc->fov = 40 * FX_LEN_ONE;
+    sc->exposure = 1000 * FX_LEN_ONE;
+    sc->gamma = FX_LEN_ONE;
+}
 
-    lex_open(lx, 0);
+/* The first statement, 'senko 1'. */
+static void rd_version(struct scn_rd *rd)
+{
+    struct lex *lx = &rd->lx;
     lex_skip_eols(lx);
     if (!lex_is(lx, "senko")) {
         rd_begin_tok(rd);
@@ -1196,7 +1197,15 @@ core_ix scn_read(struct fw *fw)
     rd_eol(rd, "senko");
     rd->last_kw[0] = 's', rd->last_kw[1] = 'e', rd->last_kw[2] = 'n', rd->last_kw[3] = 'k',
     rd->last_kw[4] = 'o', rd->last_kw[5] = 0;
+}
 
+core_ix scn_read(struct fw *fw)
+{
+    struct scn_rd rd_s, *rd = &rd_s;
+    struct lex *lx = &rd->lx;
+    rd_start(fw, rd);
+    lex_open(lx, 0);
+    rd_version(rd);
     for (;;) {
         lex_skip_eols(lx);
         if (lex_at_eof(lx))
