@@ -1,58 +1,19 @@
 /*
- * illum.c -- direct illuminance from a linear source (PAPER.md 3.5.1).
+ * illum.c -- direct illuminance from a linear source (PAPER.md 3.5.1;
+ * the interface is illum.h).
  *
- * Geometry (lum_point_init, once per point and lamp).  d = P - Q1, L the
- * lamp's unit direction, N the unit normal.  Q1 and P are in the fine unit
- * u = 2^-16 mm (illum.h), so d is exact.  The foot of the perpendicular
- * is F = Q1 + t0 L with t0 = d.L; c = d x L is exact in u 2^-30 and |c| =
- * rho.  Given the receiving plane's point V0, P is first moved along N
- * onto the plane (t0 and c corrected), so that h, the lamp's height over
- * the plane at F, is the exact plane's; the per-lamp factors (1/|L|, the
- * unit conversions) are lum_lamp_set's.
- * (The geometry divides by the stored direction's length |L| = 1 +- 4e-9.)
- * P - F = L x c, so h = N.(F - P) = -c.(N x L), eta = h / rho, g = N.L.
- * A lamp point s metres from Q1 is at x = s - t0 along L from F.
- *
- * The closed form (LUM_EXACT).  With alpha = atan(x / rho) the integral is
- *   E = (I / rho) Int (eta cos^2 a + g sin a cos a) da
- *     = (I / 2) [ eta T1 + (eta A + g sin S) T2 ]
- * where D = a2 - a1, S = a1 + a2, r_i^2 = x_i^2 + rho^2, R = r1 r2 and
- *   T2 = sin D / rho = (x2 - x1) / R          (no cancellation: x2 - x1 is
- *                                              the part's length, exact)
- *   sin S = rho (x1 + x2) / R
- *   A = 1 + cos S = (R - x1 x2 + rho^2) / R, and when x1 x2 > 0 (both ends on
- *       one side of F) R - x1 x2 = rho^2 (x1^2 + x2^2 + rho^2) / (R + x1 x2)
- *   T1 = (D - sin D) / rho, tan D = rho (x2 - x1) / (rho^2 + x1 x2); for
- *       tan D <= 1/16 by the series z^3 (1/6 - 7 z^2/40 + ...), else D - sin D
- *       from D = lum_angle(sin D, cos D).
- * Every quantity is a sum of terms of one sign, so it keeps full relative
- * precision whatever the scale: rho -> 0, u = x/rho up to any size, tiny
- * parts, far points.  (Algebraically identical to PAPER.md's
- * [(h/2rho^2)(rho x/(x^2+rho^2) + atan(x/rho)) - g rho/(2(x^2+rho^2))].)
- * The arithmetic is a small binary floating point (struct lum_fl: a 62-bit
- * integer mantissa and an exponent) built on fixed.h's 128-bit products and
- * Newton steps; per part at most one divide instruction (fl_recip_pp's
- * 32-bit estimate, when both ends lie on one side of the foot), and D comes
- * from sin D = rho dx / R and cos D = (rho^2 + x1 x2) / R by a table
- * (lum_angle), not by atan2.  It is evaluated as (I2 eta / rho)(D - sin D)
- * + (I2 eta) Anum W + (I2 g rho)(x1 + x2) W with Anum = A R and W = T2 / R,
- * the three factors in brackets made once per point (lum_point_init); the
- * error budget is above lum_part.
- *
- * rho == 0 (P on the lamp's line): every element sees P along its own axis,
- * where a diffuse tube emits nothing (I sin(theta) = 0), so E = 0 outside
- * the segment; a point on the segment itself gets LUM_SAT (the integral
- * diverges).  rho > 0 but tiny gives the right limit continuously.
- *
- * LUM_PAPER: see lum_paper() below for eq. 11-14 and their thresholds.
- *
- * lum_point fields (lum_fl as m in v[], e in the int16 w[]; I2 = I / 2):
- *   v[0] t0, Q50 metres (int64)       v[1], w[0]  rho          (lum_fl)
- *   v[2], w[1] rho^2  (lum_fl)        v[3], w[2]  I2 eta / rho (lum_fl)
- *   v[4] eta = h/rho, Q60             v[5] g = N.L, Q60 (both |.| <= 1 + 4e-9)
- *   v[6], w[3] I2 eta (lum_fl)        v[7], w[4]  I2 g rho     (lum_fl)
- *   w[5..7] unused (0).  v[1] == 0 when rho == 0 (P on the lamp's line).
- *   LUM_PAPER's 1/rho is fl_rsqrt(rho^2) again, in lum_part.
+ * Owns: the per-lamp factors (lum_lamp_init*), the per-point ones (struct
+ * lum_point, lum_point_init*), the closed form LUM_EXACT and the paper's
+ * numerics LUM_PAPER (lum_part), and the small binary floating point both
+ * are computed in (struct lum_fl: a 62-bit mantissa and an exponent).
+ * Invariants: Q1 and P are held in the fine unit (2^-16 mm), so d = P - Q1
+ * is exact; P is moved onto the receiving plane before the lamp's height
+ * over it is taken; every sum of the closed form has terms of one sign
+ * (full relative precision at any scale); one divide instruction per part
+ * at most; rho = 0 (P on the lamp's line) gives 0 off the segment and
+ * LUM_SAT on it.
+ * Error: LUM_EXACT <= 1e-9 E + 1e-12 Es + 2^-23 lux of eq. 8 (illum.h).
+ * Derivation and budget: docs/algorithm.md, "illum.c: the closed form".
  */
 #include "illum.h"
 
@@ -534,6 +495,60 @@ void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struc
     lum_lamp_set(l, (int64_t)q2->x - q1->x, (int64_t)q2->y - q1->y, (int64_t)q2->z - q1->z);
 }
 
+/* t0 and g as given, every other field 0 (rho_m = 0: lum_part's "on the
+ * lamp's line") */
+static void lum_point_clear(struct lum_point *pt, int64_t t0, int64_t g)
+{
+    pt->t0 = t0;
+    pt->g = g;
+    pt->rho_m = pt->rho2_m = pt->ei_m = pt->eta = pt->ea_m = pt->gi_m = 0;
+    pt->rho_e = pt->rho2_e = pt->ei_e = pt->ea_e = pt->gi_e = 0;
+    pt->pad[0] = pt->pad[1] = pt->pad[2] = 0;
+}
+
+/* d (the fine unit) scaled down by 2^ks to below 2^32 in every component,
+ * rounding; returns ks (0 within the scene's limits). */
+static int lum_point_scale(int64_t *d)
+{
+    uint64_t big = 0;
+    int ks = 0;
+    for (int i = 0; i < 3; i++)
+        big |= d[i] < 0 ? (uint64_t)0 - (uint64_t)d[i] : (uint64_t)d[i];
+    while ((big >> ks) >= ((uint64_t)1 << 32))
+        ks++;
+    if (ks)
+        for (int i = 0; i < 3; i++)
+            d[i] = fx_shr_round(d[i], ks);
+    return ks;
+}
+
+/* P onto the receiving plane through v0: e = n . (P - V0) (u 2^-30,
+ * exact) is P's distance off it; P - e n moves d by -e n, so t0 by -e g
+ * and c = d x L by -e m (g = N . L, m = N x L in Q60; each product rounded
+ * to the unit, 2^-30 u).  Then lum_point_core's h is the lamp's height
+ * over that plane whatever P's rounding, which near the plane is what E
+ * scales with.  Only within 64 mm of the plane. */
+static void lum_point_onto(const int64_t *P, const struct fx_vec *n, const struct fx_vec *v0,
+                           int64_t g, const int64_t *m, int64_t *t0, int64_t *c)
+{
+    int64_t ev[3] = {P[0] - v0->x, P[1] - v0->y, P[2] - v0->z};
+    int64_t e = ev[0] * n->x + ev[1] * n->y + ev[2] * n->z;
+    if (e == 0 || e <= -((int64_t)1 << 52) || e >= ((int64_t)1 << 52))
+        return;
+    /* in native products: e (u 2^-30) brought below 2^31 by a shift sh (0
+     * for a point within 2 u of the plane, as pass 2's are; at most 21,
+     * 2^-9 u), g and m in Q30 (<= 2^31): each product <= 2^62, then to u
+     * 2^-30 */
+    uint64_t ae = e < 0 ? (uint64_t)0 - (uint64_t)e : (uint64_t)e;
+    int sh = 0;
+    while ((ae >> sh) >= ((uint64_t)1 << 31))
+        sh++;
+    int64_t es = fx_shr_round(e, sh);
+    *t0 -= fx_shr_round(es * fx_shr_round(g, 30), 30 - sh);
+    for (int i = 0; i < 3; i++)
+        c[i] -= fx_shr_round(es * fx_shr_round(m[i], 30), 30 - sh);
+}
+
 /* lum_point_init at P in the fine unit (Q16.16 mm, any int64 value) */
 static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const int64_t *P,
                            const struct fx_vec *n, const struct fx_vec *v0)
@@ -542,21 +557,10 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
      * points and lamps within the scene's limits; beyond them (tests of
      * the kernel alone) d is scaled down by 2^ks to that size */
     int64_t d[3] = {P[0] - l->q1.x, P[1] - l->q1.y, P[2] - l->q1.z};
-    int ks = 0;
-    {
-        uint64_t big = 0;
-        for (int i = 0; i < 3; i++)
-            big |= d[i] < 0 ? (uint64_t)0 - (uint64_t)d[i] : (uint64_t)d[i];
-        while ((big >> ks) >= ((uint64_t)1 << 32))
-            ks++;
-        if (ks)
-            for (int i = 0; i < 3; i++)
-                d[i] = fx_shr_round(d[i], ks);
-    }
+    int ks = lum_point_scale(d);
     const struct fx_vec *L = &l->dir;
-    if (l->iq[0] == 0 && l->iq[1] == 0) { /* no lamp: lum_part returns 0 (v[1] = 0) */
-        for (int i = 0; i < 8; i++)
-            pt->v[i] = pt->w[i] = 0;
+    if (l->iq[0] == 0 && l->iq[1] == 0) { /* no lamp: lum_part returns 0 (rho_m = 0) */
+        lum_point_clear(pt, 0, 0);
         return;
     }
     int64_t iq = lum_get64(l->iq); /* 1/|L|, Q60 (lum_lamp_set) */
@@ -575,40 +579,19 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
      * normal parallel to the lamp) */
     int64_t gq = fx_mulq(g, iq, 60);
     gq = gq > 2 * FX_Q60_ONE ? 2 * FX_Q60_ONE : gq < -2 * FX_Q60_ONE ? -2 * FX_Q60_ONE : gq;
-    pt->v[5] = gq;
-    /* P onto the receiving plane: e = n . (P - V0) (u 2^-30, exact) is P's
-     * distance off it; P - e n moves d by -e n, so t0 by -e g and c = d x L
-     * by -e m (each product rounded to the unit, 2^-30 u).  Then h below is
-     * the lamp's height over that plane whatever P's rounding, which near
-     * the plane is what E scales with. */
-    if (v0 && !ks) {
-        int64_t ev[3] = {P[0] - v0->x, P[1] - v0->y, P[2] - v0->z};
-        int64_t e = ev[0] * n->x + ev[1] * n->y + ev[2] * n->z;
-        if (e != 0 && e > -((int64_t)1 << 52) && e < ((int64_t)1 << 52)) { /* within 64 mm */
-            /* in native products: e (u 2^-30) brought below 2^31 by a
-             * shift sh (0 for a point within 2 u of the plane, as pass 2's
-             * are; at most 21, 2^-9 u), g and m in Q30 (<= 2^31): each
-             * product <= 2^62, then to u 2^-30 */
-            uint64_t ae = e < 0 ? (uint64_t)0 - (uint64_t)e : (uint64_t)e;
-            int sh = 0;
-            while ((ae >> sh) >= ((uint64_t)1 << 31))
-                sh++;
-            int64_t es = fx_shr_round(e, sh);
-            t0 -= fx_shr_round(es * fx_shr_round(g, 30), 30 - sh);
-            for (int i = 0; i < 3; i++)
-                c[i] -= fx_shr_round(es * fx_shr_round(m[i], 30), 30 - sh);
-        }
-    }
+    if (v0 && !ks)
+        lum_point_onto(P, n, v0, g, m, &t0, c);
     /* t0 / |L| in Q50 metres: t0 2^-30 u = t0 2^-46 / 1000 m, so Q50 is
      * t0 2^4 / 1000 = t0 0.016 / |L|: one product with iq 0.016 (Q60, to
      * 2^-54 relative); |t0| < 2^57 in Q50 (113 m) */
-    pt->v[0] = fx_mulq(t0, lum_get64(l->iqk), 60 - ks);
-    if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: v[1] = 0 */
-        pt->v[1] = pt->v[2] = pt->v[3] = pt->v[4] = pt->v[6] = pt->v[7] = 0;
-        for (int i = 0; i < 8; i++)
-            pt->w[i] = 0;
+    t0 = fx_mulq(t0, lum_get64(l->iqk), 60 - ks);
+    if (c[0] == 0 && c[1] == 0 && c[2] == 0) { /* on the lamp's line: rho_m = 0 */
+        lum_point_clear(pt, t0, gq);
         return;
     }
+    pt->t0 = t0;
+    pt->g = gq;
+    pt->pad[0] = pt->pad[1] = pt->pad[2] = 0;
     /* rho^2 = |c|^2 / |L|^2: |c|^2 exact in 128 bits (u^2 2^-60, < 2^126),
      * one rounding (2^-62), times the lamp's k6 = |L|^-2 10^-6 2^-32 (u^2
      * to m^2; 2^-58.4 from iq, 2^-61 each product) */
@@ -629,11 +612,11 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
     struct lum_fl etaf = fl_mul(h, irho); /* h = 0 gives m = 0, e = 0 */
     int64_t eta = fl_to_fixed(etaf, 60, 2 * FX_Q60_ONE);
-    pt->v[1] = rho.m;
-    pt->w[0] = (int16_t)rho.e;
-    pt->v[2] = rho2.m;
-    pt->w[1] = (int16_t)rho2.e;
-    pt->v[4] = eta;
+    pt->rho_m = rho.m;
+    pt->rho_e = (int16_t)rho.e;
+    pt->rho2_m = rho2.m;
+    pt->rho2_e = (int16_t)rho2.e;
+    pt->eta = eta;
     /* lum_exact's three per-point factors, each with the intensity folded
      * in (I2 = I / 2 exact; I <= 0 never reaches lum_exact): fl_mul's 2^-61
      * per product; a zero (eta = 0 or g = 0) has m = 0 and some e in
@@ -642,13 +625,12 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     struct lum_fl eA = fl_mul_z(I2, etaf);         /* I2 eta */
     struct lum_fl ei = fl_mul_z(eA, irho);         /* I2 eta / rho */
     struct lum_fl gI = fl_mul_z(fl_mul_z(fl_make(gq, -60), rho), I2); /* I2 g rho */
-    pt->v[3] = ei.m;
-    pt->w[2] = (int16_t)ei.e;
-    pt->v[6] = eA.m;
-    pt->w[3] = (int16_t)eA.e;
-    pt->v[7] = gI.m;
-    pt->w[4] = (int16_t)gI.e;
-    pt->w[5] = pt->w[6] = pt->w[7] = 0;
+    pt->ei_m = ei.m;
+    pt->ei_e = (int16_t)ei.e;
+    pt->ea_m = eA.m;
+    pt->ea_e = (int16_t)eA.e;
+    pt->gi_m = gI.m;
+    pt->gi_e = (int16_t)gI.e;
 }
 
 void lum_point_init(struct lum_point *pt, const struct lum_lamp *l, const struct fx_vec *p,
@@ -1012,30 +994,8 @@ static struct lum_fl lum_paper(const struct lum_geo *q)
     return lum_simpson(q); /* eq. 14 */
 }
 
-/* Error bound (illum.h states it for callers): LUM_EXACT is within
- * 1e-9 E + 1e-12 Es + 2^-23 lux of eq. 8 for the stored geometry.  Budget,
- * relative to the term it enters:
- *   per point: 1/|L| 2^-59.4; rho^2, rho, 1/rho <= 2^-57 (products 2^-61,
- *     fl_rsqrt 2^-58); h 2^-57.4 (its truncation to 62 bits, 1/|L|^2);
- *     I2 eta = I2 h / rho <= 2^-56.5, I2 eta / rho <= 2^-56, I2 g rho
- *     2^-56.5 plus g's 2^-61 absolute (I2 exact; each product 2^-61); the
- *     eta and g terms feed the cancelling sum below, so count against Es;
- *   t0 to 2^-51 m (Q50): shifting both ends by d moves E by at most
- *     d Int |f'| <= 5 d Es / rho (f the integrand, |f'| <= 5 I rho / r^4):
- *     <= 1e-12 Es for rho >= 2.2 mm, and below 1e-9 of E (facing) for rho
- *     >= 2.2 um; measured <= 2.1e-10 E down to rho ~ 1e-6 m;
- *   per part: x1, x2, x1 + x2, dx exact; each product 2^-61, sums of one
- *     sign 2^-62, iR 2^-58, 1/(R + x1 x2) 2^-59.4, so T1's series path,
- *     W and Anum W within 2^-55; D - sin D 2^-40.6 (lum_angle's note), the
- *     only step above 2^-55: I2 eta (T1 + Anum W), a sum of two terms of
- *     eta's sign, within 2^-40.5; I2 g rho (x1 + x2) W within 2^-54;
- *   the last sum I2 eta (..) + I2 g rho (x1 + x2) W may cancel: its terms
- *     are each <= Es in size, so 2^-40.5 of them is < 1e-12 Es;
- *   the output's rounding to Q40.24: 2^-25 lux.
- * Total: <= 2^-40.4 E + 1e-12 Es + 2^-25 lux (+ the t0 term), inside the
- * stated bound.  LUM_PAPER within 0.5% E + 1e-6 Es + 2^-23 lux (eq. 11's
- * 1e-4, the 0.2% difference test, Simpson at LUM_STEP = 1/4, and the 2^-20
- * flatness thresholds).  tests/test_illum.c asserts both. */
+/* Error bound: illum.h; the budget behind it is in docs/algorithm.md,
+ * "illum.c: the closed form".  tests/test_illum.c asserts both modes'. */
 fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0, int32_t s1,
                 enum lum_mode mode)
 {
@@ -1043,25 +1003,25 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
         return 0;
     /* Q50: s <= len < 2^24 units (|q2 - q1| < 2^24, lum_lamp_init), so
      * s 2^34 < 2^58, and |t0| < 2^59: |x1|, |x2| < 2^59.1, |x1 + x2| < 2^60.1 */
-    int64_t x1 = (int64_t)s0 * ((int64_t)1 << 34) - pt->v[0];
-    int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->v[0];
+    int64_t x1 = (int64_t)s0 * ((int64_t)1 << 34) - pt->t0;
+    int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->t0;
     if (s1 >= l->len) /* the lamp's own end */
-        x2 = (int64_t)l->len * ((int64_t)1 << 34) + (int64_t)l->lenr * 8 - pt->v[0];
-    if (pt->v[1] == 0) /* on the lamp's line: see the top of the file */
+        x2 = (int64_t)l->len * ((int64_t)1 << 34) + (int64_t)l->lenr * 8 - pt->t0;
+    if (pt->rho_m == 0) /* on the lamp's line: LUM_SAT on the segment, else 0 */
         return (x1 < 0 && x2 > 0) ? LUM_SAT : 0;
     struct lum_geo q;
-    q.rho.m = pt->v[1];
-    q.rho.e = pt->w[0];
-    q.rho2.m = pt->v[2];
-    q.rho2.e = pt->w[1];
-    q.ei.m = pt->v[3];
-    q.ei.e = pt->w[2];
-    q.eA.m = pt->v[6];
-    q.eA.e = pt->w[3];
-    q.gI.m = pt->v[7];
-    q.gI.e = pt->w[4];
-    q.eta = pt->v[4];
-    q.g = pt->v[5];
+    q.rho.m = pt->rho_m;
+    q.rho.e = pt->rho_e;
+    q.rho2.m = pt->rho2_m;
+    q.rho2.e = pt->rho2_e;
+    q.ei.m = pt->ei_m;
+    q.ei.e = pt->ei_e;
+    q.eA.m = pt->ea_m;
+    q.eA.e = pt->ea_e;
+    q.gI.m = pt->gi_m;
+    q.gI.e = pt->gi_e;
+    q.eta = pt->eta;
+    q.g = pt->g;
     q.x1 = fl_make(x1, -50);
     q.x2 = fl_make(x2, -50);
     /* fl_add(q.x1, q.x2) == fl_make(x1 + x2, -50): each fl_make above is an
