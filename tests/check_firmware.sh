@@ -13,7 +13,8 @@
 #     and the helpers the board layer and libgcc give (memcpy, memset, the
 #     64-bit division, shifts and multiply);
 #  7. the image has no writable data (.data, .bss all empty), starts with
-#     its reset vectors at 0, and ends with __image_end.
+#     its reset vectors at 0, and ends with __image_end;
+#  8. no firmware function is over 100 lines (tools/funclen.py; issue 12).
 # Prints "check_firmware: N passed, M failed".
 set -u
 B=${1:-build}
@@ -64,5 +65,10 @@ else
     if [ "$v" = "__image_end _start " ] && [ "$vec" = 00000000 ]; then ok; else
         bad "the image's layout: symbols '$v', vectors at '$vec'"; fi
 fi
+# issue 12: the firmware's functions show their steps -- none over 100 lines (tools/funclen.py),
+# and the count is seen to work (the longest function it finds is over 40 lines)
+long=$(python3 tools/funclen.py --over 100 firmware/*.c firmware/m68k/*.c) && ok || bad "functions over 100 lines: $long"
+top=$(python3 tools/funclen.py -n 1 firmware/*.c | awk '{print $1}')
+[ "${top:-0}" -gt 40 ] && ok || bad "tools/funclen.py found no function over 40 lines (blind?)"
 echo "check_firmware: $pass passed, $fail failed"
 [ "$fail" = 0 ]
