@@ -29,6 +29,7 @@
  */
 #ifndef SENKO_HSR_H
 #define SENKO_HSR_H
+#include "depthkey.h"
 
 #include <stdint.h>
 
@@ -41,26 +42,5 @@ void hsr_pass1(struct fw *fw);
  * may cover, as pass 1 finds them (one row of margin): 0 and [*y0, *y1],
  * or -1 when pass 1 draws none of it (a back face, or out of view). */
 int hsr_face_rows(struct fw *fw, unsigned f, int *y0, int *y1);
-
-/* The depth key of 1/z: a monotone (non-decreasing) 32-bit code of the
- * positive value v < 2^63, 6 bits of exponent and 26 of mantissa, so
- * relative resolution 2^-26 (1.5e-8: 75 nm at 5 m).  0 for v <= 0.
- * For v in [2^b, 2^(b+1)), b >= 26, it is (b - 25) << 26 | the 26 bits
- * below v's top one, which is (v >> sh) + (sh << 26) with sh = b - 26 (v >>
- * sh holds the top one as 2^26); v itself for b < 26 (sh = 0).  Pass 1
- * keys v = 2^58 sn / zf (zf Q26.38: view.h). */
-static inline int hsr_key_shift(int64_t v)
-{
-    int sh = 37 - __builtin_clzll((uint64_t)v); /* b - 26, for v > 0 */
-    return sh < 0 ? 0 : sh;
-}
-
-static inline uint32_t hsr_key(int64_t v)
-{
-    if (v <= 0)
-        return 0;
-    int sh = hsr_key_shift(v);
-    return (uint32_t)((uint64_t)v >> sh) + ((uint32_t)sh << 26);
-}
 
 #endif

@@ -14,7 +14,7 @@
 #include "core.h"
 #include "fixed.h"
 #include "fw.h"
-#include "hsr.h"
+#include "depthkey.h"
 #include "hw.h"
 #include "scene.h"
 #include "view.h"
