@@ -8,7 +8,7 @@ set -u
 if [ "${1:-}" = build ]; then
     PKGS=${SENKO_PKGS:-"build-essential pkg-config libpng-dev libusb-1.0-0-dev libsdl2-dev libfec-dev libunicorn-dev gcc-m68k-linux-gnu binutils-m68k-linux-gnu python3"}
 else
-    PKGS=${SENKO_PKGS:-"build-essential pkg-config libcmocka-dev libpng-dev libusb-1.0-0-dev libsdl2-dev libfec-dev libunicorn-dev gcc-m68k-linux-gnu binutils-m68k-linux-gnu clang xvfb xauth x11-apps valgrind procps python3"}
+    PKGS=${SENKO_PKGS:-"build-essential pkg-config libcmocka-dev libpng-dev libusb-1.0-0-dev libsdl2-dev libfec-dev libunicorn-dev gcc-m68k-linux-gnu binutils-m68k-linux-gnu clang libclang-rt-14-dev xvfb xauth x11-apps valgrind procps python3"}
 fi
 command -v dpkg-query >/dev/null 2>&1 || exit 0
 missing=""
