@@ -41,7 +41,13 @@
 struct fw;
 
 #define LOOP_SUB 8          /* loop coordinates: 1/8 pixel */
-#define LOOP_RESERVE 4096   /* words left free for passes 1 and 2 (+3 a face) */
+/* Words the candidate lists leave free for passes 1 and 2 (shadow.c,
+ * shd_keep_words adds 2048 + 32 a lamp; pass 1's own need, 3 a face + 3
+ * lines, when larger).  2048, not 4096: every gate scene's smallest core
+ * and its fit at every size from there to 3,000 words above are the same
+ * at both, and the frames too; at 4096 office30 beside the 68020 image
+ * (10,968 words of heap) got no lists at all. */
+#define LOOP_RESERVE 2048
 #define LOOP_TOL 128        /* Q16.16 (2 mm): the polyhedra widened / narrowed */
 
 #define LOOP_NO_UMBRA 0x0002 /* penumbra loop only */
