@@ -116,7 +116,12 @@ then ok; else bad "stack 256: --stats of the failed run"; fi
 
 # --stats of a run that ran out of core: the high-water mark it died at and the request that
 # did not fit (before: core_words_peak was the stack alone and heap_words_peak 0)
-expect 3 "core exhausted, with --stats" "$S" --core-words 5000 --stats "$T/ex.json"
+# a core that holds the stack (and on the 68020 the image) and 904 words of heap: the scene
+# starts to load, then runs out (the CPU from SENKO_CPU, as every run here)
+"$EMU" "$S" --max-insns 1000 --stats "$T/cpu.json" >/dev/null 2>&1
+CW=$(python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))
+print(s["image_words"] + 2048 + 904 if s["cpu"] == "m68020" else 4096 + 904)' "$T/cpu.json" 2>/dev/null)
+expect 3 "core exhausted, with --stats" "$S" --core-words "${CW:-5000}" --stats "$T/ex.json"
 if python3 - "$T/ex.json" "$T/err" <<'PY'
 import json, re, sys
 s = json.load(open(sys.argv[1]))
@@ -125,7 +130,7 @@ m = re.search(r"core exhausted: .* needs (\d+) words, (\d+) available", msg)
 assert m, msg
 assert s["exit_code"] == 3, s["exit_code"]
 assert s["heap_words_peak"] > 0, s
-assert s["core_words_peak"] == s["stack_words_peak"] + s["heap_words_peak"], s
+assert s["core_words_peak"] == s["stack_words_peak"] + s["heap_words_peak"] + (s["image_words"] if s["cpu"] == "m68020" else 0), s
 assert s["core_need_words"] == int(m.group(1)), (s["core_need_words"], m.group(1))
 assert s["core_free_words"] == int(m.group(2)), (s["core_free_words"], m.group(2))
 assert s["core_need_words"] > s["core_free_words"], s
@@ -171,7 +176,7 @@ assert not miss, miss
 assert s["core_words_limit"] == 49152
 assert s["shading"] == "exact"
 assert 0 < s["stack_words_peak"] <= s["stack_words_limit"]
-assert s["core_words_peak"] == s["stack_words_peak"] + s["heap_words_peak"]
+assert s["core_words_peak"] == s["stack_words_peak"] + s["heap_words_peak"] + (s["image_words"] if s["cpu"] == "m68020" else 0)
 assert s["core_words_peak"] <= s["core_words_limit"]
 assert s["fb_writes"] >= 512 * 512
 PY
