@@ -36,28 +36,34 @@ static const struct xport_ops tcp_attach_ops = {
     .close = sock_close,
 };
 
-/* "ADDR:PORT" as given, for messages (IPv6 in brackets) */
-static void tcp_name(const struct xps *s, char *out, size_t n)
+/* The addresses of s (passive: for listening, an empty ADDR meaning every
+ * interface), or NULL with the resolver's message in err; *name gets
+ * "ADDR:PORT" as given, for messages (IPv6 in brackets). */
+static struct addrinfo *tcp_lookup(const struct xps *s, int passive, char *name, size_t n,
+                                   char *err, size_t errlen)
 {
-    snprintf(out, n, strchr(s->addr, ':') ? "[%s]:%u" : "%s:%u", s->addr, s->port);
-}
-
-struct xport *xpi_tcp_serve(const struct xps *s, char *err, size_t errlen)
-{
-    char arg[XPS_TEXT_MAX + 16], port[8];
-    const char *host = s->addr;
-    tcp_name(s, arg, sizeof arg);
+    char port[8];
+    snprintf(name, n, strchr(s->addr, ':') ? "[%s]:%u" : "%s:%u", s->addr, s->port);
     snprintf(port, sizeof port, "%u", s->port);
     struct addrinfo hints, *ai = NULL;
     memset(&hints, 0, sizeof hints);
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
-    hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
-    int g = getaddrinfo(host[0] ? host : NULL, port, &hints, &ai);
+    hints.ai_flags = passive ? AI_PASSIVE | AI_NUMERICSERV : AI_NUMERICSERV;
+    int g = getaddrinfo(passive && !s->addr[0] ? NULL : s->addr, port, &hints, &ai);
     if (g) {
-        snprintf(err, errlen, "tcp:%s: %s", arg, gai_strerror(g));
+        snprintf(err, errlen, "tcp:%s: %s", name, gai_strerror(g));
         return NULL;
     }
+    return ai;
+}
+
+struct xport *xpi_tcp_serve(const struct xps *s, char *err, size_t errlen)
+{
+    char arg[XPS_TEXT_MAX + 16];
+    struct addrinfo *ai = tcp_lookup(s, 1, arg, sizeof arg, err, errlen);
+    if (!ai)
+        return NULL;
     int fd = -1, e = 0;
     for (struct addrinfo *a = ai; a; a = a->ai_next) {
         fd = socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
@@ -98,20 +104,10 @@ struct xport *xpi_tcp_serve(const struct xps *s, char *err, size_t errlen)
 
 struct xport *xpi_tcp_attach(const struct xps *s, int timeout_ms, char *err, size_t errlen)
 {
-    char arg[XPS_TEXT_MAX + 16], port[8];
-    const char *host = s->addr;
-    tcp_name(s, arg, sizeof arg);
-    snprintf(port, sizeof port, "%u", s->port);
-    struct addrinfo hints, *ai = NULL;
-    memset(&hints, 0, sizeof hints);
-    hints.ai_family = AF_UNSPEC;
-    hints.ai_socktype = SOCK_STREAM;
-    hints.ai_flags = AI_NUMERICSERV;
-    int g = getaddrinfo(host, port, &hints, &ai);
-    if (g) {
-        snprintf(err, errlen, "tcp:%s: %s", arg, gai_strerror(g));
+    char arg[XPS_TEXT_MAX + 16];
+    struct addrinfo *ai = tcp_lookup(s, 0, arg, sizeof arg, err, errlen);
+    if (!ai)
         return NULL;
-    }
     int fd = -1, e = 0;
     for (struct addrinfo *a = ai; a; a = a->ai_next) {
         fd = socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
