@@ -16,14 +16,8 @@
 
 #include "fixed.h"
 
-static uint64_t rng_s = 0x9e3779b97f4a7c15ULL;
-static uint64_t rnd(void)
-{
-    rng_s ^= rng_s << 13;
-    rng_s ^= rng_s >> 7;
-    rng_s ^= rng_s << 17;
-    return rng_s;
-}
+#define RAND64_SEED 0x9e3779b97f4a7c15ULL
+#include "rand64.h"
 /* random int64 with a random bit length (so every magnitude is tried) */
 static int64_t rnd_mag(int maxbits)
 {

@@ -22,28 +22,8 @@
 typedef unsigned __int128 u128;
 typedef __int128 i128;
 
-static uint64_t rng_s = 0x243f6a8885a308d3ULL;
-static uint64_t rnd(void)
-{
-    rng_s ^= rng_s << 13;
-    rng_s ^= rng_s >> 7;
-    rng_s ^= rng_s << 17;
-    return rng_s;
-}
-/* a random 64-bit pattern: a random bit length, sign and shape (edges
- * like 2^k, 2^k - 1 and all-ones come up often) */
-static uint64_t rnd64(void)
-{
-    uint64_t v = rnd();
-    switch (rnd() % 8) {
-    case 0: return (uint64_t)1 << (rnd() % 64);
-    case 1: return ((uint64_t)1 << (rnd() % 64)) - 1;
-    case 2: return ~(uint64_t)0 << (rnd() % 64);
-    case 3: return v >> (rnd() % 64);
-    case 4: return (uint64_t)0 - (v >> (rnd() % 64));
-    default: return v;
-    }
-}
+#define RAND64_SEED 0x243f6a8885a308d3ULL
+#include "rand64.h"
 
 static u128 to_u(fx_u128 v) { return (u128)fx_u128_hi(v) << 64 | fx_u128_lo(v); }
 static i128 to_i(fx_i128 v) { return (i128)to_u(fx_i128_as_u(v)); }

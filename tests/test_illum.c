@@ -23,14 +23,8 @@
 
 typedef long double ld;
 
-static uint64_t rng_s = 0x243f6a8885a308d3ULL;
-static uint64_t rnd(void)
-{
-    rng_s ^= rng_s << 13;
-    rng_s ^= rng_s >> 7;
-    rng_s ^= rng_s << 17;
-    return rng_s;
-}
+#define RAND64_SEED 0x243f6a8885a308d3ULL
+#include "rand64.h"
 static ld urand(void) { return (ld)(rnd() >> 11) / 9007199254740992.0L; }
 static ld logu(ld lo, ld hi) { return lo * powl(hi / lo, urand()); }
 

@@ -22,26 +22,8 @@
 typedef unsigned __int128 u128;
 typedef __int128 i128;
 
-static uint64_t rng_s = 0x6a09e667f3bcc909ULL;
-static uint64_t rnd(void)
-{
-    rng_s ^= rng_s << 13;
-    rng_s ^= rng_s >> 7;
-    rng_s ^= rng_s << 17;
-    return rng_s;
-}
-static uint64_t rnd64(void)
-{
-    uint64_t v = rnd();
-    switch (rnd() % 8) {
-    case 0: return (uint64_t)1 << (rnd() % 64);
-    case 1: return ((uint64_t)1 << (rnd() % 64)) - 1;
-    case 2: return ~(uint64_t)0 << (rnd() % 64);
-    case 3: return v >> (rnd() % 64);
-    case 4: return (uint64_t)0 - (v >> (rnd() % 64));
-    default: return v;
-    }
-}
+#define RAND64_SEED 0x6a09e667f3bcc909ULL
+#include "rand64.h"
 
 static uint64_t expect(int op, uint64_t a, uint64_t b, int s)
 {
