@@ -505,6 +505,30 @@ static int tx_pick_row(struct proto_tx *tx)
     return tx->cur_y;
 }
 
+/* The code of a LINE of the pixels px[0..n) in room bytes, into code:
+ * delta (when the peer takes it) where it carries more pixels than raw, or
+ * as many in fewer bytes, else raw.  *used: the pixels it carries, *enc its
+ * encoding; returns its bytes. */
+static size_t tx_line_code(const struct proto_tx *tx, const uint8_t *px, int n, int room,
+                           uint8_t *code, int *used, uint8_t *enc)
+{
+    int u = 0;
+    size_t len = 0;
+    if (tx->caps & PROTO_CAP_DELTA)
+        len = proto_line_encode_part(px, n, code, (size_t)room, &u);
+    int raw = room / 3 < n ? room / 3 : n;
+    if (u < 1 || u < raw || (u == raw && len >= (size_t)raw * 3)) {
+        *enc = PROTO_ENC_RAW;
+        u = raw;
+        memcpy(code, px, (size_t)raw * 3);
+        len = (size_t)raw * 3;
+    } else {
+        *enc = PROTO_ENC_DELTA;
+    }
+    *used = u;
+    return len;
+}
+
 /* Build the next LINE chunk of the current row into a slot. */
 static int tx_build_line(struct proto_tx *tx)
 {
@@ -518,19 +542,8 @@ static int tx_build_line(struct proto_tx *tx)
     m.seq = tx->next;
     m.u.line.y = (uint16_t)y;
     m.u.line.x0 = (uint16_t)x;
-    int used = 0;
-    size_t len = 0;
-    if (tx->caps & PROTO_CAP_DELTA)
-        len = proto_line_encode_part(px, n, code, (size_t)room, &used);
-    int raw = room / 3 < n ? room / 3 : n;
-    if (used < 1 || used < raw || (used == raw && len >= (size_t)raw * 3)) {
-        m.u.line.enc = PROTO_ENC_RAW;
-        used = raw;
-        memcpy(code, px, (size_t)raw * 3);
-        len = (size_t)raw * 3;
-    } else {
-        m.u.line.enc = PROTO_ENC_DELTA;
-    }
+    int used;
+    size_t len = tx_line_code(tx, px, n, room, code, &used, &m.u.line.enc);
     m.u.line.n = (uint16_t)used;
     m.u.line.len = (uint16_t)len;
     m.u.line.data = code;
@@ -617,17 +630,8 @@ static void tx_shrink(struct proto_tx *tx, struct tx_slot *sl)
         memcpy(px, m.u.line.data, (size_t)n * 3);
     else if (proto_line_decode(m.u.line.data, m.u.line.len, px, n) < 0)
         return;
-    int room = tx->mtu - 10, used = 0;
-    size_t len = proto_line_encode_part(px, n, code, (size_t)room, &used);
-    int raw = room / 3 < n ? room / 3 : n;
-    if (used < 1 || used < raw || (used == raw && len >= (size_t)raw * 3)) {
-        m.u.line.enc = PROTO_ENC_RAW;
-        used = raw;
-        memcpy(code, px, (size_t)raw * 3);
-        len = (size_t)raw * 3;
-    } else {
-        m.u.line.enc = PROTO_ENC_DELTA;
-    }
+    int used;
+    size_t len = tx_line_code(tx, px, n, tx->mtu - 10, code, &used, &m.u.line.enc);
     if (used < 1 || used >= n)
         return;
     m.u.line.n = (uint16_t)used;
