@@ -27,9 +27,10 @@
 
 static struct fw F;
 
-static void t_run(void *arg)
+/* The firmware up to its probes, as fw_main runs it: read, view, classes,
+ * shadows. */
+static void t_prepare(void)
 {
-    (void)arg;
     memset(&F, 0, sizeof F);
     core_init(&F.core, hw_core(), hw_core_words(), hw_data_base());
     F.switches = hw_in(HW_PNL_SWITCHES);
@@ -37,6 +38,12 @@ static void t_run(void *arg)
     vw_setup(&F);
     cls_prepare(&F);
     shd_prepare(&F);
+}
+
+static void t_run(void *arg)
+{
+    (void)arg;
+    t_prepare();
     prb_run(&F);
 }
 
@@ -170,13 +177,7 @@ static void test_probe_empty_list_prints_nothing(void **state)
 static void g_run(void *arg)
 {
     (void)arg;
-    memset(&F, 0, sizeof F);
-    core_init(&F.core, hw_core(), hw_core_words(), hw_data_base());
-    F.switches = hw_in(HW_PNL_SWITCHES);
-    F.scene = scn_read(&F);
-    vw_setup(&F);
-    cls_prepare(&F);
-    shd_prepare(&F);
+    t_prepare();
     prb_grid(&F);
 }
 
