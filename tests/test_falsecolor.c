@@ -1,4 +1,4 @@
-/* test-objs: fw/falsecolor fw/view fw/core fw/io fw/fixed tests/hw_double emu/dev_display tests/render_fix fw/scene fw/lex */
+/* test-objs: fw/falsecolor fw/view fw/core fw/io fw/fixed tests/hw_double emu/dev_display tests/render_fix fw/scene fw/lex host/ref_fc host/ref_scene host/ref_geom host/ref_render host/ref_img link/img */
 /*
  * test_falsecolor.c -- the false-colour view's parts (firmware/falsecolor.c):
  * the ramp (its ends, luminance rising with E at every step), the legend's
@@ -22,6 +22,7 @@
 #include "fw.h"
 #include "hw.h"
 #include "hw_double.h"
+#include "ref.h"
 #include "render_fix.h"
 
 static struct fw FW;
@@ -69,6 +70,20 @@ static void test_falsecolor_ramp_rises_from_navy_to_yellow(void **state)
     fc_ramp(((int64_t)1 << 20) / 64 - 1, c);
     fc_ramp(((int64_t)1 << 20) / 64, p);
     assert_memory_not_equal(c, p, 3);
+}
+
+/* The reference (host/ref_fc.c) keeps its own copy of the ramp, since it
+ * links no firmware: the two must be the same colour for colour. */
+static void test_falsecolor_ramp_is_the_reference_ramp(void **state)
+{
+    (void)state;
+    for (int k = 0; k < FC_RAMP_N; k++) {
+        uint8_t c[3];
+        unsigned char r[3];
+        fc_ramp((((int64_t)k << 20) + ((int64_t)1 << 19)) / FC_RAMP_N, c);
+        ref_ramp((k + 0.5) / FC_RAMP_N, r);
+        assert_memory_equal(c, r, 3);
+    }
 }
 
 static void test_falsecolor_labels(void **state)
@@ -220,6 +235,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_falsecolor_ramp_rises_from_navy_to_yellow),
+        cmocka_unit_test(test_falsecolor_ramp_is_the_reference_ramp),
         cmocka_unit_test(test_falsecolor_labels),
         cmocka_unit_test(test_falsecolor_lines_follow_band_changes_on_a_face),
         cmocka_unit_test(test_falsecolor_no_lines_with_zero),
