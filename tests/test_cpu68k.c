@@ -22,12 +22,9 @@
 #include "hw.h"
 #include "dev_display.h"
 #include "machine.h"
+#include "mach_rig.h"
 
 static char image[4096];
-static char *con_buf, *lpt_buf;
-static size_t con_len, lpt_len;
-static FILE *con_f, *lpt_f;
-static struct machine *M;
 
 static const char *img_path(void)
 {
@@ -49,19 +46,11 @@ static struct mach_cfg cfg_case(unsigned sw)
     return c;
 }
 
-static int make(struct mach_cfg *c, char *why, size_t n)
-{
-    con_f = open_memstream(&con_buf, &con_len);
-    lpt_f = open_memstream(&lpt_buf, &lpt_len);
-    c->console = con_f;
-    c->printer = lpt_f;
-    return mach_create(&M, c, why, n);
-}
 
 static int run_cfg(struct mach_cfg *c)
 {
     char why[256];
-    int rc = make(c, why, sizeof why);
+    int rc = rig_make(c, why, sizeof why);
     if (rc != MACH_EXIT_OK)
         fail_msg("mach_create: %s", why);
     rc = mach_run(M);
@@ -76,30 +65,7 @@ static int run_case(unsigned sw)
     return run_cfg(&c);
 }
 
-static int teardown(void **state)
-{
-    (void)state;
-    mach_destroy(M);
-    M = NULL;
-    if (con_f)
-        fclose(con_f);
-    if (lpt_f)
-        fclose(lpt_f);
-    con_f = lpt_f = NULL;
-    free(con_buf);
-    free(lpt_buf);
-    con_buf = lpt_buf = NULL;
-    return 0;
-}
 
-/* Register reg[ix] of device dev, through the register tables. */
-static uint64_t reg(const char *dev, const char *r, unsigned ix)
-{
-    uint64_t v = 0;
-    if (mach_examine(M, dev, r, ix, &v) != 0)
-        fail_msg("no register %s.%s[%u]", dev, r, ix);
-    return v;
-}
 
 static uint32_t measure(unsigned k)
 {
@@ -286,13 +252,13 @@ static void test_cpu68k_image_too_large_for_core(void **st)
     char why[256];
     struct mach_cfg c = cfg_case(0);
     c.core_words = 2048 + 1024; /* image 2048 + stack 1024: nothing left */
-    assert_int_equal(make(&c, why, sizeof why), MACH_EXIT_FAULT);
+    assert_int_equal(rig_make(&c, why, sizeof why), MACH_EXIT_FAULT);
     assert_null(M);
     assert_non_null(strstr(why, "core exhausted: the firmware image needs 2048 words and its "
                                 "stack 1024"));
     teardown(NULL);
     c.core_words = 2048 + 1024 + 1;
-    assert_int_equal(make(&c, why, sizeof why), MACH_EXIT_OK);
+    assert_int_equal(rig_make(&c, why, sizeof why), MACH_EXIT_OK);
 }
 
 static void test_cpu68k_bad_images_are_refused(void **st)
@@ -303,17 +269,17 @@ static void test_cpu68k_bad_images_are_refused(void **st)
     struct mach_cfg c = cfg_case(0);
     c.image_mem = "hello";
     c.image_len = 5;
-    assert_int_equal(make(&c, why, sizeof why), MACH_EXIT_USAGE);
+    assert_int_equal(rig_make(&c, why, sizeof why), MACH_EXIT_USAGE);
     assert_non_null(strstr(why, "not an ELF file"));
     teardown(NULL);
     c.image_mem = junk;
     c.image_len = sizeof junk;
-    assert_int_equal(make(&c, why, sizeof why), MACH_EXIT_USAGE);
+    assert_int_equal(rig_make(&c, why, sizeof why), MACH_EXIT_USAGE);
     assert_non_null(strstr(why, "not a 32-bit big-endian 68k executable"));
     teardown(NULL);
     c.image_mem = NULL;
     c.image = "/nonexistent/senko-fw.elf";
-    assert_int_equal(make(&c, why, sizeof why), MACH_EXIT_USAGE);
+    assert_int_equal(rig_make(&c, why, sizeof why), MACH_EXIT_USAGE);
     assert_non_null(strstr(why, "No such file"));
     teardown(NULL);
     /* every truncation of the real test image is refused or runs cleanly */
@@ -326,7 +292,7 @@ static void test_cpu68k_bad_images_are_refused(void **st)
     for (size_t cut = 0; cut < n; cut += 97) {
         c.image_mem = buf;
         c.image_len = cut;
-        int rc = make(&c, why, sizeof why);
+        int rc = rig_make(&c, why, sizeof why);
         assert_true(rc == MACH_EXIT_USAGE || rc == MACH_EXIT_OK);
         teardown(NULL);
     }

@@ -23,13 +23,10 @@
 #include "dev_display.h"
 #include "hw.h"
 #include "machine.h"
+#include "mach_rig.h"
 
 /* --- harness: capture console and printer, run one entry -------------------- */
 
-static char *con_buf, *lpt_buf;
-static size_t con_len, lpt_len;
-static FILE *con_f, *lpt_f;
-static struct machine *M;
 
 static struct mach_cfg cfg_for(void (*entry)(void))
 {
@@ -44,11 +41,7 @@ static struct mach_cfg cfg_for(void (*entry)(void))
 static int make(struct mach_cfg *c)
 {
     char why[256];
-    con_f = open_memstream(&con_buf, &con_len);
-    lpt_f = open_memstream(&lpt_buf, &lpt_len);
-    c->console = con_f;
-    c->printer = lpt_f;
-    return mach_create(&M, c, why, sizeof why);
+    return rig_make(c, why, sizeof why);
 }
 
 static int run_cfg(struct mach_cfg *c)
@@ -66,31 +59,7 @@ static int run(void (*entry)(void))
     return run_cfg(&c);
 }
 
-/* Register reg[ix] of device dev (the register tables: the test sees the
- * devices as the framework does). */
-static uint64_t reg(const char *dev, const char *r, unsigned ix)
-{
-    uint64_t v = 0;
-    if (mach_examine(M, dev, r, ix, &v) != 0)
-        fail_msg("no register %s.%s[%u]", dev, r, ix);
-    return v;
-}
 
-static int teardown(void **state)
-{
-    (void)state;
-    mach_destroy(M);
-    M = NULL;
-    if (con_f)
-        fclose(con_f);
-    if (lpt_f)
-        fclose(lpt_f);
-    con_f = lpt_f = NULL;
-    free(con_buf);
-    free(lpt_buf);
-    con_buf = lpt_buf = NULL;
-    return 0;
-}
 
 static void puts_port(uint16_t port, const char *s)
 {
