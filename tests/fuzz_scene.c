@@ -10,9 +10,12 @@
  *  - the reader either returns, or halts with HW_HALT_SCENE (bad scene) or
  *    HW_HALT_CORE (core exhausted); any other halt is a firmware bug;
  *  - every console line it prints starts "fuzz.scn:LINE:COL: " with LINE
- *    within the input's lines and COL >= 1 (notes and the error alike),
+ *    within the input's lines and COL >= 1 (notes, warnings and the error
+ *    alike),
  *    except the allocator's "core exhausted: ..." line on HW_HALT_CORE;
- *  - a bad scene prints exactly one error line, after any notes;
+ *  - a bad scene prints exactly one error line, after any notes and
+ *    warnings (a lamp within 2^-16 mm of a face's plane: scene.c); a scene
+ *    read whole prints none;
  *  - a scene read whole leaves the allocator consistent (core_check), and
  *    every object it holds has at least 4 faces;
  *  - no sanitizer report (the target builds with ASan and UBSan).
@@ -101,7 +104,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n)
         } else if (!fz_line_ok(s, e, lines)) {
             fprintf(stderr, "fuzz_scene: console line without FILE:LINE:COL: %.*s\n", (int)(e - s), s);
             abort();
-        } else if (!strstr(s, ": note: ")) {
+        } else if (!strstr(s, ": note: ") && !strstr(s, ": warning: ")) {
             errors++;
             if (e[1]) {
                 fprintf(stderr, "fuzz_scene: more after the error:\n%s\n", c);
