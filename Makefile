@@ -45,6 +45,7 @@
 .DEFAULT_GOAL := all
 
 BUILD ?= build
+comma := ,
 CC ?= cc
 CLANG ?= clang
 OPT ?= -O2
@@ -74,6 +75,13 @@ LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lp
 	-Wl,--export-dynamic-symbol=page_collection_unlock_m68k \
 	-Wl,--export-dynamic-symbol=tb_invalidate_phys_page_fast_m68k
 TEST_LIBS := -lcmocka $(LIBS)
+# senko-emu (not its sanitized build) takes libpng, zlib and libfec from their
+# static archives (the Debian -dev packages ship them): three shared libraries
+# fewer to map and relocate at every start, ~3% of a fig7d run (make bench,
+# docs/benchmarks.md).  libc, libm, libusb stay shared (dlopen needs them).
+EMU_LIBS_ := -Wl,-Bstatic -lpng16 -lz -lfec -Wl,-Bdynamic -lusb-1.0 -lutil -lpthread -lm -ldl \
+	$(filter -Wl$(comma)--export-dynamic-symbol=%,$(LIBS))
+EMU_LIBS_san/ := $(LIBS)
 
 FW_SRC := $(wildcard firmware/*.c)
 LINK_SRC := $(wildcard link/*.c)
@@ -181,7 +189,7 @@ $(BUILD)/$(1)libhost.a: $(patsubst host/%.c,$(BUILD)/$(1)host/%.o,$(HOST_SRC))
 # the emulator.)  EMU_LDFLAGS adds flags.
 $(BUILD)/$(1)senko-emu: $(BUILD)/$(1)emu/senko-emu.o $(BUILD)/$(1)libemu.a $(BUILD)/$(1)liblink.a \
 		$(BUILD)/$(1)libfw.a
-	$$(CC) $(2) $$(EMU_LDFLAGS) -Wl,--as-needed -o $$@ $$^ $$(LIBS)
+	$$(CC) $(2) $$(EMU_LDFLAGS) -Wl,--as-needed -o $$@ $$^ $$(EMU_LIBS_$(1))
 $(BUILD)/$(1)senko-%: $(BUILD)/$(1)host/senko-%.o $(BUILD)/$(1)libhost.a $(BUILD)/$(1)liblink.a
 	$$(CC) $(2) -o $$@ $$^ $$(LIBS)
 endef
