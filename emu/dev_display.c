@@ -272,18 +272,42 @@ static int dpy_reserved(struct machine *m)
 
 /* --- registers -------------------------------------------------------------------- */
 
-/* The frame memory lives outside core, its pages taken at once
- * (MAP_POPULATE): every one is written in a frame, and faulting them in one
- * by one cost about 0.5 ms a run (docs/benchmarks.md).  A reset after the
- * first keeps it and clears it. */
+/* The frame memory lives outside core, in one 2 MiB mapping aligned to
+ * 2 MiB and offered to the kernel as a transparent huge page: every byte
+ * of it is written in a frame, and one fault of a huge page costs less
+ * than 192 faults of 4 KiB pages (fig7d's whole run 0.95x, with 185 page
+ * faults fewer; docs/benchmarks.md).  Where the kernel gives no huge page
+ * the loop below takes the small ones at once, as MAP_POPULATE did.  A
+ * reset after the first keeps the memory and clears it. */
+#define DPY_MAP_BYTES ((size_t)2 << 20) /* >= DPY_FB_BYTES */
+static uint8_t *dpy_map(void)
+{
+    uint8_t *raw = mmap(NULL, 2 * DPY_MAP_BYTES, PROT_READ | PROT_WRITE,
+                        MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED)
+        return NULL;
+    uintptr_t a = ((uintptr_t)raw + DPY_MAP_BYTES - 1) & ~(uintptr_t)(DPY_MAP_BYTES - 1);
+    uint8_t *fb = (uint8_t *)a;
+    /* keep [fb, fb + DPY_MAP_BYTES) of the 4 MiB */
+    if (fb > raw)
+        munmap(raw, (size_t)(fb - raw));
+    if (fb + DPY_MAP_BYTES < raw + 2 * DPY_MAP_BYTES)
+        munmap(fb + DPY_MAP_BYTES, (size_t)(raw + 2 * DPY_MAP_BYTES - (fb + DPY_MAP_BYTES)));
+#ifdef MADV_HUGEPAGE
+    (void)madvise(fb, DPY_MAP_BYTES, MADV_HUGEPAGE); /* a hint: may fail */
+#endif
+    for (size_t off = 0; off < DPY_FB_BYTES; off += 4096)
+        fb[off] = 0;
+    return fb;
+}
+
 static int dpy_reset(struct machine *m, void *st)
 {
     struct dpy *d = st;
     uint8_t *fb = d->fb;
     if (!fb) {
-        fb = mmap(NULL, DPY_FB_BYTES, PROT_READ | PROT_WRITE,
-                  MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
-        if (fb == MAP_FAILED) {
+        fb = dpy_map();
+        if (!fb) {
             mach_fault(m, MACH_FAULT_NOMEM, "cannot allocate the machine: %s", strerror(errno));
             return MST_FAULT;
         }
@@ -302,7 +326,7 @@ static void dpy_close(struct machine *m, void *st)
     struct dpy *d = st;
     (void)m;
     if (d->fb)
-        munmap(d->fb, DPY_FB_BYTES);
+        munmap(d->fb, DPY_MAP_BYTES);
     d->fb = NULL;
 }
 
