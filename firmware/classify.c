@@ -6,11 +6,13 @@
  * vertex exactly), in units of 2^-46 mm, exact: a lamp 20 um from a wall is
  * on the side it was given, never on the side of a rounded plane.  Class a: F1 >= 0 and F2 >= 0, not both 0; b: F1 * F2 < 0;
  * c: otherwise.  For b the lit part is where F > 0 along the lamp: the
- * crossing s* = len F1 / (F1 - F2), rounded (error <= 1 unit of Q16.16 plus
- * len's floor), [0, s*] when Q1 is in front, [s*, len] otherwise.
+ * crossing s* = len F1 / (F1 - F2) in Q8.24 metres (fixed.h's lamp
+ * parameter; len < 2^30.9 and the ratio Q30, so the product < 2^61),
+ * rounded: error <= len 2^-30 + 1/2 unit (105 nm for the longest lamp,
+ * 61 nm for a 1 m one), [0, s*] when Q1 is in front, [s*, len] otherwise.
  *
  * Storage (one CORE_LAMP block, found from the view, see view.h):
- *   nlamps x int32 (as two words) lamp lengths, Q16.16: the scene's len
+ *   nlamps x int32 (as two words) lamp lengths, Q8.24: the scene's len
  *   (scene.h), as illum.h and the shadows have it, so a lit range that
  *   ends at the lamp's end is taken by lum_part as that end exactly;
  *   then 2 bits per (lamp, face), index l * nfaces + f, 8 to a word.

@@ -18,8 +18,9 @@ enum cls_class { CLS_A = 0, CLS_B = 1, CLS_C = 2 };
 void cls_prepare(struct fw *fw);
 
 /* Class of face f against lamp l, and the lit part of the lamp in metres
- * Q16.16 from its q1 end: [*s0, *s1] (the whole lamp for class a, the part
- * in front of the face's plane for b, s0 == s1 for c). */
+ * Q8.24 (fixed.h's lamp parameter) from its q1 end: [*s0, *s1] (the whole
+ * lamp for class a, the part in front of the face's plane for b, s0 == s1
+ * for c). */
 enum cls_class cls_face(struct fw *fw, unsigned l, unsigned f, int32_t *s0, int32_t *s1);
 
 /* The same for an arbitrary plane through p with unit normal n (Q2.30):

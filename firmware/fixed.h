@@ -13,6 +13,12 @@
  *   fx_ang   angles in radians, Q2.30 -- in int64, because pi*2^30 does not
  *            fit in int32 (it is 3.37e9 > 2^31); any int64 is a valid angle.
  *   fx_lux   illuminance in lux, Q40.24 in int64 (10^5 lux uses 41 bits).
+ *   lamp parameter  a point's distance along a lamp from its first end, and
+ *            a lamp's length (classify.h's lit range, shadow.h's parts,
+ *            illum.h): metres Q8.24 in int32 (FX_LAMP_FRAC).  A lamp inside
+ *            the +-32.767 m cube is at most 113.5 m long (< 2^30.9 units);
+ *            resolution 2^-24 m = 60 nm (Q16.16's 15 um was 17% of a
+ *            visible part 0.1 mm long, deep in a penumbra).
  *
  * Every function states its error bound beside it; tests/test_fixed.c
  * checks each against libm on the host.  Overflow is either impossible for
@@ -35,6 +41,7 @@
 #define FX_UNIT_ONE ((int32_t)1 << FX_UNIT_FRAC)
 #define FX_LUX_FRAC 24
 #define FX_LUX_ONE ((int64_t)1 << FX_LUX_FRAC)
+#define FX_LAMP_FRAC 24 /* lamp parameters: metres Q8.24 */
 #define FX_COORD_MAX_M 32 /* scene coordinates within +-32.767 m (int16 mm) */
 
 /* pi in Q2.30, rounded. */

@@ -479,8 +479,9 @@ void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_
     l->q1.y = q1->y * 1000;
     l->q1.z = q1->z * 1000;
     l->intensity = intensity;
-    /* |q2 - q1| < 2^24 in Q16.16, so the square fits in 2^49 */
-    l->len = (int32_t)fx_sqrt_q((uint64_t)(dx * dx + dy * dy + dz * dz), 0);
+    /* |q2 - q1| < 2^23 in Q16.16 (128 m), so the square fits in 2^47; its
+     * root in Q8.24 (fx_sqrt_q's Q16 of the Q32 square): < 2^31, rounded */
+    l->len = (int32_t)fx_sqrt_q((uint64_t)(dx * dx + dy * dy + dz * dz), 16);
     l->lenr = 0;
     lum_lamp_set(l, dx, dy, dz);
 }
@@ -1001,12 +1002,12 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
 {
     if (s1 <= s0 || l->intensity <= 0)
         return 0;
-    /* Q50: s <= len < 2^24 units (|q2 - q1| < 2^24, lum_lamp_init), so
-     * s 2^34 < 2^58, and |t0| < 2^59: |x1|, |x2| < 2^59.1, |x1 + x2| < 2^60.1 */
-    int64_t x1 = (int64_t)s0 * ((int64_t)1 << 34) - pt->t0;
-    int64_t x2 = (int64_t)s1 * ((int64_t)1 << 34) - pt->t0;
+    /* Q8.24 to Q50, exact: s <= len < 2^31 units (a lamp under 128 m), so
+     * s 2^26 < 2^57, and |t0| < 2^59: |x1|, |x2| < 2^59.1, |x1 + x2| < 2^60.1 */
+    int64_t x1 = (int64_t)s0 * ((int64_t)1 << 26) - pt->t0;
+    int64_t x2 = (int64_t)s1 * ((int64_t)1 << 26) - pt->t0;
     if (s1 >= l->len) /* the lamp's own end */
-        x2 = (int64_t)l->len * ((int64_t)1 << 34) + (int64_t)l->lenr * 8 - pt->t0;
+        x2 = (int64_t)l->len * ((int64_t)1 << 26) + (int64_t)l->lenr * 8 - pt->t0;
     if (pt->rho_m == 0) /* on the lamp's line: LUM_SAT on the segment, else 0 */
         return (x1 < 0 && x2 > 0) ? LUM_SAT : 0;
     struct lum_geo q;

@@ -2,7 +2,8 @@
  * illum.h -- direct illuminance from a linear source (PAPER.md 3.5.1).
  *
  * A lamp is a segment from q1 of length len along the unit direction dir.
- * A "part" of it is the piece between s0 and s1 metres from q1.  The
+ * A "part" of it is the piece between s0 and s1 metres from q1 (Q8.24,
+ * fixed.h's lamp parameter).  The
  * caller guarantees the part is in front of the receiving point's plane
  * (classify.h clips it) and unoccluded (shadow.h finds the visible parts),
  * so per point the work is: lum_point_init once, then lum_part per visible
@@ -26,9 +27,9 @@ enum lum_mode { LUM_EXACT = 0, LUM_PAPER = 1 };
 struct lum_lamp {
     struct fx_vec q1;     /* Q16.16 millimetres (2^-16 mm, LUM_FINE units) */
     struct fx_vec dir;    /* unit, Q2.30 */
-    int32_t len;          /* metres Q16.16, rounded: the lamp parts' unit */
+    int32_t len;          /* metres Q8.24, rounded: the lamp parts' unit */
     int32_t intensity;    /* cd/m Q16.16 */
-    int32_t lenr;         /* the exact length in Q50 metres is (len << 34) +
+    int32_t lenr;         /* the exact length in Q50 metres is (len << 26) +
                              (lenr << 3): a part that ends at len ends there,
                              at the lamp's own end (no int64 here: core
                              holds these records 32-bit aligned) */
@@ -65,7 +66,7 @@ struct lum_point {
 
 /* Ends in metres Q16.16 (tests), or in Q16.16 mm with the length as the
  * scene holds it (lum_lamp_init_fine, the scene's lamps: scene.h len and
- * lenr, |q2 - q1| = (len << 31) + lenr in 2^-47 m). */
+ * lenr, |q2 - q1| = (len << 23) + lenr in 2^-47 m). */
 void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
                    int32_t intensity);
 void lum_lamp_init_fine(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
@@ -86,7 +87,8 @@ void lum_point_init_fine(struct lum_point *pt, const struct lum_lamp *l, const s
 #define LUM_SAT ((fx_lux)1 << 54)
 
 /* Illuminance (lux Q40.24, >= 0) from the part [s0, s1] of the lamp,
- * 0 <= s0 <= s1 <= len, metres Q16.16 (s1 <= s0 gives 0).
+ * 0 <= s0 <= s1 <= len, metres Q8.24 (s1 <= s0 gives 0; s0 and s1 are
+ * exact in the Q50 of the geometry, s1 == len is the lamp's exact end).
  * Error bound, against eq. 8 integrated exactly for the geometry as stored
  * (q1, the Q2.30 dir, s0, s1, p, n):
  *   LUM_EXACT  |err| <= 1e-9 E + 1e-12 Es + 2^-23 lux, where Es = I Int

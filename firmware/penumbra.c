@@ -58,7 +58,9 @@ void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx
     pl->pofs = 0;
     int64_t dx = (int64_t)q2->x - q1->x, dy = (int64_t)q2->y - q1->y,
             dz = (int64_t)q2->z - q1->z;
-    pl->len = (int32_t)fx_isqrt64((uint64_t)(dx * dx + dy * dy + dz * dz));
+    /* Q8.24: the Q32 square (< 3 2^44 within the scene's limits) times
+     * 2^16, < 2^61.6 */
+    pl->len = (int32_t)fx_isqrt64((uint64_t)(dx * dx + dy * dy + dz * dz) << 16);
 }
 
 void pen_lamp_scene(struct pen_lamp *pl, const struct scn_lamp *la)
@@ -84,7 +86,10 @@ static int pen_fit(int64_t v, int bits)
 
 /* Keep the part of [*lo, *hi] where g(s) >= 0, g linear with g(0) = g1 and
  * g(len) = g2 (app. 4: the crossing is at len * g1 / (g1 - g2); which side
- * stays is the sign of the denominator). */
+ * stays is the sign of the denominator).  s and len in Q8.24 metres (len <
+ * 2^30.9, so len g1 < 2^62 with |g1| <= 2^31); the crossing is rounded to
+ * the unit (60 nm), the ratio good to 2^-30 (len 2^-30: 1/64 unit a metre of
+ * lamp). */
 static void pen_clip(int64_t g1, int64_t g2, int32_t len, int32_t *lo, int32_t *hi)
 {
     if (g1 >= 0 && g2 >= 0)

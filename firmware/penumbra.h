@@ -21,11 +21,12 @@
 
 struct fw;
 
-/* The lamp as penumbra.c sees it: ends and length (metres Q16.16); s is
- * measured from q1, Q(s) = q1 + (s / len) (q2 - q1).  chunks, tables,
- * pofs: the scene tables (pen_lamp_of) when the caller has them in core,
- * else 0 (pen_lamp_init); they only make the same answers faster.  A native pointer into core: a pen_lamp lives on the
- * stack only. */
+/* The lamp as penumbra.c sees it: ends (metres Q16.16) and length (metres
+ * Q8.24, fixed.h's lamp parameter, as every s here); s is measured from
+ * q1, Q(s) = q1 + (s / len) (q2 - q1).  chunks, tables, pofs: the scene
+ * tables (pen_lamp_of) when the caller has them in core, else 0
+ * (pen_lamp_init); they only make the same answers faster.  A native
+ * pointer into core: a pen_lamp lives on the stack only. */
 struct pen_lamp {
     struct fx_vec q1, q2;  /* metres Q16.16 (the box test, the length) */
     struct fx_vec f1, f2;  /* the same ends in Q16.16 mm: the plane values
@@ -53,7 +54,8 @@ void pen_lamp_scene(struct pen_lamp *pl, const struct scn_lamp *la);
 
 /* The part of [lo, hi] of the lamp hidden from p by object obj: returns 1
  * and [*h0, *h1] (h0 < h1) when some is hidden, else 0.  Exact up to
- * rounding of the planes (a few units of Q16.16 along the lamp). */
+ * rounding of the planes: the crossings' ratios are taken to 2^-30 (a
+ * unit of Q8.24 per 64 m of lamp) and rounded to the unit, 60 nm. */
 int pen_hidden(struct fw *fw, unsigned obj, const struct pen_lamp *pl, const struct fx_vec *p,
                int32_t lo, int32_t hi, int32_t *h0, int32_t *h1);
 

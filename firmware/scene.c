@@ -243,7 +243,7 @@ static void rd_point_fine(struct scn_rd *rd, struct fx_vec *f, struct fx_vec *q,
 /* The lamp's length from its ends as held (scene.h len, lenr): floor(|f2 -
  * f1|) in units of 2^-16 mm (error < 1 unit, 15 nm; the differences are
  * halved first when one reaches 2^31 units, 32.8 m: then < 4 units), then
- * to Q16.16 metres and the rest in 2^-47 m. */
+ * to Q8.24 metres (lu 256 / 1000, lu < 2^43) and the rest in 2^-47 m. */
 static void rd_lamp_length(struct scn_lamp *la)
 {
     int64_t d[3] = {(int64_t)la->f2.x - la->f1.x, (int64_t)la->f2.y - la->f1.y,
@@ -258,11 +258,12 @@ static void rd_lamp_length(struct scn_lamp *la)
         s += (uint64_t)(v * v); /* |v| <= 2^31: the sum < 3 2^62 */
     }
     int64_t lu = (int64_t)fx_isqrt64(s) << big;
-    la->len = (int32_t)((lu + 500) / 1000);
-    /* the rest, r units of 2^-16 mm = r 2^31 / 1000 units of 2^-47 m */
-    int64_t r = lu - (int64_t)la->len * 1000; /* [-500, 500) */
-    int64_t t = r * ((int64_t)1 << 31);
-    la->lenr = (int32_t)(t >= 0 ? (t + 500) / 1000 : -((-t + 500) / 1000)); /* |.| <= 2^30 */
+    int64_t l24 = lu * 256; /* in units of 2^-24 m / 1000 */
+    la->len = (int32_t)((l24 + 500) / 1000);
+    /* the rest, r units of 2^-24 m / 1000 = r 2^23 / 1000 units of 2^-47 m */
+    int64_t r = l24 - (int64_t)la->len * 1000; /* [-500, 500) */
+    int64_t t = r * ((int64_t)1 << 23);
+    la->lenr = (int32_t)(t >= 0 ? (t + 500) / 1000 : -((-t + 500) / 1000)); /* |.| <= 2^22 */
 }
 
 static int16_t rd_coord_mm(struct scn_rd *rd, const char *what)

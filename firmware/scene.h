@@ -76,10 +76,11 @@ struct scn_lamp {
     uint16_t rounded;      /* bit 3 e + k: coordinate k (x, y, z) of end e
                               (0 from, 1 to) had digits beyond 2^-16 mm */
     uint16_t pad;
-    int32_t len;           /* |f2 - f1| in metres Q16.16, rounded: the unit of
-                              lamp parts (classify.h, shadow.h, illum.h) */
-    int32_t lenr;          /* and the rest: |f2 - f1| = (len << 31) + lenr in
-                              units of 2^-47 m (|lenr| <= 2^30), to 15 nm */
+    int32_t len;           /* |f2 - f1| in metres Q8.24 (fixed.h's lamp
+                              parameter), rounded: the unit of lamp parts
+                              (classify.h, shadow.h, illum.h); < 2^30.9 */
+    int32_t lenr;          /* and the rest: |f2 - f1| = (len << 23) + lenr in
+                              units of 2^-47 m (|lenr| <= 2^22), to 15 nm */
 };
 
 struct scn_vtx {

@@ -24,7 +24,8 @@ enum shd_state {
 };
 
 struct shd_part {
-    int32_t s0, s1;   /* metres Q16.16 from the lamp's q1 end, s0 < s1 */
+    int32_t s0, s1;   /* metres Q8.24 (fixed.h's lamp parameter) from the
+                         lamp's q1 end, s0 < s1 */
 };
 #define SHD_MAX_PARTS 16
 

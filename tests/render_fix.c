@@ -15,6 +15,7 @@
 #include "view.h"
 
 double rf_q16(int32_t v) { return v / 65536.0; }
+double rf_lamp_m(int32_t v) { return v / (double)(1 << FX_LAMP_FRAC); }
 double rf_q30(int32_t v) { return v / 1073741824.0; }
 
 void rf_defaults(struct rf_scene *s)

@@ -59,6 +59,8 @@ void rf_ray(const struct rf_cam *c, double i, double j, double d[3]);
 
 /* Doubles of fixed-point values. */
 double rf_q16(int32_t v);
+/* a lamp parameter (fixed.h: metres Q8.24) in metres */
+double rf_lamp_m(int32_t v);
 double rf_q30(int32_t v);
 
 #endif

@@ -68,9 +68,9 @@ static void t_lamp(double ax, double ay, double az, double bx, double by, double
     /* scene.h's len, lenr (the reader's rule) */
     long double dx = (long double)la->f2.x - la->f1.x, dy = (long double)la->f2.y - la->f1.y,
                 dz = (long double)la->f2.z - la->f1.z;
-    long double lu = floorl(sqrtl(dx * dx + dy * dy + dz * dz));
+    long double lu = floorl(sqrtl(dx * dx + dy * dy + dz * dz)) * 256; /* 2^-24 m / 1000 */
     la->len = (int32_t)llroundl(lu / 1000);
-    la->lenr = (int32_t)llroundl((lu - 1000.0L * la->len) * 2147483648.0L / 1e3L);
+    la->lenr = (int32_t)llroundl((lu - 1000.0L * la->len) * 8388608.0L / 1e3L);
     la->intensity = 100 << 16;
     la->rgb[0] = la->rgb[1] = la->rgb[2] = SCN_RGB_ONE;
 }
@@ -422,6 +422,12 @@ static double t_q(int32_t v)
     return v / 65536.0;
 }
 
+/* a lamp parameter (fixed.h: metres Q8.24) in metres */
+static double t_s(int32_t v)
+{
+    return v / (double)(1 << FX_LAMP_FRAC);
+}
+
 /* Length of the lamp range [lo, hi] (metres) that is visible in exactly one
  * of: the firmware's parts, the exact computation. */
 static double t_disagreement(const struct pen_lamp *pl, const struct fx_vec *p, int32_t lo,
@@ -438,14 +444,14 @@ static double t_disagreement(const struct pen_lamp *pl, const struct fx_vec *p, 
         if (o != skip && d_hidden(o, P, Q1, Q2, L, &hid[nh]))
             nh++;
     /* sample the range finely: exact enough for a measure (step 10 um) */
-    double a = t_q(lo), b = t_q(hi), bad = 0, step = 1e-5;
+    double a = t_s(lo), b = t_s(hi), bad = 0, step = 1e-5;
     for (double s = a + step / 2; s < b; s += step) {
         int vis_exact = 1, vis_fw = 0;
         for (int k = 0; k < nh; k++)
             if (s > hid[k].a && s < hid[k].b)
                 vis_exact = 0;
         for (int k = 0; k < np; k++)
-            if (s > t_q(parts[k].s0) && s < t_q(parts[k].s1))
+            if (s > t_s(parts[k].s0) && s < t_s(parts[k].s1))
                 vis_fw = 1;
         if (vis_exact != vis_fw)
             bad += step;

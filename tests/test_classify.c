@@ -91,9 +91,9 @@ static void check_all_faces(int *counts)
             if (want < 0)
                 continue;
             counts[want]++;
-            if (got != want || fabs(rf_q16(g0) - s0) > 3e-5 || fabs(rf_q16(g1) - s1) > 3e-5) {
+            if (got != want || fabs(rf_lamp_m(g0) - s0) > 1e-7 || fabs(rf_lamp_m(g1) - s1) > 1e-7) {
                 fprintf(stderr, "lamp %u face %u: class %d [%g %g], want %d [%g %g]\n", l, f, got,
-                        rf_q16(g0), rf_q16(g1), want, s0, s1);
+                        rf_lamp_m(g0), rf_lamp_m(g1), want, s0, s1);
                 fail();
             }
         }
@@ -149,13 +149,13 @@ static void test_classify_lamp_end_on_the_plane(void **state)
     /* rf_box face 0 is the top (z max) */
     assert_int_equal(cls_face(&FW, 0, 0, &s0, &s1), CLS_A);
     assert_int_equal(s0, 0);
-    assert_true(fabs(rf_q16(s1) - sqrt(0.36 + 1)) < 3e-5);
+    assert_true(fabs(rf_lamp_m(s1) - sqrt(0.36 + 1)) < 1e-7);
     assert_int_equal(cls_face(&FW, 1, 0, &s0, &s1), CLS_C);
     assert_int_equal(s0, s1);
     assert_int_equal(cls_face(&FW, 2, 0, &s0, &s1), CLS_C);
     assert_int_equal(cls_face(&FW, 3, 0, &s0, &s1), CLS_B);
     assert_int_equal(s0, 0);
-    assert_true(fabs(rf_q16(s1) - sqrt(0.36 + 1) / 2) < 3e-5);
+    assert_true(fabs(rf_lamp_m(s1) - sqrt(0.36 + 1) / 2) < 1e-7);
     /* the bottom (face 1) is behind every end of lamp 1: class c */
     assert_int_equal(cls_face(&FW, 1, 1, &s0, &s1), CLS_C);
     int counts[3] = {0, 0, 0};
@@ -193,8 +193,8 @@ static void test_classify_clip_arbitrary_planes(void **state)
             continue;
         nb += want == CLS_B;
         assert_int_equal(got, want);
-        assert_true(fabs(rf_q16(g0) - s0) <= 3e-5);
-        assert_true(fabs(rf_q16(g1) - s1) <= 3e-5);
+        assert_true(fabs(rf_lamp_m(g0) - s0) <= 1e-7);
+        assert_true(fabs(rf_lamp_m(g1) - s1) <= 1e-7);
     }
     assert_true(nb > 1000);
 }

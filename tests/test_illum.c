@@ -99,6 +99,9 @@ struct cfg {
 
 static int32_t q16(ld v) { return (int32_t)llroundl(v * 65536.0L); }
 
+/* one unit of a lamp parameter (fixed.h: s and len in metres Q8.24) */
+#define LP ((ld)(1 << FX_LAMP_FRAC))
+
 static void cfg_setup(struct cfg *c, const ld q1[3], const ld q2[3], const ld p[3], const ld n[3],
                       ld I)
 {
@@ -131,7 +134,7 @@ static void cfg_setup(struct cfg *c, const ld q1[3], const ld q2[3], const ld p[
     c->tru.I = c->seen.I = c->I / 65536.0L;
 }
 
-/* the range of s (Q16.16) in front of the point's plane, rounded inwards;
+/* the range of s (Q8.24) in front of the point's plane, rounded inwards;
  * returns 0 when empty */
 static int cfg_front(const struct cfg *c, int32_t *lo, int32_t *hi)
 {
@@ -141,7 +144,7 @@ static int cfg_front(const struct cfg *c, int32_t *lo, int32_t *hi)
         f0 += g->n[k] * (g->q1[k] - g->p[k]);
         fs += g->n[k] * g->dir[k];
     }
-    ld a = 0, b = c->l.len / 65536.0L;
+    ld a = 0, b = c->l.len / LP;
     if (fabsl(fs) < 1e-15L) {
         if (f0 <= 0)
             return 0;
@@ -152,8 +155,10 @@ static int cfg_front(const struct cfg *c, int32_t *lo, int32_t *hi)
         else
             b = fminl(b, r - 1e-4L);
     }
-    *lo = (int32_t)ceill(a * 65536.0L);
-    *hi = (int32_t)floorl(b * 65536.0L);
+    if (b <= a)
+        return 0; /* (and b may be far below 0: out of Q8.24's range) */
+    *lo = (int32_t)ceill(a * LP);
+    *hi = (int32_t)floorl(b * LP);
     if (*hi > c->l.len)
         *hi = c->l.len;
     return *hi > *lo;
@@ -168,7 +173,7 @@ struct stats {
 static void check_part(struct cfg *c, int32_t s0, int32_t s1, struct stats *st, ld tol_true,
                        ld tol_paper)
 {
-    ld a = s0 / 65536.0L, b = s1 / 65536.0L;
+    ld a = s0 / LP, b = s1 / LP;
     ld et = ref_E(&c->tru, a, b, 0), es = ref_E(&c->seen, a, b, 0);
     ld scale = ref_E(&c->tru, a, b, 1); /* E with every element facing */
     ld lsb = 1.0L / 16777216.0L;
@@ -293,9 +298,9 @@ static void test_illum_tiny_parts(void **st_)
         struct cfg c;
         rand_cfg(&c);
         int32_t lo, hi;
-        if (!cfg_front(&c, &lo, &hi) || hi - lo < 20)
+        if (!cfg_front(&c, &lo, &hi) || hi - lo < 5000)
             continue;
-        int32_t w = 1 + (int32_t)(rnd() % 16); /* 15 um to 0.25 mm */
+        int32_t w = 1 + (int32_t)(rnd() % 4096); /* 60 nm to 0.25 mm */
         int32_t a = lo + (int32_t)(rnd() % (uint64_t)(hi - lo - w));
         check_part(&c, a, a + w, &st, 1e-5L, 1e-2L);
         done++;
@@ -518,12 +523,12 @@ static void test_illum_on_lamp_line(void **st_)
     assert_int_equal(lum_part(&c.pt, &c.l, 0, c.l.len, LUM_PAPER), 0);
     cfg_setup(&c, q1, q2, on, n, 253);
     assert_true(lum_part(&c.pt, &c.l, 0, c.l.len, LUM_EXACT) == LUM_SAT);
-    assert_true(lum_part(&c.pt, &c.l, 0, 1000, LUM_EXACT) == 0); /* part away from P */
+    assert_true(lum_part(&c.pt, &c.l, 0, 1000 << 8, LUM_EXACT) == 0); /* part away from P */
     /* a point just off the axis beyond the end: the limit is continuous */
     ld n2[3] = {-1, 0, 0};
     cfg_setup(&c, q1, q2, near, n2, 253);
     fx_lux e = lum_part(&c.pt, &c.l, 0, c.l.len, LUM_EXACT);
-    ld want = ref_E(&c.seen, 0, c.l.len / 65536.0L, 0);
+    ld want = ref_E(&c.seen, 0, c.l.len / LP, 0);
     assert_true(fabsl(e / 16777216.0L - want) <= 1e-9L * want + 1e-7L);
     assert_int_equal(lum_part(&c.pt, &c.l, 100, 100, LUM_EXACT), 0);
     assert_int_equal(lum_part(&c.pt, &c.l, 100, 50, LUM_EXACT), 0);
@@ -719,8 +724,7 @@ static int lum_closed(const struct lum_lamp *l, const struct fx_vec *p, const st
     ld L[3] = {l->dir.x, l->dir.y, l->dir.z};
     ld pp[3] = {p->x / 65536.0L, p->y / 65536.0L, p->z / 65536.0L};
     ld N[3] = {n->x / 1073741824.0L, n->y / 1073741824.0L, n->z / 1073741824.0L};
-    return lum_closed_ld(q1, L, pp, N, l->intensity / 65536.0L, s0 / 65536.0L, s1 / 65536.0L, E,
-                         Es);
+    return lum_closed_ld(q1, L, pp, N, l->intensity / 65536.0L, s0 / LP, s1 / LP, E, Es);
 }
 
 /* lum_part within the header's bounds of lum_closed; old, when >= 0, an
@@ -755,9 +759,16 @@ static void test_illum_golden_values(void **st_)
         struct lum_point pt;
         lum_lamp_init(&l, &g->q1, &g->q2, g->I);
         lum_point_init(&pt, &l, &g->p, &g->n, 0);
-        for (int k = 0; k < 4; k++)
-            check_closed(&l, &pt, &g->p, &g->n, g->part[k].s0, g->part[k].s1,
-                         g->part[k].exact, g->part[k].paper);
+        for (int k = 0; k < 4; k++) {
+            /* the parts were Q16.16 when the values were taken: the same
+             * metres in Q8.24, the same x1, x2 of lum_part; a part that
+             * ended at the old Q16.16 length may now lie past len's finer
+             * rounding: it ends at len, and the old value is not its */
+            int32_t s0 = g->part[k].s0 << 8, s1 = g->part[k].s1 << 8;
+            int past = s1 > l.len;
+            check_closed(&l, &pt, &g->p, &g->n, s0 > l.len ? l.len : s0, past ? l.len : s1,
+                         past ? -1 : g->part[k].exact, past ? -1 : g->part[k].paper);
+        }
     }
 }
 
@@ -807,10 +818,11 @@ static void test_illum_golden_hash(void **st_)
         struct lum_point pt;
         lum_lamp_init(&l, &q1, &q2, I);
         lum_point_init(&pt, &l, &p, &nv, 0);
-        int32_t len = l.len, t0 = (int32_t)(pt.t0 >> 34); /* Q50 -> Q16 */
+        int32_t len = l.len, t0 = (int32_t)(pt.t0 >> 26); /* Q50 -> Q8.24 */
         int32_t a = len ? (int32_t)(GOLDEN_RND() % (uint64_t)len) : 0;
         int32_t b = a + (int32_t)(GOLDEN_RND() % (uint64_t)(len - a + 1));
-        int32_t f0 = t0 - (int32_t)(GOLDEN_RND() % 4096), f1 = t0 + (int32_t)(GOLDEN_RND() % 4096);
+        int32_t f0 = t0 - (int32_t)(GOLDEN_RND() % (4096 << 8)),
+                f1 = t0 + (int32_t)(GOLDEN_RND() % (4096 << 8));
         f0 = f0 < 0 ? 0 : f0 > len ? len : f0;
         f1 = f1 < 0 ? 0 : f1 > len ? len : f1;
         int32_t sp[4][2] = {{0, len}, {a, b}, {f0, f1}, {a, a + 1 > len ? len : a + 1}};
@@ -845,9 +857,9 @@ static void test_illum_never_negative(void **st_)
 static void fine_len(const struct fx_vec *f1, const struct fx_vec *f2, int32_t *len, int32_t *lenr)
 {
     ld dx = (ld)f2->x - f1->x, dy = (ld)f2->y - f1->y, dz = (ld)f2->z - f1->z;
-    ld lu = floorl(sqrtl(dx * dx + dy * dy + dz * dz));
+    ld lu = floorl(sqrtl(dx * dx + dy * dy + dz * dz)) * 256; /* 2^-24 m / 1000 */
     *len = (int32_t)llroundl(lu / 1000);
-    *lenr = (int32_t)llroundl((lu - 1000.0L * *len) * 2147483648.0L / 1e3L);
+    *lenr = (int32_t)llroundl((lu - 1000.0L * *len) * 8388608.0L / 1e3L);
 }
 
 static void near_case(const ld n3[3], ld d, ld lean, int *bad_with, int *bad_without)
@@ -876,7 +888,7 @@ static void near_case(const ld n3[3], ld d, ld lean, int *bad_with, int *bad_wit
     lum_lamp_init_fine(&l, &f1, &f2, ln, lr, 253 << 16);
     ld q1[3] = {f1.x / 65536000.0L, f1.y / 65536000.0L, f1.z / 65536000.0L};
     ld L[3] = {(ld)f2.x - f1.x, (ld)f2.y - f1.y, (ld)f2.z - f1.z};
-    ld len = ((ld)ln * 2147483648.0L + lr) / 140737488355328.0L; /* as held: 2^-47 m */
+    ld len = ((ld)ln * 8388608.0L + lr) / 140737488355328.0L; /* as held: 2^-47 m */
     /* the firmware's plane: normal nq as stored, through v0 exactly */
     ld N[3] = {nq.x / 1073741824.0L, nq.y / 1073741824.0L, nq.z / 1073741824.0L};
     ld N2 = N[0] * N[0] + N[1] * N[1] + N[2] * N[2];
@@ -930,8 +942,8 @@ static void test_illum_near_plane(void **st_)
     assert_true(bad_without > 20);
 }
 
-/* A part that ends at len ends at the lamp's own end, (len << 31) + lenr
- * in 2^-47 m, not at len's Q16.16: points near the far end of lamps of
+/* A part that ends at len ends at the lamp's own end, (len << 23) + lenr
+ * in 2^-47 m, not at len's Q8.24: points near the far end of lamps of
  * random lengths, each against the closed form over the exact length
  * (1e-7), and over len's rounding the answer differs (the test can fail). */
 static void test_illum_fine_length(void **st_)
@@ -962,7 +974,7 @@ static void test_illum_fine_length(void **st_)
         ld pp[3] = {p.x / 65536.0L, p.y / 65536.0L, p.z / 65536.0L}, N[3] = {0, 0, 1};
         ld E, Es, E16, Es16;
         if (!lum_closed_ld(q1, L, pp, N, 253, 0, exact, &E, &Es) ||
-            !lum_closed_ld(q1, L, pp, N, 253, 0, ln / 65536.0L, &E16, &Es16))
+            !lum_closed_ld(q1, L, pp, N, 253, 0, ln / LP, &E16, &Es16))
             continue;
         checked++;
         assert_true(fabsl(got - E) <= 1e-7L * E + 1e-12L * Es + 4.0L / 16777216.0L);

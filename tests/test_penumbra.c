@@ -223,6 +223,72 @@ static void test_penumbra_random_against_exact(void **state)
             cases, pen, worst);
 }
 
+/* The hidden part's ends to the lamp parameter's unit: pen_hidden's
+ * [h0, h1] against the exact interval, object by object, for points well
+ * off the objects (no contact rule) in room-sized scenes.  The ends are
+ * app. 4 crossings rounded to 2^-24 m (60 nm); the ratios behind them hold
+ * 30 bits.  Deep in a penumbra a visible part may be a millimetre of lamp,
+ * so its ends carry the lux meter's error (docs/algorithm.md, "Accuracy at
+ * the edges"): with the ends in Q16.16 (15 um) the worst was 7.6 um and
+ * this test failed. */
+#define PEN_END_TOL 5e-7 /* metres of lamp */
+static void test_penumbra_hidden_ends_to_the_unit(void **state)
+{
+    (void)state;
+    srand(2412);
+    double worst = 0;
+    int ends = 0;
+    for (int sc = 0; sc < 60; sc++) {
+        t_reset();
+        int nobj = 1 + rand() % 8;
+        for (int k = 0; k < nobj; k++) {
+            int cx = rand() % 2000 - 1000, cy = rand() % 2000 - 1000, cz = 400 + rand() % 1000;
+            if (rand() % 2) {
+                t_box(cx, cy, cz, cx + 50 + rand() % 600, cy + 50 + rand() % 600,
+                      cz + 20 + rand() % 400);
+            } else {
+                t_prism(cx, cy, 30 + rand() % 300, cz, cz + 30 + rand() % 500);
+            }
+        }
+        for (int t = 0; t < 80; t++) {
+            struct fx_vec p, q1, q2;
+            t_vec(&q1, (rand() % 3000 - 1500) / 1e3, (rand() % 3000 - 1500) / 1e3,
+                  2.0 + (rand() % 800) / 1e3);
+            t_vec(&q2, t_q(q1.x) + (rand() % 3000 - 1500) / 1e3,
+                  t_q(q1.y) + (rand() % 3000 - 1500) / 1e3, 2.0 + (rand() % 800) / 1e3);
+            t_vec(&p, (rand() % 4000 - 2000) / 1e3, (rand() % 4000 - 2000) / 1e3,
+                  (rand() % 300) / 1e3);
+            struct pen_lamp pl;
+            pen_lamp_init(&pl, &q1, &q2);
+            double P[3] = {t_q(p.x), t_q(p.y), t_q(p.z)};
+            double Q1[3] = {t_q(q1.x), t_q(q1.y), t_q(q1.z)};
+            double Q2[3] = {t_q(q2.x), t_q(q2.y), t_q(q2.z)};
+            double L = sqrt((Q2[0] - Q1[0]) * (Q2[0] - Q1[0]) + (Q2[1] - Q1[1]) * (Q2[1] - Q1[1]) +
+                            (Q2[2] - Q1[2]) * (Q2[2] - Q1[2]));
+            for (unsigned o = 0; o < T_sc.nobjects; o++) {
+                int32_t h0, h1;
+                struct d_iv iv;
+                int a = pen_hidden(t_fw(), o, &pl, &p, 0, pl.len, &h0, &h1);
+                int b = d_hidden(o, P, Q1, Q2, L, &iv);
+                if (!a || !b || iv.b - iv.a < 1e-4)
+                    continue; /* (whether a sliver is hidden: the other tests) */
+                double e0 = fabs(t_s(h0) - iv.a);
+                double e1 = fabs(t_s(h1) - (iv.b >= L ? t_s(pl.len) : iv.b));
+                double e = e0 > e1 ? e0 : e1;
+                if (e > worst)
+                    worst = e;
+                if (e > PEN_END_TOL)
+                    fprintf(stderr, "scene %d case %d object %u: [%.9f %.9f] exact [%.9f %.9f]\n",
+                            sc, t, o, t_s(h0), t_s(h1), iv.a, iv.b);
+                assert_true(e <= PEN_END_TOL);
+                ends += 2;
+            }
+        }
+    }
+    fprintf(stderr, "hidden ends: %d, worst %.3g m of lamp\n", ends, worst);
+    assert_true(ends > 2000);
+}
+
 /* objects of many faces and vertices (the face-value cache overflows) */
 static void test_penumbra_many_faced_objects(void **state)
 {
@@ -761,6 +827,7 @@ int main(void)
         cmocka_unit_test(test_penumbra_lamp_touching),
         cmocka_unit_test(test_penumbra_contact_shadow),
         cmocka_unit_test(test_penumbra_random_against_exact),
+        cmocka_unit_test(test_penumbra_hidden_ends_to_the_unit),
         cmocka_unit_test(test_penumbra_far_coordinates),
         cmocka_unit_test(test_penumbra_many_faced_objects),
         cmocka_unit_test(test_penumbra_many_overlapping_penumbrae),
@@ -786,7 +853,7 @@ void t_debug_case(double px, double py, double pz, double ax, double ay, double 
     double P[3] = {t_q(p.x), t_q(p.y), t_q(p.z)};
     double Q1[3] = {t_q(q1.x), t_q(q1.y), t_q(q1.z)};
     double Q2[3] = {t_q(q2.x), t_q(q2.y), t_q(q2.z)};
-    double L = t_q(pl.len);
+    double L = t_s(pl.len);
     for (unsigned o = 0; o < T_sc.nobjects; o++) {
         int32_t h0, h1;
         struct d_iv iv;
@@ -794,6 +861,6 @@ void t_debug_case(double px, double py, double pz, double ax, double ay, double 
         int b = d_hidden(o, P, Q1, Q2, L, &iv);
         if (a || b)
             fprintf(stderr, "obj %u (nv %d): fw %d [%.6f %.6f]  exact %d [%.6f %.6f]\n", o,
-                    T_obj[o].nverts, a, a ? t_q(h0) : 0, a ? t_q(h1) : 0, b, iv.a, iv.b);
+                    T_obj[o].nverts, a, a ? t_s(h0) : 0, a ? t_s(h1) : 0, b, iv.a, iv.b);
     }
 }

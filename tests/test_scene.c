@@ -283,10 +283,11 @@ static void test_scene_lamp_fine_and_near_plane_warning(void **state)
     assert_int_equal(scn_lamp(&FW, 0)->q1.y, 196607);
     assert_int_equal(scn_lamp(&FW, 0)->f2.x, -scn_lamp(&FW, 0)->f1.x);
     assert_int_equal(scn_lamp(&FW, 0)->rounded, 2 | 16); /* y of both ends */
-    /* its length 1.2 m: 78643200 units of 2^-16 mm; len 78643 (Q16.16 m),
-     * lenr the 200 units left in 2^-47 m: 200 2^31 / 10^3 = 429496729.6 */
-    assert_int_equal(scn_lamp(&FW, 0)->len, 78643);
-    assert_int_equal(scn_lamp(&FW, 0)->lenr, 429496730);
+    /* its length 1.2 m: 78643200 units of 2^-16 mm, 20132659.2 units of
+     * Q8.24 m: len 20132659, lenr the 0.2 unit left in 2^-47 m: 0.2 2^23 =
+     * 1677721.6 */
+    assert_int_equal(scn_lamp(&FW, 0)->len, 20132659);
+    assert_int_equal(scn_lamp(&FW, 0)->lenr, 1677722);
     /* 1 nm from the wall: held on its plane, given off it: warned, naming
      * the lamp (at its statement), the face and the object */
     int rc = parse(HDR "lamp tube from -0.6 2.999999999 1.8 to 0.6 2.99999 1.8 intensity 253\n"

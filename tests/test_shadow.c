@@ -204,9 +204,9 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
                 core_release(&F.core, CORE_LINE);
                 double la_ = 0, lb = 0;
                 for (int k = 0; k < na; k++)
-                    la_ += (pa[k].s1 - pa[k].s0) / 65536.0;
+                    la_ += (pa[k].s1 - pa[k].s0) / (double)(1 << FX_LAMP_FRAC);
                 for (int k = 0; k < nb; k++)
-                    lb += (pb[k].s1 - pb[k].s0) / 65536.0;
+                    lb += (pb[k].s1 - pb[k].s0) / (double)(1 << FX_LAMP_FRAC);
                 if (fabs(la_ - lb) > 2e-4) {
                     fprintf(stderr,
                             "%s: lamp %u face %u (obj %u) pixel %d,%d P %.5f %.5f %.5f: "
@@ -242,7 +242,8 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
                             fprintf(stderr,
                                     "  hidden by obj %u: %.5f..%.5f (cases %d/%d, spans %d "
                                     "[%u+%u] [%u+%u], meet %d)\n",
-                                    o, h0 / 65536.0, h1 / 65536.0, ro->vcase, rf->vcase,
+                                    o, h0 / (double)(1 << FX_LAMP_FRAC),
+                                    h1 / (double)(1 << FX_LAMP_FRAC), ro->vcase, rf->vcase,
                                     vol_spans_overlap(ro, rf), ro->gl, ro->gw, rf->gl, rf->gw,
                                     vol_face_may_meet(&F, l, t_vol(l), o, f));
                         }
