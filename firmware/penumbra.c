@@ -129,7 +129,7 @@ static void pen_clip(int64_t g1, int64_t g2, int32_t len, int32_t *lo, int32_t *
 }
 
 /* F_S of face f at P, Q1, Q2, in the fine unit: the outward normal (Q28)
- * times X - C, X in units of 2^-16 mm (Q16.16 metres times 1000, exact) and
+ * times X - C, X in units of 2^-16 mm (P as given, the lamp's ends as read) and
  * C the face's centroid from its exact millimetre vertices -- the plane of
  * senko-ref (centroid, area normal), without the 7.6 um rounding of a
  * Q16.16 plane offset.  |X - C| < 2^32 units, so |F| < 2^61.6. */
@@ -171,14 +171,13 @@ static void pen_face_plane(struct fw *fw, const struct scn_object *o, unsigned f
 static void pen_plane_vals(const int32_t *rec, const struct fx_vec *p, const struct pen_lamp *pl,
                            struct pen_fval *out)
 {
-    const struct fx_vec *xs[3] = {p, &pl->f1, &pl->f2};
+    const struct fx_vec *xs[3] = {p, &pl->f1, &pl->f2}; /* all in Q16.16 mm */
     int64_t r[3];
     for (int i = 0; i < 3; i++) {
         const int32_t *x = &xs[i]->x;
-        int64_t sc = i ? 1 : 1000; /* P in Q16.16 m, the lamp's ends in Q16.16 mm */
-        r[i] = (int64_t)rec[0] * ((int64_t)x[0] * sc - rec[3]) +
-               (int64_t)rec[1] * ((int64_t)x[1] * sc - rec[4]) +
-               (int64_t)rec[2] * ((int64_t)x[2] * sc - rec[5]);
+        r[i] = (int64_t)rec[0] * ((int64_t)x[0] - rec[3]) +
+               (int64_t)rec[1] * ((int64_t)x[1] - rec[4]) +
+               (int64_t)rec[2] * ((int64_t)x[2] - rec[5]);
     }
     out->p = r[0];
     out->q1 = r[1];
@@ -209,7 +208,7 @@ static void pen_box_vals(const struct scn_object *o, unsigned k, const struct fx
     const int16_t *cb = (k & 1u) ? &o->bmin.x : &o->bmax.x;
     int64_t c = (int64_t)cb[ax] * 65536;
     int64_t n = (k & 1u) ? -((int64_t)1 << 28) : (int64_t)1 << 28;
-    out->p = n * ((int64_t)(&p->x)[ax] * 1000 - c);
+    out->p = n * ((int64_t)(&p->x)[ax] - c);
     out->q1 = n * ((int64_t)(&pl->f1.x)[ax] - c);
     out->q2 = n * ((int64_t)(&pl->f2.x)[ax] - c);
 }
@@ -437,9 +436,15 @@ static void pen_tbox_init(struct pen_tbox *tb, const struct pen_lamp *pl, const 
 {
     const int32_t *pp = &p->x, *q1 = &pl->q1.x, *q2 = &pl->q2.x;
     for (int k = 0; k < 3; k++) {
+        /* P (Q16.16 mm) in Q16.16 m, rounded down and up: both the point
+         * itself when it is a Q16.16-metre point (x 1000) */
+        int32_t lo = pp[k] / 1000, hi = lo;
+        if (lo * 1000 > pp[k])
+            lo--;
+        if (hi * 1000 < pp[k])
+            hi++;
         /* the ends' planes are taken at 2^-16 mm (pen_lamp.f1, f2), within
          * half a unit of their Q16.16 here: one unit wider */
-        int32_t lo = pp[k], hi = pp[k];
         if (q1[k] - 1 < lo) lo = q1[k] - 1;
         if (q2[k] - 1 < lo) lo = q2[k] - 1;
         if (q1[k] + 1 > hi) hi = q1[k] + 1;

@@ -52,7 +52,12 @@ void pen_lamp_init(struct pen_lamp *pl, const struct fx_vec *q1, const struct fx
 struct scn_lamp;
 void pen_lamp_scene(struct pen_lamp *pl, const struct scn_lamp *la);
 
-/* The part of [lo, hi] of the lamp hidden from p by object obj: returns 1
+/* The point P is given in Q16.16 mm (2^-16 mm, the unit of the lamp's
+ * ends f1, f2 and of illum.h: pass 2's ray point is held that finely; a
+ * Q16.16-metre point is exactly 1000 times itself there), within the
+ * scene's limits.
+ *
+ * The part of [lo, hi] of the lamp hidden from p by object obj: returns 1
  * and [*h0, *h1] (h0 < h1) when some is hidden, else 0.  Exact up to
  * rounding of the planes: the crossings' ratios are taken to 2^-30 (a
  * unit of Q8.24 per 64 m of lamp) and rounded to the unit, 60 nm. */

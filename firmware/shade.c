@@ -868,12 +868,13 @@ static int shade_certified(const struct shade_ctx *cx, struct shade_row *rw, int
     return end;
 }
 
-/* Lamp l's visible parts at p (pixel i of face f) and their state. */
+/* Lamp l's visible parts at p, pf (pixel i of face f) and their state. */
 static enum shd_state shade_visible(const struct shade_ctx *cx, unsigned l, int f, int i,
-                                    const struct fx_vec *p, struct shd_part *parts, int *np)
+                                    const struct fx_vec *p, const struct fx_vec *pf,
+                                    struct shd_part *parts, int *np)
 {
     if (!cx->noshadows)
-        return shd_visible(cx->fw, l, (unsigned)f, i, p, parts, np);
+        return shd_visible(cx->fw, l, (unsigned)f, i, p, pf, parts, np);
     parts[0].s0 = cx->lamps[l].s0;
     parts[0].s1 = cx->lamps[l].s1;
     *np = 1;
@@ -896,7 +897,7 @@ static void shade_exact(const struct shade_ctx *cx, struct shade_row *rw, int i)
             continue;
         struct shd_part parts[SHD_MAX_PARTS];
         int np;
-        enum shd_state st = shade_visible(cx, l, sf->f, i, &p, parts, &np);
+        enum shd_state st = shade_visible(cx, l, sf->f, i, &p, &pf, parts, &np);
         if (st != SHD_DARK)
             could++;
         if (st == SHD_PENUMBRA)

@@ -336,8 +336,8 @@ static int shd_lamp(struct fw *fw, unsigned l, struct pen_lamp *pl, int32_t *s0,
     return *s1 > *s0;
 }
 
-/* The exact 3D test against every object (penumbra.c). */
-static enum shd_state shd_exact(struct fw *fw, unsigned l, unsigned skip, const struct fx_vec *p,
+/* The exact 3D test against every object (penumbra.c), at pf (Q16.16 mm). */
+static enum shd_state shd_exact(struct fw *fw, unsigned l, unsigned skip, const struct fx_vec *pf,
                                 int32_t s0, int32_t s1, struct shd_part *parts, int *nparts)
 {
     struct pen_lamp pl;
@@ -345,7 +345,7 @@ static enum shd_state shd_exact(struct fw *fw, unsigned l, unsigned skip, const 
         *nparts = 0;
         return SHD_DARK;
     }
-    return pen_visible_all(fw, &pl, p, s0, s1, skip, parts, nparts);
+    return pen_visible_all(fw, &pl, pf, s0, s1, skip, parts, nparts);
 }
 
 /* p's angle around lamp l's axis (eq. 7), found when first needed. */
@@ -376,26 +376,27 @@ static int shd_keep(void *ctx, unsigned obj)
 /* A face without a list: the exact test against every object, less those
  * whose eq. 7 span does not hold p's angle (they hide nothing from p). */
 static enum shd_state shd_exact_spans(struct fw *fw, unsigned l, unsigned skip,
-                                      const struct fx_vec *p, int32_t s0, int32_t s1,
-                                      struct shd_part *parts, int *nparts)
+                                      const struct fx_vec *p, const struct fx_vec *pf,
+                                      int32_t s0, int32_t s1, struct shd_part *parts,
+                                      int *nparts)
 {
     struct shd_gam ga;
     ga.fw = fw;
     ga.vb = shd_vol(fw)[l];
     ga.state = 0;
     if (ga.vb == CORE_NIL || !shd_gam_get(&ga, l, p))
-        return shd_exact(fw, l, skip, p, s0, s1, parts, nparts);
+        return shd_exact(fw, l, skip, pf, s0, s1, parts, nparts);
     ga.vbase = (const uint16_t *)core_ptr(&fw->core, ga.vb);
     struct pen_lamp pl;
     if (!shd_lamp(fw, l, &pl, &s0, &s1)) {
         *nparts = 0;
         return SHD_DARK;
     }
-    return pen_visible_some(fw, &pl, p, s0, s1, skip, shd_keep, &ga, parts, nparts);
+    return pen_visible_some(fw, &pl, pf, s0, s1, skip, shd_keep, &ga, parts, nparts);
 }
 
 enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,
-                           struct shd_part *parts, int *nparts)
+                           const struct fx_vec *pf, struct shd_part *parts, int *nparts)
 {
     int32_t s0, s1;
     struct shd_ctl *st = fw->shadow ? shd_get(fw) : 0;
@@ -414,17 +415,17 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     unsigned own = scn_face(fw, f)->object;
 #ifdef SHD_BRUTE_FORCE /* diagnostic build: the exact test alone */
     if (st)
-        return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
+        return shd_exact(fw, l, own, pf, s0, s1, parts, nparts);
 #endif
     if (!st || st->loops == CORE_NIL || st->line == CORE_NIL)
-        return shd_exact(fw, l, own, p, s0, s1, parts, nparts);
+        return shd_exact(fw, l, own, pf, s0, s1, parts, nparts);
     unsigned n;
     const struct loop_entry *e;
     if (run) {
         if (!shd_run_holds(run, f, x))
             shd_run_fill(fw, st, run, l, f, i, c, s0, s1);
         if (run->nolist)
-            return shd_exact_spans(fw, l, own, p, s0, s1, parts, nparts);
+            return shd_exact_spans(fw, l, own, p, pf, s0, s1, parts, nparts);
         if (x < run->x0 || x > run->x1)
             return shd_whole(c, s0, s1, parts, nparts); /* no section here */
         e = loop_list(fw, st->loops, l, f, &n);
@@ -432,7 +433,7 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
     } else {
         e = loop_list(fw, st->loops, l, f, &n);
         if (!e)
-            return shd_exact_spans(fw, l, own, p, s0, s1, parts, nparts);
+            return shd_exact_spans(fw, l, own, p, pf, s0, s1, parts, nparts);
     }
     /* 3.5.2: the candidates at this pixel, umbra as soon as one says so
      * (in list order: the run's idx[] is ascending) */
@@ -458,7 +459,7 @@ enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const s
         *nparts = 0;
         return SHD_DARK;
     }
-    return pen_visible(fw, &pl, p, s0, s1, cand, nc, own, parts, nparts);
+    return pen_visible(fw, &pl, pf, s0, s1, cand, nc, own, parts, nparts);
 }
 
 /* The run state of face f on this line for lamp l, filled as shd_visible
@@ -556,7 +557,8 @@ enum shd_state shd_visible_point(struct fw *fw, unsigned l, const struct fx_vec 
     enum cls_class c = cls_clip(fw, l, p, n, &s0, &s1);
     if (c == CLS_C || s1 <= s0 || (fw->switches & HW_SW_NO_SHADOWS))
         return shd_whole(c, s0, s1, parts, nparts);
-    return shd_exact(fw, l, 0xFFFFu, p, s0, s1, parts, nparts);
+    struct fx_vec pf = {p->x * 1000, p->y * 1000, p->z * 1000}; /* Q16.16 mm, exact */
+    return shd_exact(fw, l, 0xFFFFu, &pf, s0, s1, parts, nparts);
 }
 
 core_ix shd_polyhedra(struct fw *fw, unsigned l)

@@ -48,9 +48,12 @@ void shd_line(struct fw *fw, int j);
 void shd_run_range(struct fw *fw, unsigned f, int i0, int i1);
 
 /* Who: pass 2, per pixel i of the current line whose visible face is f and
- * whose point on it is p (metres Q16.16): the visible parts of lamp l. */
+ * whose point on it is p (metres Q16.16: the candidate objects, eq. 7's
+ * angle) and pf (the same point in Q16.16 mm, to 2^-16 mm: the exact test,
+ * whose visible parts' ends move with P by the lamp-to-object
+ * magnification): the visible parts of lamp l. */
 enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,
-                           struct shd_part *parts, int *nparts);
+                           const struct fx_vec *pf, struct shd_part *parts, int *nparts);
 
 /* Who: pass 2, after shd_line(j).  The largest i_end >= i such that every
  * pixel i..i_end of the current line whose visible face is f is certainly

@@ -422,6 +422,9 @@ static double t_q(int32_t v)
     return v / 65536.0;
 }
 
+/* a Q16.16-metre point as penumbra.h takes P: Q16.16 mm (exact) */
+#define T_FINE(p) (&(const struct fx_vec){(p).x * 1000, (p).y * 1000, (p).z * 1000})
+
 /* a lamp parameter (fixed.h: metres Q8.24) in metres */
 static double t_s(int32_t v)
 {

@@ -39,11 +39,12 @@ void shd_run_range(struct fw *fw, unsigned f, int i0, int i1)
 }
 
 enum shd_state shd_visible(struct fw *fw, unsigned l, unsigned f, int i, const struct fx_vec *p,
-                           struct shd_part *parts, int *nparts)
+                           const struct fx_vec *pf, struct shd_part *parts, int *nparts)
 {
     int32_t s0, s1;
     (void)i;
     (void)p;
+    (void)pf;
     enum cls_class c = cls_face(fw, l, f, &s0, &s1);
     return whole(c, s0, s1, parts, nparts);
 }

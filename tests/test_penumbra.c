@@ -46,7 +46,7 @@ static double t_check(double px, double py, double pz, double ax, double ay, dou
     t_vec(&q1, ax, ay, az);
     t_vec(&q2, bx, by, bz);
     pen_lamp_init(&pl, &q1, &q2);
-    enum shd_state st = pen_visible_all(t_fw(), &pl, &p, 0, pl.len, skip, parts, &np);
+    enum shd_state st = pen_visible_all(t_fw(), &pl, T_FINE(p), 0, pl.len, skip, parts, &np);
     assert_true(np >= 0 && np <= SHD_MAX_PARTS);
     for (int k = 0; k < np; k++) {
         assert_true(parts[k].s0 < parts[k].s1);
@@ -268,7 +268,7 @@ static void test_penumbra_hidden_ends_to_the_unit(void **state)
             for (unsigned o = 0; o < T_sc.nobjects; o++) {
                 int32_t h0, h1;
                 struct d_iv iv;
-                int a = pen_hidden(t_fw(), o, &pl, &p, 0, pl.len, &h0, &h1);
+                int a = pen_hidden(t_fw(), o, &pl, T_FINE(p), 0, pl.len, &h0, &h1);
                 int b = d_hidden(o, P, Q1, Q2, L, &iv);
                 if (!a || !b || iv.b - iv.a < 1e-4)
                     continue; /* (whether a sliver is hidden: the other tests) */
@@ -650,9 +650,9 @@ static void test_penumbra_same_as_previous_implementation(void **state)
             assert_int_equal(pt.len, pl.len);
             for (unsigned o = 0; o < T_sc.nobjects; o++) {
                 int32_t a0 = -7, a1 = -7, b0 = -7, b1 = -7, t0 = -7, t1 = -7;
-                int a = pen_hidden(t_fw(), o, &pl, &p, lo, hi, &a0, &a1);
+                int a = pen_hidden(t_fw(), o, &pl, T_FINE(p), lo, hi, &a0, &a1);
                 int b = r_hidden(t_fw(), o, &pl, &p, lo, hi, &b0, &b1);
-                int tt = pen_hidden(t_fw(), o, &pt, &p, lo, hi, &t0, &t1);
+                int tt = pen_hidden(t_fw(), o, &pt, T_FINE(p), lo, hi, &t0, &t1);
                 assert_int_equal(a, b);
                 assert_int_equal(a, tt);
                 if (a) {
@@ -664,7 +664,7 @@ static void test_penumbra_same_as_previous_implementation(void **state)
                 if (T_obj[o].flags & SCN_OBJ_BOX) {
                     /* the flagged box and its unflagged twin (o + 1) */
                     int32_t c0 = -7, c1 = -7;
-                    int c = pen_hidden(t_fw(), o + 1, &pl, &p, lo, hi, &c0, &c1);
+                    int c = pen_hidden(t_fw(), o + 1, &pl, T_FINE(p), lo, hi, &c0, &c1);
                     assert_int_equal(a, c);
                     if (a) {
                         assert_int_equal(a0, c0);
@@ -672,7 +672,7 @@ static void test_penumbra_same_as_previous_implementation(void **state)
                     }
                     box_cases++;
                 }
-                assert_int_equal(pen_box_may_hide(t_fw(), o, &pl, &p),
+                assert_int_equal(pen_box_may_hide(t_fw(), o, &pl, T_FINE(p)),
                                  r_box_may_hide(&T_obj[o], &pl, &p));
                 cases++;
                 hidden += a;
@@ -717,7 +717,7 @@ static void test_penumbra_box_test_thresholds(void **state)
             o->bmax.x = o->bmax.y = o->bmax.z = (int16_t)hi;
             co->bmin = o->bmin; /* pen_box_may_hide reads only the bounds */
             co->bmax = o->bmax;
-            assert_int_equal(pen_box_may_hide(t_fw(), 0, &pl, &p), r_box_may_hide(o, &pl, &p));
+            assert_int_equal(pen_box_may_hide(t_fw(), 0, &pl, T_FINE(p)), r_box_may_hide(o, &pl, &p));
             agree++;
         }
     }
@@ -798,8 +798,8 @@ static void test_penumbra_tables_same_answers(void **state)
             unsigned skip = rand() % 3 ? 0 : (unsigned)(rand() % T_sc.nobjects);
             struct shd_part a[SHD_MAX_PARTS], b[SHD_MAX_PARTS];
             int na = -1, nb = -1;
-            enum shd_state sa = pen_visible_all(t_fw(), &pl, &p, 0, pl.len, skip, a, &na);
-            enum shd_state sb = pen_visible_all(t_fw(), &pt, &p, 0, pt.len, skip, b, &nb);
+            enum shd_state sa = pen_visible_all(t_fw(), &pl, T_FINE(p), 0, pl.len, skip, a, &na);
+            enum shd_state sb = pen_visible_all(t_fw(), &pt, T_FINE(p), 0, pt.len, skip, b, &nb);
             assert_int_equal(sa, sb);
             assert_int_equal(na, nb);
             for (int k = 0; k < na; k++) {
@@ -857,7 +857,7 @@ void t_debug_case(double px, double py, double pz, double ax, double ay, double 
     for (unsigned o = 0; o < T_sc.nobjects; o++) {
         int32_t h0, h1;
         struct d_iv iv;
-        int a = pen_hidden(t_fw(), o, &pl, &p, 0, pl.len, &h0, &h1);
+        int a = pen_hidden(t_fw(), o, &pl, T_FINE(p), 0, pl.len, &h0, &h1);
         int b = d_hidden(o, P, Q1, Q2, L, &iv);
         if (a || b)
             fprintf(stderr, "obj %u (nv %d): fw %d [%.6f %.6f]  exact %d [%.6f %.6f]\n", o,

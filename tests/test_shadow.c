@@ -31,6 +31,9 @@
 #include "view.h"
 #include "volume.h"
 
+/* a Q16.16-metre point in Q16.16 mm (exact): shd_visible's pf, penumbra.h's P */
+#define T_FINE(p) (&(const struct fx_vec){(p).x * 1000, (p).y * 1000, (p).z * 1000})
+
 static struct fw F;
 
 static void t_boot(void *arg)
@@ -147,9 +150,20 @@ static void t_count_entries(long *all, long *umb, unsigned f0, unsigned obj, int
 
 struct t_stats {
     long points, pen, umb, checked_pairs;
+    long fine; /* penumbra points where P's 2^-16 mm (pf) moved the parts */
 };
 
-/* Lists are conservative; shd_visible == exact at sampled points. */
+static double t_visible(const struct shd_part *pa, int n)
+{
+    double v = 0;
+    for (int k = 0; k < n; k++)
+        v += (pa[k].s1 - pa[k].s0) / (double)(1 << FX_LAMP_FRAC);
+    return v;
+}
+
+/* Lists are conservative; shd_visible == exact at sampled points.  The
+ * exact test takes pass 2's point at 2^-16 mm (shd_visible's pf, here the
+ * double ray point rounded so), the lists its Q16.16 p. */
 static void t_check_scene(const char *name, int per_face, struct t_stats *st)
 {
     struct scn_scene *sc = scn_get(&F);
@@ -164,7 +178,7 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
                 continue;
             unsigned own = scn_face(&F, f)->object;
             for (int t = 0; t < per_face; t++) {
-                struct fx_vec p;
+                struct fx_vec p, pf;
                 t_face_point(f, &p);
                 int32_t X, Y;
                 if (vw_project(v, &p, &X, &Y) != 0)
@@ -189,6 +203,9 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
                     p.x = (int32_t)llround((ex + tt * d[0]) * 65536);
                     p.y = (int32_t)llround((ey + tt * d[1]) * 65536);
                     p.z = (int32_t)llround((ez + tt * d[2]) * 65536);
+                    pf.x = (int32_t)llround((ex + tt * d[0]) * 65536000);
+                    pf.y = (int32_t)llround((ey + tt * d[1]) * 65536000);
+                    pf.z = (int32_t)llround((ez + tt * d[2]) * 65536000);
                 }
                 if (!t_on_face(f, &p))
                     continue; /* the centre ray meets the plane off the face */
@@ -198,15 +215,18 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
                 shd_line(&F, j);
                 struct shd_part pa[SHD_MAX_PARTS], pb[SHD_MAX_PARTS];
                 int na = 0, nb = 0;
-                enum shd_state sa = shd_visible(&F, l, f, i, &p, pa, &na);
+                enum shd_state sa = shd_visible(&F, l, f, i, &p, &pf, pa, &na);
                 int32_t e0 = s0, e1 = s1 > pl.len ? pl.len : s1;
-                enum shd_state sb = pen_visible_all(&F, &pl, &p, e0, e1, own, pb, &nb);
+                enum shd_state sb = pen_visible_all(&F, &pl, &pf, e0, e1, own, pb, &nb);
                 core_release(&F.core, CORE_LINE);
-                double la_ = 0, lb = 0;
-                for (int k = 0; k < na; k++)
-                    la_ += (pa[k].s1 - pa[k].s0) / (double)(1 << FX_LAMP_FRAC);
-                for (int k = 0; k < nb; k++)
-                    lb += (pb[k].s1 - pb[k].s0) / (double)(1 << FX_LAMP_FRAC);
+                double la_ = t_visible(pa, na), lb = t_visible(pb, nb);
+                if (sb == SHD_PENUMBRA) {
+                    /* the same at p (7.6 um of P): the ends move */
+                    struct shd_part pc[SHD_MAX_PARTS];
+                    int nc = 0;
+                    pen_visible_all(&F, &pl, T_FINE(p), e0, e1, own, pc, &nc);
+                    st->fine += fabs(t_visible(pc, nc) - lb) > 1e-7 && fabs(la_ - lb) <= 1e-7;
+                }
                 if (fabs(la_ - lb) > 2e-4) {
                     fprintf(stderr,
                             "%s: lamp %u face %u (obj %u) pixel %d,%d P %.5f %.5f %.5f: "
@@ -236,7 +256,7 @@ static void t_check_scene(const char *name, int per_face, struct t_stats *st)
                     /* which object was missed? */
                     for (unsigned o = 0; o < sc->nobjects; o++) {
                         int32_t h0, h1;
-                        if (o != own && pen_hidden(&F, o, &pl, &p, e0, e1, &h0, &h1)) {
+                        if (o != own && pen_hidden(&F, o, &pl, T_FINE(p), e0, e1, &h0, &h1)) {
                             const struct vol_rec *ro = vol_get(&F, t_vol(l), o),
                                                  *rf = vol_get(&F, t_vol(l), own);
                             fprintf(stderr,
@@ -266,12 +286,15 @@ static void t_scene_file(const char *path, int per_face)
     int rc = t_load_text(path, text);
     free(text);
     assert_int_equal(rc, -1);
-    struct t_stats st = {0, 0, 0, 0};
+    struct t_stats st = {0, 0, 0, 0, 0};
     srand(77);
     t_check_scene(path, per_face, &st);
-    fprintf(stderr, "%s: %ld points (%ld penumbra, %ld umbra) agree; polyhedra %u words, loops %u words\n",
+    fprintf(stderr, "%s: %ld points (%ld penumbra, %ld umbra) agree; polyhedra %u words, loops %u words"
+                    "; pf moved the parts at %ld\n",
             path, st.points, st.pen, st.umb, hwd_measure(HW_MK_CORE_POLY),
-            hwd_measure(HW_MK_CORE_LOOPS));
+            hwd_measure(HW_MK_CORE_LOOPS), st.fine);
+    /* pass 2's fine point reaches the exact test (the test can fail) */
+    assert_true(st.pen == 0 || st.fine > 0);
 }
 
 /* Pass 2's point of pixel (i, j) on face f's plane (its centre ray, in
@@ -343,7 +366,7 @@ static long t_lit_claim(const char *name, unsigned l, unsigned f, int j, int i, 
             continue;
         struct shd_part pa[SHD_MAX_PARTS];
         int na = 0;
-        enum shd_state sa = shd_visible(&F, l, f, k, &p, pa, &na);
+        enum shd_state sa = shd_visible(&F, l, f, k, &p, T_FINE(p), pa, &na);
         int whole = sa == SHD_LIT && na == 1 && pa[0].s0 == s0 && pa[0].s1 == s1;
         if (!whole)
             fprintf(stderr, "%s: %s claims lamp %u face %u pixel %d,%d (from %d) lit: "
@@ -471,7 +494,7 @@ static void test_shadow_hard_cases_agree_with_exact(void **state)
         if (rc != -1)
             fprintf(stderr, "%s", hwd_console());
         assert_int_equal(rc, -1);
-        struct t_stats st = {0, 0, 0, 0};
+        struct t_stats st = {0, 0, 0, 0, 0};
         srand(100 + k);
         t_check_scene(name, 300, &st);
         long na, nu;

@@ -151,7 +151,7 @@ static void t_vol_against_exact(unsigned l, core_ix blk, int npts, unsigned seed
                 struct pen_lamp pl;
                 int32_t h0, h1;
                 pen_lamp_scene(&pl, &T_lamp[l]);
-                assert_int_equal(pen_hidden(t_fw(), o, &pl, &p, 0, pl.len, &h0, &h1), 0);
+                assert_int_equal(pen_hidden(t_fw(), o, &pl, T_FINE(p), 0, pl.len, &h0, &h1), 0);
                 assert_int_equal(ex, 0);
                 t_span_dropped++;
             }
@@ -358,7 +358,7 @@ static void test_volume_spans_are_conservative(void **state)
                         }
                         struct fx_vec p = {(int32_t)x[0], (int32_t)x[1], (int32_t)x[2]};
                         int32_t h0, h1;
-                        assert_false(pen_hidden(t_fw(), j, &pl, &p, 0, pl.len, &h0, &h1));
+                        assert_false(pen_hidden(t_fw(), j, &pl, T_FINE(p), 0, pl.len, &h0, &h1));
                     }
                 }
             }
