@@ -17,13 +17,15 @@ Per scene, both shading modes:
            up: many in penumbra near the solids) and at random points and
            normals in the room, on the lux meter's 2^-16 m grid; |E_fw - E_ref| <= tol * E_ref + 1e-4 lux
            with tol 0.1% (exact) and 1% (paper); and at points on the
-           floor's face itself (z of its top exactly), tol 1e-4 (exact) where
-           the whole lamp is seen (senko-ref's reading is its unshadowed
-           one), 1e-3 in penumbra.
+           floor's face itself (z of its top exactly), tol 1e-4 (exact),
+           whether the whole lamp is seen or some of it is hidden; and at
+           points of the floor's face deep in penumbra, near the umbra's
+           edge (found by bisection on senko-ref's readings: 0.2% to 2% of
+           the unshadowed light), tol 1e-4 plus 1e-6 lux.
 The near-plane family (tools/mkscenes.py near: lamps 10 mm .. 20 um from a
 wall, parallel, leaning, one end near) comes with probe files of points on
 the wall's face from 20 um to 1 m off the lamp: exact mode within 1e-4
-(1e-3 where the block shadows them).
+(also where the block shadows them).
 Prints a line per check and, last, "e2e_accuracy: N passed, M failed".
 """
 import json
@@ -55,8 +57,17 @@ TMP = tempfile.mkdtemp(prefix="senko-acc-")
 # mode: (share within 1 level, pixels > 8 off outside the mask, probe tolerance)
 LIMITS = {"exact": (0.9999, 0, 1e-3), "paper": (0.99, 0, 1e-2)}
 FACE_TOL = 1e-4  # exact mode, points on faces (and the near-plane family) that see the whole lamp
-PEN_TOL = 1e-3   # the same points in penumbra: there the visible part's ends carry the shadow
-                 # method's own tolerance (~0.02 mm of lamp, docs/algorithm.md)
+PEN_TOL = 1e-4   # the same points in penumbra: the visible parts' ends are held to 2^-24 m
+                 # (60 nm of lamp; 1e-3 while they were Q16.16, docs/algorithm.md)
+DEEP_FLOOR = 1e-6  # lux: the absolute part of the deep-penumbra probes' tolerance (readings
+                   # there are 0.05 lux and up; the lux meter prints 7 digits)
+DEEP_CLEAR = 0.001  # metres: deep probes keep this far from every object (the firmware's
+                    # contact rule takes P within 0.24 mm of one as on it, penumbra.h PEN_EPS)
+DEEP_COND = 0.15    # and where moving P by 2^-16 m (15 um) changes senko-ref's reading by at
+                    # most this share: senko-ref shrinks every occluder by 1 nm (ref.h
+                    # REF_EPS_CONTACT), which moves the visible part's ends as a 1 nm move of P
+                    # does, so its own error there is below 0.15 / 15259 = 1e-5 (docs/algorithm.md:
+                    # the geometry can magnify that nanometre to 7.6 um of lamp)
 
 passed = failed = 0
 results = []
@@ -81,6 +92,32 @@ def floor_box(path):
         if m:
             return [float(v) for v in m.groups()]
     return [-2, -1, -0.05, 2, 3, 0]
+
+
+def object_boxes(path):
+    """The bounding boxes of the scene's objects but the floor (box statements,
+    polyhedra's v lines), in metres."""
+    boxes, cur = [], None
+    for line in open(path):
+        w = line.split("#")[0].split()
+        if not w:
+            continue
+        if w[0] == "box" and len(w) >= 10 and w[1] != "floor":
+            v = [float(x) for x in w[3:6] + w[7:10]]
+            boxes.append(v)
+        elif w[0] == "polyhedron":
+            cur = []
+            boxes.append(cur)
+        elif w[0] == "v" and cur is not None:
+            x, y, z = (float(t) for t in w[1:4])
+            if not cur:
+                cur.extend([x, y, z, x, y, z])
+            for k, t in enumerate((x, y, z)):
+                cur[k] = min(cur[k], t)
+                cur[3 + k] = max(cur[3 + k], t)
+        elif w[0] not in ("v", "f"):
+            cur = None
+    return [b for b in boxes if b]
 
 
 def probes(path, seed):
@@ -119,7 +156,9 @@ def probes(path, seed):
     return f, g
 
 
-def probe_check(scene, name, mode, pf, ref_e, tol, what, tols=None):
+def probe_check(scene, name, mode, pf, ref_e, tol, what, pens=None, floor=1e-4):
+    """The lux meter against senko-ref's readings ref_e: within tol (PEN_TOL
+    where pens says the point is in penumbra) relative plus floor lux."""
     p = run([EMU, scene, "--probe", pf, "--shading", mode])
     fw_e = [float(v) for v in p.stdout.split()] if p.returncode == 0 else []
     if len(fw_e) != len(ref_e) or not ref_e:
@@ -129,16 +168,17 @@ def probe_check(scene, name, mode, pf, ref_e, tol, what, tols=None):
     worst, worst_i = 0.0, 0
     bad = 0
     for k, (a, b) in enumerate(zip(fw_e, ref_e)):
-        t = tols[k] if tols else tol
+        pen = bool(pens and pens[k])
+        t = PEN_TOL if pen else tol
         err = abs(a - b) / max(b, 1e-9)
-        if abs(a - b) > t * b + 1e-4:
+        if abs(a - b) > t * b + floor:
             bad += 1
-        if b > 1e-3 and err > worst and t == tol:
+        if b > 1e-3 and err > worst and not pen:
             worst, worst_i = err, k
     extra = ""
-    if tols:
-        pw = max([abs(a - b) / b for a, b, t in zip(fw_e, ref_e, tols) if t != tol and b > 1e-3] or [0])
-        extra = "; %d in penumbra (tol %.2g%%), worst %.2e" % (sum(t != tol for t in tols), 100 * PEN_TOL, pw)
+    if pens:
+        pw = max([abs(a - b) / b for a, b, q in zip(fw_e, ref_e, pens) if q and b > 1e-3] or [0])
+        extra = "; %d in penumbra (tol %.2g%%), worst %.2e" % (sum(pens), 100 * PEN_TOL, pw)
     check(bad == 0, "%s %s %s: %d points, worst relative error %.2e (point %d: %.6g vs %.6g), %d beyond %.2g%%%s" % (
         name, mode, what, len(ref_e), worst, worst_i, fw_e[worst_i], ref_e[worst_i], bad, 100 * tol, extra))
     return worst, bad
@@ -149,13 +189,95 @@ def ref_probe(scene, pf, *extra):
     return [float(v) for v in rp.stdout.split()]
 
 
-def face_tols(scene, pf, ref_e):
-    """FACE_TOL where the reference sees the whole lamp (its reading equals
-    its unshadowed one), PEN_TOL where some of it is hidden."""
+def deep_probes(scene, name):
+    """Points of the floor's top face deep in penumbra: between neighbours
+    of a 48 x 48 grid on it where senko-ref's share of the unshadowed light
+    goes from below to above a target (0.5% or 2%), bisected (14 steps, on
+    the lux meter's 2^-16 m grid) to the point where it crosses it.  Keeps
+    those that read at least 0.05 lux, see 0.1% to 5% of the light, lie
+    DEEP_CLEAR or more from every object's bounding box and where senko-ref
+    is well conditioned (DEEP_COND).
+    Returns the probe file, or None when the floor has no such edge."""
+    x0, y0, _, x1, y1, z1 = floor_box(scene)
+    q = lambda v: round(v * 65536) / 65536
+    n = 48
+    boxes = object_boxes(scene)
+
+    def clear(p, d=DEEP_CLEAR):
+        for b in boxes:
+            dx = max(b[0] - p[0], p[0] - b[3], 0)
+            dy = max(b[1] - p[1], p[1] - b[4], 0)
+            dz = max(b[2] - z1, z1 - b[5], 0)
+            if dx * dx + dy * dy + dz * dz < d * d:
+                return False
+        return True
+    f = os.path.join(TMP, "probe-deep.txt")
+
+    def share(pts):
+        with open(f, "w") as fh:
+            for x, y in pts:
+                fh.write("%.16f %.16f %.16f 0 0 1\n" % (q(x), q(y), q(z1)))
+        e, free = ref_probe(scene, f), ref_probe(scene, f, "--no-shadows")
+        if len(e) != len(pts) or len(free) != len(pts):
+            return None
+        return [(a, a / b if b > 0 else 1.0) for a, b in zip(e, free)]
+
+    grid = [(x0 + (x1 - x0) * (a + 0.5) / n, y0 + (y1 - y0) * (b + 0.5) / n)
+            for a in range(n) for b in range(n)]
+    g = share(grid)
+    if g is None:
+        return None
+    segs = []
+    for a in range(n):
+        for b in range(n):
+            for da, db in ((1, 0), (0, 1)):
+                if a + da < n and b + db < n:
+                    i, j = a * n + b, (a + da) * n + b + db
+                    t = 0.005 if (a + b) % 2 else 0.02
+                    lo, hi = (i, j) if g[i][1] < g[j][1] else (j, i)
+                    if g[lo][1] < t < g[hi][1]:
+                        segs.append([grid[lo], grid[hi], t])
+    rnd = random.Random(zlib.crc32(name.encode()))
+    rnd.shuffle(segs)
+    segs = segs[:32]
+    if not segs:
+        return None
+    for _ in range(14):
+        mid = [((s[0][0] + s[1][0]) / 2, (s[0][1] + s[1][1]) / 2) for s in segs]
+        m = share(mid)
+        if m is None:
+            return None
+        for s, p, (e, r) in zip(segs, mid, m):
+            if r < s[2]:
+                s[0] = p
+            else:
+                s[1] = p
+    fin = [s[1] for s in segs]
+    m = share(fin)
+    if m is None:
+        return None
+    u = 1.0 / 65536
+    nb = [share([(x + dx, y + dy) for x, y in fin]) for dx, dy in ((u, 0), (-u, 0), (0, u), (0, -u))]
+    if None in nb:
+        return None
+    keep = [p for k, (p, (e, r)) in enumerate(zip(fin, m))
+            if e >= 0.05 and 0.001 <= r <= 0.05 and clear(p) and
+            max(abs(b[k][0] - e) for b in nb) <= DEEP_COND * e]
+    if not keep:
+        return None
+    with open(f, "w") as fh:
+        for x, y in keep:
+            fh.write("%.16f %.16f %.16f 0 0 1\n" % (q(x), q(y), q(z1)))
+    return f
+
+
+def face_pens(scene, pf, ref_e):
+    """Which points are in penumbra: the reference's reading is not its
+    unshadowed one (some of a lamp is hidden)."""
     free = ref_probe(scene, pf, "--no-shadows")
     if len(free) != len(ref_e):
         return None
-    return [FACE_TOL if abs(a - b) <= 1e-9 * b else PEN_TOL for a, b in zip(ref_e, free)]
+    return [abs(a - b) > 1e-9 * b for a, b in zip(ref_e, free)]
 
 
 def one(scene, name, extra_probes=None):
@@ -173,9 +295,11 @@ def one(scene, name, extra_probes=None):
     pf, pface = probes(scene, zlib.crc32(name.encode()))
     ref_e = ref_probe(scene, pf)
     ref_face = ref_probe(scene, pface)
-    tol_face = face_tols(scene, pface, ref_face)
+    pen_face = face_pens(scene, pface, ref_face)
     ref_extra = ref_probe(scene, extra_probes) if extra_probes else None
-    tol_extra = face_tols(scene, extra_probes, ref_extra) if extra_probes else None
+    pen_extra = face_pens(scene, extra_probes, ref_extra) if extra_probes else None
+    pdeep = deep_probes(scene, name)
+    ref_deep = ref_probe(scene, pdeep) if pdeep else None
     for mode in ("exact", "paper"):
         share, maxoff, tol = LIMITS[mode]
         png = os.path.join(TMP, "%s-%s.png" % (name, mode))
@@ -208,12 +332,17 @@ def one(scene, name, extra_probes=None):
                  "probes": len(ref_e)}
         if mode == "exact":
             fr = probe_check(scene, name, mode, pface, ref_face, FACE_TOL, "probes on the floor's face",
-                             tol_face)
+                             pen_face)
             if fr:
                 entry["face_probe_worst_rel"] = fr[0]
+            if ref_deep:
+                dr = probe_check(scene, name, mode, pdeep, ref_deep, PEN_TOL,
+                                 "probes deep in penumbra on the floor's face", floor=DEEP_FLOOR)
+                if dr:
+                    entry["deep_probe_worst_rel"] = dr[0]
             if ref_extra is not None:
                 xr = probe_check(scene, name, mode, extra_probes, ref_extra, FACE_TOL,
-                                 "probes on the wall near the lamp", tol_extra)
+                                 "probes on the wall near the lamp", pen_extra)
                 if xr:
                     entry["near_probe_worst_rel"] = xr[0]
         results.append(entry)
