@@ -692,7 +692,7 @@ static void test_penumbra_box_test_thresholds(void **state)
     t_reset();
     t_box(0, 0, 0, 1000, 1000, 1000);
     struct scn_object *o = &T_obj[0], *co = scn_object(t_fw(), 0); /* its bounds are set below */
-    long agree = 0;
+    long agree = 0, fine = 0;
     for (int t = 0; t < 20000; t++) {
         struct fx_vec p, q1, q2;
         struct pen_lamp pl;
@@ -720,8 +720,44 @@ static void test_penumbra_box_test_thresholds(void **state)
             assert_int_equal(pen_box_may_hide(t_fw(), 0, &pl, T_FINE(p)), r_box_may_hide(o, &pl, &p));
             agree++;
         }
+        /* P between two Q16.16 points (pass 2's 2^-16 mm point), the
+         * lamp on one side of it so that P bounds the triangle: the box
+         * is kept whenever a Q16.16 point of P's rounding (down or up,
+         * per axis) keeps it */
+        int sg = rand() % 2 ? 1 : -1;
+        struct pen_lamp pm = pl;
+        pm.q1.x = p.x + sg * (2 + rand() % 100);
+        pm.q1.y = p.y + sg * (2 + rand() % 100);
+        pm.q1.z = p.z + sg * (2 + rand() % 100);
+        pm.q2 = pm.q1;
+        pm.q2.x += sg * (rand() % 50);
+        struct fx_vec pf = *T_FINE(p);
+        int fr[3] = {1 + rand() % 999, 1 + rand() % 999, 1 + rand() % 999};
+        pf.x += fr[0];
+        pf.y += fr[1];
+        pf.z += fr[2];
+        /* a box at P's millimetres, give or take two */
+        const int32_t *pc = &p.x;
+        int16_t *bn = &o->bmin.x, *bx = &o->bmax.x;
+        for (int k = 0; k < 3; k++) {
+            int m = (int)((int64_t)pc[k] * 1000 / 65536);
+            bn[k] = (int16_t)(m < -32760 || m > 32760 ? 0 : m + rand() % 5 - 2);
+            bx[k] = (int16_t)(bn[k] + rand() % 3);
+        }
+        co->bmin = o->bmin;
+        co->bmax = o->bmax;
+        int keep = 0;
+        for (int c = 0; c < 8; c++) {
+            struct fx_vec pn = {p.x + (c & 1), p.y + (c >> 1 & 1), p.z + (c >> 2 & 1)};
+            keep |= r_box_may_hide(o, &pm, &pn);
+        }
+        if (keep) {
+            assert_true(pen_box_may_hide(t_fw(), 0, &pm, &pf));
+            fine++;
+        }
     }
-    fprintf(stderr, "box thresholds: %ld cases equal\n", agree);
+    fprintf(stderr, "box thresholds: %ld cases equal; %ld kept from a point between\n", agree, fine);
+    assert_true(fine > 1000);
 }
 
 
