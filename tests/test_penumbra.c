@@ -756,7 +756,8 @@ static void test_penumbra_box_test_thresholds(void **state)
             fine++;
         }
     }
-    fprintf(stderr, "box thresholds: %ld cases equal; %ld kept from a point between\n", agree, fine);
+    fprintf(stderr, "box thresholds: %ld cases equal; %ld kept from a point between\n", agree,
+            fine);
     assert_true(fine > 1000);
 }
 
