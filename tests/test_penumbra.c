@@ -46,7 +46,7 @@ static double t_check(double px, double py, double pz, double ax, double ay, dou
     t_vec(&q1, ax, ay, az);
     t_vec(&q2, bx, by, bz);
     pen_lamp_init(&pl, &q1, &q2);
-    enum shd_state st = pen_visible_all(t_fw(), &pl, &p, 0, pl.len, skip, parts, &np);
+    enum shd_state st = pen_visible_all(t_fw(), &pl, T_FINE(p), 0, pl.len, skip, parts, &np);
     assert_true(np >= 0 && np <= SHD_MAX_PARTS);
     for (int k = 0; k < np; k++) {
         assert_true(parts[k].s0 < parts[k].s1);
@@ -221,6 +221,72 @@ static void test_penumbra_random_against_exact(void **state)
     }
     fprintf(stderr, "random: %d cases, %d in penumbra, worst disagreement %.3g m of lamp\n",
             cases, pen, worst);
+}
+
+/* The hidden part's ends to the lamp parameter's unit: pen_hidden's
+ * [h0, h1] against the exact interval, object by object, for points well
+ * off the objects (no contact rule) in room-sized scenes.  The ends are
+ * app. 4 crossings rounded to 2^-24 m (60 nm); the ratios behind them hold
+ * 30 bits.  Deep in a penumbra a visible part may be a millimetre of lamp,
+ * so its ends carry the lux meter's error (docs/algorithm.md, "Accuracy at
+ * the edges"): with the ends in Q16.16 (15 um) the worst was 7.6 um and
+ * this test failed. */
+#define PEN_END_TOL 5e-7 /* metres of lamp */
+static void test_penumbra_hidden_ends_to_the_unit(void **state)
+{
+    (void)state;
+    srand(2412);
+    double worst = 0;
+    int ends = 0;
+    for (int sc = 0; sc < 60; sc++) {
+        t_reset();
+        int nobj = 1 + rand() % 8;
+        for (int k = 0; k < nobj; k++) {
+            int cx = rand() % 2000 - 1000, cy = rand() % 2000 - 1000, cz = 400 + rand() % 1000;
+            if (rand() % 2) {
+                t_box(cx, cy, cz, cx + 50 + rand() % 600, cy + 50 + rand() % 600,
+                      cz + 20 + rand() % 400);
+            } else {
+                t_prism(cx, cy, 30 + rand() % 300, cz, cz + 30 + rand() % 500);
+            }
+        }
+        for (int t = 0; t < 80; t++) {
+            struct fx_vec p, q1, q2;
+            t_vec(&q1, (rand() % 3000 - 1500) / 1e3, (rand() % 3000 - 1500) / 1e3,
+                  2.0 + (rand() % 800) / 1e3);
+            t_vec(&q2, t_q(q1.x) + (rand() % 3000 - 1500) / 1e3,
+                  t_q(q1.y) + (rand() % 3000 - 1500) / 1e3, 2.0 + (rand() % 800) / 1e3);
+            t_vec(&p, (rand() % 4000 - 2000) / 1e3, (rand() % 4000 - 2000) / 1e3,
+                  (rand() % 300) / 1e3);
+            struct pen_lamp pl;
+            pen_lamp_init(&pl, &q1, &q2);
+            double P[3] = {t_q(p.x), t_q(p.y), t_q(p.z)};
+            double Q1[3] = {t_q(q1.x), t_q(q1.y), t_q(q1.z)};
+            double Q2[3] = {t_q(q2.x), t_q(q2.y), t_q(q2.z)};
+            double L = sqrt((Q2[0] - Q1[0]) * (Q2[0] - Q1[0]) + (Q2[1] - Q1[1]) * (Q2[1] - Q1[1]) +
+                            (Q2[2] - Q1[2]) * (Q2[2] - Q1[2]));
+            for (unsigned o = 0; o < T_sc.nobjects; o++) {
+                int32_t h0, h1;
+                struct d_iv iv;
+                int a = pen_hidden(t_fw(), o, &pl, T_FINE(p), 0, pl.len, &h0, &h1);
+                int b = d_hidden(o, P, Q1, Q2, L, &iv);
+                if (!a || !b || iv.b - iv.a < 1e-4)
+                    continue; /* (whether a sliver is hidden: the other tests) */
+                double e0 = fabs(t_s(h0) - iv.a);
+                double e1 = fabs(t_s(h1) - (iv.b >= L ? t_s(pl.len) : iv.b));
+                double e = e0 > e1 ? e0 : e1;
+                if (e > worst)
+                    worst = e;
+                if (e > PEN_END_TOL)
+                    fprintf(stderr, "scene %d case %d object %u: [%.9f %.9f] exact [%.9f %.9f]\n",
+                            sc, t, o, t_s(h0), t_s(h1), iv.a, iv.b);
+                assert_true(e <= PEN_END_TOL);
+                ends += 2;
+            }
+        }
+    }
+    fprintf(stderr, "hidden ends: %d, worst %.3g m of lamp\n", ends, worst);
+    assert_true(ends > 2000);
 }
 
 /* objects of many faces and vertices (the face-value cache overflows) */
@@ -584,9 +650,9 @@ static void test_penumbra_same_as_previous_implementation(void **state)
             assert_int_equal(pt.len, pl.len);
             for (unsigned o = 0; o < T_sc.nobjects; o++) {
                 int32_t a0 = -7, a1 = -7, b0 = -7, b1 = -7, t0 = -7, t1 = -7;
-                int a = pen_hidden(t_fw(), o, &pl, &p, lo, hi, &a0, &a1);
+                int a = pen_hidden(t_fw(), o, &pl, T_FINE(p), lo, hi, &a0, &a1);
                 int b = r_hidden(t_fw(), o, &pl, &p, lo, hi, &b0, &b1);
-                int tt = pen_hidden(t_fw(), o, &pt, &p, lo, hi, &t0, &t1);
+                int tt = pen_hidden(t_fw(), o, &pt, T_FINE(p), lo, hi, &t0, &t1);
                 assert_int_equal(a, b);
                 assert_int_equal(a, tt);
                 if (a) {
@@ -598,7 +664,7 @@ static void test_penumbra_same_as_previous_implementation(void **state)
                 if (T_obj[o].flags & SCN_OBJ_BOX) {
                     /* the flagged box and its unflagged twin (o + 1) */
                     int32_t c0 = -7, c1 = -7;
-                    int c = pen_hidden(t_fw(), o + 1, &pl, &p, lo, hi, &c0, &c1);
+                    int c = pen_hidden(t_fw(), o + 1, &pl, T_FINE(p), lo, hi, &c0, &c1);
                     assert_int_equal(a, c);
                     if (a) {
                         assert_int_equal(a0, c0);
@@ -606,7 +672,7 @@ static void test_penumbra_same_as_previous_implementation(void **state)
                     }
                     box_cases++;
                 }
-                assert_int_equal(pen_box_may_hide(t_fw(), o, &pl, &p),
+                assert_int_equal(pen_box_may_hide(t_fw(), o, &pl, T_FINE(p)),
                                  r_box_may_hide(&T_obj[o], &pl, &p));
                 cases++;
                 hidden += a;
@@ -626,7 +692,7 @@ static void test_penumbra_box_test_thresholds(void **state)
     t_reset();
     t_box(0, 0, 0, 1000, 1000, 1000);
     struct scn_object *o = &T_obj[0], *co = scn_object(t_fw(), 0); /* its bounds are set below */
-    long agree = 0;
+    long agree = 0, fine = 0;
     for (int t = 0; t < 20000; t++) {
         struct fx_vec p, q1, q2;
         struct pen_lamp pl;
@@ -651,11 +717,48 @@ static void test_penumbra_box_test_thresholds(void **state)
             o->bmax.x = o->bmax.y = o->bmax.z = (int16_t)hi;
             co->bmin = o->bmin; /* pen_box_may_hide reads only the bounds */
             co->bmax = o->bmax;
-            assert_int_equal(pen_box_may_hide(t_fw(), 0, &pl, &p), r_box_may_hide(o, &pl, &p));
+            assert_int_equal(pen_box_may_hide(t_fw(), 0, &pl, T_FINE(p)), r_box_may_hide(o, &pl, &p));
             agree++;
         }
+        /* P between two Q16.16 points (pass 2's 2^-16 mm point), the
+         * lamp on one side of it so that P bounds the triangle: the box
+         * is kept whenever a Q16.16 point of P's rounding (down or up,
+         * per axis) keeps it */
+        int sg = rand() % 2 ? 1 : -1;
+        struct pen_lamp pm = pl;
+        pm.q1.x = p.x + sg * (2 + rand() % 100);
+        pm.q1.y = p.y + sg * (2 + rand() % 100);
+        pm.q1.z = p.z + sg * (2 + rand() % 100);
+        pm.q2 = pm.q1;
+        pm.q2.x += sg * (rand() % 50);
+        struct fx_vec pf = *T_FINE(p);
+        int fr[3] = {1 + rand() % 999, 1 + rand() % 999, 1 + rand() % 999};
+        pf.x += fr[0];
+        pf.y += fr[1];
+        pf.z += fr[2];
+        /* a box at P's millimetres, give or take two */
+        const int32_t *pc = &p.x;
+        int16_t *bn = &o->bmin.x, *bx = &o->bmax.x;
+        for (int k = 0; k < 3; k++) {
+            int m = (int)((int64_t)pc[k] * 1000 / 65536);
+            bn[k] = (int16_t)(m < -32760 || m > 32760 ? 0 : m + rand() % 5 - 2);
+            bx[k] = (int16_t)(bn[k] + rand() % 3);
+        }
+        co->bmin = o->bmin;
+        co->bmax = o->bmax;
+        int keep = 0;
+        for (int c = 0; c < 8; c++) {
+            struct fx_vec pn = {p.x + (c & 1), p.y + (c >> 1 & 1), p.z + (c >> 2 & 1)};
+            keep |= r_box_may_hide(o, &pm, &pn);
+        }
+        if (keep) {
+            assert_true(pen_box_may_hide(t_fw(), 0, &pm, &pf));
+            fine++;
+        }
     }
-    fprintf(stderr, "box thresholds: %ld cases equal\n", agree);
+    fprintf(stderr, "box thresholds: %ld cases equal; %ld kept from a point between\n", agree,
+            fine);
+    assert_true(fine > 1000);
 }
 
 
@@ -732,8 +835,8 @@ static void test_penumbra_tables_same_answers(void **state)
             unsigned skip = rand() % 3 ? 0 : (unsigned)(rand() % T_sc.nobjects);
             struct shd_part a[SHD_MAX_PARTS], b[SHD_MAX_PARTS];
             int na = -1, nb = -1;
-            enum shd_state sa = pen_visible_all(t_fw(), &pl, &p, 0, pl.len, skip, a, &na);
-            enum shd_state sb = pen_visible_all(t_fw(), &pt, &p, 0, pt.len, skip, b, &nb);
+            enum shd_state sa = pen_visible_all(t_fw(), &pl, T_FINE(p), 0, pl.len, skip, a, &na);
+            enum shd_state sb = pen_visible_all(t_fw(), &pt, T_FINE(p), 0, pt.len, skip, b, &nb);
             assert_int_equal(sa, sb);
             assert_int_equal(na, nb);
             for (int k = 0; k < na; k++) {
@@ -761,6 +864,7 @@ int main(void)
         cmocka_unit_test(test_penumbra_lamp_touching),
         cmocka_unit_test(test_penumbra_contact_shadow),
         cmocka_unit_test(test_penumbra_random_against_exact),
+        cmocka_unit_test(test_penumbra_hidden_ends_to_the_unit),
         cmocka_unit_test(test_penumbra_far_coordinates),
         cmocka_unit_test(test_penumbra_many_faced_objects),
         cmocka_unit_test(test_penumbra_many_overlapping_penumbrae),
@@ -786,14 +890,14 @@ void t_debug_case(double px, double py, double pz, double ax, double ay, double 
     double P[3] = {t_q(p.x), t_q(p.y), t_q(p.z)};
     double Q1[3] = {t_q(q1.x), t_q(q1.y), t_q(q1.z)};
     double Q2[3] = {t_q(q2.x), t_q(q2.y), t_q(q2.z)};
-    double L = t_q(pl.len);
+    double L = t_s(pl.len);
     for (unsigned o = 0; o < T_sc.nobjects; o++) {
         int32_t h0, h1;
         struct d_iv iv;
-        int a = pen_hidden(t_fw(), o, &pl, &p, 0, pl.len, &h0, &h1);
+        int a = pen_hidden(t_fw(), o, &pl, T_FINE(p), 0, pl.len, &h0, &h1);
         int b = d_hidden(o, P, Q1, Q2, L, &iv);
         if (a || b)
             fprintf(stderr, "obj %u (nv %d): fw %d [%.6f %.6f]  exact %d [%.6f %.6f]\n", o,
-                    T_obj[o].nverts, a, a ? t_q(h0) : 0, a ? t_q(h1) : 0, b, iv.a, iv.b);
+                    T_obj[o].nverts, a, a ? t_s(h0) : 0, a ? t_s(h1) : 0, b, iv.a, iv.b);
     }
 }
