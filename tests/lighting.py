@@ -29,6 +29,9 @@ double-precision reference:
              ramp's luminance rises with E along a floor whose E is known;
              tubes white, E above the scale at the top colour; the frame is
              the same over the link; bad options exit 1 with one line.
+  docs       the room example of docs/lighting.md and README.md: the summary
+             line and CSV head the documents show are what the commands
+             print (they drifted once, after issue 14).
 
 Prints a line per check and, last, "e2e_lighting: N passed, M failed".
 """
@@ -381,6 +384,34 @@ def falsecolor():
               "%s: exit %d, one line: %s" % (" ".join(args), r.returncode, r.stderr.strip()))
 
 
+def docs_example():
+    """The room example of docs/lighting.md (and README.md's summary line):
+    the lines the documents show are the ones the commands print."""
+    obj2scn = os.path.join(BUILD, "senko-obj2scn")
+    scn, png = os.path.join(TMP, "room.scn"), os.path.join(TMP, "room-fc.png")
+    r = run([obj2scn, "scenes/room.obj", "-o", scn])
+    check(r.returncode == 0, "docs example: senko-obj2scn scenes/room.obj (exit %d)" % r.returncode)
+    r = run([EMU, scn, "--grid", "0.6,0.5,3.8,3.1,0.75,0.2", "--view", "falsecolor",
+             "--scale", "150", "-o", png])
+    summary = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ""
+    head = r.stdout.splitlines()[:3]
+    check(r.returncode == 0 and summary.startswith("grid: "),
+          "docs example: senko-emu room.scn --grid ... (exit %d)" % r.returncode)
+    doc = open("docs/lighting.md").read()
+    m = re.search(r"^    \$ senko-emu room\.scn --grid .*\n    (grid: .*)\n    \$ head -3 room\.csv\n"
+                  r"((?:    .*\n){3})", doc, re.M)
+    check(m is not None, "docs/lighting.md shows the room example's summary and CSV head")
+    if m:
+        check(m.group(1) == summary, "docs/lighting.md's summary line is what senko-emu prints "
+              "(doc: %s; printed: %s)" % (m.group(1), summary))
+        shown = [l[4:] for l in m.group(2).splitlines()]
+        check(shown == head, "docs/lighting.md's CSV head is what senko-emu prints "
+              "(doc: %s; printed: %s)" % (shown, head))
+    readme = open("README.md").read()
+    check(("    " + summary + "\n") in readme,
+          "README.md's room summary line is what senko-emu prints (%s)" % summary)
+
+
 def main():
     for tool in (EMU, REF):
         if not os.access(tool, os.X_OK):
@@ -392,6 +423,7 @@ def main():
             grid_scene(os.path.join("scenes", f), f[:-4])
     grid_cli()
     falsecolor()
+    docs_example()
     print("e2e_lighting: %d passed, %d failed" % (passed, failed))
     sys.exit(1 if failed else 0)
 
