@@ -122,8 +122,13 @@ void ref_object_free(struct ref_object *o);
 
 /* Contact tolerance (metres): when testing occlusion every occluder is
  * shrunk by this much, so solids that only touch a receiving point or plane
- * (a box resting on a floor) do not count as occluding it. */
-#define REF_EPS_CONTACT 1e-9
+ * (a box resting on a floor) do not count as occluding it.  1e-12 m: some
+ * hundred times double's rounding of a point in the +-32.767 m cube, and
+ * small enough that no shipped or test geometry magnifies it into the
+ * readings (1e-9 did: 5.8 mm from random1's prism it moved a visible
+ * part's end by 7.6 um of lamp, 2e-4 of the reading; docs/algorithm.md,
+ * "The lux meter in penumbra"). */
+#define REF_EPS_CONTACT 1e-12
 
 /* Nearest entry of the ray o + t d (t > 0) into convex object ob by clipping
  * against its face half-spaces.  Returns 1 with *t and the local face number

@@ -63,11 +63,6 @@ DEEP_FLOOR = 1e-6  # lux: the absolute part of the deep-penumbra probes' toleran
                    # there are 0.05 lux and up; the lux meter prints 7 digits)
 DEEP_CLEAR = 0.001  # metres: deep probes keep this far from every object (the firmware's
                     # contact rule takes P within 0.24 mm of one as on it, penumbra.h PEN_EPS)
-DEEP_COND = 0.15    # and where moving P by 2^-16 m (15 um) changes senko-ref's reading by at
-                    # most this share: senko-ref shrinks every occluder by 1 nm (ref.h
-                    # REF_EPS_CONTACT), which moves the visible part's ends as a 1 nm move of P
-                    # does, so its own error there is below 0.15 / 15259 = 1e-5 (docs/algorithm.md:
-                    # the geometry can magnify that nanometre to 7.6 um of lamp)
 
 passed = failed = 0
 results = []
@@ -195,8 +190,7 @@ def deep_probes(scene, name):
     goes from below to above a target (0.5% or 2%), bisected (14 steps, on
     the lux meter's 2^-16 m grid) to the point where it crosses it.  Keeps
     those that read at least 0.05 lux, see 0.1% to 5% of the light, lie
-    DEEP_CLEAR or more from every object's bounding box and where senko-ref
-    is well conditioned (DEEP_COND).
+    DEEP_CLEAR or more from every object's bounding box.
     Returns the probe file, or None when the floor has no such edge."""
     x0, y0, _, x1, y1, z1 = floor_box(scene)
     q = lambda v: round(v * 65536) / 65536
@@ -256,13 +250,7 @@ def deep_probes(scene, name):
     m = share(fin)
     if m is None:
         return None
-    u = 1.0 / 65536
-    nb = [share([(x + dx, y + dy) for x, y in fin]) for dx, dy in ((u, 0), (-u, 0), (0, u), (0, -u))]
-    if None in nb:
-        return None
-    keep = [p for k, (p, (e, r)) in enumerate(zip(fin, m))
-            if e >= 0.05 and 0.001 <= r <= 0.05 and clear(p) and
-            max(abs(b[k][0] - e) for b in nb) <= DEEP_COND * e]
+    keep = [p for p, (e, r) in zip(fin, m) if e >= 0.05 and 0.001 <= r <= 0.05 and clear(p)]
     if not keep:
         return None
     with open(f, "w") as fh:
