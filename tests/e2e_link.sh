@@ -213,7 +213,8 @@ serve() {
     PIDS="$PIDS $epid"
 }
 
-# attach NAME SPEC: attach a host, compare, and check the machine then exits 0.
+# attach NAME SPEC: attach a host, compare, and check the machine then exits 0
+# (a failure shows the machine's log: serve's $name, which NAME need not be).
 attach() {
     timeout 30 "$HOST" --timeout 10 --link "$2" -o "$T/$1.ppm" 2>"$T/$1.host.err"
     rc=$?
@@ -221,7 +222,7 @@ attach() {
     same "$1" "$T/$1.ppm"
     waitpid "$epid" 10
     if [ "$st" = 0 ]; then ok "$1: the machine exited 0 after the host left"
-    else ko "$1: the machine's exit status $st"; show "$T/$1.emu.err"; fi
+    else ko "$1: the machine's exit status $st"; show "$T/$name.emu.err"; show "$T/$1.host.err"; fi
 }
 
 serve pty pty
