@@ -77,8 +77,9 @@ LIBS := $(shell pkg-config --libs libpng libusb-1.0 sdl2 2>/dev/null || echo -lp
 TEST_LIBS := -lcmocka $(LIBS)
 # senko-emu (not its sanitized build) takes libpng, zlib and libfec from their
 # static archives (the Debian -dev packages ship them): three shared libraries
-# fewer to map and relocate at every start, ~3% of a fig7d run (make bench,
-# docs/benchmarks.md).  libc, libm, libusb stay shared (dlopen needs them).
+# fewer to map and relocate at every start, 1.6% of a fig7d run (farm-bench,
+# docs/benchmarks.md).  libc and libm stay shared: the 68020 dlopens Unicorn,
+# which a static program cannot.
 EMU_LIBS_ := -Wl,-Bstatic -lpng16 -lz -lfec -Wl,-Bdynamic -lusb-1.0 -lutil -lpthread -lm -ldl \
 	$(filter -Wl$(comma)--export-dynamic-symbol=%,$(LIBS))
 EMU_LIBS_san/ := $(LIBS)

@@ -275,7 +275,7 @@ static int dpy_reserved(struct machine *m)
 /* The frame memory lives outside core, in one 2 MiB mapping aligned to
  * 2 MiB and offered to the kernel as a transparent huge page: every byte
  * of it is written in a frame, and one fault of a huge page costs less
- * than 192 faults of 4 KiB pages (fig7d's whole run 0.95x, with 185 page
+ * than 192 faults of 4 KiB pages (fig7d's whole run 0.95x, with 188 page
  * faults fewer; docs/benchmarks.md).  Where the kernel gives no huge page
  * the loop below takes the small ones at once, as MAP_POPULATE did.  A
  * reset after the first keeps the memory and clears it. */

@@ -180,7 +180,7 @@ static int img_write_file(img_writer wr, const char *path, int w, int h, const u
     if (!f)
         return img_fail("%s: %s", path, strerror(errno));
     /* 64 KiB writes instead of stdio's 4 KiB (a 512x512 PNG: 13 system
-     * calls instead of 193; ~2% of a fig7d run, make bench).  The buffer
+     * calls instead of 193; 1.2% of a fig7d run, farm-bench).  The buffer
      * lives until the fclose below, on this thread's stack. */
     char buf[1 << 16];
     setvbuf(f, buf, _IOFBF, sizeof buf);
