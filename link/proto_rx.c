@@ -335,6 +335,28 @@ static void rx_packet(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t 
     }
 }
 
+/* garbage: not one packet of the machine's, and nothing that even looks
+ * like our protocol -- blocks whose header decoded but whose data the line
+ * broke are a machine on a bad line, not garbage (unless they are our own,
+ * come back) -- within garbage_bytes or garbage_ms.  Returns 1 when the
+ * receiver failed so. */
+static int rx_garbage(struct proto_rx *rx, uint64_t now)
+{
+    if (rx->failed || rx->ever_good || !rx->first_byte ||
+        !(rx->st.echoes || !(rx->df.good + rx->df.bad)) ||
+        (rx->bytes_since_good < (uint64_t)rx->cfg.garbage_bytes &&
+         now - rx->first_byte < (uint64_t)rx->cfg.garbage_ms))
+        return 0;
+    rx->failed = 1;
+    if (rx->st.echoes)
+        rx_error(rx, PROTO_E_ECHO, "the peer sends our own packets back (an echo or a loopback, "
+                                   "not a senko machine): not one packet from a machine");
+    else
+        rx_error(rx, PROTO_E_GARBAGE, "garbage on the line: bytes keep coming but not one "
+                                      "valid packet");
+    return 1;
+}
+
 void proto_rx_feed(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t now)
 {
     if (rx->failed)
@@ -358,24 +380,16 @@ void proto_rx_feed(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t now
             if (rx->failed)
                 return;
         }
+        /* decided as the bytes pass, not once a read: a large read of noise
+         * (a pipe that filled while the host waited for a core) would
+         * otherwise carry on to a block whose header decodes by chance,
+         * after which the rule below never holds */
+        if (rx_garbage(rx, now))
+            return;
     }
     if (rx->need_ack)
         rx_ack(rx, now);
-    /* garbage: not one packet of the machine's, and nothing that even
-     * looks like our protocol -- blocks whose header decoded but whose data
-     * the line broke are a machine on a bad line, not garbage (unless they
-     * are our own, come back) */
-    if (!rx->ever_good && rx->first_byte && (rx->st.echoes || !(rx->df.good + rx->df.bad)) &&
-        (rx->bytes_since_good >= (uint64_t)rx->cfg.garbage_bytes ||
-         now - rx->first_byte >= (uint64_t)rx->cfg.garbage_ms)) {
-        rx->failed = 1;
-        if (rx->st.echoes)
-            rx_error(rx, PROTO_E_ECHO, "the peer sends our own packets back (an echo or a loopback, "
-                                       "not a senko machine): not one packet from a machine");
-        else
-            rx_error(rx, PROTO_E_GARBAGE, "garbage on the line: bytes keep coming but not one "
-                                          "valid packet");
-    }
+    rx_garbage(rx, now);
 }
 
 void proto_rx_tick(struct proto_rx *rx, uint64_t now)

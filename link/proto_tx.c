@@ -419,6 +419,25 @@ static void tx_handle(struct proto_tx *tx, const struct proto_msg *m, uint64_t n
     }
 }
 
+/* pure garbage: never a valid packet on this connection, and nothing that
+ * looks like our protocol, within garbage_bytes or garbage_ms.  Returns 1
+ * when the connection is found so. */
+static int tx_garbage(struct proto_tx *tx, uint64_t now)
+{
+    if (tx->st == PROTO_TX_GARBAGE)
+        return 1;
+    if (tx->ever_good || !tx->first_byte || !(tx->st_.echoes || !(tx->df.good + tx->df.bad)) ||
+        (tx->bytes_since_good < (uint64_t)tx->cfg.garbage_bytes &&
+         now - tx->first_byte < (uint64_t)tx->cfg.garbage_ms))
+        return 0;
+    tx->st = PROTO_TX_GARBAGE;
+    snprintf(tx->err, sizeof tx->err,
+             "garbage on the line: %llu bytes in %llu ms and not one valid packet%s",
+             (unsigned long long)tx->bytes_since_good, (unsigned long long)(now - tx->first_byte),
+             tx->st_.echoes ? " (only our own packets, sent back)" : "");
+    return 1;
+}
+
 void proto_tx_feed(struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t now)
 {
     if (tx->st == PROTO_TX_GARBAGE)
@@ -453,18 +472,12 @@ void proto_tx_feed(struct proto_tx *tx, const uint8_t *p, size_t n, uint64_t now
             tx_follow_hint(tx);
             tx_handle(tx, &m, now);
         }
+        /* decided as the bytes pass, not once a feed (proto_rx.c's
+         * rx_garbage says why) */
+        if (tx_garbage(tx, now))
+            return;
     }
-    /* pure garbage: never a valid packet on this connection */
-    if (!tx->ever_good && tx->first_byte && (tx->st_.echoes || !(tx->df.good + tx->df.bad)) &&
-        (tx->bytes_since_good >= (uint64_t)tx->cfg.garbage_bytes ||
-         now - tx->first_byte >= (uint64_t)tx->cfg.garbage_ms)) {
-        tx->st = PROTO_TX_GARBAGE;
-        snprintf(tx->err, sizeof tx->err,
-                 "garbage on the line: %llu bytes in %llu ms and not one valid packet%s",
-                 (unsigned long long)tx->bytes_since_good,
-                 (unsigned long long)(now - tx->first_byte),
-                 tx->st_.echoes ? " (only our own packets, sent back)" : "");
-    }
+    tx_garbage(tx, now);
 }
 
 /* Next row with work: the half-sent one, else the first dirty row from the

@@ -1070,6 +1070,35 @@ static void test_proto_rx_garbage_is_an_error(void **state)
     sim_free(s);
 }
 
+/* Noise in one large read (a pipe that filled while the host waited for a
+ * core: e2e_link's `cat /dev/urandom` once took 21 s and ended as "silent"):
+ * the verdict is taken as the bytes pass, at the garbage limit, before
+ * later noise can hold a block whose header decodes by chance (after which
+ * it would never be taken).  Both ends. */
+static void test_proto_rx_garbage_in_one_large_read(void **state)
+{
+    (void)state;
+    struct sim *s = sim_new(0, 0, 0, 12, 3);
+    size_t n = (size_t)8 << 20;
+    uint8_t *junk = malloc(n);
+    assert_non_null(junk);
+    uint64_t r = 7;
+    for (size_t i = 0; i < n; i++)
+        junk[i] = (uint8_t)(rnd(&r) * 256);
+    proto_rx_feed(s->rx, junk, n, s->now);
+    proto_tx_feed(s->tx, junk, n, s->now);
+    assert_int_equal(s->errors, 1);
+    assert_int_equal(proto_tx_state(s->tx), PROTO_TX_GARBAGE);
+    /* at the limit (to a deframer's buffer): the error counts the bytes up
+     * to it, not the 8 MB */
+    const char *e = proto_tx_error(s->tx);
+    unsigned long long b = 0;
+    assert_int_equal(sscanf(e, "garbage on the line: %llu bytes", &b), 1);
+    assert_true(b >= 16384 && b <= 16384 + PROTO_DF_BUF);
+    free(junk);
+    sim_free(s);
+}
+
 /* A machine on a line that breaks every block's data but not its header
  * is a machine on a bad line, not garbage: no "garbage on the line" (the
  * silence time-out still applies); the same bytes without the headers are
@@ -1180,6 +1209,7 @@ int main(void)
         cmocka_unit_test(test_proto_rx_echo_is_not_a_machine),
         cmocka_unit_test(test_proto_tx_ignores_its_own_packets),
         cmocka_unit_test(test_proto_rx_garbage_is_an_error),
+        cmocka_unit_test(test_proto_rx_garbage_in_one_large_read),
         cmocka_unit_test(test_proto_rx_broken_blocks_are_not_garbage),
         cmocka_unit_test(test_proto_rx_silence_times_out),
         cmocka_unit_test(test_proto_tx_host_silent_is_lost),
