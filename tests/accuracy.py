@@ -56,9 +56,9 @@ CMP = os.path.join(BUILD, "senko-cmp")
 TMP = tempfile.mkdtemp(prefix="senko-acc-")
 # mode: (share within 1 level, pixels > 8 off outside the mask, probe tolerance)
 LIMITS = {"exact": (0.9999, 0, 1e-3), "paper": (0.99, 0, 1e-2)}
-FACE_TOL = 1e-4  # exact mode, points on faces (and the near-plane family) that see the whole lamp
-PEN_TOL = 1e-4   # the same points in penumbra: the visible parts' ends are held to 2^-24 m
-                 # (60 nm of lamp; 1e-3 while they were Q16.16, docs/algorithm.md)
+FACE_TOL = 1e-4  # exact mode, points on faces (and the near-plane family), in penumbra too: the
+                 # visible parts' ends are held to 2^-24 m (60 nm of lamp; penumbra points had
+                 # 1e-3 while they were Q16.16, docs/algorithm.md)
 DEEP_FLOOR = 1e-6  # lux: the absolute part of the deep-penumbra probes' tolerance (readings
                    # there are 0.05 lux and up; the lux meter prints 7 digits)
 DEEP_CLEAR = 0.001  # metres: deep probes keep this far from every object (the firmware's
@@ -152,8 +152,8 @@ def probes(path, seed):
 
 
 def probe_check(scene, name, mode, pf, ref_e, tol, what, pens=None, floor=1e-4):
-    """The lux meter against senko-ref's readings ref_e: within tol (PEN_TOL
-    where pens says the point is in penumbra) relative plus floor lux."""
+    """The lux meter against senko-ref's readings ref_e: within tol relative
+    plus floor lux; the points pens marks as in penumbra reported apart."""
     p = run([EMU, scene, "--probe", pf, "--shading", mode])
     fw_e = [float(v) for v in p.stdout.split()] if p.returncode == 0 else []
     if len(fw_e) != len(ref_e) or not ref_e:
@@ -164,16 +164,15 @@ def probe_check(scene, name, mode, pf, ref_e, tol, what, pens=None, floor=1e-4):
     bad = 0
     for k, (a, b) in enumerate(zip(fw_e, ref_e)):
         pen = bool(pens and pens[k])
-        t = PEN_TOL if pen else tol
         err = abs(a - b) / max(b, 1e-9)
-        if abs(a - b) > t * b + floor:
+        if abs(a - b) > tol * b + floor:
             bad += 1
         if b > 1e-3 and err > worst and not pen:
             worst, worst_i = err, k
     extra = ""
     if pens:
         pw = max([abs(a - b) / b for a, b, q in zip(fw_e, ref_e, pens) if q and b > 1e-3] or [0])
-        extra = "; %d in penumbra (tol %.2g%%), worst %.2e" % (sum(pens), 100 * PEN_TOL, pw)
+        extra = "; %d in penumbra, worst %.2e" % (sum(pens), pw)
     check(bad == 0, "%s %s %s: %d points, worst relative error %.2e (point %d: %.6g vs %.6g), %d beyond %.2g%%%s" % (
         name, mode, what, len(ref_e), worst, worst_i, fw_e[worst_i], ref_e[worst_i], bad, 100 * tol, extra))
     return worst, bad
@@ -324,7 +323,7 @@ def one(scene, name, extra_probes=None):
             if fr:
                 entry["face_probe_worst_rel"] = fr[0]
             if ref_deep:
-                dr = probe_check(scene, name, mode, pdeep, ref_deep, PEN_TOL,
+                dr = probe_check(scene, name, mode, pdeep, ref_deep, FACE_TOL,
                                  "probes deep in penumbra on the floor's face", floor=DEEP_FLOOR)
                 if dr:
                     entry["deep_probe_worst_rel"] = dr[0]
