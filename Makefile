@@ -45,7 +45,6 @@
 .DEFAULT_GOAL := all
 
 BUILD ?= build
-comma := ,
 CC ?= cc
 CLANG ?= clang
 OPT ?= -O2
@@ -80,8 +79,8 @@ TEST_LIBS := -lcmocka $(LIBS)
 # fewer to map and relocate at every start, 1.6% of a fig7d run (farm-bench,
 # docs/benchmarks.md).  libc and libm stay shared: the 68020 dlopens Unicorn,
 # which a static program cannot.
-EMU_LIBS_ := -Wl,-Bstatic -lpng16 -lz -lfec -Wl,-Bdynamic -lusb-1.0 -lutil -lpthread -lm -ldl \
-	$(filter -Wl$(comma)--export-dynamic-symbol=%,$(LIBS))
+EMU_STATIC := -lpng16 -lz -lfec
+EMU_LIBS_ := -Wl,-Bstatic $(EMU_STATIC) -Wl,-Bdynamic $(filter-out $(EMU_STATIC),$(LIBS))
 EMU_LIBS_san/ := $(LIBS)
 
 FW_SRC := $(wildcard firmware/*.c)
