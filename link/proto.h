@@ -111,6 +111,15 @@ int proto_deframe_next(struct proto_deframer *d);
 /* The hint Q this receiver's quality estimate gives the peer: 0 (no data
  * yet), else 1 + the lowest FEC level that should carry blocks through. */
 int proto_deframe_hint(const struct proto_deframer *d);
+/* The garbage rule of both ends (proto_rx_feed, proto_tx_feed): bytes
+ * came (first_byte != 0) but never a packet of the peer's (ever_good 0),
+ * nothing that even looks like our protocol -- blocks whose header decoded
+ * but whose data the line broke (d's good and bad counts) are a peer on a
+ * bad line, not garbage, unless only our own packets came back (echoes) --
+ * for max_bytes bytes (since_good) or max_ms milliseconds. */
+int proto_garbage(const struct proto_deframer *d, int ever_good, uint64_t echoes,
+                  uint64_t first_byte, uint64_t since_good, uint64_t now, int max_bytes,
+                  int max_ms);
 
 /* ---- messages (proto_msg.c) -----------------------------------------------
  * Multi-byte fields little-endian.  Bit 7 of the type is the direction (1:

@@ -147,6 +147,14 @@ static void fr_quality(struct proto_deframer *d, unsigned errors, size_t symbols
     }
 }
 
+int proto_garbage(const struct proto_deframer *d, int ever_good, uint64_t echoes,
+                  uint64_t first_byte, uint64_t since_good, uint64_t now, int max_bytes,
+                  int max_ms)
+{
+    return !ever_good && first_byte && (echoes || !(d->good + d->bad)) &&
+           (since_good >= (uint64_t)max_bytes || now - first_byte >= (uint64_t)max_ms);
+}
+
 int proto_deframe_hint(const struct proto_deframer *d)
 {
     if (d->q_sym < FR_Q_MIN)

@@ -335,17 +335,13 @@ static void rx_packet(struct proto_rx *rx, const uint8_t *p, size_t n, uint64_t 
     }
 }
 
-/* garbage: not one packet of the machine's, and nothing that even looks
- * like our protocol -- blocks whose header decoded but whose data the line
- * broke are a machine on a bad line, not garbage (unless they are our own,
- * come back) -- within garbage_bytes or garbage_ms.  Returns 1 when the
- * receiver failed so. */
+/* Garbage from the machine's side (proto_garbage): the receiver fails with
+ * its message.  Returns 1 when it failed so. */
 static int rx_garbage(struct proto_rx *rx, uint64_t now)
 {
-    if (rx->failed || rx->ever_good || !rx->first_byte ||
-        !(rx->st.echoes || !(rx->df.good + rx->df.bad)) ||
-        (rx->bytes_since_good < (uint64_t)rx->cfg.garbage_bytes &&
-         now - rx->first_byte < (uint64_t)rx->cfg.garbage_ms))
+    if (rx->failed || !proto_garbage(&rx->df, rx->ever_good, rx->st.echoes, rx->first_byte,
+                                     rx->bytes_since_good, now, rx->cfg.garbage_bytes,
+                                     rx->cfg.garbage_ms))
         return 0;
     rx->failed = 1;
     if (rx->st.echoes)

@@ -419,16 +419,14 @@ static void tx_handle(struct proto_tx *tx, const struct proto_msg *m, uint64_t n
     }
 }
 
-/* pure garbage: never a valid packet on this connection, and nothing that
- * looks like our protocol, within garbage_bytes or garbage_ms.  Returns 1
- * when the connection is found so. */
+/* Garbage from the host's side (proto_garbage): the connection's state
+ * becomes PROTO_TX_GARBAGE with its message.  Returns 1 when it is so. */
 static int tx_garbage(struct proto_tx *tx, uint64_t now)
 {
     if (tx->st == PROTO_TX_GARBAGE)
         return 1;
-    if (tx->ever_good || !tx->first_byte || !(tx->st_.echoes || !(tx->df.good + tx->df.bad)) ||
-        (tx->bytes_since_good < (uint64_t)tx->cfg.garbage_bytes &&
-         now - tx->first_byte < (uint64_t)tx->cfg.garbage_ms))
+    if (!proto_garbage(&tx->df, tx->ever_good, tx->st_.echoes, tx->first_byte,
+                       tx->bytes_since_good, now, tx->cfg.garbage_bytes, tx->cfg.garbage_ms))
         return 0;
     tx->st = PROTO_TX_GARBAGE;
     snprintf(tx->err, sizeof tx->err,
