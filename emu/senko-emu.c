@@ -578,6 +578,7 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
     fprintf(f, "  \"pixels_lit\": %u,\n", emu_measure(m, HW_MK_PIXELS_LIT));
     fprintf(f, "  \"pixels_penumbra\": %u,\n", emu_measure(m, HW_MK_PIXELS_PENUMBRA));
     fprintf(f, "  \"pixels_umbra\": %u,\n", emu_measure(m, HW_MK_PIXELS_UMBRA));
+    fprintf(f, "  \"lamp_evals\": %u,\n", emu_measure(m, HW_MK_LAMP_EVALS));
     fprintf(f, "  \"view\": \"%s\",\n", o->falsecolor ? "falsecolor" : "normal");
     if (o->grid && emu_measured(m, HW_MK_GRID_POINTS)) {
         double em = emu_lux(m, HW_MK_GRID_EM_LO), lo = emu_lux(m, HW_MK_GRID_EMIN_LO),

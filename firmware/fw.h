@@ -20,6 +20,7 @@ struct fw {
     core_ix shadow;       /* shadow state (shadow.h), lifetimes LAMP/FRAME */
     /* pixel counters for --stats */
     uint32_t pixels_lit, pixels_penumbra, pixels_umbra;
+    uint32_t lamp_evals;  /* pass 2's lamp-kernel evaluations (HW_MK_LAMP_EVALS) */
 };
 
 #endif

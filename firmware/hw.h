@@ -183,6 +183,9 @@ enum hw_measure {
     HW_MK_CORE_NEED = 21,      /* core exhausted: words the failed request
                                   needed (its header included) ... */
     HW_MK_CORE_FREE = 22,      /* ... and the words that were free */
+    HW_MK_LAMP_EVALS = 23,     /* pass 2: points at which a lamp's
+                                  illuminance was evaluated (one per point
+                                  and lamp) */
     HW_MK_COUNT = 32
 };
 

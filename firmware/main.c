@@ -65,6 +65,7 @@ void fw_main(void)
         io_measure(HW_MK_PIXELS_LIT, fw.pixels_lit);
         io_measure(HW_MK_PIXELS_PENUMBRA, fw.pixels_penumbra);
         io_measure(HW_MK_PIXELS_UMBRA, fw.pixels_umbra);
+        io_measure(HW_MK_LAMP_EVALS, fw.lamp_evals);
     }
     core_report(&fw.core);
     if (core_check(&fw.core) != 0) {

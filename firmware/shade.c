@@ -4,8 +4,10 @@
  * Owns: the frame's set-up (shade_frame), the row (shade_row), the
  * certified span (shade_certified: pixels shd_lit_sections proves lit by
  * every lamp's whole range, taken without their points), the exact pixel
- * (shade_exact), the interpolation of runs of smooth pixels (shade_flush)
- * and the levels (shade_level, shade_thresholds).
+ * (shade_exact), the interpolation of runs of smooth pixels (shade_flush:
+ * knots every 16 pixels that test one another for smoothness, a midpoint
+ * check where they do not pass) and the levels (shade_level,
+ * shade_thresholds).
  * Invariants:
  *  - pixel (i, j)'s point on face f is a pure function of (f, i, j)
  *    (shade_point): pixels may be evaluated in any order;
@@ -331,6 +333,7 @@ static fx_lux shade_lamp_lux(const struct shade_ctx *cx, unsigned l, const struc
 {
     const struct lum_lamp *lp = &cx->ll[l];
     struct lum_point pt;
+    cx->fw->lamp_evals++;
     lum_point_init_fine(&pt, lp, pf, &sf->n, &sf->v0);
     fx_lux el = 0;
     for (int q = 0; q < np && q < SHD_MAX_PARTS; q++) {
@@ -405,6 +408,7 @@ static void shade_put(const struct shade_ctx *cx, const struct shade_face *sf, i
 #define SHADE_NF 16      /* fraction bits of the Newton coefficients */
 #define SHADE_NK 4       /* knots per interpolant: a cubic */
 
+#ifndef FW_SMALL
 /* floor(2^64 / d) + 1 for d = 2..63 */
 static const uint64_t shade_recip[64] = {
     0, 0, 9223372036854775809ULL,
@@ -444,48 +448,7 @@ static inline int64_t shade_div(int64_t v, int d, uint64_t r)
     uint64_t q = fx_umul_shr(a, r, 64);
     return v < 0 ? -(int64_t)q : (int64_t)q;
 }
-
-/* Newton form, per channel, through nk <= SHADE_NK knots at a[] (pixel
- * indices) with values y[][ch] (Q40.24): c[ch][0] = y[0][ch], c[ch][k>0]
- * the divided differences of y - y[0] in units of 2^-SHADE_NF (the
- * denominators, shared by the channels, taken once).  Returns 0 when a
- * value or coefficient is out of the range where evaluation provably
- * cannot overflow. */
-static int shade_newton(const int *a, const fx_lux (*y)[3], int nk, int64_t (*c)[SHADE_NK])
-{
-    int den[SHADE_NK * SHADE_NK];
-    uint64_t rec[SHADE_NK * SHADE_NK];
-    for (int lev = 1; lev < nk; lev++)
-        for (int k = lev; k < nk; k++) {
-            int d = a[k] - a[k - lev];
-            den[lev * SHADE_NK + k] = d;
-            rec[lev * SHADE_NK + k] = d >= 2 && d <= 63 ? shade_recip[d] : 0;
-        }
-#ifndef FW_SMALL /* -Os ignores it, with a warning */
-#pragma GCC unroll 3
 #endif
-    for (int ch = 0; ch < 3; ch++) {
-        c[ch][0] = y[0][ch];
-        int64_t v[SHADE_NK];
-        v[0] = 0;
-        for (int k = 1; k < nk; k++) {
-            int64_t dy = y[k][ch] - y[0][ch];
-            if (dy >= ((int64_t)1 << 36) || dy <= -((int64_t)1 << 36))
-                return 0;
-            v[k] = dy * ((int64_t)1 << SHADE_NF); /* < 2^52 */
-        }
-        for (int lev = 1; lev < nk; lev++)
-            for (int k = nk - 1; k >= lev; k--)
-                v[k] = shade_div(v[k] - v[k - 1], den[lev * SHADE_NK + k],
-                                 rec[lev * SHADE_NK + k]); /* < 2^54 */
-        for (int k = 1; k < nk; k++) {
-            if (v[k] >= ((int64_t)1 << 44) || v[k] <= -((int64_t)1 << 44))
-                return 0;
-            c[ch][k] = v[k];
-        }
-    }
-    return 1;
-}
 
 /* The interpolant at pixel x before its scaling: sum_k c[k] prod_{q<k} (x -
  * a[q]), an integer polynomial in x.  Within the knots' span plus 4 pixels
@@ -649,6 +612,76 @@ static void shade_fill(const struct shade_ctx *cx, const struct shade_face *sf, 
     }
 }
 
+/* Knot j's diagonal of divided differences from knot j - 1's: dg[l]
+ * becomes f[x_{j-l} .. x_j] (l = 1 .. min(j, 4), units of 2^-SHADE_NF,
+ * each quotient truncated as C's /).  0 when knots j - 1 and j differ by
+ * 2^36 or more in a channel: below that every level is < 2^52 (level 1:
+ * dy 2^16 / d; level l > 1: a difference of two values < 2^52 over a span
+ * of d >= l >= 2 pixels). */
+static int shade_diag(const int *kx, const fx_lux (*ky)[3], int j, int64_t (*dg)[3])
+{
+    int top = j < SHADE_NK ? j : SHADE_NK;
+    int64_t v[3];
+    for (int ch = 0; ch < 3; ch++) {
+        v[ch] = j ? ky[j][ch] - ky[j - 1][ch] : 0;
+        if (v[ch] >= ((int64_t)1 << 36) || v[ch] <= -((int64_t)1 << 36))
+            return 0;
+        v[ch] *= (int64_t)1 << SHADE_NF; /* level 1's difference: dy 2^NF */
+    }
+    for (int l = 1; l <= top; l++) {
+        int d = kx[j] - kx[j - l];
+#ifndef FW_SMALL
+        uint64_t r = d >= 2 && d <= 63 ? shade_recip[d] : 0;
+#endif
+        for (int ch = 0; ch < 3; ch++) {
+            int64_t num = l == 1 ? v[ch] : v[ch] - dg[l - 1][ch];
+            if (l > 1)
+                dg[l - 1][ch] = v[ch];
+#ifdef FW_SMALL /* the same quotient, by the library's divide: no table in core */
+            v[ch] = num / d;
+#else
+            v[ch] = shade_div(num, d, r);
+#endif
+        }
+    }
+    for (int ch = 0; ch < 3; ch++)
+        dg[top][ch] = v[ch];
+    return 1;
+}
+
+/* The Newton form of the cubic (or lower: nk <= SHADE_NK points) through
+ * points x[0 .. nk - 1] with values y, from the last point down, given the
+ * last point's diagonal (shade_diag; dl[l - 1] = its level l): nodes a[q]
+ * = x[nk - 1 - q], c[ch][0] = y[nk - 1][ch], c[ch][l] = f[x[nk - 1 - l] ..
+ * x[nk - 1]] (the nodes in any order give the one polynomial).  0 when a
+ * coefficient reaches 2^44 in magnitude (shade_newton_raw's bound). */
+static int shade_coef(const int *x, const fx_lux (*y)[3], int nk, const int64_t (*dl)[3], int *a,
+                      int64_t (*c)[SHADE_NK])
+{
+    for (int q = 0; q < nk; q++)
+        a[q] = x[nk - 1 - q];
+    for (int ch = 0; ch < 3; ch++) {
+        c[ch][0] = y[nk - 1][ch];
+        for (int l = 1; l < nk; l++) {
+            c[ch][l] = dl[l - 1][ch];
+            if (c[ch][l] >= ((int64_t)1 << 44) || c[ch][l] <= -((int64_t)1 << 44))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/* The same from the points alone: 0 also when two neighbouring values
+ * differ by 2^36 or more (shade_diag). */
+static int shade_cubic(const int *x, const fx_lux (*y)[3], int nk, int *a, int64_t (*c)[SHADE_NK])
+{
+    int64_t dg[SHADE_NK + 1][3];
+    for (int j = 0; j < nk; j++)
+        if (!shade_diag(x, y, j, dg))
+            return 0;
+    return shade_coef(x, y, nk, (const int64_t (*)[3])(dg + 1), a, c);
+}
+
 /* The points of a run evaluated exactly so far, near the current interval,
  * in increasing pixel order */
 #define SHADE_KNOWN 12
@@ -674,10 +707,14 @@ static void shade_known_add(struct shade_known *kn, int x, const fx_lux *y)
 
 /* Interval (x0, x1) of a run, x0 and x1 known: verify the cubic through the
  * four known points around it at the midpoint; interpolate, or halve the
- * interval and try again, or (at SHADE_MINI pixels) evaluate every pixel. */
+ * interval and try again, or (at SHADE_MINI pixels) evaluate every pixel.
+ * a, c and tol are the caller's room for the cubic and its margin; given
+ * 1: a and c hold the cubic through the four known points already, 2: and
+ * tol its margin, to be used unchecked (shade_flush). */
 #define SHADE_MINI 4
 static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
-                       struct shade_known *kn, int x0, int x1)
+                       struct shade_known *kn, int x0, int x1, int given, int *a,
+                       int64_t (*c)[SHADE_NK], int64_t *tol)
 {
     int todo[2 * 8], nt = 0; /* intervals left, depth-first */
     todo[nt++] = x0;
@@ -686,31 +723,36 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
         int b1 = todo[--nt], a1 = todo[--nt];
         if (b1 - a1 < 2)
             continue;
-        int xm = (a1 + b1) / 2;
+        int xm = (a1 + b1) / 2, nk = SHADE_NK, ok = 1;
         fx_lux em[3], im[3];
-        int64_t tol[3];
-        shade_lit_lux(cx, sf, xm, em);
-        shade_tol(cx, em, tol);
-        /* the (up to) four known points around the interval, a1 second */
-        int ia = 0;
-        while (kn->x[ia] != a1)
-            ia++;
-        int nk = kn->n < SHADE_NK ? kn->n : SHADE_NK;
-        int b = ia - 1;
-        if (b > kn->n - nk)
-            b = kn->n - nk;
-        if (b < 0)
-            b = 0;
-        int64_t c[3][SHADE_NK];
-        int ok = shade_newton(&kn->x[b], kn->y + b, nk, c);
-        if (ok) {
-            for (int ch = 0; ch < 3; ch++)
-                im[ch] = shade_newton_at(&kn->x[b], c[ch], nk, xm);
-            ok = shade_close(im, em, tol);
+        if (given == 2) {
+            xm = a1; /* no midpoint */
+            given = 0;
+        } else {
+            shade_lit_lux(cx, sf, xm, em);
+            shade_tol(cx, em, tol);
+            /* the (up to) four known points around the interval, a1 second */
+            int ia = 0;
+            while (kn->x[ia] != a1)
+                ia++;
+            nk = kn->n < SHADE_NK ? kn->n : SHADE_NK;
+            int b = ia - 1;
+            if (b > kn->n - nk)
+                b = kn->n - nk;
+            if (b < 0)
+                b = 0;
+            ok = given || shade_cubic(&kn->x[b], kn->y + b, nk, a, c);
+            given = 0;
+            if (ok) {
+                for (int ch = 0; ch < 3; ch++)
+                    im[ch] = shade_newton_at(a, c[ch], nk, xm);
+                ok = shade_close(im, em, tol);
+            }
         }
         if (ok) {
-            shade_fill(cx, sf, a1, b1, xm, &kn->x[b], c, nk, tol);
-            shade_put(cx, sf, xm, em); /* after its neighbours: their levels hint */
+            shade_fill(cx, sf, a1, b1, xm, a, c, nk, tol);
+            if (xm != a1)
+                shade_put(cx, sf, xm, em); /* after its neighbours: their levels hint */
         } else if (b1 - a1 > SHADE_MINI && kn->n < SHADE_KNOWN && nt + 4 <= 16) {
             shade_put(cx, sf, xm, em);
             shade_known_add(kn, xm, em);
@@ -733,9 +775,60 @@ static void shade_span(const struct shade_ctx *cx, const struct shade_face *sf,
 
 /* Shade the pending run [r0, r0 + n) of fully lit pixels of face sf. */
 #define SHADE_S 16       /* knot stride, pixels */
-#define SHADE_MINK 3     /* fewest intervals of a run (4 knots: a cubic) */
-#define SHADE_RUN 128    /* longest run flushed at once */
+#define SHADE_MINK 4     /* fewest intervals of a run (5 knots: one spare for the test) */
+#define SHADE_RUN 256    /* longest run flushed at once */
 #define SHADE_MAXK (SHADE_RUN / SHADE_S + 2)
+#define SHADE_LOO_K 4    /* the knots' smoothness bound, in tol */
+
+/* Knot k's smoothness: its value within SHADE_LOO_K tol of the cubic
+ * through the four other knots of window w (knots w .. w + 4), in every
+ * channel.  d4: the window's divided difference f[x_w .. x_{w+4}] in units
+ * of 2^-SHADE_NF; the residual is d4 prod_{q != k} (x_k - x_q). */
+static int shade_smooth(const struct shade_ctx *cx, const int *kx, const fx_lux *y, int k, int w,
+                        const int64_t *d4)
+{
+    int64_t pr = 1, tl[3];
+    for (int q = w; q <= w + SHADE_NK; q++)
+        if (q != k)
+            pr *= kx[k] - kx[q]; /* |pr| <= 64 48 32 16 < 2^21 */
+    shade_tol(cx, y, tl);
+    for (int ch = 0; ch < 3; ch++) {
+        if (d4[ch] >= ((int64_t)1 << 40) || d4[ch] <= -((int64_t)1 << 40))
+            return 0;
+        int64_t res = fx_sar64(d4[ch] * pr, SHADE_NF); /* |d4 pr| < 2^61 */
+        if (res > SHADE_LOO_K * tl[ch] || res < -SHADE_LOO_K * tl[ch])
+            return 0;
+    }
+    return 1;
+}
+
+/* The run's smooth knots, bit k for knot k (shade_smooth in window k - 2
+ * clamped to the run, which is complete when knot w + 4 is), for m >= 4;
+ * bit 31: every knot's diagonal exists (shade_diag), else the result is 0.
+ * kd (not 0): each knot's diagonal kept, levels 1 .. 3 (kd[j][l - 1]).
+ * Not inlined: its room is off the stack before the run's pixels are
+ * shaded. */
+#define SHADE_DIAGS ((uint32_t)1 << 31)
+static __attribute__((noinline)) uint32_t shade_smooth_run(const struct shade_ctx *cx,
+                                                           const int *kx, const fx_lux (*ky)[3],
+                                                           int m, int64_t (*kd)[SHADE_NK - 1][3])
+{
+    uint32_t sm = SHADE_DIAGS;
+    int64_t dg[SHADE_NK + 1][3];
+    for (int j = 0; j <= m; j++) {
+        if (!shade_diag(kx, ky, j, dg))
+            return 0;
+        for (int l = 1; kd && l < SHADE_NK; l++)
+            for (int ch = 0; ch < 3; ch++)
+                kd[j][l - 1][ch] = dg[l][ch];
+        int w = j - SHADE_NK;
+        for (int k = w == 0 ? 0 : w + 2; w >= 0 && k <= (w == m - SHADE_NK ? m : w + 2); k++)
+            if (shade_smooth(cx, kx, ky[k], k, w, dg[SHADE_NK]))
+                sm |= (uint32_t)1 << k;
+    }
+    return sm;
+}
+
 static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf, int r0, int n)
 {
     if (n <= 0)
@@ -753,7 +846,15 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
      * are its hint (shade_put) */
     shade_put(cx, sf, kx[0], ky[0]);
     int nk = m + 1 < SHADE_NK ? m + 1 : SHADE_NK;
+#ifdef FW_SMALL
+    int64_t (*kd)[SHADE_NK - 1][3] = 0; /* core is scarce: the cubics made anew */
+#else
+    int64_t kdb[SHADE_MAXK][SHADE_NK - 1][3], (*kd)[SHADE_NK - 1][3] = kdb;
+#endif
+    uint32_t sm = m >= SHADE_NK ? shade_smooth_run(cx, kx, ky, m, kd) : 0;
     struct shade_known kn;
+    int a[SHADE_NK];
+    int64_t c[3][SHADE_NK], tl[3], t1[3];
     for (int k = 0; k < m; k++) {
         if (kx[k + 1] - kx[k] < 2) {
             shade_put(cx, sf, kx[k + 1], ky[k + 1]);
@@ -764,10 +865,24 @@ static void shade_flush(const struct shade_ctx *cx, const struct shade_face *sf,
             b = m + 1 - nk;
         if (b < 0)
             b = 0;
+        /* the four knots of the interval's cubic all smooth: the cubic,
+         * unchecked by shade_span's midpoint, within the smaller tol of the
+         * interval's ends */
+        int given = 0;
+        if (kd && (sm & SHADE_DIAGS))
+            given = shade_coef(&kx[b], ky + b, SHADE_NK, (const int64_t (*)[3])kd[b + 3], a, c);
+        int use = (sm >> b & 15) == 15 && (given || shade_cubic(&kx[b], ky + b, SHADE_NK, a, c));
         kn.n = 0;
-        for (int q = 0; q < nk; q++)
-            shade_known_add(&kn, kx[b + q], ky[b + q]);
-        shade_span(cx, sf, &kn, kx[k], kx[k + 1]);
+        if (use) {
+            shade_tol(cx, ky[k], tl);
+            shade_tol(cx, ky[k + 1], t1);
+            for (int ch = 0; ch < 3; ch++)
+                tl[ch] = tl[ch] < t1[ch] ? tl[ch] : t1[ch];
+        } else {
+            for (int q = 0; q < nk; q++)
+                shade_known_add(&kn, kx[b + q], ky[b + q]);
+        }
+        shade_span(cx, sf, &kn, kx[k], kx[k + 1], use ? 2 : given, a, c, tl);
         shade_put(cx, sf, kx[k + 1], ky[k + 1]);
     }
 }
