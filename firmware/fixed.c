@@ -20,6 +20,37 @@ static int fx_clz64(uint64_t v) /* v != 0 */
     return __builtin_clzll(v);
 }
 
+/* (nh:nl) / v for nh < v (the quotient < 2^64), remainder in *rem: two
+ * 32-bit digits, each estimated from the top 32 bits of the normalised
+ * divisor and corrected at most twice (Knuth D; Hacker's Delight divlu) --
+ * two native divisions, where a shift loop takes one per 1-63 bits. */
+uint64_t fx_udiv128_64(uint64_t nh, uint64_t nl, uint64_t v, uint64_t *rem)
+{
+    int sh = fx_clz64(v);
+    v <<= sh;
+    uint64_t vn1 = v >> 32, vn0 = v & 0xffffffffu;
+    uint64_t un32 = sh ? nh << sh | nl >> (64 - sh) : nh;
+    uint64_t un10 = nl << sh, un1 = un10 >> 32, un0 = un10 & 0xffffffffu;
+    uint64_t q1 = un32 / vn1, rhat = un32 - q1 * vn1;
+    while (q1 >> 32 || q1 * vn0 > (rhat << 32 | un1)) {
+        q1--;
+        rhat += vn1;
+        if (rhat >> 32)
+            break;
+    }
+    uint64_t un21 = (un32 << 32) + un1 - q1 * v;
+    uint64_t q0 = un21 / vn1;
+    rhat = un21 - q0 * vn1;
+    while (q0 >> 32 || q0 * vn0 > (rhat << 32 | un0)) {
+        q0--;
+        rhat += vn1;
+        if (rhat >> 32)
+            break;
+    }
+    *rem = ((un21 << 32) + un0 - q0 * v) >> sh;
+    return q1 << 32 | q0;
+}
+
 int64_t fx_div_shl(int64_t a, int64_t b, int s)
 {
     if (b == 0)
@@ -35,32 +66,13 @@ int64_t fx_div_shl(int64_t a, int64_t b, int s)
     } else {
         if (nh >= ub) /* the quotient is 2^64 or more */
             return neg ? -INT64_MAX : INT64_MAX;
-        /* (nh:nl) / ub, nh < ub, quotient < 2^64: two 32-bit digits, each
-         * estimated from the top 32 bits of the normalised divisor and
-         * corrected at most twice (Knuth D; Hacker's Delight divlu) -- two
-         * native divisions, where a shift loop takes one per 1-63 bits */
-        int sh = fx_clz64(ub);
-        uint64_t v = ub << sh, vn1 = v >> 32, vn0 = v & 0xffffffffu;
-        uint64_t un32 = sh ? nh << sh | nl >> (64 - sh) : nh;
-        uint64_t un10 = nl << sh, un1 = un10 >> 32, un0 = un10 & 0xffffffffu;
-        uint64_t q1 = un32 / vn1, rhat = un32 - q1 * vn1;
-        while (q1 >> 32 || q1 * vn0 > (rhat << 32 | un1)) {
-            q1--;
-            rhat += vn1;
-            if (rhat >> 32)
-                break;
-        }
-        uint64_t un21 = (un32 << 32) + un1 - q1 * v;
-        uint64_t q0 = un21 / vn1;
-        rhat = un21 - q0 * vn1;
-        while (q0 >> 32 || q0 * vn0 > (rhat << 32 | un0)) {
-            q0--;
-            rhat += vn1;
-            if (rhat >> 32)
-                break;
-        }
-        q = q1 << 32 | q0;
-        r = ((un21 << 32) + un0 - q0 * v) >> sh;
+#if defined(__x86_64__) && !defined(FX_NO_INT128)
+        /* the host's one instruction for it: the same quotient and
+         * remainder (tests/test_fixed.c holds both to __int128) */
+        __asm__("divq %4" : "=a"(q), "=d"(r) : "a"(nl), "d"(nh), "rm"(ub) : "cc");
+#else
+        q = fx_udiv128_64(nh, nl, ub, &r);
+#endif
     }
     if (q > (uint64_t)INT64_MAX)
         return neg ? -INT64_MAX : INT64_MAX;

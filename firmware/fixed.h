@@ -136,6 +136,11 @@ static inline int32_t fx_sat32(int64_t v)
  * Requires 0 <= s <= 62.  Exact to 0.5 unit when it does not saturate. */
 int64_t fx_div_shl(int64_t a, int64_t b, int s);
 
+/* (nh:nl) / v and its remainder, for nh < v (so the quotient fits): the
+ * portable two-digit division fx_div_shl uses where the CPU has no 128/64
+ * divide instruction (the 68020); exact. */
+uint64_t fx_udiv128_64(uint64_t nh, uint64_t nl, uint64_t v, uint64_t *rem);
+
 /* floor(sqrt(v)) for v >= 0 (0 for v < 0).  Exact. */
 uint32_t fx_isqrt64(uint64_t v);
 

@@ -63,6 +63,29 @@ static void test_fixed_div_shl_exact(void **st)
     assert_int_equal(fx_recip(3, 30), 357913941);
 }
 
+/* the portable 128/64 division (the 68020's; the host's fx_div_shl uses
+ * its divq) against __int128, every divisor length, quotients near 2^64 */
+static void test_fixed_udiv128_64_exact(void **st)
+{
+    (void)st;
+    for (int i = 0; i < 300000; i++) {
+        uint64_t v = rnd() >> (rnd() % 64);
+        if (v == 0)
+            v = 1;
+        uint64_t nh = v > 1 ? rnd() % v : 0, nl = rnd();
+        if (i % 7 == 0)
+            nh = v - 1; /* the largest quotients */
+        unsigned __int128 n = (unsigned __int128)nh << 64 | nl;
+        uint64_t r, q = fx_udiv128_64(nh, nl, v, &r);
+        assert_true(q == (uint64_t)(n / v));
+        assert_true(r == (uint64_t)(n % v));
+    }
+    uint64_t r;
+    assert_true(fx_udiv128_64(0, 7, 2, &r) == 3 && r == 1);
+    assert_true(fx_udiv128_64(UINT64_MAX - 1, UINT64_MAX, UINT64_MAX, &r) == UINT64_MAX &&
+                r == UINT64_MAX - 1);
+}
+
 static void test_fixed_isqrt_exact(void **st)
 {
     (void)st;
@@ -464,6 +487,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fixed_div_shl_exact),
+        cmocka_unit_test(test_fixed_udiv128_64_exact),
         cmocka_unit_test(test_fixed_div_shl_edges),
         cmocka_unit_test(test_fixed_isqrt_exact),
         cmocka_unit_test(test_fixed_recip_ratio_bound),
