@@ -83,7 +83,7 @@ static void img_png_warning(png_structp png, png_const_charp msg)
  * filter and zlib's stored blocks (level 0) unless SENKO_PNG_LEVEL (1-9)
  * asks for compression, then with memLevel 7.  Measured on 512x512 frames
  * in a fresh senko-emu process, where a run writes one picture: stored,
- * 2.7 ms for fig7d's frame (788 KB, the pixels and 4 bytes a row); level
+ * 2.7 ms for fig7d's frame (791 KB, the pixels and 4 bytes a row); level
  * 2, 4.4 ms (72 KB; 2.5 ms when the same process encodes again and again,
  * its caches warm); libpng's default (every filter tried on every row,
  * level 6) 20 ms (51 KB).  A row filter (SUB, UP, Paeth) costs more time
