@@ -24,7 +24,8 @@ static int fx_clz64(uint64_t v) /* v != 0 */
  * 32-bit digits, each estimated from the top 32 bits of the normalised
  * divisor and corrected at most twice (Knuth D; Hacker's Delight divlu) --
  * two native divisions, where a shift loop takes one per 1-63 bits. */
-uint64_t fx_udiv128_64(uint64_t nh, uint64_t nl, uint64_t v, uint64_t *rem)
+static inline __attribute__((always_inline)) uint64_t fx_udiv2(uint64_t nh, uint64_t nl, uint64_t v,
+                                                          uint64_t *rem)
 {
     int sh = fx_clz64(v);
     v <<= sh;
@@ -51,6 +52,12 @@ uint64_t fx_udiv128_64(uint64_t nh, uint64_t nl, uint64_t v, uint64_t *rem)
     return q1 << 32 | q0;
 }
 
+/* fx_udiv2 for the tests (gc'd from the 68020 image: fx_div_shl inlines it) */
+uint64_t fx_udiv128_64(uint64_t nh, uint64_t nl, uint64_t v, uint64_t *rem)
+{
+    return fx_udiv2(nh, nl, v, rem);
+}
+
 int64_t fx_div_shl(int64_t a, int64_t b, int s)
 {
     if (b == 0)
@@ -71,7 +78,7 @@ int64_t fx_div_shl(int64_t a, int64_t b, int s)
          * remainder (tests/test_fixed.c holds both to __int128) */
         __asm__("divq %4" : "=a"(q), "=d"(r) : "a"(nl), "d"(nh), "rm"(ub) : "cc");
 #else
-        q = fx_udiv128_64(nh, nl, ub, &r);
+        q = fx_udiv2(nh, nl, ub, &r);
 #endif
     }
     if (q > (uint64_t)INT64_MAX)

@@ -818,9 +818,13 @@ static __attribute__((noinline)) uint32_t shade_smooth_run(const struct shade_ct
     for (int j = 0; j <= m; j++) {
         if (!shade_diag(kx, ky, j, dg))
             return 0;
+#ifdef FW_SMALL
+        (void)kd; /* the 68020 passes none */
+#else
         for (int l = 1; kd && l < SHADE_NK; l++)
             for (int ch = 0; ch < 3; ch++)
                 kd[j][l - 1][ch] = dg[l][ch];
+#endif
         int w = j - SHADE_NK;
         for (int k = w == 0 ? 0 : w + 2; w >= 0 && k <= (w == m - SHADE_NK ? m : w + 2); k++)
             if (shade_smooth(cx, kx, ky[k], k, w, dg[SHADE_NK]))
