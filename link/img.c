@@ -109,17 +109,16 @@ static int img_png_body(png_structp png, png_infop info, int w, int h, const uin
     int y;
     if (setjmp(png_jmpbuf(png)))
         return -1;
+    int level = img_png_level();
     png_set_filter(png, PNG_FILTER_TYPE_BASE, IMG_PNG_FILTER);
-    png_set_compression_level(png, img_png_level());
-    png_set_compression_mem_level(png, IMG_PNG_MEMLEVEL);
-    if (img_png_level() == 0) {
-        /* stored blocks find no matches: zlib's smallest window and
-         * memory level keep its state to a few KB instead of ~130 KB
-         * touched page by page (35 page faults fewer a run, 0.98x of the
-         * whole fig7d run; the blocks get smaller, the file 0.3% larger) */
+    png_set_compression_level(png, level);
+    /* stored blocks (level 0) find no matches: zlib's smallest window and
+     * memory level keep its state to a few KB instead of ~130 KB touched
+     * page by page (35 page faults fewer a run, 0.98x of the whole fig7d
+     * run; the blocks get smaller, the file 0.3% larger) */
+    png_set_compression_mem_level(png, level == 0 ? 1 : IMG_PNG_MEMLEVEL);
+    if (level == 0)
         png_set_compression_window_bits(png, IMG_PNG_STORED_WBITS);
-        png_set_compression_mem_level(png, 1);
-    }
     png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
