@@ -25,15 +25,10 @@ if [ ! -x "$EMU" ]; then
     exit 1
 fi
 S=$T/scenes
-mkdir -p "$S"
-cp scenes/*.scn "$S/"
-python3 tools/mkscenes.py hard "$S" >/dev/null &&
-for r in 1 2 3 4; do python3 tools/mkscenes.py random "$r" "$S/random$r.scn" >/dev/null || exit 1; done &&
-python3 tools/mkscenes.py grid 64 "$S/grid64.scn" >/dev/null &&
-python3 tools/mkscenes.py grid 256 "$S/grid256.scn" >/dev/null &&
+GATE_QUICK=0 sh tools/gate.sh scenes "$S" &&
 python3 tools/mkscenes.py dense 64 "$S/dense64.scn" >/dev/null &&
 python3 tools/mkscenes.py dense 256 "$S/dense256.scn" >/dev/null ||
-    bad "tools/mkscenes.py failed"
+    bad "the gate's scenes or grid-dense could not be written"
 for scn in "$S"/*.scn; do
     n=$(basename "$scn" .scn)
     for sh in exact paper; do

@@ -4,6 +4,7 @@
 #
 #   sh tools/gate.sh render BUILD DIR [EMU-OPTIONS...]   render the set into DIR
 #   sh tools/gate.sh compare DIR1 DIR2                  byte-compare two sets
+#   sh tools/gate.sh scenes DIR                         write the set's scenes into DIR
 #
 # The set: the shipped scenes, `mkscenes.py hard`, random scenes 1-4, grids
 # of 64 and 256 boxes; each in both shadings, span and --per-pixel (76
@@ -14,7 +15,22 @@
 # differing frame and "gate: N identical, M differ"; exit 1 when any differ.
 set -u
 cmd=${1:-}
+# gate_scenes DIR: the set's scene files (GATE_QUICK: the shipped ones)
+gate_scenes() {
+    mkdir -p "$1" || return 1
+    cp scenes/*.scn "$1/" || return 1
+    if [ "${GATE_QUICK:-0}" != 1 ]; then
+        python3 tools/mkscenes.py hard "$1" >/dev/null || return 1
+        for r in 1 2 3 4; do python3 tools/mkscenes.py random "$r" "$1/random$r.scn" >/dev/null || return 1; done
+        python3 tools/mkscenes.py grid 64 "$1/grid64.scn" >/dev/null || return 1
+        python3 tools/mkscenes.py grid 256 "$1/grid256.scn" >/dev/null || return 1
+    fi
+}
 case "$cmd" in
+scenes)
+    gate_scenes "$2"
+    exit $?
+    ;;
 render)
     B=$2; D=$3; shift 3
     [ -x "$B/senko-emu" ] || { echo "gate: $B/senko-emu is not built" >&2; exit 1; }
@@ -22,15 +38,8 @@ render)
     *" --cpu"*) ;;
     *) if "$B/senko-emu" --help 2>/dev/null | grep -q -- "--cpu"; then set -- --cpu host "$@"; fi ;;
     esac
-    mkdir -p "$D/scenes"
     S=$D/scenes
-    cp scenes/*.scn "$S/"
-    if [ "${GATE_QUICK:-0}" != 1 ]; then
-        python3 tools/mkscenes.py hard "$S" >/dev/null
-        for r in 1 2 3 4; do python3 tools/mkscenes.py random "$r" "$S/random$r.scn" >/dev/null; done
-        python3 tools/mkscenes.py grid 64 "$S/grid64.scn" >/dev/null
-        python3 tools/mkscenes.py grid 256 "$S/grid256.scn" >/dev/null
-    fi
+    gate_scenes "$S" || { echo "gate: cannot write the scenes into $S" >&2; exit 1; }
     fail=0
     for f in "$S"/*.scn; do
         n=$(basename "$f" .scn)
