@@ -99,7 +99,7 @@ TESTS := $(patsubst tests/%.c,$(BUILD)/san/%,$(TEST_SRC))
 # board layer (firmware/m68k/: reset vectors, hw.h on the memory-mapped
 # devices, memcpy/memset).  FW68_OPT: -Os, the code is memory here.
 M68K_CC ?= m68k-linux-gnu-gcc
-FW68_OPT ?= -Os
+FW68_OPT ?= -Os -fno-caller-saves
 M68K_CFLAGS := -m68020 $(FW68_OPT) -g -std=c11 $(WARN) -ffreestanding -fno-builtin -msoft-float \
 	-fno-pic -fno-delete-null-pointer-checks -ffunction-sections -fdata-sections \
 	-fno-tree-loop-distribute-patterns -fno-strict-aliasing -fno-common -DFW_SMALL $(INC_fw)

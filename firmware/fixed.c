@@ -8,6 +8,7 @@
  * products through fx_mul60.  Every public function states its bound in
  * fixed.h; tests/test_fixed.c checks each against libm.
  */
+#define FX_EMIT /* FX_OP's one definition each in the 68020 image (fixed.h) */
 #include "fixed.h"
 
 static uint64_t fx_abs64(int64_t v)

@@ -35,6 +35,22 @@
  * instructions, where a call would pass 64-bit values through memory. */
 #define FX_INLINE static inline __attribute__((always_inline))
 
+/* FX_OP: the 64- and 128-bit helpers that are more than a few instructions
+ * on a 32-bit CPU.  On the host they are inline (the speed); in the 68020
+ * image (FW_SMALL) each is one routine in fixed.c, called (code is core
+ * there: inlined at every use they cost ~4,000 words of the image).  gnu_inline
+ * extern inline gives the compiler the body for nothing but the prototype;
+ * fixed.c defines FX_EMIT and so emits the one external definition. */
+#if defined(FW_SMALL) && !defined(FX_EMIT)
+#define FX_BODY 0 /* the prototypes only: the call goes to fixed.c's */
+#elif defined(FW_SMALL)
+#define FX_BODY 1
+#define FX_OP __attribute__((noinline))
+#else
+#define FX_BODY 1
+#define FX_OP static inline __attribute__((always_inline))
+#endif
+
 #define FX_LEN_FRAC 16
 #define FX_LEN_ONE ((int32_t)1 << FX_LEN_FRAC)
 #define FX_UNIT_FRAC 30
@@ -68,7 +84,14 @@ static inline uint64_t fx_shl64(uint64_t v, int s) { return v << s; }
 static inline uint64_t fx_shr64(uint64_t v, int s) { return v >> s; }
 static inline int64_t fx_sar64(int64_t v, int s) { return v >> s; }
 #else
-FX_INLINE uint64_t fx_shl64(uint64_t v, int s)
+#ifdef FW_SMALL /* FX_OP's external definitions (fixed.c) */
+uint64_t fx_shl64(uint64_t v, int s);
+uint64_t fx_shr64(uint64_t v, int s);
+int64_t fx_sar64(int64_t v, int s);
+int64_t fx_shr_round(int64_t v, int s);
+#endif
+#if FX_BODY
+FX_OP uint64_t fx_shl64(uint64_t v, int s)
 {
     uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
     if (s >= 32) {
@@ -80,7 +103,9 @@ FX_INLINE uint64_t fx_shl64(uint64_t v, int s)
     }
     return (uint64_t)hi << 32 | lo;
 }
-FX_INLINE uint64_t fx_shr64(uint64_t v, int s)
+#endif
+#if FX_BODY
+FX_OP uint64_t fx_shr64(uint64_t v, int s)
 {
     uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
     if (s >= 32) {
@@ -92,7 +117,10 @@ FX_INLINE uint64_t fx_shr64(uint64_t v, int s)
     }
     return (uint64_t)hi << 32 | lo;
 }
-FX_INLINE int64_t fx_sar64(int64_t v, int s)
+#endif
+
+#if FX_BODY
+FX_OP int64_t fx_sar64(int64_t v, int s)
 {
     int32_t hi = (int32_t)(v >> 32);
     uint32_t lo = (uint32_t)v;
@@ -106,10 +134,12 @@ FX_INLINE int64_t fx_sar64(int64_t v, int s)
     return (int64_t)((uint64_t)(uint32_t)hi << 32 | lo);
 }
 #endif
+#endif
 
 /* Round-to-nearest arithmetic shift right of a signed 64-bit value by s
  * (0 <= s <= 62).  Exact to 0.5 unit of the result; ties away from zero.  */
-FX_INLINE int64_t fx_shr_round(int64_t v, int s)
+#if FX_BODY
+FX_OP int64_t fx_shr_round(int64_t v, int s)
 {
     if (s <= 0)
         return v;
@@ -117,6 +147,7 @@ FX_INLINE int64_t fx_shr_round(int64_t v, int s)
     return v >= 0 ? (int64_t)fx_shr64((uint64_t)v + half, s)
                   : -(int64_t)fx_shr64((uint64_t)0 - (uint64_t)v + half, s);
 }
+#endif
 
 /* a * b >> s, rounded to nearest.  The caller guarantees |a*b| < 2^63
  * (true for any two int32 operands).  Error <= 0.5 unit. */
@@ -208,6 +239,11 @@ static inline int fx_i128_lt(fx_i128 a, fx_i128 b) { return a < b; }
 #else
 typedef struct { uint64_t lo, hi; } fx_u128;
 typedef struct { uint64_t lo, hi; } fx_i128; /* hi: the two's complement top half */
+#ifdef FW_SMALL /* FX_OP's external definitions (fixed.c) */
+fx_u128 fx_umul128(uint64_t a, uint64_t b);
+fx_i128 fx_smul128(int64_t a, int64_t b);
+fx_u128 fx_u128_shl(fx_u128 v, int s);
+#endif
 static inline fx_u128 fx_u128_of(uint64_t v)
 {
     fx_u128 r = {v, 0};
@@ -230,7 +266,8 @@ static inline fx_i128 fx_i128_pow2(int s)
     return r;
 }
 /* four 32 x 32 -> 64-bit products (mulu.l on the 68020) */
-static inline fx_u128 fx_umul128(uint64_t a, uint64_t b)
+#if FX_BODY
+FX_OP fx_u128 fx_umul128(uint64_t a, uint64_t b)
 {
     uint64_t a0 = (uint32_t)a, a1 = a >> 32, b0 = (uint32_t)b, b1 = b >> 32;
     uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
@@ -240,9 +277,11 @@ static inline fx_u128 fx_umul128(uint64_t a, uint64_t b)
     r.hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
     return r;
 }
+#endif
 /* the unsigned product of the two's complement bit patterns, less
  * 2^64 b for a < 0 and 2^64 a for b < 0 (mod 2^128) */
-static inline fx_i128 fx_smul128(int64_t a, int64_t b)
+#if FX_BODY
+FX_OP fx_i128 fx_smul128(int64_t a, int64_t b)
 {
     fx_u128 u = fx_umul128((uint64_t)a, (uint64_t)b);
     fx_i128 r;
@@ -250,6 +289,7 @@ static inline fx_i128 fx_smul128(int64_t a, int64_t b)
     r.hi = u.hi - (a < 0 ? (uint64_t)b : 0) - (b < 0 ? (uint64_t)a : 0);
     return r;
 }
+#endif
 static inline fx_u128 fx_u128_add(fx_u128 a, fx_u128 b)
 {
     fx_u128 r;
@@ -257,6 +297,7 @@ static inline fx_u128 fx_u128_add(fx_u128 a, fx_u128 b)
     r.hi = a.hi + b.hi + (r.lo < a.lo);
     return r;
 }
+
 static inline fx_u128 fx_u128_sub(fx_u128 a, fx_u128 b)
 {
     fx_u128 r;
@@ -300,7 +341,8 @@ static inline fx_u128 fx_u128_shr(fx_u128 v, int s)
     }
     return r;
 }
-static inline fx_u128 fx_u128_shl(fx_u128 v, int s)
+#if FX_BODY
+FX_OP fx_u128 fx_u128_shl(fx_u128 v, int s)
 {
     fx_u128 r;
     if (s == 0)
@@ -314,6 +356,8 @@ static inline fx_u128 fx_u128_shl(fx_u128 v, int s)
     }
     return r;
 }
+#endif
+
 static inline fx_i128 fx_i128_sar(fx_i128 v, int s)
 {
     int64_t h = (int64_t)v.hi;

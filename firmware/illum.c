@@ -25,14 +25,42 @@ struct lum_fl {
 };
 
 /* FL_INLINE: always inline on the host (the lamp kernel's speed); in the
- * 68020 image (FW_SMALL) only the small, hot operations are (FL_INLINE_S),
- * the rest are one routine each: code is core there, and the 68k passes a
- * struct argument by copying it, so inlining the small ones saves both. */
+ * 68020 image (FW_SMALL) the compiler's choice.  FL_INLINE_S: always inline
+ * on both; in the 68020 image these are inlined only into their by-pointer
+ * routines below. */
 #define FL_INLINE_S static inline __attribute__((always_inline))
 #ifdef FW_SMALL
 #define FL_INLINE static
 #else
 #define FL_INLINE FL_INLINE_S
+#endif
+
+/* FL2(r, f, a, b): r = f(a, b), one lum_fl operation as a statement (FL1 for
+ * one operand; a, b and r lvalues, r may be a or b).  On the host the
+ * inline call by value; in the 68020 image a call of the operation's one
+ * routine f_p, by pointer: the 68k passes a 12-byte struct by copying it
+ * onto the stack and returns one through memory, so by value each call
+ * costs about 25 words more (measured: docs/benchmarks.md, "The 68020
+ * image's words").  FL_PTR2(f) / FL_PTR1(f) define f_p after f. */
+#ifdef FW_SMALL
+#define FL_PTR2(f)                                                                          \
+    static __attribute__((noinline)) void f##_p(struct lum_fl *r, const struct lum_fl *a,  \
+                                                const struct lum_fl *b)                     \
+    {                                                                                       \
+        *r = f(*a, *b);                                                                     \
+    }
+#define FL_PTR1(f)                                                                          \
+    static __attribute__((noinline)) void f##_p(struct lum_fl *r, const struct lum_fl *a)  \
+    {                                                                                       \
+        *r = f(*a);                                                                         \
+    }
+#define FL2(r, f, a, b) f##_p(&(r), &(a), &(b))
+#define FL1(r, f, a) f##_p(&(r), &(a))
+#else
+#define FL_PTR2(f)
+#define FL_PTR1(f)
+#define FL2(r, f, a, b) ((r) = f((a), (b)))
+#define FL1(r, f, a) ((r) = f(a))
 #endif
 
 /* Any int64 m (also INT64_MIN): the top bit goes to 61, rounding to nearest
@@ -79,6 +107,7 @@ FL_INLINE_S struct lum_fl fl_mul(struct lum_fl a, struct lum_fl b)
     r.e = q == 0 ? 0 : a.e + b.e + 62 - sh;
     return r;
 }
+FL_PTR2(fl_mul)
 
 /* fl_mul whose zero result keeps an arbitrary exponent: for lum_exact,
  * where every consumer of a possibly zero product (fl_add, fl_add_0p,
@@ -93,6 +122,7 @@ FL_INLINE_S struct lum_fl fl_mul_z(struct lum_fl a, struct lum_fl b)
     r.e = a.e + b.e + 62 - sh;
     return r;
 }
+FL_PTR2(fl_mul_z)
 
 /* fl_mul for a, b > 0 (both normalised): the same floored product, which is
  * then positive, so no sign or zero handling is needed. */
@@ -105,6 +135,7 @@ FL_INLINE_S struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
     r.e = a.e + b.e + 62 - sh;
     return r;
 }
+FL_PTR2(fl_mul_pp)
 
 /* fl_add for a, b > 0 (both normalised): fl_make(a.m + (b.m >> d), a.e) with
  * a the operand of larger exponent.  The sum lies in [2^61, 2^63), so
@@ -129,12 +160,14 @@ FL_INLINE_S struct lum_fl fl_add_pp(struct lum_fl a, struct lum_fl b)
     r.e = a.e + (int32_t)hi + (int32_t)c;
     return r;
 }
+FL_PTR2(fl_add_pp)
 
 /* fl_add for a >= 0 (normalised or zero) and b > 0 (normalised) */
 FL_INLINE_S struct lum_fl fl_add_0p(struct lum_fl a, struct lum_fl b)
 {
     return a.m == 0 ? b : fl_add_pp(a, b);
 }
+FL_PTR2(fl_add_0p)
 
 /* fl_mul(a, a): the product is >= 0, so its floor needs no sign handling */
 FL_INLINE_S struct lum_fl fl_sq(struct lum_fl a)
@@ -146,6 +179,7 @@ FL_INLINE_S struct lum_fl fl_sq(struct lum_fl a)
     r.e = q == 0 ? 0 : a.e + a.e + 62 - sh;
     return r;
 }
+FL_PTR1(fl_sq)
 
 FL_INLINE struct lum_fl fl_recip(struct lum_fl a) /* a != 0 */
 {
@@ -153,6 +187,7 @@ FL_INLINE struct lum_fl fl_recip(struct lum_fl a) /* a != 0 */
     uint64_t r = fx_recip_norm(am << 1); /* 2^123 / |m| */
     return fl_make(a.m < 0 ? -(int64_t)r : (int64_t)r, -123 - a.e);
 }
+FL_PTR1(fl_recip)
 
 /* fl_recip for a > 0, inline and with one Newton step: the 32-bit estimate
  * r0 = (2^63 / floor(d / 2^31)) 2^30 of 2^124 / d (d = 2 a.m in [2^62,
@@ -169,11 +204,13 @@ FL_INLINE struct lum_fl fl_recip_pp(struct lum_fl a)
     r += (uint64_t)fx_mulq((int64_t)r, e, 62);
     return fl_make((int64_t)r, -123 - a.e); /* r <= 2^62 */
 }
+FL_PTR1(fl_recip_pp)
 
 FL_INLINE struct lum_fl fl_div(struct lum_fl a, struct lum_fl b)
 {
     return fl_mul(a, fl_recip(b));
 }
+FL_PTR2(fl_div)
 
 FL_INLINE struct lum_fl fl_add(struct lum_fl a, struct lum_fl b)
 {
@@ -191,6 +228,7 @@ FL_INLINE struct lum_fl fl_add(struct lum_fl a, struct lum_fl b)
         return a;
     return fl_make(a.m + fx_sar64(b.m, d), a.e); /* |sum| < 2^63 */
 }
+FL_PTR2(fl_add)
 
 static inline struct lum_fl fl_neg(struct lum_fl a)
 {
@@ -330,10 +368,19 @@ FL_INLINE struct lum_fl fl_rsqrt(struct lum_fl a)
 }
 
 /* fl_rsqrt out of line, for lum_point_init (once per point) */
+#ifdef FW_SMALL
+FL_INLINE_S struct lum_fl fl_rsqrt_call(struct lum_fl a)
+{
+    return fl_rsqrt(a);
+}
+FL_PTR1(fl_rsqrt_call)
+#define fl_rsqrt_p fl_rsqrt_call_p /* one routine for both */
+#else
 static __attribute__((noinline)) struct lum_fl fl_rsqrt_call(struct lum_fl a)
 {
     return fl_rsqrt(a);
 }
+#endif
 
 /* value * 2^frac as int64, saturating at +-lim (lim > 0), rounded */
 FL_INLINE int64_t fl_to_fixed(struct lum_fl a, int frac, int64_t lim)
@@ -353,6 +400,15 @@ FL_INLINE int64_t fl_to_fixed(struct lum_fl a, int frac, int64_t lim)
     }
     return v > lim ? lim : v < -lim ? -lim : v;
 }
+#ifdef FW_SMALL
+static __attribute__((noinline)) int64_t fl_to_fixed_p(const struct lum_fl *a, int frac, int64_t lim)
+{
+    return fl_to_fixed(*a, frac, lim);
+}
+#define FL_TO_FIXED(a, frac, lim) fl_to_fixed_p(&(a), frac, lim)
+#else
+#define FL_TO_FIXED(a, frac, lim) fl_to_fixed(a, frac, lim)
+#endif
 
 /* fl_to_fixed for a > 0 (normalised): fx_shr_round of a positive value is
  * (v + half) >> s, and only the upper limit can apply */
@@ -370,6 +426,15 @@ FL_INLINE int64_t fl_to_fixed_pos(struct lum_fl a, int frac, int64_t lim)
         v = (int64_t)fx_shr64((uint64_t)a.m + ((uint64_t)1 << (-s - 1)), -s);
     return v > lim ? lim : v;
 }
+#ifdef FW_SMALL
+static __attribute__((noinline)) int64_t fl_to_fixed_pos_p(const struct lum_fl *a, int frac, int64_t lim)
+{
+    return fl_to_fixed_pos(*a, frac, lim);
+}
+#define FL_TO_FIXED_POS(a, frac, lim) fl_to_fixed_pos_p(&(a), frac, lim)
+#else
+#define FL_TO_FIXED_POS(a, frac, lim) fl_to_fixed_pos(a, frac, lim)
+#endif
 
 /* a <= b for a, b >= 0 */
 FL_INLINE_S int fl_le_pos(struct lum_fl a, struct lum_fl b)
@@ -380,6 +445,15 @@ FL_INLINE_S int fl_le_pos(struct lum_fl a, struct lum_fl b)
         return 0;
     return a.e != b.e ? a.e < b.e : a.m <= b.m;
 }
+#ifdef FW_SMALL
+static __attribute__((noinline)) int fl_le_pos_p(const struct lum_fl *a, const struct lum_fl *b)
+{
+    return fl_le_pos(*a, *b);
+}
+#define FL_LE_POS(a, b) fl_le_pos_p(&(a), &(b))
+#else
+#define FL_LE_POS(a, b) fl_le_pos(a, b)
+#endif
 
 static inline struct lum_fl fl_q60(int64_t v) { return fl_make(v, -60); }
 
@@ -458,16 +532,20 @@ static void lum_lamp_set(struct lum_lamp *l, int64_t dx, int64_t dy, int64_t dz)
         int64_t e2 = fx_mul60(eps, eps);
         iq = FX_Q60_ONE - eps / 2 + (3 * e2) / 8;
     } else {
-        iq = fl_to_fixed(fl_rsqrt_call(fl_make(L2, -60)), 60, INT64_MAX);
+        struct lum_fl a = fl_make(L2, -60);
+        FL1(a, fl_rsqrt_call, a);
+        iq = FL_TO_FIXED(a, 60, INT64_MAX);
     }
-    struct lum_fl iL = fl_make(iq, -60);
-    struct lum_fl iL2 = fl_mul_pp(iL, iL);
+    struct lum_fl iL = fl_make(iq, -60), iL2, k;
+    FL2(iL2, fl_mul_pp, iL, iL);
     lum_put64(l->iq, iq);
     /* t0 2^-30 u = t0 2^-46 / 1000 m: Q50 is t0 0.016 / |L| (0.016 in Q62
      * rounded: 2^-60 relative; the product 2^-62) */
     lum_put64(l->iqk, fx_mulq(iq, 73786976294838206LL, 62));
-    lum_put_fl(l->k6, fl_mul_pp(iL2, lum_k6));
-    lum_put_fl(l->k3, fl_mul_pp(iL2, lum_k3));
+    FL2(k, fl_mul_pp, iL2, lum_k6);
+    lum_put_fl(l->k6, k);
+    FL2(k, fl_mul_pp, iL2, lum_k3);
+    lum_put_fl(l->k3, k);
 }
 
 void lum_lamp_init(struct lum_lamp *l, const struct fx_vec *q1, const struct fx_vec *q2,
@@ -599,9 +677,10 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     fx_u128 cc = fx_u128_add(fx_u128_add(fx_i128_as_u(fx_smul128(c[0], c[0])),
                                          fx_i128_as_u(fx_smul128(c[1], c[1]))),
                              fx_i128_as_u(fx_smul128(c[2], c[2])));
-    struct lum_fl rho2 = fl_mul_pp(fl_make_u128(cc, 2 * ks - 60), lum_get_fl(l->k6)); /* > 0 */
-    struct lum_fl irho = fl_rsqrt_call(rho2);
-    struct lum_fl rho = fl_mul_pp(rho2, irho);
+    struct lum_fl rho2 = fl_make_u128(cc, 2 * ks - 60), k = lum_get_fl(l->k6), irho, rho;
+    FL2(rho2, fl_mul_pp, rho2, k); /* > 0 */
+    FL1(irho, fl_rsqrt_call, rho2);
+    FL2(rho, fl_mul_pp, rho2, irho);
     /* h = -c.m / |L|^2: 128-bit sum of exact products (u 2^-90, < 2^123) */
     fx_i128 hm = fx_i128_add(fx_i128_add(fx_smul128(c[0], m[0]), fx_smul128(c[1], m[1])),
                              fx_smul128(c[2], m[2]));
@@ -609,10 +688,12 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
     uint64_t hi = fx_u128_hi(ah), lo = fx_u128_lo(ah);
     int bits = hi ? 128 - __builtin_clzll(hi) : lo ? 64 - __builtin_clzll(lo) : 0;
     int sh = bits > 62 ? bits - 62 : 0;
-    struct lum_fl h = fl_mul(fl_make(-fx_i128_sar64(hm, sh), sh + ks - 90), lum_get_fl(l->k3));
+    struct lum_fl h = fl_make(-fx_i128_sar64(hm, sh), sh + ks - 90), etaf;
+    k = lum_get_fl(l->k3);
+    FL2(h, fl_mul, h, k);
     /* |eta| <= |N| <= 1 + 4e-9: the clamp at 2 never acts */
-    struct lum_fl etaf = fl_mul(h, irho); /* h = 0 gives m = 0, e = 0 */
-    int64_t eta = fl_to_fixed(etaf, 60, 2 * FX_Q60_ONE);
+    FL2(etaf, fl_mul, h, irho); /* h = 0 gives m = 0, e = 0 */
+    int64_t eta = FL_TO_FIXED(etaf, 60, 2 * FX_Q60_ONE);
     pt->rho_m = rho.m;
     pt->rho_e = (int16_t)rho.e;
     pt->rho2_m = rho2.m;
@@ -622,10 +703,11 @@ static void lum_point_core(struct lum_point *pt, const struct lum_lamp *l, const
      * in (I2 = I / 2 exact; I <= 0 never reaches lum_exact): fl_mul's 2^-61
      * per product; a zero (eta = 0 or g = 0) has m = 0 and some e in
      * [-300, 300] (fl_mul_z; lum_exact's consumers look at m first) */
-    struct lum_fl I2 = fl_make(l->intensity, -17);
-    struct lum_fl eA = fl_mul_z(I2, etaf);         /* I2 eta */
-    struct lum_fl ei = fl_mul_z(eA, irho);         /* I2 eta / rho */
-    struct lum_fl gI = fl_mul_z(fl_mul_z(fl_make(gq, -60), rho), I2); /* I2 g rho */
+    struct lum_fl I2 = fl_make(l->intensity, -17), eA, ei, gI = fl_make(gq, -60);
+    FL2(eA, fl_mul_z, I2, etaf); /* I2 eta */
+    FL2(ei, fl_mul_z, eA, irho); /* I2 eta / rho */
+    FL2(gI, fl_mul_z, gI, rho);
+    FL2(gI, fl_mul_z, gI, I2); /* I2 g rho */
     pt->ei_m = ei.m;
     pt->ei_e = (int16_t)ei.e;
     pt->ea_m = eA.m;
@@ -814,34 +896,53 @@ struct lum_geo { /* one part, as lum_fl, from lum_point and s0, s1 */
 
 static struct lum_fl lum_exact(const struct lum_geo *q)
 {
-    struct lum_fl x1s = fl_sq(q->x1), x2s = fl_sq(q->x2);
-    struct lum_fl r1s = fl_add_0p(x1s, q->rho2), r2s = fl_add_0p(x2s, q->rho2);
-    struct lum_fl RR = fl_mul_pp(r1s, r2s);
-    struct lum_fl iR = fl_rsqrt(RR), R = fl_mul_pp(RR, iR);
-    struct lum_fl x12 = fl_mul_z(q->x1, q->x2);
+    struct lum_fl x1s, x2s, r1s, r2s, RR, iR, R, x12, W, t;
+    FL1(x1s, fl_sq, q->x1);
+    FL1(x2s, fl_sq, q->x2);
+    FL2(r1s, fl_add_0p, x1s, q->rho2);
+    FL2(r2s, fl_add_0p, x2s, q->rho2);
+    FL2(RR, fl_mul_pp, r1s, r2s);
+    FL1(iR, fl_rsqrt, RR);
+    FL2(R, fl_mul_pp, RR, iR);
+    FL2(x12, fl_mul_z, q->x1, q->x2);
     /* W = T2 / R = dx / R^2 (> 0) */
-    struct lum_fl W = fl_mul_pp(q->dx, fl_mul_pp(iR, iR));
+    FL2(t, fl_mul_pp, iR, iR);
+    FL2(W, fl_mul_pp, q->dx, t);
     struct lum_fl Anum; /* R - x1 x2 + rho^2 */
     if (fl_sign(x12) > 0) {
-        /* x1, x2 != 0 here, so x1s, x2s > 0 */
-        struct lum_fl s = fl_add_pp(fl_add_pp(x1s, x2s), q->rho2);
-        struct lum_fl ir = fl_recip_pp(fl_add_pp(R, x12));
-        Anum = fl_add_pp(fl_mul_pp(fl_mul_pp(q->rho2, s), ir), q->rho2);
+        /* x1, x2 != 0 here, so x1s, x2s > 0: Anum = rho^2 s / (R + x1 x2) + rho^2 */
+        struct lum_fl s, ir;
+        FL2(s, fl_add_pp, x1s, x2s);
+        FL2(s, fl_add_pp, s, q->rho2);
+        FL2(ir, fl_add_pp, R, x12);
+        FL1(ir, fl_recip_pp, ir);
+        FL2(t, fl_mul_pp, q->rho2, s);
+        FL2(t, fl_mul_pp, t, ir);
+        FL2(Anum, fl_add_pp, t, q->rho2);
     } else {
-        Anum = fl_add_pp(fl_add_0p(fl_neg(x12), R), q->rho2);
+        t = fl_neg(x12);
+        FL2(t, fl_add_0p, t, R);
+        FL2(Anum, fl_add_pp, t, q->rho2);
     }
     /* tan D = num / den */
-    struct lum_fl num = fl_mul_pp(q->rho, q->dx), den = fl_add(q->rho2, x12);
-    struct lum_fl T1;
+    struct lum_fl num, den, T1;
+    FL2(num, fl_mul_pp, q->rho, q->dx);
+    FL2(den, fl_add, q->rho2, x12);
     struct lum_fl den16 = den;
     den16.e -= 4;
-    if (fl_sign(den) > 0 && fl_le_pos(num, den16)) {
-        struct lum_fl z = fl_div(num, den);
-        int64_t t = fl_to_fixed(fl_mul_z(z, z), 60, FX_Q60_ONE); /* <= 2^-8 */
+    if (fl_sign(den) > 0 && FL_LE_POS(num, den16)) {
+        /* T1 = z^3 p(z^2) I2 eta / rho, z = num / den */
+        struct lum_fl z, zn;
+        FL2(z, fl_div, num, den);
+        FL2(zn, fl_mul_z, z, z);
+        int64_t tz = FL_TO_FIXED(zn, 60, FX_Q60_ONE); /* <= 2^-8 */
         int64_t p = lum_dms_c[5];
         for (int k = 4; k >= 0; k--)
-            p = lum_dms_c[k] + fx_mul60(t, p);
-        T1 = fl_mul_z(fl_mul_z(fl_mul_z(z, fl_mul_z(z, z)), fl_q60(p)), q->ei);
+            p = lum_dms_c[k] + fx_mul60(tz, p);
+        FL2(zn, fl_mul_z, z, zn);
+        t = fl_q60(p);
+        FL2(zn, fl_mul_z, zn, t);
+        FL2(T1, fl_mul_z, zn, q->ei);
     } else {
         /* D >= atan(1/16): D - sin D >= 4.06e-5, computed in Q60 from
          * sin D = num / R and cos D = den / R (no divide: lum_angle).
@@ -851,19 +952,27 @@ static struct lum_fl lum_exact(const struct lum_geo *q)
          * Schwarz), so cD is within 2^-57.4 absolute too.  D then within
          * 2^-55.5 (lum_angle), so D - sD within 2^-55.2 absolute: relative
          * <= 2^-55.2 / 4.06e-5 = 2^-40.6 (the old atan2 path: 2^-41.3). */
-        int64_t sD = fl_to_fixed_pos(fl_mul_pp(num, iR), 60, FX_Q60_ONE);
-        int64_t cD = fl_to_fixed(fl_mul_z(den, iR), 60, FX_Q60_ONE);
+        FL2(t, fl_mul_pp, num, iR);
+        int64_t sD = FL_TO_FIXED_POS(t, 60, FX_Q60_ONE);
+        FL2(t, fl_mul_z, den, iR);
+        int64_t cD = FL_TO_FIXED(t, 60, FX_Q60_ONE);
         int64_t D = lum_angle(sD, cD);
-        T1 = fl_mul_z(fl_q60(D - sD), q->ei);
+        t = fl_q60(D - sD);
+        FL2(T1, fl_mul_z, t, q->ei);
     }
     /* I2 [eta T1 + (eta A + g sin S) T2] = I2 eta (T1 + Anum W) + I2 g rho
      * (x1 + x2) W, T1 here already times I2 eta: the first sum adds two terms
      * of eta's sign; only the last sum may cancel (the 1e-12 Es of the
      * bound) */
-    struct lum_fl u = fl_add(T1, fl_mul_z(fl_mul_pp(Anum, W), q->eA));
-    struct lum_fl v = fl_mul_z(fl_mul_z(q->gI, q->xs), W);
+    struct lum_fl u, v;
+    FL2(t, fl_mul_pp, Anum, W);
+    FL2(t, fl_mul_z, t, q->eA);
+    FL2(u, fl_add, T1, t);
+    FL2(v, fl_mul_z, q->gI, q->xs);
+    FL2(v, fl_mul_z, v, W);
     /* a zero result may carry any exponent (fl_mul_z): fl_to_fixed gives 0 */
-    return fl_add(u, v);
+    FL2(u, fl_add, u, v);
+    return u;
 }
 
 /* --- the paper's numerics (LUM_PAPER) ------------------------------------------
@@ -898,9 +1007,10 @@ static int64_t lum_e11(struct lum_fl u, int64_t *err)
     struct lum_fl au = u;
     if (au.m < 0)
         au.m = -au.m;
-    int64_t uq = fl_to_fixed(u, 60, INT64_MAX / 2);
+    int64_t uq = FL_TO_FIXED(u, 60, INT64_MAX / 2);
     int64_t a = uq < 0 ? -uq : uq;
-    if (fl_le_pos(au, fl_q60(LUM_U1))) {
+    struct lum_fl f = fl_q60(LUM_U1);
+    if (FL_LE_POS(au, f)) {
         *err = fx_mul60(2 * (FX_Q60_ONE / 3), fx_mul60(a, fx_mul60(a, a))) + 2;
         return uq;
     }
@@ -917,61 +1027,83 @@ static int64_t lum_e11(struct lum_fl u, int64_t *err)
     *err = 16;
     /* exact: for |u| <= 1 directly, else with w = 1/u:
      * atan u = sign pi/2 - atan w, u/(1+u^2) = w/(1+w^2) */
-    struct lum_fl one = fl_q60(FX_Q60_ONE);
-    if (fl_le_pos(au, one)) {
-        int64_t at = fx_atan_q60(a);
-        int64_t q = fl_to_fixed(fl_div(au, fl_add(one, fl_mul(au, au))), 60, FX_Q60_ONE);
-        int64_t e = (at + q) / 2;
-        return uq < 0 ? -e : e;
-    }
-    struct lum_fl w = fl_recip(au);
-    int64_t wq = fl_to_fixed(w, 60, FX_Q60_ONE);
-    int64_t at = 1811004864519280711LL - fx_atan_q60(wq);
-    int64_t q = fl_to_fixed(fl_div(w, fl_add(one, fl_mul(w, w))), 60, FX_Q60_ONE);
+    struct lum_fl one = fl_q60(FX_Q60_ONE), w;
+    int big = !FL_LE_POS(au, one);
+    if (big)
+        FL1(w, fl_recip, au);
+    else
+        w = au;
+    /* q = w / (1 + w^2) */
+    FL2(f, fl_mul, w, w);
+    FL2(f, fl_add, one, f);
+    FL2(f, fl_div, w, f);
+    int64_t q = FL_TO_FIXED(f, 60, FX_Q60_ONE);
+    int64_t at = big ? 1811004864519280711LL - fx_atan_q60(FL_TO_FIXED(w, 60, FX_Q60_ONE))
+                     : fx_atan_q60(a);
     int64_t e = (at + q) / 2;
     return fl_sign(u) < 0 ? -e : e;
 }
 
 /* (h + g x) / (x^2 + rho^2)^2, in units of 1/m^3 */
-static struct lum_fl lum_f14(const struct lum_geo *q, struct lum_fl h, struct lum_fl g,
-                             struct lum_fl x)
+static struct lum_fl lum_f14(const struct lum_geo *q, const struct lum_fl *h,
+                             const struct lum_fl *g, const struct lum_fl *x)
 {
-    struct lum_fl r2 = fl_add(fl_mul(x, x), q->rho2);
-    return fl_div(fl_add(h, fl_mul(g, x)), fl_mul(r2, r2));
+    struct lum_fl r2, n;
+    FL2(r2, fl_mul, *x, *x);
+    FL2(r2, fl_add, r2, q->rho2);
+    FL2(r2, fl_mul, r2, r2);
+    FL2(n, fl_mul, *g, *x);
+    FL2(n, fl_add, *h, n);
+    FL2(n, fl_div, n, r2);
+    return n;
 }
 
 static struct lum_fl lum_simpson(const struct lum_geo *q)
 {
-    struct lum_fl h = fl_mul(fl_q60(q->eta), q->rho), g = fl_q60(q->g);
-    struct lum_fl x = q->x1, fa = lum_f14(q, h, g, x), sum = {0, 0};
+    struct lum_fl h = fl_q60(q->eta), g = fl_q60(q->g);
+    FL2(h, fl_mul, h, q->rho);
+    struct lum_fl x = q->x1, fa = lum_f14(q, &h, &g, &x), sum = {0, 0}, t;
     struct lum_fl arho = q->rho;
     int n = 0;
     for (;;) {
         struct lum_fl ax = x;
         if (ax.m < 0)
             ax.m = -ax.m;
-        struct lum_fl H = fl_le_pos(ax, arho) ? arho : ax;
+        struct lum_fl H = FL_LE_POS(ax, arho) ? arho : ax;
         H.e -= LUM_STEP_SH;
-        struct lum_fl rest = fl_add(q->x2, fl_neg(x));
-        int last = fl_le_pos(rest, H) || ++n >= LUM_PANELS;
+        struct lum_fl rest = fl_neg(x);
+        FL2(rest, fl_add, q->x2, rest);
+        int last = FL_LE_POS(rest, H) || ++n >= LUM_PANELS;
         if (last)
             H = rest;
         struct lum_fl hh = H;
         hh.e -= 1;
-        struct lum_fl xm = fl_add(x, hh), xb = last ? q->x2 : fl_add(x, H);
-        struct lum_fl fm = lum_f14(q, h, g, xm), fb = lum_f14(q, h, g, xb);
+        struct lum_fl xm, xb;
+        FL2(xm, fl_add, x, hh);
+        if (last)
+            xb = q->x2;
+        else
+            FL2(xb, fl_add, x, H);
+        struct lum_fl fm = lum_f14(q, &h, &g, &xm), fb = lum_f14(q, &h, &g, &xb);
         /* H/6 (fa + 4 fm + fb) */
         struct lum_fl fm4 = fm;
         fm4.e += 2;
-        struct lum_fl pan = fl_mul(H, fl_add(fl_add(fa, fm4), fb));
-        sum = fl_add(sum, pan);
+        FL2(t, fl_add, fa, fm4);
+        FL2(t, fl_add, t, fb);
+        FL2(t, fl_mul, H, t);
+        FL2(sum, fl_add, sum, t);
         if (last)
             break;
         x = xb;
         fa = fb;
     }
     /* E = I rho sum / 6 = I2 rho sum / 3 */
-    return fl_mul(fl_mul(q->I2, q->rho), fl_mul(sum, fl_q60(FX_Q60_ONE / 3)));
+    struct lum_fl r;
+    FL2(r, fl_mul, q->I2, q->rho);
+    t = fl_q60(FX_Q60_ONE / 3);
+    FL2(t, fl_mul, sum, t);
+    FL2(r, fl_mul, r, t);
+    return r;
 }
 
 static struct lum_fl lum_paper(const struct lum_geo *q)
@@ -979,18 +1111,37 @@ static struct lum_fl lum_paper(const struct lum_geo *q)
     int64_t ag = q->g < 0 ? -q->g : q->g, ae = q->eta < 0 ? -q->eta : q->eta;
     if (ag <= LUM_FLAT) { /* eq. 12 */
         int64_t er1, er2;
-        int64_t e1 = lum_e11(fl_mul(q->x1, q->irho), &er1);
-        int64_t e2 = lum_e11(fl_mul(q->x2, q->irho), &er2);
+        struct lum_fl u;
+        FL2(u, fl_mul, q->x1, q->irho);
+        int64_t e1 = lum_e11(u, &er1);
+        FL2(u, fl_mul, q->x2, q->irho);
+        int64_t e2 = lum_e11(u, &er2);
         int64_t de = e2 - e1;
-        if (de > 0 && (de >> 9) >= er1 + er2)
-            return fl_mul(fl_mul(fl_mul(q->I2, q->irho), fl_q60(q->eta)), fl_make(de, -59));
+        if (de > 0 && (de >> 9) >= er1 + er2) {
+            struct lum_fl t = fl_q60(q->eta);
+            FL2(u, fl_mul, q->I2, q->irho);
+            FL2(u, fl_mul, u, t);
+            t = fl_make(de, -59);
+            FL2(u, fl_mul, u, t);
+            return u;
+        }
     } else if (ae <= LUM_FLAT) { /* eq. 13 */
-        struct lum_fl r1s = fl_add(fl_mul(q->x1, q->x1), q->rho2);
-        struct lum_fl r2s = fl_add(fl_mul(q->x2, q->x2), q->rho2);
-        struct lum_fl v = fl_div(fl_mul(q->dx, fl_add(q->x1, q->x2)), fl_mul(r1s, r2s));
+        struct lum_fl r1s, r2s, v, t;
+        FL2(r1s, fl_mul, q->x1, q->x1);
+        FL2(r1s, fl_add, r1s, q->rho2);
+        FL2(r2s, fl_mul, q->x2, q->x2);
+        FL2(r2s, fl_add, r2s, q->rho2);
+        FL2(r1s, fl_mul, r1s, r2s);
+        FL2(v, fl_add, q->x1, q->x2);
+        FL2(v, fl_mul, q->dx, v);
+        FL2(v, fl_div, v, r1s);
         if (v.m < 0)
             v.m = -v.m;
-        return fl_mul(fl_mul(fl_mul(q->I2, q->rho), fl_q60(ag)), v);
+        FL2(t, fl_mul, q->I2, q->rho);
+        r2s = fl_q60(ag);
+        FL2(t, fl_mul, t, r2s);
+        FL2(t, fl_mul, t, v);
+        return t;
     }
     return lum_simpson(q); /* eq. 14 */
 }
@@ -1035,12 +1186,12 @@ fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0
     struct lum_fl e;
     if (mode == LUM_PAPER) {
         /* the same 1/rho as lum_point_init's (the same fl_rsqrt of the same rho^2) */
-        q.irho = fl_rsqrt_call(q.rho2);
+        FL1(q.irho, fl_rsqrt_call, q.rho2);
         q.I2 = fl_make(l->intensity, -17);
         e = lum_paper(&q);
     } else {
         e = lum_exact(&q);
     }
-    int64_t v = fl_to_fixed(e, FX_LUX_FRAC, LUM_SAT);
+    int64_t v = FL_TO_FIXED(e, FX_LUX_FRAC, LUM_SAT);
     return v < 0 ? 0 : v;
 }
