@@ -59,19 +59,11 @@ static enum cls_class cls_of(int64_t f1, int64_t f2, int32_t len, int32_t *s0, i
     return CLS_C;
 }
 
-/* n . (x - v0), x and v0 in Q16.16 mm: |x - v0| < 2^32.8, so every
- * partial sum stays below 2^62.8 */
-static int64_t cls_h(const struct fx_vec *n, const struct fx_vec *x, const struct fx_vec *v0)
-{
-    return ((int64_t)x->x - v0->x) * n->x + ((int64_t)x->y - v0->y) * n->y +
-           ((int64_t)x->z - v0->z) * n->z;
-}
-
 static void cls_dist(const struct scn_lamp *la, const struct fx_vec *n, const struct fx_vec *v0,
                      int64_t *f1, int64_t *f2)
 {
-    *f1 = cls_h(n, &la->f1, v0);
-    *f2 = cls_h(n, &la->f2, v0);
+    *f1 = fx_height(n, &la->f1, v0);
+    *f2 = fx_height(n, &la->f2, v0);
 }
 
 static void cls_face_dist(struct fw *fw, unsigned l, unsigned f, int64_t *f1, int64_t *f2)

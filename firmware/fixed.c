@@ -132,6 +132,12 @@ int64_t fx_dot(const struct fx_vec *a, const struct fx_vec *b)
     return (int64_t)a->x * b->x + (int64_t)a->y * b->y + (int64_t)a->z * b->z;
 }
 
+int64_t fx_height(const struct fx_vec *n, const struct fx_vec *x, const struct fx_vec *v0)
+{
+    return ((int64_t)x->x - v0->x) * n->x + ((int64_t)x->y - v0->y) * n->y +
+           ((int64_t)x->z - v0->z) * n->z;
+}
+
 void fx_cross_shr(const struct fx_vec *a, const struct fx_vec *b, int s, struct fx_vec *out)
 {
     int64_t x = (int64_t)a->y * b->z - (int64_t)a->z * b->y;

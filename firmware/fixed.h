@@ -157,10 +157,15 @@ static inline int64_t fx_mul_shr(int64_t a, int64_t b, int s)
 }
 
 /* Saturating conversion of int64 to int32. */
-static inline int32_t fx_sat32(int64_t v)
+#ifdef FW_SMALL
+int32_t fx_sat32(int64_t v);
+#endif
+#if FX_BODY
+FX_OP int32_t fx_sat32(int64_t v)
 {
     return v > INT32_MAX ? INT32_MAX : v < -INT32_MAX ? -INT32_MAX : (int32_t)v;
 }
+#endif
 
 /* (a << s) / b rounded to nearest, saturating to +-INT64_MAX when the
  * quotient does not fit or b == 0 (sign of a, +INT64_MAX for 0/0).
@@ -180,6 +185,11 @@ uint32_t fx_isqrt64(uint64_t v);
  * sum of three products then stays below 2^63); Q16.16 coordinates (< 2^23)
  * and Q2.30 unit vectors (<= 2^30 + a few) always are. */
 int64_t fx_dot(const struct fx_vec *a, const struct fx_vec *b);
+/* n . (x - v0): the height of x over the plane (n, v0), e.g. a lamp end
+ * over a face (n Q2.30, x and v0 Q16.16 mm: units of 2^-16 mm 2^-30).
+ * Exact when |x - v0| < 2^32.8 and |n| <= 1 + 2^-29 (every partial sum
+ * below 2^62.8), as for any two points of a scene. */
+int64_t fx_height(const struct fx_vec *n, const struct fx_vec *x, const struct fx_vec *v0);
 /* Cross product of a and b, each component shifted right by s (rounded):
  * exact to 0.5 unit, saturating to +-INT32_MAX when a component does not fit
  * int32.  Components of a and b below 2^30 in magnitude never overflow the

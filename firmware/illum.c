@@ -135,7 +135,11 @@ FL_INLINE_S struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
     r.e = a.e + b.e + 62 - sh;
     return r;
 }
+#ifdef FW_SMALL /* the same result as the general routine's (checked there): one routine */
+#define fl_mul_pp_p fl_mul_p
+#else
 FL_PTR2(fl_mul_pp)
+#endif
 
 /* fl_add for a, b > 0 (both normalised): fl_make(a.m + (b.m >> d), a.e) with
  * a the operand of larger exponent.  The sum lies in [2^61, 2^63), so
@@ -160,14 +164,22 @@ FL_INLINE_S struct lum_fl fl_add_pp(struct lum_fl a, struct lum_fl b)
     r.e = a.e + (int32_t)hi + (int32_t)c;
     return r;
 }
+#ifdef FW_SMALL /* the same result as the general routine's (checked there): one routine */
+#define fl_add_pp_p fl_add_p
+#else
 FL_PTR2(fl_add_pp)
+#endif
 
 /* fl_add for a >= 0 (normalised or zero) and b > 0 (normalised) */
 FL_INLINE_S struct lum_fl fl_add_0p(struct lum_fl a, struct lum_fl b)
 {
     return a.m == 0 ? b : fl_add_pp(a, b);
 }
+#ifdef FW_SMALL /* the same result as the general routine's (checked there): one routine */
+#define fl_add_0p_p fl_add_p
+#else
 FL_PTR2(fl_add_0p)
+#endif
 
 /* fl_mul(a, a): the product is >= 0, so its floor needs no sign handling */
 FL_INLINE_S struct lum_fl fl_sq(struct lum_fl a)
@@ -179,7 +191,11 @@ FL_INLINE_S struct lum_fl fl_sq(struct lum_fl a)
     r.e = q == 0 ? 0 : a.e + a.e + 62 - sh;
     return r;
 }
+#ifdef FW_SMALL /* fl_mul(a, a) exactly */
+#define fl_sq_p(r, a) fl_mul_p((r), (a), (a))
+#else
 FL_PTR1(fl_sq)
+#endif
 
 FL_INLINE struct lum_fl fl_recip(struct lum_fl a) /* a != 0 */
 {
@@ -410,6 +426,7 @@ static __attribute__((noinline)) int64_t fl_to_fixed_p(const struct lum_fl *a, i
 #define FL_TO_FIXED(a, frac, lim) fl_to_fixed(a, frac, lim)
 #endif
 
+#ifndef FW_SMALL
 /* fl_to_fixed for a > 0 (normalised): fx_shr_round of a positive value is
  * (v + half) >> s, and only the upper limit can apply */
 FL_INLINE int64_t fl_to_fixed_pos(struct lum_fl a, int frac, int64_t lim)
@@ -426,12 +443,9 @@ FL_INLINE int64_t fl_to_fixed_pos(struct lum_fl a, int frac, int64_t lim)
         v = (int64_t)fx_shr64((uint64_t)a.m + ((uint64_t)1 << (-s - 1)), -s);
     return v > lim ? lim : v;
 }
-#ifdef FW_SMALL
-static __attribute__((noinline)) int64_t fl_to_fixed_pos_p(const struct lum_fl *a, int frac, int64_t lim)
-{
-    return fl_to_fixed_pos(*a, frac, lim);
-}
-#define FL_TO_FIXED_POS(a, frac, lim) fl_to_fixed_pos_p(&(a), frac, lim)
+#endif
+#ifdef FW_SMALL /* for a > 0 fl_to_fixed's every branch gives the same: one routine */
+#define FL_TO_FIXED_POS(a, frac, lim) FL_TO_FIXED(a, frac, lim)
 #else
 #define FL_TO_FIXED_POS(a, frac, lim) fl_to_fixed_pos(a, frac, lim)
 #endif

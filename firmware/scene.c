@@ -1079,15 +1079,6 @@ static void rd_con_name(const uint16_t *e)
     con(s);
 }
 
-/* n . (x - v0) for a lamp end x and a face's plane point v0 (Q16.16 mm),
- * n Q2.30: units of 2^-16 mm 2^-30, exact (|x - v0| < 2^32.8: every partial
- * sum below 2^62.8) */
-static int64_t scn_height(const struct fx_vec *n, const struct fx_vec *x, const struct fx_vec *v0)
-{
-    return ((int64_t)x->x - v0->x) * n->x + ((int64_t)x->y - v0->y) * n->y +
-           ((int64_t)x->z - v0->z) * n->z;
-}
-
 /* An end is uncertain when its true height over the plane may be below one
  * unit of 2^-16 mm: the held height h, less the slack its rounding leaves
  * (half a unit along each rounded coordinate, times the normal's component
@@ -1120,8 +1111,8 @@ static void rd_near_planes(struct scn_rd *rd)
             struct fx_vec v0;
             scn_plane(fw, f, &pl);
             scn_plane_point(fw, f, &v0);
-            if (rd_uncertain(scn_height(&pl.n, &la->f1, &v0), la->rounded & 7u, &pl.n) ||
-                rd_uncertain(scn_height(&pl.n, &la->f2, &v0), la->rounded >> 3, &pl.n)) {
+            if (rd_uncertain(fx_height(&pl.n, &la->f1, &v0), la->rounded & 7u, &pl.n) ||
+                rd_uncertain(fx_height(&pl.n, &la->f2, &v0), la->rounded >> 3, &pl.n)) {
                 if (!hits)
                     first = f;
                 hits++;

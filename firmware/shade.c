@@ -455,11 +455,13 @@ static inline int64_t shade_div(int64_t v, int d, uint64_t r)
  * (|x - a_k| <= 3 SHADE_S + 4) |sum| < 2^44 (1 + 52 + 52^2 + 52^3) < 2^62. */
 static inline int64_t shade_newton_raw(const int *a, const int64_t *c, int nk, int x)
 {
+#ifndef FW_SMALL /* the cubic unrolled: the host's speed; the same steps as the loop */
     if (nk == 4) {
         int64_t r4 = c[3] * (x - a[2]);
         r4 = (r4 + c[2]) * (x - a[1]);
         return (r4 + c[1]) * (x - a[0]);
     }
+#endif
     int64_t r = 0;
     for (int k = nk - 1; k >= 1; k--)
         r = (r + c[k]) * (x - a[k - 1]);
@@ -484,17 +486,20 @@ struct shade_fd {
 
 static void shade_fd_init(struct shade_fd *fd, const int *a, const int64_t *c, int nk, int x0)
 {
-    /* raw(x0 + t) = A t^3 + B t^2 + C t + D from the Newton form with r_q
-     * = x0 - a[q]; then raw(x0) = D and its differences at t = 0 are
-     * A + B + C, 6A + 2B, 6A.  All in uint64_t: exact modulo 2^64 */
-    uint64_t c1 = (uint64_t)(nk > 1 ? c[1] : 0), c2 = (uint64_t)(nk > 2 ? c[2] : 0),
-             c3 = (uint64_t)(nk > 3 ? c[3] : 0);
-    uint64_t r0 = (uint64_t)(int64_t)(x0 - a[0]), r1 = (uint64_t)(int64_t)(x0 - (nk > 1 ? a[1] : 0)),
-             r2 = (uint64_t)(int64_t)(x0 - (nk > 2 ? a[2] : 0));
-    uint64_t A = c3;
-    uint64_t B = c3 * (r0 + r1 + r2) + c2;
-    uint64_t C = c3 * (r0 * r1 + r0 * r2 + r1 * r2) + c2 * (r0 + r1) + c1;
-    uint64_t D = (c3 * r2 + c2) * r1 * r0 + c1 * r0;
+    /* raw(x0 + t) = A t^3 + B t^2 + C t + D: the Newton form's Horner
+     * steps r = (r + c_k)(x - a_(k-1)) done on the polynomial in t, x = x0 +
+     * t (P[i]: the coefficient of t^i); then raw(x0) = D and its
+     * differences at t = 0 are A + B + C, 6A + 2B, 6A.  All in uint64_t:
+     * exact modulo 2^64 (a ring), so the same bits as any other expansion. */
+    uint64_t P[4] = {0, 0, 0, 0};
+    for (int k = nk - 1; k >= 1; k--) {
+        uint64_t r = (uint64_t)(int64_t)(x0 - a[k - 1]);
+        P[0] += (uint64_t)c[k];
+        for (int i = 3; i >= 1; i--)
+            P[i] = P[i] * r + P[i - 1];
+        P[0] *= r;
+    }
+    uint64_t A = P[3], B = P[2], C = P[1], D = P[0];
     fd->p = D;
     fd->d1 = A + B + C;
     fd->d2 = 6 * A + 2 * B;
