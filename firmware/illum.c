@@ -803,6 +803,7 @@ static const int64_t lum_asin_tab[182] = {
     873961499828541911LL, 880179132720460295LL, 886429022657597904LL, 892711863539920589LL,
     899028371701979694LL, 905379286956392825LL,
 };
+#ifndef FW_SMALL
 /* sqrt(1 - (j/256)^2) = cos asin(j/256) in Q62, j = 0..181, rounded */
 static const int64_t lum_cosa_tab[182] = {
     4611686018427387904LL, 4611650833921080320LL, 4611545278791483389LL, 4611369348206205888LL,
@@ -852,6 +853,45 @@ static const int64_t lum_cosa_tab[182] = {
     3348934340120037002LL, 3331787232851732242LL, 3314453511281318538LL, 3296930232017202273LL,
     3279214356217907878LL, 3261302745246895347LL,
 };
+#endif
+
+/* cos asin(j/256) = sqrt(1 - j^2 / 2^16) in Q62, rounded, j = 0..181:
+ * round(sqrt(N)), N = M 2^108, M = 2^16 - j^2 in [32775, 65536].  The host
+ * reads lum_cosa_tab; the 68020 image computes it (the table would be 728
+ * words of its core): y0 = floor(sqrt(M 2^46)) >= 2^30.5 and its exact
+ * remainder r = M 2^46 - y0^2 <= 2 y0 give y = 2^31 y0 + floor(2^30 r / y0),
+ * the Newton step from 2^31 y0, within 2 units of sqrt(N) (the step's
+ * error is below 2^28 r^2 / y0^3 <= 2^30 / y0 < 1 unit, its floor 1); the
+ * loops make y = floor(sqrt(N)) exactly and the last step rounds as the
+ * table (sqrt(N) >= y + 1/2 <=> N - y^2 > y; N is an integer: no ties).
+ * tests/test_illum.c holds it to the table for every j. */
+/* the sign of a b - nh 2^64 (a b as 128 bits) */
+static int lum_cmp_hi(uint64_t a, uint64_t b, uint64_t nh)
+{
+    fx_u128 q = fx_umul128(a, b);
+    uint64_t h = fx_u128_hi(q);
+    if (h != nh)
+        return h > nh ? 1 : -1;
+    return fx_u128_lo(q) != 0;
+}
+
+int64_t lum_cosa_calc(int j)
+{
+    uint64_t M = 65536 - (uint64_t)(j * j), m46 = M << 46, nh = M << 44; /* N = nh 2^64 */
+    uint64_t y0 = fx_isqrt64(m46);
+    uint64_t y = (y0 << 31) + ((m46 - y0 * y0) << 30) / y0;
+    while (lum_cmp_hi(y, y, nh) > 0)
+        y--;
+    while (lum_cmp_hi(y + 1, y + 1, nh) <= 0)
+        y++;
+    return (int64_t)(y + (lum_cmp_hi(y, y + 1, nh) < 0)); /* y (y + 1) < N: round up */
+}
+
+#ifdef FW_SMALL
+#define lum_cosa(j) lum_cosa_calc(j)
+#else
+#define lum_cosa(j) lum_cosa_tab[j]
+#endif
 #define LUM_PI_Q60 ((int64_t)3622009729038561421LL)   /* pi, rounded */
 #define LUM_PI_2_Q60 ((int64_t)1811004864519280711LL) /* pi/2, rounded */
 
@@ -890,7 +930,7 @@ static inline int64_t lum_angle(int64_t s, int64_t c)
     if (j > 181) /* only for inputs off the unit circle */
         j = 181;
     /* Q122 products: |S| cos a_j < 2^122, C j/256 < 2^60 181 2^54 < 2^122 */
-    fx_i128 pr = fx_i128_sub(fx_smul128(aS, lum_cosa_tab[j]), fx_smul128(C, (int64_t)j << 54));
+    fx_i128 pr = fx_i128_sub(fx_smul128(aS, lum_cosa(j)), fx_smul128(C, (int64_t)j << 54));
     int64_t r = fx_i128_sar64(fx_i128_add(pr, fx_i128_pow2(61)), 62); /* Q60 */
     int64_t t = fx_mul60(r, r); /* <= 2^-16.9 */
     int64_t p = (int64_t)(FX_Q60_ONE / 6) + fx_mul60(t, (int64_t)(3 * (FX_Q60_ONE / 40)));

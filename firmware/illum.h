@@ -111,4 +111,8 @@ void lum_point_init_fine(struct lum_point *pt, const struct lum_lamp *l, const s
 fx_lux lum_part(const struct lum_point *pt, const struct lum_lamp *l, int32_t s0, int32_t s1,
                 enum lum_mode mode);
 
+/* cos asin(j/256) in Q62, rounded, j = 0..181: lum_part's table entry as the
+ * 68020 image computes it (illum.c); for the tests on the host. */
+int64_t lum_cosa_calc(int j);
+
 #endif

@@ -984,6 +984,29 @@ static void test_illum_fine_length(void **st_)
     assert_true(differ > 100);
 }
 
+/* lum_angle's cos asin(j/256) as the 68020 image computes it (the host reads
+ * a table): the correctly rounded sqrt((2^16 - j^2) 2^108) for every j,
+ * checked two ways -- against fx_sqrt_q (digit by digit, 128 bits) and by
+ * the definition in __int128: y^2 <= N < (y + 1)^2 for the floor, and the
+ * rounding from y (y + 1) < N. */
+static void test_illum_cosa_computed(void **state)
+{
+    (void)state;
+    for (int j = 0; j <= 181; j++) {
+        uint64_t M = 65536 - (uint64_t)(j * j);
+        int64_t c = lum_cosa_calc(j);
+        assert_int_equal(c, (int64_t)fx_sqrt_q(M << 46, 62));
+        unsigned __int128 N = (unsigned __int128)M << 108, y = (uint64_t)c;
+        /* c is floor or floor + 1; recover the floor and check it */
+        unsigned __int128 f = y * y > N ? y - 1 : y;
+        assert_true(f * f <= N && (f + 1) * (f + 1) > N);
+        assert_int_equal(y == f + 1, f * (f + 1) < N);
+    }
+    assert_int_equal(lum_cosa_calc(0), (int64_t)1 << 62);
+    assert_int_equal(lum_cosa_calc(1), 4611650833921080320LL); /* the table's first entries */
+    assert_int_equal(lum_cosa_calc(2), 4611545278791483389LL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1003,6 +1026,7 @@ int main(void)
         cmocka_unit_test(test_illum_golden_hash),
         cmocka_unit_test(test_illum_near_plane),
         cmocka_unit_test(test_illum_fine_length),
+        cmocka_unit_test(test_illum_cosa_computed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
