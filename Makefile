@@ -110,7 +110,10 @@ M68K_OBJS := $(BUILD)/m68k/crt0.o \
 	$(BUILD)/m68k/hw68k.o $(BUILD)/m68k/mem68k.o $(BUILD)/m68k/p128.o
 $(BUILD)/m68k/%.o: firmware/%.c Makefile
 	@mkdir -p $(@D)
-	$(M68K_CC) $(M68K_CFLAGS) -MMD -MP -c $< -o $@
+	$(M68K_CC) $(M68K_CFLAGS) $(M68K_XFLAGS) -MMD -MP -c $< -o $@
+# per file, measured (docs/benchmarks.md, "The 68020 image's words"): the
+# parser's and the band's once-called helpers are smaller as calls
+$(BUILD)/m68k/scene.o $(BUILD)/m68k/loops.o: M68K_XFLAGS = -fno-inline-functions-called-once
 $(BUILD)/m68k/%.o: firmware/m68k/%.c Makefile
 	@mkdir -p $(@D)
 	$(M68K_CC) $(M68K_CFLAGS) -MMD -MP -c $< -o $@

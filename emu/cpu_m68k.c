@@ -152,7 +152,7 @@ struct m68k {
      * by calling function: entry word of each helper -> its index */
     uint8_t *prof_helper;         /* per word address: 1 + helper index, 0: none */
     unsigned prof_nhelp;
-    uint32_t prof_help_sym[32];   /* img.sym index of each helper */
+    uint32_t prof_help_sym[48];   /* img.sym index of each helper */
     uint64_t *prof_calls;         /* [helper][img.sym index of the caller] */
 };
 
@@ -833,10 +833,15 @@ int m68_profile_enable(struct machine *m)
     c->prof_helper = calloc(m->cfg.core_words, 1);
     if (!c->prof_blk || !c->prof_sym || !c->prof_helper)
         return -1;
-    for (unsigned i = 0; i < c->img.nsym && c->prof_nhelp < 32; i++) {
+    for (unsigned i = 0; i < c->img.nsym && c->prof_nhelp < 48; i++) {
         const struct fwi_sym *y = &c->img.sym[i];
+        size_t nl = strlen(y->name);
         if (y->ovl < 0 && (!strcmp(y->name, "memcpy") || !strcmp(y->name, "memset") ||
-                           !strncmp(y->name, "__", 2) || !strncmp(y->name, "fx_p128_", 8)) &&
+                           !strncmp(y->name, "__", 2) || !strncmp(y->name, "fx_p128_", 8) ||
+                           /* fixed.h's called operations (FX_OP, fx_*_call) */
+                           (nl > 5 && !strcmp(y->name + nl - 5, "_call")) ||
+                           !strcmp(y->name, "fx_umul128") || !strcmp(y->name, "fx_smul128") ||
+                           !strcmp(y->name, "fx_u128_shl") || !strcmp(y->name, "fx_sat32")) &&
             y->addr / 2 < m->cfg.core_words) {
             c->prof_helper[y->addr / 2] = (uint8_t)(c->prof_nhelp + 1);
             c->prof_help_sym[c->prof_nhelp++] = i;

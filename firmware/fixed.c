@@ -132,6 +132,26 @@ int64_t fx_dot(const struct fx_vec *a, const struct fx_vec *b)
     return (int64_t)a->x * b->x + (int64_t)a->y * b->y + (int64_t)a->z * b->z;
 }
 
+#ifdef FW_SMALL
+/* fixed.h's variable shifts in the 68020 image: one copy each */
+uint64_t fx_shl64_call(uint64_t v, int s)
+{
+    return fx_shl64_body(v, s);
+}
+uint64_t fx_shr64_call(uint64_t v, int s)
+{
+    return fx_shr64_body(v, s);
+}
+int64_t fx_sar64_call(int64_t v, int s)
+{
+    return fx_sar64_body(v, s);
+}
+int64_t fx_shr_round_call(int64_t v, int s)
+{
+    return fx_shr_round_body(v, s);
+}
+#endif
+
 int64_t fx_height(const struct fx_vec *n, const struct fx_vec *x, const struct fx_vec *v0)
 {
     return ((int64_t)x->x - v0->x) * n->x + ((int64_t)x->y - v0->y) * n->y +

@@ -80,18 +80,17 @@ struct fx_vec {
  * the shift; on such a CPU (no __int128: the 68020) these are the shift on
  * the two halves, inline, elsewhere the plain operator.  Exact. */
 #if defined(__SIZEOF_INT128__) && !defined(FX_NO_INT128)
-static inline uint64_t fx_shl64(uint64_t v, int s) { return v << s; }
-static inline uint64_t fx_shr64(uint64_t v, int s) { return v >> s; }
-static inline int64_t fx_sar64(int64_t v, int s) { return v >> s; }
+static inline uint64_t fx_shl64_body(uint64_t v, int s) { return v << s; }
+static inline uint64_t fx_shr64_body(uint64_t v, int s) { return v >> s; }
+static inline int64_t fx_sar64_body(int64_t v, int s) { return v >> s; }
 #else
-#ifdef FW_SMALL /* FX_OP's external definitions (fixed.c) */
-uint64_t fx_shl64(uint64_t v, int s);
-uint64_t fx_shr64(uint64_t v, int s);
-int64_t fx_sar64(int64_t v, int s);
-int64_t fx_shr_round(int64_t v, int s);
-#endif
-#if FX_BODY
-FX_OP uint64_t fx_shl64(uint64_t v, int s)
+/* The portable bodies (FX_INLINE: fold to a few instructions for a constant
+ * count).  On the host fx_shr_round is inline; in the 68020 image (FW_SMALL)
+ * a constant count is inline too and a variable one a call of fixed.c's one
+ * copy (fx_*_call): inline at every use the variable shifts cost about
+ * 2,800 words of the image, called everywhere the fill's constant ones cost
+ * 20% of its time (docs/benchmarks.md, "The 68020 image's words"). */
+FX_INLINE uint64_t fx_shl64_body(uint64_t v, int s)
 {
     uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
     if (s >= 32) {
@@ -103,9 +102,7 @@ FX_OP uint64_t fx_shl64(uint64_t v, int s)
     }
     return (uint64_t)hi << 32 | lo;
 }
-#endif
-#if FX_BODY
-FX_OP uint64_t fx_shr64(uint64_t v, int s)
+FX_INLINE uint64_t fx_shr64_body(uint64_t v, int s)
 {
     uint32_t hi = (uint32_t)(v >> 32), lo = (uint32_t)v;
     if (s >= 32) {
@@ -117,10 +114,7 @@ FX_OP uint64_t fx_shr64(uint64_t v, int s)
     }
     return (uint64_t)hi << 32 | lo;
 }
-#endif
-
-#if FX_BODY
-FX_OP int64_t fx_sar64(int64_t v, int s)
+FX_INLINE int64_t fx_sar64_body(int64_t v, int s)
 {
     int32_t hi = (int32_t)(v >> 32);
     uint32_t lo = (uint32_t)v;
@@ -134,20 +128,36 @@ FX_OP int64_t fx_sar64(int64_t v, int s)
     return (int64_t)((uint64_t)(uint32_t)hi << 32 | lo);
 }
 #endif
+#ifdef FW_SMALL
+uint64_t fx_shl64_call(uint64_t v, int s);
+uint64_t fx_shr64_call(uint64_t v, int s);
+int64_t fx_sar64_call(int64_t v, int s);
+#define FX_CONST_OR_CALL(f, v, s) (__builtin_constant_p(s) ? f##_body(v, s) : f##_call(v, s))
+#define FX_CALL(f, v, s) f##_call(v, s)
+#else
+#define FX_CONST_OR_CALL(f, v, s) f##_body(v, s)
+#define FX_CALL(f, v, s) f##_body(v, s)
 #endif
+FX_INLINE uint64_t fx_shl64(uint64_t v, int s) { return FX_CONST_OR_CALL(fx_shl64, v, s); }
+FX_INLINE uint64_t fx_shr64(uint64_t v, int s) { return FX_CONST_OR_CALL(fx_shr64, v, s); }
+FX_INLINE int64_t fx_sar64(int64_t v, int s) { return FX_CONST_OR_CALL(fx_sar64, v, s); }
 
 /* Round-to-nearest arithmetic shift right of a signed 64-bit value by s
  * (0 <= s <= 62).  Exact to 0.5 unit of the result; ties away from zero.  */
-#if FX_BODY
-FX_OP int64_t fx_shr_round(int64_t v, int s)
+FX_INLINE int64_t fx_shr_round_body(int64_t v, int s)
 {
     if (s <= 0)
         return v;
-    uint64_t half = (uint64_t)1 << (s - 1);
-    return v >= 0 ? (int64_t)fx_shr64((uint64_t)v + half, s)
-                  : -(int64_t)fx_shr64((uint64_t)0 - (uint64_t)v + half, s);
+    uint64_t half = fx_shl64_body((uint64_t)1, s - 1);
+    return v >= 0 ? (int64_t)fx_shr64_body((uint64_t)v + half, s)
+                  : -(int64_t)fx_shr64_body((uint64_t)0 - (uint64_t)v + half, s);
 }
+#ifdef FW_SMALL
+int64_t fx_shr_round_call(int64_t v, int s);
 #endif
+FX_INLINE int64_t fx_shr_round(int64_t v, int s) { return FX_CALL(fx_shr_round, v, s); }
+/* fx_shr_round inline on every build: for the fill's per-pixel loop */
+FX_INLINE int64_t fx_shr_round_in(int64_t v, int s) { return fx_shr_round_body(v, s); }
 
 /* a * b >> s, rounded to nearest.  The caller guarantees |a*b| < 2^63
  * (true for any two int32 operands).  Error <= 0.5 unit. */
@@ -276,8 +286,7 @@ static inline fx_i128 fx_i128_pow2(int s)
     return r;
 }
 /* four 32 x 32 -> 64-bit products (mulu.l on the 68020) */
-#if FX_BODY
-FX_OP fx_u128 fx_umul128(uint64_t a, uint64_t b)
+FX_INLINE fx_u128 fx_umul128_body(uint64_t a, uint64_t b)
 {
     uint64_t a0 = (uint32_t)a, a1 = a >> 32, b0 = (uint32_t)b, b1 = b >> 32;
     uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
@@ -287,13 +296,18 @@ FX_OP fx_u128 fx_umul128(uint64_t a, uint64_t b)
     r.hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
     return r;
 }
+#if FX_BODY
+FX_OP fx_u128 fx_umul128(uint64_t a, uint64_t b)
+{
+    return fx_umul128_body(a, b);
+}
 #endif
 /* the unsigned product of the two's complement bit patterns, less
  * 2^64 b for a < 0 and 2^64 a for b < 0 (mod 2^128) */
 #if FX_BODY
 FX_OP fx_i128 fx_smul128(int64_t a, int64_t b)
 {
-    fx_u128 u = fx_umul128((uint64_t)a, (uint64_t)b);
+    fx_u128 u = fx_umul128_body((uint64_t)a, (uint64_t)b);
     fx_i128 r;
     r.lo = u.lo;
     r.hi = u.hi - (a < 0 ? (uint64_t)b : 0) - (b < 0 ? (uint64_t)a : 0);

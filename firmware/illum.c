@@ -77,12 +77,12 @@ FL_INLINE struct lum_fl fl_make(int64_t m, int32_t e)
     int k = __builtin_clzll(a) - 2; /* bring the top bit to 61 */
     if (__builtin_expect(k >= 0, 1)) {
         /* a left shift of m is the shift of its magnitude, negated */
-        r.m = (int64_t)fx_shl64((uint64_t)m, k);
+        r.m = (int64_t)fx_shl64_body((uint64_t)m, k);
         r.e = e - k;
         return r;
     }
     int s = -k;
-    a = fx_shr64(a, s) + (fx_shr64(a, s - 1) & 1);
+    a = fx_shr64_body(a, s) + (fx_shr64_body(a, s - 1) & 1);
     if (a >> 62) {
         a >>= 1;
         s++;
@@ -242,7 +242,7 @@ FL_INLINE struct lum_fl fl_add(struct lum_fl a, struct lum_fl b)
     int d = a.e - b.e;
     if (d > 62)
         return a;
-    return fl_make(a.m + fx_sar64(b.m, d), a.e); /* |sum| < 2^63 */
+    return fl_make(a.m + fx_sar64_body(b.m, d), a.e); /* |sum| < 2^63 */
 }
 FL_PTR2(fl_add)
 
@@ -378,7 +378,7 @@ FL_INLINE struct lum_fl fl_rsqrt(struct lum_fl a)
     }
     int k = __builtin_clzll(y2) - 2; /* y2 in (2^59, 2^61 + 2^32): k in [0, 3] */
     struct lum_fl r;
-    r.m = (int64_t)fx_shl64(y2, k);
+    r.m = (int64_t)fx_shl64_body(y2, k);
     r.e = ey - k;
     return r;
 }
@@ -858,7 +858,8 @@ static const int64_t lum_cosa_tab[182] = {
 /* cos asin(j/256) = sqrt(1 - j^2 / 2^16) in Q62, rounded, j = 0..181:
  * round(sqrt(N)), N = M 2^108, M = 2^16 - j^2 in [32775, 65536].  The host
  * reads lum_cosa_tab; the 68020 image computes it (the table would be 728
- * words of its core): y0 = floor(sqrt(M 2^46)) >= 2^30.5 and its exact
+ * words of its core, for about 3% of fig7d's instructions): y0 =
+ * floor(sqrt(M 2^46)) >= 2^30.5 and its exact
  * remainder r = M 2^46 - y0^2 <= 2 y0 give y = 2^31 y0 + floor(2^30 r / y0),
  * the Newton step from 2^31 y0, within 2 units of sqrt(N) (the step's
  * error is below 2^28 r^2 / y0^3 <= 2^30 / y0 < 1 unit, its floor 1); the
@@ -877,9 +878,16 @@ static int lum_cmp_hi(uint64_t a, uint64_t b, uint64_t nh)
 
 int64_t lum_cosa_calc(int j)
 {
-    uint64_t M = 65536 - (uint64_t)(j * j), m46 = M << 46, nh = M << 44; /* N = nh 2^64 */
-    uint64_t y0 = fx_isqrt64(m46);
-    uint64_t y = (y0 << 31) + ((m46 - y0 * y0) << 30) / y0;
+    uint32_t M = 65536 - (uint32_t)(j * j), v14 = M << 14; /* <= 2^30 */
+    uint64_t m46 = (uint64_t)M << 46, nh = (uint64_t)M << 44; /* N = nh 2^64 */
+    /* y0 = floor(sqrt(m46)) from z = floor(sqrt(M 2^14)) (16 digits) and its
+     * Newton step, 32-bit: z 2^16 + r1 2^15 / z (r1 = v14 - z^2 <= 2 z, so
+     * r1 2^15 < 2^32) is at most 2 above y0 (all j: tests) */
+    uint32_t z = fx_isqrt64(v14), r1 = v14 - z * z;
+    uint32_t y0 = (z << 16) + (r1 << 15) / z;
+    while ((uint64_t)y0 * y0 > m46)
+        y0--;
+    uint64_t y = ((uint64_t)y0 << 31) + ((m46 - (uint64_t)y0 * y0) << 30) / y0;
     while (lum_cmp_hi(y, y, nh) > 0)
         y--;
     while (lum_cmp_hi(y + 1, y + 1, nh) <= 0)

@@ -215,10 +215,10 @@ static int32_t shade_at(int32_t eye, int64_t d, int64_t tau, int32_t *fine)
         rel = (int64_t)1 << 30;
     if (rel < -((int64_t)1 << 30))
         rel = -((int64_t)1 << 30);
-    int64_t f = (int64_t)eye * 1000 + fx_shr_round(rel * 125, 5);
+    int64_t f = (int64_t)eye * 1000 + fx_shr_round_in(rel * 125, 5); /* per pixel: inline */
     const int64_t lim = (int64_t)32767 * 65536;
     *fine = (int32_t)(f > lim ? lim : f < -lim ? -lim : f);
-    return eye + (int32_t)fx_shr_round(rel, 8);
+    return eye + (int32_t)fx_shr_round_in(rel, 8);
 }
 
 /* Whether pixel i's ray grazes the current face (shade_point's answer,
@@ -471,7 +471,7 @@ static inline int64_t shade_newton_raw(const int *a, const int64_t *c, int nk, i
 /* the interpolant at pixel x (Q40.24) */
 static inline fx_lux shade_newton_at(const int *a, const int64_t *c, int nk, int x)
 {
-    return c[0] + fx_shr_round(shade_newton_raw(a, c, nk, x), SHADE_NF);
+    return c[0] + fx_shr_round_in(shade_newton_raw(a, c, nk, x), SHADE_NF);
 }
 
 /* Forward differences of the unscaled interpolant (a cubic with integer
@@ -491,7 +491,8 @@ static void shade_fd_init(struct shade_fd *fd, const int *a, const int64_t *c, i
      * t (P[i]: the coefficient of t^i); then raw(x0) = D and its
      * differences at t = 0 are A + B + C, 6A + 2B, 6A.  All in uint64_t:
      * exact modulo 2^64 (a ring), so the same bits as any other expansion. */
-    uint64_t P[4] = {0, 0, 0, 0};
+    uint64_t P[4];
+    P[0] = P[1] = P[2] = P[3] = 0; /* (an initialiser is a memset call on the 68020) */
     for (int k = nk - 1; k >= 1; k--) {
         uint64_t r = (uint64_t)(int64_t)(x0 - a[k - 1]);
         P[0] += (uint64_t)c[k];
@@ -580,7 +581,7 @@ static void shade_fill(const struct shade_ctx *cx, const struct shade_face *sf, 
 #pragma GCC unroll 3
 #endif
         for (int ch = 0; ch < 3; ch++) {
-            e[ch] = c[ch][0] + fx_shr_round((int64_t)fd[ch].p, SHADE_NF);
+            e[ch] = c[ch][0] + fx_shr_round_in((int64_t)fd[ch].p, SHADE_NF);
             shade_fd_step(&fd[ch]);
         }
         if (x == xm)
