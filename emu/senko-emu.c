@@ -518,6 +518,9 @@ static void emu_json(FILE *f, const struct machine *m, const struct emu_opts *o,
             fprintf(f, "  \"resident_code_words\": %u,\n", ci.resident_code_words);
             fprintf(f, "  \"overlay_words\": %u,\n", ci.overlay_words);
             fprintf(f, "  \"drum_words\": %u,\n", ci.drum_words);
+            /* everything the image holds: the resident part and every overlay */
+            fprintf(f, "  \"program_words\": %u,\n",
+                    ci.image_words - ci.overlay_words + ci.drum_words);
             fprintf(f, "  \"overlay_loads\": %llu,\n", (unsigned long long)ci.overlay_loads);
             fprintf(f, "  \"overlay_words_loaded\": %llu,\n",
                     (unsigned long long)ci.overlay_words_loaded);

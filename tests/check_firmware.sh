@@ -14,7 +14,11 @@
 #     64-bit division, shifts and multiply);
 #  7. the image has no writable data (.data, .bss all empty), starts with
 #     its reset vectors at 0, and ends with __image_end;
-#  8. no firmware function is over 100 lines (tools/funclen.py; issue 12).
+#  8. no firmware function is over 100 lines (tools/funclen.py; issue 12);
+#  9. everything the 68020 image holds -- its vectors, resident code and
+#     tables and every overlay on the drum -- is at most the 49,152 words of
+#     core (SPEC: every byte lives in core; the overlays only decide which
+#     part is in core at a time).
 # Prints "check_firmware: N passed, M failed".
 set -u
 B=${1:-build}
@@ -64,6 +68,10 @@ else
     vec=$(${M68K_READELF:-m68k-linux-gnu-readelf} -SW "$E" | sed -n 's/.*\] \.vectors *PROGBITS *\([0-9a-f]*\) .*/\1/p')
     if [ "$v" = "__image_end _start " ] && [ "$vec" = 00000000 ]; then ok; else
         bad "the image's layout: symbols '$v', vectors at '$vec'"; fi
+    pw=$(${M68K_SIZE:-m68k-linux-gnu-size} -A "$E" |
+        awk '$1 ~ /^\.(vectors|text|rodata|data|bss|ovl_)/ {s += $2} END {print int((s + 1) / 2)}')
+    if [ "${pw:-0}" -gt 0 ] && [ "$pw" -le 49152 ]; then ok; else
+        bad "the 68020 image holds $pw words (vectors, code, tables, every overlay): more than the 49,152 of core"; fi
 fi
 # issue 12: the firmware's functions show their steps -- none over 100 lines (tools/funclen.py),
 # and the count is seen to work (the longest function it finds is over 40 lines)
