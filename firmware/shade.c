@@ -491,12 +491,13 @@ static void shade_fd_init(struct shade_fd *fd, const int *a, const int64_t *c, i
      * t (P[i]: the coefficient of t^i); then raw(x0) = D and its
      * differences at t = 0 are A + B + C, 6A + 2B, 6A.  All in uint64_t:
      * exact modulo 2^64 (a ring), so the same bits as any other expansion. */
-    uint64_t P[4];
+    uint64_t P[SHADE_NK]; /* nk <= SHADE_NK = 4: degree <= 3 */
     P[0] = P[1] = P[2] = P[3] = 0; /* (an initialiser is a memset call on the 68020) */
-    for (int k = nk - 1; k >= 1; k--) {
+    for (int k = nk - 1, deg = 1; k >= 1; k--, deg++) { /* times (t + r): degree deg */
         uint64_t r = (uint64_t)(int64_t)(x0 - a[k - 1]);
         P[0] += (uint64_t)c[k];
-        for (int i = 3; i >= 1; i--)
+        P[deg] = P[deg - 1];
+        for (int i = deg - 1; i >= 1; i--)
             P[i] = P[i] * r + P[i - 1];
         P[0] *= r;
     }
