@@ -486,22 +486,33 @@ struct shade_fd {
 
 static void shade_fd_init(struct shade_fd *fd, const int *a, const int64_t *c, int nk, int x0)
 {
-    /* raw(x0 + t) = A t^3 + B t^2 + C t + D: the Newton form's Horner
-     * steps r = (r + c_k)(x - a_(k-1)) done on the polynomial in t, x = x0 +
-     * t (P[i]: the coefficient of t^i); then raw(x0) = D and its
+    /* raw(x0 + t) = A t^3 + B t^2 + C t + D, and raw(x0) = D and its
      * differences at t = 0 are A + B + C, 6A + 2B, 6A.  All in uint64_t:
-     * exact modulo 2^64 (a ring), so the same bits as any other expansion. */
+     * exact modulo 2^64 (a ring), so any expansion of the Newton form gives
+     * the same bits: the host's written out (its speed), the 68020's as the
+     * Horner steps r = (r + c_k)(x - a_(k-1)) done on the polynomial in t, x
+     * = x0 + t (P[i]: the coefficient of t^i; 240 words fewer) */
+#ifdef FW_SMALL
     uint64_t P[SHADE_NK]; /* nk <= SHADE_NK = 4: degree <= 3 */
     P[0] = P[1] = P[2] = P[3] = 0; /* (an initialiser is a memset call on the 68020) */
-    for (int k = nk - 1, deg = 1; k >= 1; k--, deg++) { /* times (t + r): degree deg */
+    for (int k = nk - 1; k >= 1; k--) {
         uint64_t r = (uint64_t)(int64_t)(x0 - a[k - 1]);
         P[0] += (uint64_t)c[k];
-        P[deg] = P[deg - 1];
-        for (int i = deg - 1; i >= 1; i--)
+        for (int i = 3; i >= 1; i--)
             P[i] = P[i] * r + P[i - 1];
         P[0] *= r;
     }
     uint64_t A = P[3], B = P[2], C = P[1], D = P[0];
+#else /* r_q = x0 - a[q] */
+    uint64_t c1 = (uint64_t)(nk > 1 ? c[1] : 0), c2 = (uint64_t)(nk > 2 ? c[2] : 0),
+             c3 = (uint64_t)(nk > 3 ? c[3] : 0);
+    uint64_t r0 = (uint64_t)(int64_t)(x0 - a[0]), r1 = (uint64_t)(int64_t)(x0 - (nk > 1 ? a[1] : 0)),
+             r2 = (uint64_t)(int64_t)(x0 - (nk > 2 ? a[2] : 0));
+    uint64_t A = c3;
+    uint64_t B = c3 * (r0 + r1 + r2) + c2;
+    uint64_t C = c3 * (r0 * r1 + r0 * r2 + r1 * r2) + c2 * (r0 + r1) + c1;
+    uint64_t D = (c3 * r2 + c2) * r1 * r0 + c1 * r0;
+#endif
     fd->p = D;
     fd->d1 = A + B + C;
     fd->d2 = 6 * A + 2 * B;
