@@ -161,10 +161,11 @@ progs: $(PROGS) $(BUILD)/senko-fw.elf
 
 # ---- objects, libraries, programs: normal and sanitized ------------------------
 # (every object depends on the Makefile: a change of flags rebuilds it)
-define objrules # $(1) = prefix dir under BUILD ("" or "san/"), $(2) = extra flags
-$(BUILD)/$(1)fw/%.o: firmware/%.c Makefile
+define objrules # $(1) = prefix dir under BUILD ("" or "san/" or "pgo/"), $(2) = extra flags,
+               # $(3) = the firmware objects' extra flags, $(4) their extra prerequisites
+$(BUILD)/$(1)fw/%.o: firmware/%.c Makefile $(4)
 	@mkdir -p $$(@D)
-	$$(CC) $$(BASE_CFLAGS) $$(FW_CFLAGS) $$(INC_fw) $(2) -c $$< -o $$@
+	$$(CC) $$(BASE_CFLAGS) $$(FW_CFLAGS) $$(INC_fw) $(2) $(3) -c $$< -o $$@
 $(BUILD)/$(1)link/%.o: link/%.c Makefile
 	@mkdir -p $$(@D)
 	$$(CC) $$(BASE_CFLAGS) $$(HOST_CFLAGS) $$(INC_link) $(2) -c $$< -o $$@
@@ -197,8 +198,46 @@ $(BUILD)/$(1)senko-%: $(BUILD)/$(1)host/senko-%.o $(BUILD)/$(1)libhost.a $(BUILD
 	$$(CC) $(2) -o $$@ $$^ $$(LIBS)
 endef
 EMU_LDFLAGS ?=
-$(eval $(call objrules,,))
+# ---- the host firmware, guided by its profile (PGO=1, the default) -------------
+# The normal build's firmware objects -- the code senko-emu --cpu host times --
+# are compiled with gcc's profile feedback: an instrumented senko-emu
+# (BUILD/pgo/, -fprofile-generate) renders the training set below, and its
+# counts (BUILD/pgo/fw/*.gcda, found through -dumpbase) guide the optimiser's
+# block layout, inlining and hot/cold split.  The maths and the pictures are
+# the same (make test, the picture gate); the training set leaves out the
+# bench's scenes (fig7d, the dense grids of 256), and -fprofile-partial-training
+# optimises what it did not run as without a profile.  Measured:
+# docs/benchmarks.md, "The host firmware, guided by its profile".  PGO=0
+# builds without (no instrumented build, no training); the default is 1 with
+# gcc, 0 with another compiler.  (Set here, before the rules that name it.)
+PGO ?= $(if $(filter 0,$(shell $(CC) -v 2>&1 | grep -c 'gcc version')),0,1)
+ifeq ($(PGO),1)
+PGO_STAMP := $(BUILD)/pgo/trained
+# (-Wno-maybe-uninitialized: with the profile gcc 12 takes shade_span's tol,
+# always written by shade_tol before it is read, for maybe unset)
+FW_PGO = -fprofile-use -fprofile-partial-training -Wno-missing-profile -Wno-maybe-uninitialized \
+	-dumpbase $(BUILD)/pgo/fw/$*
+endif
+$(eval $(call objrules,,,$$(FW_PGO),$$(PGO_STAMP)))
 $(eval $(call objrules,san/,$(SAN_FLAGS)))
+$(eval $(call objrules,pgo/,-fprofile-generate))
+EMU_LIBS_pgo/ := $(EMU_LIBS_)
+
+PGO_RUN = $(BUILD)/pgo/senko-emu --cpu host
+$(BUILD)/pgo/trained: $(BUILD)/pgo/senko-emu tools/mkscenes.py
+	@rm -f $(BUILD)/pgo/fw/*.gcda
+	@python3 tools/mkscenes.py dense 64 $(BUILD)/pgo/dense64.scn >/dev/null
+	@python3 tools/mkscenes.py grid 64 $(BUILD)/pgo/grid64.scn >/dev/null
+	@printf '1 1 0.75 0 0 1\n2 1.5 0 0 0 1\n' > $(BUILD)/pgo/probe.txt
+	@echo "pgo: the instrumented senko-emu renders the training set"
+	$(PGO_RUN) scenes/fig7a.scn -o $(BUILD)/pgo/t.ppm
+	$(PGO_RUN) scenes/fig7c.scn --per-pixel -o $(BUILD)/pgo/t.ppm
+	$(PGO_RUN) scenes/fig7e.scn --shading paper -o $(BUILD)/pgo/t.ppm
+	$(PGO_RUN) scenes/office30.scn -o $(BUILD)/pgo/t.ppm
+	$(PGO_RUN) $(BUILD)/pgo/dense64.scn -o $(BUILD)/pgo/t.ppm
+	$(PGO_RUN) $(BUILD)/pgo/grid64.scn --view falsecolor -o $(BUILD)/pgo/t.ppm
+	$(PGO_RUN) scenes/fig7b.scn --probe $(BUILD)/pgo/probe.txt >/dev/null
+	@touch $@
 
 san: $(patsubst %.c,$(BUILD)/san/%,$(notdir $(PROG_SRC)))
 
