@@ -18,6 +18,15 @@ if [ ! -x "$EMU" ]; then
     echo "e2e_render: 0 passed, 1 failed"
     exit 1
 fi
+# tools/mkscenes.py takes an option for none of its directories: --help
+# prints its usage and writes nothing, another option is an error
+here=$(pwd)
+if (cd "$T" && python3 "$here/tools/mkscenes.py" --help >help.txt 2>&1) &&
+    grep -q "mkscenes.py grid N OUT.scn" "$T/help.txt" && [ ! -e "$T/--help" ]; then
+    pass=$((pass+1)); else bad "mkscenes.py --help: no usage, or it wrote a directory"; fi
+if (cd "$T" && python3 "$here/tools/mkscenes.py" -x >/dev/null 2>&1); then
+    bad "mkscenes.py -x: exit 0"; else pass=$((pass+1)); fi
+[ ! -e "$T/-x" ] || bad "mkscenes.py -x wrote a directory"
 for scn in scenes/*.scn; do
     [ -f "$scn" ] || continue
     n=$(basename "$scn" .scn)

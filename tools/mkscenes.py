@@ -469,6 +469,10 @@ def near_scenes(out):
 
 
 def main():
+    if len(sys.argv) >= 2 and sys.argv[1].startswith("-"):
+        # an option is not a directory to write the scenes into
+        print(__doc__.strip())
+        sys.exit(0 if sys.argv[1] in ("-h", "--help") else 1)
     if len(sys.argv) >= 2 and sys.argv[1] == "near":
         near_scenes(sys.argv[2])
         return
