@@ -36,11 +36,11 @@
 #define FX_INLINE static inline __attribute__((always_inline))
 
 /* FX_OP: the 64- and 128-bit helpers that are more than a few instructions
- * on a 32-bit CPU.  On the host they are inline (the speed); in the 68020
- * image (FW_SMALL) each is one routine in fixed.c, called (code is core
- * there: inlined at every use they cost ~4,000 words of the image).  gnu_inline
- * extern inline gives the compiler the body for nothing but the prototype;
- * fixed.c defines FX_EMIT and so emits the one external definition. */
+ * on a 32-bit CPU (the 128-bit products, fx_u128_shl, fx_sat32).  On the
+ * host they are inline (the speed); in the 68020 image (FW_SMALL) each is
+ * one routine in fixed.c, called: code is core there (docs/benchmarks.md,
+ * "The 68020 image's words").  There FX_BODY is 0 and a file sees only the
+ * prototype; fixed.c defines FX_EMIT and so compiles the one definition. */
 #if defined(FW_SMALL) && !defined(FX_EMIT)
 #define FX_BODY 0 /* the prototypes only: the call goes to fixed.c's */
 #elif defined(FW_SMALL)
@@ -321,7 +321,6 @@ static inline fx_u128 fx_u128_add(fx_u128 a, fx_u128 b)
     r.hi = a.hi + b.hi + (r.lo < a.lo);
     return r;
 }
-
 static inline fx_u128 fx_u128_sub(fx_u128 a, fx_u128 b)
 {
     fx_u128 r;
@@ -381,7 +380,6 @@ FX_OP fx_u128 fx_u128_shl(fx_u128 v, int s)
     return r;
 }
 #endif
-
 static inline fx_i128 fx_i128_sar(fx_i128 v, int s)
 {
     int64_t h = (int64_t)v.hi;

@@ -135,7 +135,10 @@ FL_INLINE_S struct lum_fl fl_mul_pp(struct lum_fl a, struct lum_fl b)
     r.e = a.e + b.e + 62 - sh;
     return r;
 }
-#ifdef FW_SMALL /* the same result as the general routine's (checked there): one routine */
+#ifdef FW_SMALL
+/* in the 68020 image fl_mul, one routine: for a, b > 0 it gives the same bits
+ * (the floor of a positive product is fx_smul_sar's as fx_umul_shr's, the
+ * normalisation is the same, and q >= 2^60 is never 0) */
 #define fl_mul_pp_p fl_mul_p
 #else
 FL_PTR2(fl_mul_pp)
@@ -164,7 +167,11 @@ FL_INLINE_S struct lum_fl fl_add_pp(struct lum_fl a, struct lum_fl b)
     r.e = a.e + (int32_t)hi + (int32_t)c;
     return r;
 }
-#ifdef FW_SMALL /* the same result as the general routine's (checked there): one routine */
+#ifdef FW_SMALL
+/* in the 68020 image fl_add: for a, b > 0 the same bits (the same swap and
+ * d > 62 case; fx_sar64 of a positive m is the shift right; fl_make of a sum
+ * in [2^61, 2^63) keeps it or rounds it one bit right, ties up, and shifts
+ * 2^62 once more, as the lines above) */
 #define fl_add_pp_p fl_add_p
 #else
 FL_PTR2(fl_add_pp)
@@ -175,7 +182,7 @@ FL_INLINE_S struct lum_fl fl_add_0p(struct lum_fl a, struct lum_fl b)
 {
     return a.m == 0 ? b : fl_add_pp(a, b);
 }
-#ifdef FW_SMALL /* the same result as the general routine's (checked there): one routine */
+#ifdef FW_SMALL /* in the 68020 image fl_add: a.m == 0 gives b there too */
 #define fl_add_0p_p fl_add_p
 #else
 FL_PTR2(fl_add_0p)
@@ -191,7 +198,7 @@ FL_INLINE_S struct lum_fl fl_sq(struct lum_fl a)
     r.e = q == 0 ? 0 : a.e + a.e + 62 - sh;
     return r;
 }
-#ifdef FW_SMALL /* fl_mul(a, a) exactly */
+#ifdef FW_SMALL /* in the 68020 image fl_mul(a, a): the same bits (q >= 0: |q| = q) */
 #define fl_sq_p(r, a) fl_mul_p((r), (a), (a))
 #else
 FL_PTR1(fl_sq)
@@ -444,7 +451,7 @@ FL_INLINE int64_t fl_to_fixed_pos(struct lum_fl a, int frac, int64_t lim)
     return v > lim ? lim : v;
 }
 #endif
-#ifdef FW_SMALL /* for a > 0 fl_to_fixed's every branch gives the same: one routine */
+#ifdef FW_SMALL /* in the 68020 image fl_to_fixed: for a > 0 its every branch is this one's */
 #define FL_TO_FIXED_POS(a, frac, lim) FL_TO_FIXED(a, frac, lim)
 #else
 #define FL_TO_FIXED_POS(a, frac, lim) fl_to_fixed_pos(a, frac, lim)
@@ -855,17 +862,6 @@ static const int64_t lum_cosa_tab[182] = {
 };
 #endif
 
-/* cos asin(j/256) = sqrt(1 - j^2 / 2^16) in Q62, rounded, j = 0..181:
- * round(sqrt(N)), N = M 2^108, M = 2^16 - j^2 in [32775, 65536].  The host
- * reads lum_cosa_tab; the 68020 image computes it (the table would be 728
- * words of its core, for about 3% of fig7d's instructions): y0 =
- * floor(sqrt(M 2^46)) >= 2^30.5 and its exact
- * remainder r = M 2^46 - y0^2 <= 2 y0 give y = 2^31 y0 + floor(2^30 r / y0),
- * the Newton step from 2^31 y0, within 2 units of sqrt(N) (the step's
- * error is below 2^28 r^2 / y0^3 <= 2^30 / y0 < 1 unit, its floor 1); the
- * loops make y = floor(sqrt(N)) exactly and the last step rounds as the
- * table (sqrt(N) >= y + 1/2 <=> N - y^2 > y; N is an integer: no ties).
- * tests/test_illum.c holds it to the table for every j. */
 /* the sign of a b - nh 2^64 (a b as 128 bits) */
 static int lum_cmp_hi(uint64_t a, uint64_t b, uint64_t nh)
 {
@@ -876,13 +872,26 @@ static int lum_cmp_hi(uint64_t a, uint64_t b, uint64_t nh)
     return fx_u128_lo(q) != 0;
 }
 
+/* cos asin(j/256) = sqrt(1 - j^2 / 2^16) in Q62, rounded, j = 0..181:
+ * round(sqrt(N)), N = M 2^108, M = 2^16 - j^2 in [32775, 65536].  The host
+ * reads lum_cosa_tab; the 68020 image computes it (the table would be 728
+ * words of its core, for about 3% of fig7d's instructions): y0 =
+ * floor(sqrt(M 2^46)) >= 2^30.5 and its exact remainder r = M 2^46 - y0^2
+ * <= 2 y0 give y = 2^31 y0 + floor(2^30 r / y0),
+ * the Newton step from 2^31 y0, within 2 units of sqrt(N) (the step's
+ * error is below 2^28 r^2 / y0^3 <= 2^30 / y0 < 1 unit, its floor 1); the
+ * loops make y = floor(sqrt(N)) exactly and the last step rounds as the
+ * table (sqrt(N) >= y + 1/2 <=> N - y^2 > y; N is an integer: no ties).
+ * tests/test_illum.c holds it to the correctly rounded root for every j
+ * (and the 68020's pictures to the host's, which reads the table). */
 int64_t lum_cosa_calc(int j)
 {
     uint32_t M = 65536 - (uint32_t)(j * j), v14 = M << 14; /* <= 2^30 */
     uint64_t m46 = (uint64_t)M << 46, nh = (uint64_t)M << 44; /* N = nh 2^64 */
     /* y0 = floor(sqrt(m46)) from z = floor(sqrt(M 2^14)) (16 digits) and its
      * Newton step, 32-bit: z 2^16 + r1 2^15 / z (r1 = v14 - z^2 <= 2 z, so
-     * r1 2^15 < 2^32) is at most 2 above y0 (all j: tests) */
+     * r1 2^15 < 2^32) is at most 2 above y0 for every j (checked when
+     * written; the loop makes it exact whatever it is) */
     uint32_t z = fx_isqrt64(v14), r1 = v14 - z * z;
     uint32_t y0 = (z << 16) + (r1 << 15) / z;
     while ((uint64_t)y0 * y0 > m46)
