@@ -841,7 +841,7 @@ int m68_profile_enable(struct machine *m)
                            /* fixed.h's called operations (FX_OP, fx_*_call) */
                            (nl > 5 && !strcmp(y->name + nl - 5, "_call")) ||
                            !strcmp(y->name, "fx_umul128") || !strcmp(y->name, "fx_smul128") ||
-                           !strcmp(y->name, "fx_u128_shl") || !strcmp(y->name, "fx_sat32")) &&
+                           !strcmp(y->name, "fx_sat32")) &&
             y->addr / 2 < m->cfg.core_words) {
             c->prof_helper[y->addr / 2] = (uint8_t)(c->prof_nhelp + 1);
             c->prof_help_sym[c->prof_nhelp++] = i;

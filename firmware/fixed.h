@@ -36,7 +36,7 @@
 #define FX_INLINE static inline __attribute__((always_inline))
 
 /* FX_OP: the 64- and 128-bit helpers that are more than a few instructions
- * on a 32-bit CPU (the 128-bit products, fx_u128_shl, fx_sat32).  On the
+ * on a 32-bit CPU (the 128-bit products, fx_sat32).  On the
  * host they are inline (the speed); in the 68020 image (FW_SMALL) each is
  * one routine in fixed.c, called: code is core there (docs/benchmarks.md,
  * "The 68020 image's words").  There FX_BODY is 0 and a file sees only the
@@ -262,7 +262,6 @@ typedef struct { uint64_t lo, hi; } fx_i128; /* hi: the two's complement top hal
 #ifdef FW_SMALL /* FX_OP's external definitions (fixed.c) */
 fx_u128 fx_umul128(uint64_t a, uint64_t b);
 fx_i128 fx_smul128(int64_t a, int64_t b);
-fx_u128 fx_u128_shl(fx_u128 v, int s);
 #endif
 static inline fx_u128 fx_u128_of(uint64_t v)
 {
@@ -364,8 +363,7 @@ static inline fx_u128 fx_u128_shr(fx_u128 v, int s)
     }
     return r;
 }
-#if FX_BODY
-FX_OP fx_u128 fx_u128_shl(fx_u128 v, int s)
+static inline fx_u128 fx_u128_shl(fx_u128 v, int s)
 {
     fx_u128 r;
     if (s == 0)
@@ -379,7 +377,6 @@ FX_OP fx_u128 fx_u128_shl(fx_u128 v, int s)
     }
     return r;
 }
-#endif
 static inline fx_i128 fx_i128_sar(fx_i128 v, int s)
 {
     int64_t h = (int64_t)v.hi;
