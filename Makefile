@@ -220,12 +220,13 @@ FW_PGO = -fprofile-use -fprofile-partial-training -Wno-missing-profile -Wno-mayb
 endif
 $(eval $(call objrules,,,$$(FW_PGO),$$(PGO_STAMP)))
 $(eval $(call objrules,san/,$(SAN_FLAGS)))
-$(eval $(call objrules,pgo/,-fprofile-generate))
-EMU_LIBS_pgo/ := $(EMU_LIBS_)
+# (only the firmware is instrumented: its counts are the ones used)
+$(eval $(call objrules,pgo/,,-fprofile-generate))
+EMU_LIBS_pgo/ := $(EMU_LIBS_) -lgcov
 
 PGO_RUN = $(BUILD)/pgo/senko-emu --cpu host
 $(BUILD)/pgo/trained: $(BUILD)/pgo/senko-emu tools/mkscenes.py
-	@rm -f $(BUILD)/pgo/fw/*.gcda
+	@find $(BUILD)/pgo -name '*.gcda' -exec rm -f {} +
 	@python3 tools/mkscenes.py dense 64 $(BUILD)/pgo/dense64.scn >/dev/null
 	@python3 tools/mkscenes.py grid 64 $(BUILD)/pgo/grid64.scn >/dev/null
 	@printf '1 1 0.75 0 0 1\n2 1.5 0 0 0 1\n' > $(BUILD)/pgo/probe.txt
